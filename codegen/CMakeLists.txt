@@ -1,0 +1,1 @@
+# codegen: modules add themselves here.

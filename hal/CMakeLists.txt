@@ -1,0 +1,1 @@
+# hal: modules add themselves here.

@@ -1,0 +1,1 @@
+# sim_host: modules add themselves here.

@@ -1,0 +1,50 @@
+# Tests. Every test carries ctest labels saying what it is:
+#   unit     : one module against analytic solutions, finite differences, invariants
+#   oracle   : checked against independent reference data (tests/data, sources named there)
+#   alloc    : zero heap allocations around the firmware's hot functions
+#   vcan     : against a real kernel vcan0 (natively or inside User-Mode Linux)
+#   cross    : cross-built image checks (Cortex-M7 symbols, QEMU runs)
+#   timing   : instruction-count budgets (callgrind)
+#   fault    : fault-injection scenarios
+#   fuzz     : bounded fuzzing runs
+# Run one group with `ctest --preset host-debug -L oracle`.
+
+set(NEEDLE_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
+
+if(NEEDLE_BARE_METAL)
+  add_subdirectory(cross)
+  return()
+endif()
+
+if(CMAKE_CROSSCOMPILING)
+  # No target GoogleTest package on the host: build Debian's GoogleTest sources for the target.
+  add_subdirectory(/usr/src/googletest ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL SYSTEM)
+else()
+  find_package(GTest REQUIRED)
+endif()
+find_package(nlohmann_json 3 REQUIRED)
+
+add_subdirectory(support)
+
+# needle_add_gtest(<name> SOURCES ... [LIBS ...] LABELS ...)
+# One executable = one ctest test; under a cross toolchain ctest runs it through the emulator.
+function(needle_add_gtest name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} needle_test_support GTest::gtest_main needle_warnings)
+  add_test(NAME ${name} COMMAND ${name})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 600)
+  endif()
+  set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
+endfunction()
+
+foreach(group robot gp mpc clik can hal sim control codegen integration timing fault fuzz)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${group}/CMakeLists.txt)
+    add_subdirectory(${group})
+  endif()
+endforeach()
+
+if(NOT CMAKE_CROSSCOMPILING AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()

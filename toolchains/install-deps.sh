@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Idempotent dependency set-up for a fresh Debian bookworm machine (run as root).
+# Installs only what is missing; safe to run any number of times.
+set -euo pipefail
+
+PACKAGES=(
+  # host build
+  build-essential cmake ninja-build ccache pkg-config git
+  libeigen3-dev libgtest-dev libgmock-dev googletest libbenchmark-dev
+  # host tools (codegen, simulator, runner)
+  liblbfgspp-dev libcli11-dev nlohmann-json3-dev libfmt-dev
+  # cross targets
+  g++-aarch64-linux-gnu qemu-user
+  gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib binutils-arm-none-eabi qemu-system-arm
+  # timing budgets
+  valgrind
+  # virtual CAN (native or User-Mode Linux)
+  user-mode-linux kmod iproute2 can-utils python3-can
+  # plots
+  python3-matplotlib python3-numpy
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if ((${#missing[@]})); then
+  echo "install-deps: installing ${missing[*]}"
+  SUDO=""
+  if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -q
+  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+else
+  echo "install-deps: all packages present"
+fi
