@@ -39,6 +39,20 @@ function(needle_add_gtest name)
   set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
 endfunction()
 
+# needle_add_instruction_budget(<name> DRIVER <target> BUDGET <instructions> [ARGS ...])
+# Gates the worst measured region of a driver (tests/timing/instruction_budget.hpp) under
+# callgrind. Host, non-sanitizer builds only: valgrind counts are repeatable there.
+function(needle_add_instruction_budget name)
+  cmake_parse_arguments(ARG "" "DRIVER;BUDGET" "ARGS" ${ARGN})
+  if(CMAKE_CROSSCOMPILING OR NEEDLE_SANITIZE)
+    return()
+  endif()
+  add_test(NAME ${name}
+    COMMAND bash ${PROJECT_SOURCE_DIR}/tests/timing/run_callgrind_budget.sh ${name} ${ARG_BUDGET}
+            $<TARGET_FILE:${ARG_DRIVER}> ${ARG_ARGS})
+  set_tests_properties(${name} PROPERTIES LABELS "timing" TIMEOUT 1200)
+endfunction()
+
 foreach(group robot gp mpc clik can hal sim control codegen integration timing fault fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${group}/CMakeLists.txt)
     add_subdirectory(${group})

@@ -7,3 +7,13 @@ set_tests_properties(cortex_m7_image_symbols PROPERTIES LABELS "cross")
 add_test(NAME cortex_m7_image_selftest_qemu
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_image_qemu.sh $<TARGET_FILE:firmware_image>)
 set_tests_properties(cortex_m7_image_selftest_qemu PROPERTIES LABELS "cross" TIMEOUT 300)
+
+# The check must be able to fail: an image that calls malloc and new is rejected.
+add_executable(heap_user_image ${PROJECT_SOURCE_DIR}/firmware/target/cortex_m7/startup.cpp heap_user.cpp)
+set_target_properties(heap_user_image PROPERTIES SUFFIX ".elf")
+target_include_directories(heap_user_image PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_options(heap_user_image PRIVATE -T${PROJECT_SOURCE_DIR}/firmware/target/cortex_m7/mps2_an500.ld)
+add_test(NAME cortex_m7_symbol_check_detects_heap
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_image_symbols.sh
+          ${CMAKE_NM} ${CMAKE_SIZE} $<TARGET_FILE:heap_user_image>)
+set_tests_properties(cortex_m7_symbol_check_detects_heap PROPERTIES LABELS "cross" WILL_FAIL TRUE)

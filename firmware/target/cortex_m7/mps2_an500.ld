@@ -47,6 +47,8 @@ SECTIONS
     . = ALIGN(8);
     __bss_end = .;
   } > RAM
+  /* Only newlib's sbrk (linked if someone calls malloc) looks at this; the firmware never does. */
+  PROVIDE(end = .);
 
   .stack (NOLOAD) : {
     . = ALIGN(8);
