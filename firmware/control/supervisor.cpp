@@ -1,0 +1,161 @@
+#include "firmware/control/supervisor.hpp"
+
+namespace needle::control {
+
+const char* mode_name(Mode mode) {
+  switch (mode) {
+    case Mode::kStartup: return "startup";
+    case Mode::kApproach: return "approach";
+    case Mode::kInsertion: return "insertion";
+    case Mode::kHold: return "hold";
+    case Mode::kRetract: return "retract";
+    case Mode::kFaultStop: return "fault_stop";
+  }
+  return "unknown";
+}
+
+const char* reason_name(Reason reason) {
+  switch (reason) {
+    case Reason::kNone: return "none";
+    case Reason::kReady: return "ready";
+    case Reason::kApproachDone: return "approach_done";
+    case Reason::kInsertionComplete: return "insertion_complete";
+    case Reason::kPredictionUntrusted: return "prediction_untrusted";
+    case Reason::kTrackingStale: return "tracking_stale";
+    case Reason::kMpcIterationCap: return "mpc_iteration_cap";
+    case Reason::kMpcInfeasible: return "mpc_infeasible";
+    case Reason::kTrustRestored: return "trust_restored";
+    case Reason::kHoldTooLong: return "hold_too_long";
+    case Reason::kRetractRequested: return "retract_requested";
+    case Reason::kRetractDone: return "retract_done";
+    case Reason::kHeartbeatLost: return "heartbeat_lost";
+    case Reason::kDriveEmergency: return "drive_emergency";
+    case Reason::kBusOff: return "bus_off";
+    case Reason::kJointLimit: return "joint_limit";
+    case Reason::kNonFiniteData: return "non_finite_data";
+  }
+  return "unknown";
+}
+
+const Transition& TransitionLog::at(int i) const {
+  const std::uint64_t oldest = total < kCapacity ? 0 : total - kCapacity;
+  return entries[(oldest + static_cast<std::uint64_t>(i)) % kCapacity];
+}
+
+void TransitionLog::push(const Transition& transition) {
+  entries[total % kCapacity] = transition;
+  ++total;
+}
+
+Supervisor::Supervisor(const SupervisorConfig& config) : config_(config) {}
+
+void Supervisor::enter(Mode mode, Reason reason) {
+  log_.push(Transition{cycle_, mode_, mode, reason});
+  mode_ = mode;
+  hold_cycles_ = 0;
+  trusted_cycles_ = 0;
+  if (mode == Mode::kHold || mode == Mode::kFaultStop) {
+    hold_reason_ = reason;
+  } else {
+    hold_reason_ = Reason::kNone;
+  }
+}
+
+Reason Supervisor::fault_reason(const SupervisorInputs& in) const {
+  if (in.non_finite_data) return Reason::kNonFiniteData;
+  if (in.bus_off) return Reason::kBusOff;
+  if (in.heartbeat_lost) return Reason::kHeartbeatLost;
+  if (in.drive_emergency) return Reason::kDriveEmergency;
+  if (in.joint_limit_violated) return Reason::kJointLimit;
+  return Reason::kNone;
+}
+
+// Updates the strike counters with this cycle's evidence; returns why the prediction or the
+// solver cannot be trusted now, or kNone.
+Reason Supervisor::distrust_reason(const SupervisorInputs& in) {
+  if (in.new_tracker_sample) {
+    const double magnitude = in.innovation < 0.0 ? -in.innovation : in.innovation;
+    innovation_strikes_ = magnitude > config_.innovation_threshold ? innovation_strikes_ + 1 : 0;
+  }
+  mpc_cap_strikes_ = in.mpc_iteration_cap ? mpc_cap_strikes_ + 1 : 0;
+
+  if (in.tracking_age_cycles > config_.tracking_stale_cycles) return Reason::kTrackingStale;
+  if (innovation_strikes_ >= config_.innovation_strikes) return Reason::kPredictionUntrusted;
+  if (in.mpc_infeasible) return Reason::kMpcInfeasible;
+  if (mpc_cap_strikes_ >= config_.mpc_cap_strikes) return Reason::kMpcIterationCap;
+  return Reason::kNone;
+}
+
+bool Supervisor::trust_restored(const SupervisorInputs& in) {
+  (void)in;
+  ++trusted_cycles_;
+  return trusted_cycles_ >= config_.resume_cycles;
+}
+
+SupervisorOutputs Supervisor::step(const SupervisorInputs& in) {
+  ++cycle_;
+  const Reason fault = fault_reason(in);
+  if (fault != Reason::kNone && mode_ != Mode::kFaultStop) enter(Mode::kFaultStop, fault);
+
+  const Reason distrust = distrust_reason(in);
+  if (distrust != Reason::kNone) trusted_cycles_ = 0;
+
+  switch (mode_) {
+    case Mode::kStartup:
+      if (in.drives_enabled && in.gp_window_filled && distrust == Reason::kNone)
+        enter(Mode::kApproach, Reason::kReady);
+      break;
+    case Mode::kApproach:
+    case Mode::kInsertion:
+      if (in.retract_requested && mode_ == Mode::kInsertion) {
+        enter(Mode::kRetract, Reason::kRetractRequested);
+      } else if (distrust != Reason::kNone) {
+        resume_mode_ = mode_;
+        enter(Mode::kHold, distrust);
+      } else if (mode_ == Mode::kApproach && in.approach_done) {
+        enter(Mode::kInsertion, Reason::kApproachDone);
+      } else if (mode_ == Mode::kInsertion && in.insertion_done) {
+        enter(Mode::kHold, Reason::kInsertionComplete);
+      }
+      break;
+    case Mode::kHold: {
+      const bool planned_hold =
+          hold_reason_ == Reason::kInsertionComplete || hold_reason_ == Reason::kRetractDone;
+      ++hold_cycles_;
+      if (in.retract_requested && hold_reason_ != Reason::kRetractDone) {
+        enter(Mode::kRetract, Reason::kRetractRequested);
+      } else if (!planned_hold) {
+        if (distrust != Reason::kNone && distrust != hold_reason_) {
+          hold_reason_ = distrust;  // same mode, new cause: logged as a transition
+          log_.push(Transition{cycle_, Mode::kHold, Mode::kHold, distrust});
+        }
+        if (distrust == Reason::kNone && trust_restored(in)) {
+          enter(resume_mode_, Reason::kTrustRestored);
+        } else if (hold_cycles_ > config_.max_hold_cycles && resume_mode_ == Mode::kInsertion) {
+          enter(Mode::kRetract, Reason::kHoldTooLong);
+        }
+      }
+      break;
+    }
+    case Mode::kRetract:
+      if (in.retract_done) enter(Mode::kHold, Reason::kRetractDone);
+      break;
+    case Mode::kFaultStop:
+      break;  // latched until the system is restarted
+  }
+
+  SupervisorOutputs out;
+  out.mode = mode_;
+  out.drives_enabled = mode_ != Mode::kFaultStop;
+  out.advance_path = mode_ == Mode::kApproach || mode_ == Mode::kInsertion || mode_ == Mode::kRetract;
+  out.reverse_path = mode_ == Mode::kRetract;
+  // The predicted motion is followed while it is trusted, also when holding at the goal.
+  out.follow_prediction = mode_ != Mode::kStartup && mode_ != Mode::kFaultStop &&
+                          distrust != Reason::kTrackingStale &&
+                          distrust != Reason::kPredictionUntrusted &&
+                          !(mode_ == Mode::kHold && (hold_reason_ == Reason::kTrackingStale ||
+                                                     hold_reason_ == Reason::kPredictionUntrusted));
+  return out;
+}
+
+}  // namespace needle::control

@@ -1,0 +1,127 @@
+#pragma once
+// Supervisor state machine of the needle insertion. It decides, once per control cycle, whether
+// the planned path advances, whether the GP-predicted motion is followed, and whether the drives
+// stay enabled. Fault stops latch; holds resume by themselves when their cause has gone.
+//
+//   startup --ready--> approach --at entry--> insertion --at goal--> hold (insertion complete)
+//   insertion <--> hold (prediction untrusted / tracking stale / MPC iteration cap), resumes
+//   hold too long, or retract requested --> retract --back at entry--> hold (retracted)
+//   any mode --fault (heartbeat, EMCY, bus off, joint limit, non-finite data)--> fault stop
+#include <cstdint>
+
+namespace needle::control {
+
+enum class Mode : std::uint8_t { kStartup, kApproach, kInsertion, kHold, kRetract, kFaultStop };
+
+enum class Reason : std::uint8_t {
+  kNone,
+  kReady,                 // drives enabled, tracking valid, GP window filled
+  kApproachDone,          // needle tip at the entry pose
+  kInsertionComplete,     // goal depth reached
+  kPredictionUntrusted,   // GP standardised innovation above threshold
+  kTrackingStale,         // no valid tracker sample for too long
+  kMpcIterationCap,       // solver hit its iteration cap repeatedly
+  kTrustRestored,         // cause of a hold gone for long enough: resume
+  kHoldTooLong,           // hold lasted longer than allowed: retract
+  kRetractRequested,      // operator asked to retract
+  kRetractDone,           // back at the entry pose
+  kHeartbeatLost,         // a drive's heartbeat is older than allowed
+  kDriveEmergency,        // EMCY from a drive
+  kBusOff,                // CAN controller bus off
+  kJointLimit,            // measured joint state outside its limits
+  kNonFiniteData,         // NaN/Inf in measurements or controller output
+  kMpcInfeasible,         // state constraints had to be softened beyond tolerance
+};
+
+const char* mode_name(Mode mode);
+const char* reason_name(Reason reason);
+
+// Thresholds; all times in control cycles of Ts.
+struct SupervisorConfig {
+  double innovation_threshold = 4.0;         // |standardised innovation| above this is suspect
+  std::uint32_t innovation_strikes = 3;      // consecutive suspect samples before holding
+  std::uint32_t tracking_stale_cycles = 30;  // 150 ms without a valid sample: stale
+  std::uint32_t resume_cycles = 40;          // 200 ms of trusted data before resuming
+  std::uint32_t mpc_cap_strikes = 5;         // consecutive iteration caps before holding
+  std::uint32_t max_hold_cycles = 2000;      // 10 s in an unplanned hold: retract
+};
+
+// What the supervisor is told every cycle (already validated by the loop).
+struct SupervisorInputs {
+  bool drives_enabled = false;
+  bool gp_window_filled = false;
+  bool new_tracker_sample = false;       // a valid sample entered the GP this cycle
+  double innovation = 0.0;               // standardised innovation of that sample
+  std::uint32_t tracking_age_cycles = 0; // cycles since the last valid tracker sample
+  bool approach_done = false;
+  bool insertion_done = false;
+  bool retract_done = false;
+  bool retract_requested = false;
+  bool mpc_iteration_cap = false;
+  bool mpc_infeasible = false;
+  bool heartbeat_lost = false;
+  bool drive_emergency = false;
+  bool bus_off = false;
+  bool joint_limit_violated = false;
+  bool non_finite_data = false;
+};
+
+// What the loop does this cycle.
+struct SupervisorOutputs {
+  Mode mode = Mode::kStartup;
+  bool advance_path = false;      // path time moves on (approach, insertion, retract)
+  bool reverse_path = false;      // path time runs backwards (retract)
+  bool follow_prediction = false; // reference displaced by the GP's predicted target motion
+  bool drives_enabled = false;    // false only in fault stop (brakes on, torque off)
+};
+
+struct Transition {
+  std::uint64_t cycle;
+  Mode from;
+  Mode to;
+  Reason reason;
+};
+
+// Fixed-size ring of the most recent transitions; `total` counts every transition ever made.
+struct TransitionLog {
+  static constexpr int kCapacity = 64;
+  Transition entries[kCapacity] = {};
+  std::uint64_t total = 0;
+  // i = 0 is the oldest entry still held.
+  int size() const { return total < kCapacity ? static_cast<int>(total) : kCapacity; }
+  const Transition& at(int i) const;
+  void push(const Transition& transition);
+};
+
+class Supervisor {
+ public:
+  explicit Supervisor(const SupervisorConfig& config = SupervisorConfig{});
+
+  // One decision per control cycle.
+  SupervisorOutputs step(const SupervisorInputs& inputs);
+
+  Mode mode() const { return mode_; }
+  // Cause of the current hold or fault stop (kNone otherwise).
+  Reason hold_reason() const { return hold_reason_; }
+  const TransitionLog& log() const { return log_; }
+  std::uint64_t cycle() const { return cycle_; }
+
+ private:
+  void enter(Mode mode, Reason reason);
+  Reason fault_reason(const SupervisorInputs& inputs) const;
+  Reason distrust_reason(const SupervisorInputs& inputs);
+  bool trust_restored(const SupervisorInputs& inputs);
+
+  SupervisorConfig config_;
+  Mode mode_ = Mode::kStartup;
+  Mode resume_mode_ = Mode::kInsertion;  // where an unplanned hold returns to
+  Reason hold_reason_ = Reason::kNone;
+  std::uint32_t innovation_strikes_ = 0;
+  std::uint32_t mpc_cap_strikes_ = 0;
+  std::uint32_t trusted_cycles_ = 0;
+  std::uint32_t hold_cycles_ = 0;
+  std::uint64_t cycle_ = 0;
+  TransitionLog log_;
+};
+
+}  // namespace needle::control

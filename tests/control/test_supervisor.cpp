@@ -1,0 +1,182 @@
+// Supervisor state machine: transitions, reaction times in cycles, latching, log.
+#include <gtest/gtest.h>
+
+#include "firmware/control/supervisor.hpp"
+
+namespace needle::control {
+namespace {
+
+SupervisorInputs ready_inputs() {
+  SupervisorInputs in;
+  in.drives_enabled = true;
+  in.gp_window_filled = true;
+  return in;
+}
+
+// Runs the supervisor to the insertion phase.
+Supervisor in_insertion(const SupervisorConfig& config = SupervisorConfig{}) {
+  Supervisor s(config);
+  SupervisorInputs in = ready_inputs();
+  s.step(in);
+  in.approach_done = true;
+  s.step(in);
+  EXPECT_EQ(s.mode(), Mode::kInsertion);
+  return s;
+}
+
+TEST(Supervisor, StartupWaitsForDrivesTrackingAndWindow) {
+  Supervisor s;
+  SupervisorInputs in;
+  for (int i = 0; i < 10; ++i) {
+    const SupervisorOutputs out = s.step(in);
+    EXPECT_EQ(out.mode, Mode::kStartup);
+    EXPECT_FALSE(out.advance_path);
+    EXPECT_FALSE(out.follow_prediction);
+  }
+  in.drives_enabled = true;
+  EXPECT_EQ(s.step(in).mode, Mode::kStartup);  // GP window not filled yet
+  in.gp_window_filled = true;
+  in.tracking_age_cycles = 1000;               // tracking stale: still not ready
+  EXPECT_EQ(s.step(in).mode, Mode::kStartup);
+  in.tracking_age_cycles = 0;
+  EXPECT_EQ(s.step(in).mode, Mode::kApproach);
+  ASSERT_EQ(s.log().size(), 1);
+  EXPECT_EQ(s.log().at(0).reason, Reason::kReady);
+}
+
+TEST(Supervisor, NominalSequenceEndsInHoldFollowingTheTarget) {
+  Supervisor s = in_insertion();
+  SupervisorInputs in = ready_inputs();
+  SupervisorOutputs out = s.step(in);
+  EXPECT_TRUE(out.advance_path);
+  EXPECT_TRUE(out.follow_prediction);
+  in.insertion_done = true;
+  out = s.step(in);
+  EXPECT_EQ(out.mode, Mode::kHold);
+  EXPECT_EQ(s.hold_reason(), Reason::kInsertionComplete);
+  EXPECT_FALSE(out.advance_path);
+  EXPECT_TRUE(out.follow_prediction);
+  // A planned hold never times out into a retract.
+  for (int i = 0; i < 5000; ++i) out = s.step(in);
+  EXPECT_EQ(out.mode, Mode::kHold);
+}
+
+TEST(Supervisor, StaleTrackingHoldsStillAndResumesAfterTrustedData) {
+  const SupervisorConfig config;
+  Supervisor s = in_insertion(config);
+  SupervisorInputs in = ready_inputs();
+  std::uint32_t cycles_to_hold = 0;
+  for (std::uint32_t age = 1; age < 100; ++age) {
+    in.tracking_age_cycles = age;
+    const SupervisorOutputs out = s.step(in);
+    if (out.mode == Mode::kHold) {
+      cycles_to_hold = age;
+      EXPECT_FALSE(out.advance_path);
+      EXPECT_FALSE(out.follow_prediction);  // needle still
+      break;
+    }
+  }
+  EXPECT_EQ(cycles_to_hold, config.tracking_stale_cycles + 1);
+  EXPECT_EQ(s.hold_reason(), Reason::kTrackingStale);
+
+  in.tracking_age_cycles = 0;
+  std::uint32_t cycles_to_resume = 0;
+  for (std::uint32_t i = 1; i < 200; ++i) {
+    const SupervisorOutputs out = s.step(in);
+    if (out.mode == Mode::kInsertion) {
+      cycles_to_resume = i;
+      break;
+    }
+    EXPECT_FALSE(out.follow_prediction);
+  }
+  EXPECT_EQ(cycles_to_resume, config.resume_cycles);
+  EXPECT_EQ(s.log().at(s.log().size() - 1).reason, Reason::kTrustRestored);
+}
+
+TEST(Supervisor, SingleOutliersDoNotHoldConsecutiveOnesDo) {
+  const SupervisorConfig config;
+  Supervisor s = in_insertion(config);
+  SupervisorInputs in = ready_inputs();
+  in.new_tracker_sample = true;
+  for (int i = 0; i < 20; ++i) {
+    in.innovation = (i % 2 == 0) ? 10.0 : 0.5;  // alternating outliers
+    EXPECT_EQ(s.step(in).mode, Mode::kInsertion);
+  }
+  in.innovation = -10.0;
+  for (std::uint32_t i = 1; i < config.innovation_strikes; ++i) EXPECT_EQ(s.step(in).mode, Mode::kInsertion);
+  EXPECT_EQ(s.step(in).mode, Mode::kHold);
+  EXPECT_EQ(s.hold_reason(), Reason::kPredictionUntrusted);
+}
+
+TEST(Supervisor, FaultsStopAndLatch) {
+  const Reason expected[] = {Reason::kHeartbeatLost, Reason::kDriveEmergency, Reason::kBusOff,
+                             Reason::kJointLimit, Reason::kNonFiniteData};
+  for (const Reason reason : expected) {
+    Supervisor s = in_insertion();
+    SupervisorInputs in = ready_inputs();
+    in.heartbeat_lost = reason == Reason::kHeartbeatLost;
+    in.drive_emergency = reason == Reason::kDriveEmergency;
+    in.bus_off = reason == Reason::kBusOff;
+    in.joint_limit_violated = reason == Reason::kJointLimit;
+    in.non_finite_data = reason == Reason::kNonFiniteData;
+    SupervisorOutputs out = s.step(in);
+    EXPECT_EQ(out.mode, Mode::kFaultStop) << reason_name(reason);
+    EXPECT_FALSE(out.drives_enabled);
+    EXPECT_EQ(s.hold_reason(), reason);
+    out = s.step(ready_inputs());  // the cause has gone: still stopped
+    EXPECT_EQ(out.mode, Mode::kFaultStop);
+    EXPECT_FALSE(out.advance_path);
+  }
+}
+
+TEST(Supervisor, UnplannedHoldTooLongRetractsThenHolds) {
+  SupervisorConfig config;
+  config.max_hold_cycles = 50;
+  Supervisor s = in_insertion(config);
+  SupervisorInputs in = ready_inputs();
+  in.tracking_age_cycles = 1000;
+  int cycles = 0;
+  while (s.mode() != Mode::kRetract && cycles < 1000) {
+    s.step(in);
+    ++cycles;
+  }
+  ASSERT_EQ(s.mode(), Mode::kRetract);
+  EXPECT_EQ(cycles, 1 + 51);  // one cycle to hold, then max_hold_cycles + 1
+  const SupervisorOutputs out = s.step(in);
+  EXPECT_TRUE(out.reverse_path);
+  EXPECT_FALSE(out.follow_prediction);
+  in.retract_done = true;
+  EXPECT_EQ(s.step(in).mode, Mode::kHold);
+  EXPECT_EQ(s.hold_reason(), Reason::kRetractDone);
+}
+
+TEST(Supervisor, RepeatedIterationCapsHold) {
+  const SupervisorConfig config;
+  Supervisor s = in_insertion(config);
+  SupervisorInputs in = ready_inputs();
+  in.mpc_iteration_cap = true;
+  for (std::uint32_t i = 1; i < config.mpc_cap_strikes; ++i) EXPECT_EQ(s.step(in).mode, Mode::kInsertion);
+  EXPECT_EQ(s.step(in).mode, Mode::kHold);
+  EXPECT_EQ(s.hold_reason(), Reason::kMpcIterationCap);
+  // Holding on a solver cap keeps following the (trusted) prediction.
+  EXPECT_TRUE(s.step(in).follow_prediction);
+}
+
+TEST(Supervisor, TransitionLogKeepsTheNewestEntries) {
+  TransitionLog log;
+  for (std::uint64_t i = 0; i < 100; ++i) log.push(Transition{i, Mode::kHold, Mode::kInsertion, Reason::kNone});
+  EXPECT_EQ(log.size(), TransitionLog::kCapacity);
+  EXPECT_EQ(log.total, 100u);
+  EXPECT_EQ(log.at(0).cycle, 100u - TransitionLog::kCapacity);
+  EXPECT_EQ(log.at(TransitionLog::kCapacity - 1).cycle, 99u);
+}
+
+TEST(Supervisor, EveryModeAndReasonHasAName) {
+  for (int m = 0; m <= static_cast<int>(Mode::kFaultStop); ++m)
+    EXPECT_STRNE(mode_name(static_cast<Mode>(m)), "unknown");
+  for (int r = 0; r <= static_cast<int>(Reason::kMpcInfeasible); ++r)
+    EXPECT_STRNE(reason_name(static_cast<Reason>(r)), "unknown");
+}
+
+}  // namespace
+}  // namespace needle::control
