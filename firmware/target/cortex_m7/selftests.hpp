@@ -3,6 +3,11 @@
 // A module adds its function declaration here and its entry to NEEDLE_MODULE_SELFTESTS;
 // the definition lives in firmware/target/cortex_m7/selftest_<module>.cpp.
 
+bool selftest_robot();
+bool selftest_mpc();
+
 // clang-format off
-#define NEEDLE_MODULE_SELFTESTS
+#define NEEDLE_MODULE_SELFTESTS \
+    {"robot model", selftest_robot}, \
+    {"tracking MPC", selftest_mpc},
 // clang-format on

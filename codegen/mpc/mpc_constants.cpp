@@ -1,0 +1,225 @@
+#include "codegen/mpc/mpc_constants.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace needle::codegen::mpc {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+bool read_number(const nlohmann::json& j, const char* key, double& out, std::string& error) {
+  if (!j.contains(key) || !j[key].is_number()) {
+    error = std::string("missing or non-numeric field '") + key + "'";
+    return false;
+  }
+  out = j[key].get<double>();
+  if (!std::isfinite(out)) {
+    error = std::string("non-finite field '") + key + "'";
+    return false;
+  }
+  return true;
+}
+
+bool read_joint_array(const nlohmann::json& j, const char* key, std::array<double, kJoints>& out,
+                      std::string& error) {
+  if (!j.contains(key) || !j[key].is_array() || j[key].size() != kJoints) {
+    error = std::string("field '") + key + "' must be an array of 7 numbers";
+    return false;
+  }
+  for (int i = 0; i < kJoints; ++i) {
+    const auto& v = j[key][static_cast<std::size_t>(i)];
+    if (!v.is_number() || !std::isfinite(v.get<double>()) || v.get<double>() <= 0.0) {
+      error = std::string("field '") + key + "' must hold positive finite numbers";
+      return false;
+    }
+    out[static_cast<std::size_t>(i)] = v.get<double>();
+  }
+  return true;
+}
+
+std::string fmt(double v) {
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%.17g", v);
+  return buffer;
+}
+
+void emit_array(std::ostringstream& os, const char* name, const Eigen::MatrixXd& m, const char* comment) {
+  os << "// " << comment << "\n";
+  os << "inline constexpr double " << name << "[" << m.size() << "] = {";
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    os << "\n   ";
+    for (Eigen::Index c = 0; c < m.cols(); ++c) os << " " << fmt(m(r, c)) << ",";
+  }
+  os << "\n};\n\n";
+}
+
+}  // namespace
+
+bool parse_inputs(const std::string& json_text, ProblemInputs& out, std::string& error) {
+  const nlohmann::json j = nlohmann::json::parse(json_text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) {
+    error = "inputs are not a JSON object";
+    return false;
+  }
+  double n = 0, newton = 0, outer = 0;
+  std::array<double, kJoints> q_deg{}, qd_deg{};
+  if (!read_number(j, "Ts_s", out.sample_period_s, error) || !read_number(j, "N", n, error) ||
+      !read_number(j, "R", out.input_weight, error) ||
+      !read_joint_array(j, "q_max_deg", q_deg, error) ||
+      !read_joint_array(j, "qd_max_deg_per_s", qd_deg, error) ||
+      !read_joint_array(j, "qdd_max_rad_per_s2", out.qdd_max_rad_per_s2, error) ||
+      !read_number(j, "margin_q_rad", out.margin_q_rad, error) ||
+      !read_number(j, "margin_qd_rad_per_s", out.margin_qd_rad_per_s, error) ||
+      !read_number(j, "margin_qdd_rad_per_s2", out.margin_qdd_rad_per_s2, error) ||
+      !read_number(j, "penalty_conditioning", out.penalty_conditioning, error) ||
+      !read_number(j, "max_newton_iterations", newton, error) ||
+      !read_number(j, "max_outer_iterations", outer, error) ||
+      !read_number(j, "primal_tolerance", out.primal_tolerance, error) ||
+      !read_number(j, "stationarity_tolerance", out.stationarity_tolerance, error))
+    return false;
+  for (const char* key : {"Q", "Qf"}) {
+    if (!j.contains(key) || !j[key].is_array() || j[key].size() != 2 || !j[key][0].is_number() ||
+        !j[key][1].is_number()) {
+      error = std::string("field '") + key + "' must be [position weight, velocity weight]";
+      return false;
+    }
+  }
+  out.q_weight = j["Q"][0].get<double>();
+  out.qd_weight = j["Q"][1].get<double>();
+  out.q_terminal_weight = j["Qf"][0].get<double>();
+  out.qd_terminal_weight = j["Qf"][1].get<double>();
+  out.horizon = static_cast<int>(n);
+  out.max_newton_iterations = static_cast<int>(newton);
+  out.max_outer_iterations = static_cast<int>(outer);
+  for (int i = 0; i < kJoints; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    out.q_max_rad[k] = q_deg[k] * kPi / 180.0 - out.margin_q_rad;
+    out.qd_max_rad_per_s[k] = qd_deg[k] * kPi / 180.0 - out.margin_qd_rad_per_s;
+    out.qdd_max_rad_per_s2[k] -= out.margin_qdd_rad_per_s2;
+    if (out.q_max_rad[k] <= 0 || out.qd_max_rad_per_s[k] <= 0 || out.qdd_max_rad_per_s2[k] <= 0) {
+      error = "a margin leaves a non-positive limit";
+      return false;
+    }
+  }
+  if (!(out.sample_period_s > 0) || out.horizon < 2 || out.horizon > 200 || n != out.horizon) {
+    error = "Ts must be > 0 and N an integer in [2, 200]";
+    return false;
+  }
+  if (!(out.q_weight >= 0 && out.qd_weight >= 0 && out.input_weight > 0 && out.q_terminal_weight >= 0 &&
+        out.qd_terminal_weight >= 0)) {
+    error = "weights must be >= 0 and R > 0 (strict convexity)";
+    return false;
+  }
+  if (!(out.margin_q_rad >= 0 && out.margin_qd_rad_per_s >= 0 && out.margin_qdd_rad_per_s2 >= 0)) {
+    error = "margins must be >= 0";
+    return false;
+  }
+  if (!(out.penalty_conditioning > 0) || out.max_newton_iterations < 1 || out.max_outer_iterations < 1 ||
+      !(out.primal_tolerance > 0) || !(out.stationarity_tolerance > 0)) {
+    error = "penalty, iteration caps and tolerances must be positive";
+    return false;
+  }
+  return true;
+}
+
+std::uint64_t fnv1a64(const std::string& bytes) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (const char ch : bytes) {
+    h ^= static_cast<unsigned char>(ch);
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+CondensedConstants condense(const ProblemInputs& in) {
+  CondensedConstants c;
+  const int n = in.horizon;
+  const double ts = in.sample_period_s;
+  c.n = n;
+  c.gamma_q = Eigen::MatrixXd::Zero(n, n);
+  c.gamma_v = Eigen::MatrixXd::Zero(n, n);
+  // x_{k+1} = A^{k+1} x_0 + sum_{i<=k} A^{k-i} B u_i with A^m B = (Ts^2 (m + 1/2), Ts).
+  for (int k = 0; k < n; ++k)
+    for (int i = 0; i <= k; ++i) {
+      c.gamma_q(k, i) = ts * ts * (static_cast<double>(k - i) + 0.5);
+      c.gamma_v(k, i) = ts;
+    }
+  c.weight_q = Eigen::VectorXd::Constant(n, in.q_weight);
+  c.weight_qd = Eigen::VectorXd::Constant(n, in.qd_weight);
+  c.weight_q(n - 1) = in.q_terminal_weight;  // x_N carries Qf only
+  c.weight_qd(n - 1) = in.qd_terminal_weight;
+  c.hessian = 2.0 * (c.gamma_q.transpose() * c.weight_q.asDiagonal() * c.gamma_q +
+                     c.gamma_v.transpose() * c.weight_qd.asDiagonal() * c.gamma_v +
+                     in.input_weight * Eigen::MatrixXd::Identity(n, n));
+  c.hessian = 0.5 * (c.hessian + c.hessian.transpose()).eval();
+  c.hessian_inverse = c.hessian.ldlt().solve(Eigen::MatrixXd::Identity(n, n));
+  c.hessian_inverse = 0.5 * (c.hessian_inverse + c.hessian_inverse.transpose()).eval();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(c.hessian);
+  c.strong_convexity = eig.eigenvalues()(0);
+  c.lipschitz = eig.eigenvalues()(n - 1);
+  // Penalty per state row: rho_i (s_i' H^-1 s_i) = penalty_conditioning, so one multiplier update
+  // contracts that row's dual error by ~1/(1+penalty_conditioning) (exact inner solves).
+  c.penalty.resize(2 * n);
+  for (int k = 0; k < n; ++k) {
+    const Eigen::VectorXd sq = c.gamma_q.row(k).transpose(), sv = c.gamma_v.row(k).transpose();
+    c.penalty(2 * k) = in.penalty_conditioning / sq.dot(c.hessian_inverse * sq);
+    c.penalty(2 * k + 1) = in.penalty_conditioning / sv.dot(c.hessian_inverse * sv);
+  }
+  // FGM (constant step 1/L, momentum (sqrt(kappa)-1)/(sqrt(kappa)+1)): V_k - V* <= (V_0 - V* +
+  // mu/2 |U0-U*|^2)(1 - 1/sqrt(kappa))^k <= L D^2 (1 - 1/sqrt(kappa))^k, D = box diameter.
+  const double kappa = c.lipschitz / c.strong_convexity;
+  c.fgm_certified_iterations_1e6 =
+      static_cast<int>(std::ceil(std::log(1e6) / -std::log(1.0 - 1.0 / std::sqrt(kappa))));
+  return c;
+}
+
+std::string render_header(const ProblemInputs& in, const CondensedConstants& c, std::uint64_t inputs_hash) {
+  std::ostringstream os;
+  char hash_text[24];
+  std::snprintf(hash_text, sizeof hash_text, "%016llx", static_cast<unsigned long long>(inputs_hash));
+  os << "// GENERATED - DO NOT EDIT.\n"
+     << "// Made by codegen/mpc (needle_mpc_codegen) from codegen/mpc/mpc_problem.json;\n"
+     << "// the build regenerates it when the inputs or the generator change.\n"
+     << "// inputs hash (FNV-1a 64 of inputs file + generator version): " << hash_text << "\n"
+     << "#pragma once\n#include <cstdint>\n\nnamespace needle::mpc::generated {\n\n"
+     << "inline constexpr std::uint64_t kInputsHash = 0x" << hash_text << "ULL;\n"
+     << "inline constexpr int kHorizon = " << c.n << ";\n"
+     << "inline constexpr int kJoints = " << kJoints << ";\n"
+     << "inline constexpr double kSamplePeriod_s = " << fmt(in.sample_period_s) << ";\n"
+     << "inline constexpr double kStageWeightQ = " << fmt(in.q_weight) << ";\n"
+     << "inline constexpr double kStageWeightQd = " << fmt(in.qd_weight) << ";\n"
+     << "inline constexpr double kInputWeight = " << fmt(in.input_weight) << ";\n"
+     << "inline constexpr int kMaxNewtonIterations = " << in.max_newton_iterations << ";\n"
+     << "inline constexpr int kMaxOuterIterations = " << in.max_outer_iterations << ";\n"
+     << "inline constexpr double kPrimalTolerance = " << fmt(in.primal_tolerance) << ";  // rad, rad/s\n"
+     << "inline constexpr double kStationarityTolerance = " << fmt(in.stationarity_tolerance)
+     << ";  // relative to max(1, |f|_inf)\n"
+     << "inline constexpr double kHessianLipschitz = " << fmt(c.lipschitz) << ";\n"
+     << "inline constexpr double kHessianStrongConvexity = " << fmt(c.strong_convexity) << ";\n"
+     << "inline constexpr int kFgmCertifiedIterations1e6 = " << c.fgm_certified_iterations_1e6
+     << ";  // for comparison only\n\n";
+  Eigen::MatrixXd q_max(1, kJoints), qd_max(1, kJoints), qdd_max(1, kJoints);
+  for (int j = 0; j < kJoints; ++j) {
+    q_max(0, j) = in.q_max_rad[static_cast<std::size_t>(j)];
+    qd_max(0, j) = in.qd_max_rad_per_s[static_cast<std::size_t>(j)];
+    qdd_max(0, j) = in.qdd_max_rad_per_s2[static_cast<std::size_t>(j)];
+  }
+  emit_array(os, "kPositionLimit_rad", q_max, "|q| limits per joint, margin applied");
+  emit_array(os, "kVelocityLimit_rad_per_s", qd_max, "|qd| limits per joint, margin applied");
+  emit_array(os, "kAccelerationLimit_rad_per_s2", qdd_max, "|u| limits per joint, margin applied");
+  emit_array(os, "kWeightQ", c.weight_q.transpose(), "weights of q_1..q_N (Q, Qf at N)");
+  emit_array(os, "kWeightQd", c.weight_qd.transpose(), "weights of qd_1..qd_N (Q, Qf at N)");
+  emit_array(os, "kGammaQ", c.gamma_q, "row-major N x N: q_{k+1} depends on u_0..u_k");
+  emit_array(os, "kGammaV", c.gamma_v, "row-major N x N: qd_{k+1} depends on u_0..u_k");
+  emit_array(os, "kHessian", c.hessian, "row-major N x N condensed Hessian H");
+  emit_array(os, "kHessianInverse", c.hessian_inverse, "row-major N x N, H^-1 (unconstrained optimum)");
+  emit_array(os, "kPenalty", c.penalty.transpose(), "augmented-Lagrangian penalty per state row (q_1, qd_1, ...)");
+  os << "}  // namespace needle::mpc::generated\n";
+  return os.str();
+}
+
+}  // namespace needle::codegen::mpc

@@ -1,0 +1,55 @@
+#pragma once
+// Offline computation of every constant the firmware's tracking MPC uses (host tool).
+// Per joint: double integrator x = (q, qd), u = qdd, ZOH with period Ts, horizon N, condensed
+// in the inputs U = (u_0..u_{N-1}); V(U) = 0.5 U'HU + f'U + c (see firmware/mpc/joint_qp.hpp).
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <string>
+
+namespace needle::codegen::mpc {
+
+inline constexpr int kJoints = 7;
+
+// The inputs file (codegen/mpc/mpc_problem.json), parsed and validated.
+struct ProblemInputs {
+  double sample_period_s = 0.0;
+  int horizon = 0;
+  double q_weight = 0.0, qd_weight = 0.0;                    // Q = diag(q_weight, qd_weight)
+  double input_weight = 0.0;                                 // R
+  double q_terminal_weight = 0.0, qd_terminal_weight = 0.0;  // Qf
+  std::array<double, kJoints> q_max_rad{}, qd_max_rad_per_s{}, qdd_max_rad_per_s2{};
+  double margin_q_rad = 0.0, margin_qd_rad_per_s = 0.0, margin_qdd_rad_per_s2 = 0.0;
+  double penalty_conditioning = 0.0;  // rho_i * (s_i' H^-1 s_i): outer-loop contraction ~ 1/(1+this)
+  int max_newton_iterations = 0;
+  int max_outer_iterations = 0;
+  double primal_tolerance = 0.0;
+  double stationarity_tolerance = 0.0;
+};
+
+// Parses and validates the JSON text; returns false with a message on bad input.
+bool parse_inputs(const std::string& json_text, ProblemInputs& out, std::string& error);
+
+// FNV-1a 64-bit hash of a byte string (the inputs file + the generator version).
+std::uint64_t fnv1a64(const std::string& bytes);
+
+struct CondensedConstants {
+  int n = 0;                        // horizon N
+  Eigen::MatrixXd gamma_q, gamma_v; // N x N: q_{k+1}, qd_{k+1} = free response + Gamma(k,:) U
+  Eigen::VectorXd weight_q, weight_qd;  // N: weights of the predicted x_1..x_N (Q up to N-1, Qf at N)
+  Eigen::MatrixXd hessian;          // H = 2 (Gq'Wq Gq + Gv'Wv Gv + R I)
+  Eigen::MatrixXd hessian_inverse;
+  Eigen::VectorXd penalty;          // 2N, rows interleaved (q_1, qd_1, ..., q_N, qd_N)
+  double lipschitz = 0.0;           // lambda_max(H)
+  double strong_convexity = 0.0;    // lambda_min(H)
+  // Fast-gradient certificate (Richter et al.): iterations so that a cold start anywhere in the
+  // input box reaches V - V* <= eps_rel * (L D^2 / 2), for comparison with the chosen solver.
+  int fgm_certified_iterations_1e6 = 0;
+};
+
+CondensedConstants condense(const ProblemInputs& in);
+
+// Renders the generated header (constexpr tables, GENERATED - DO NOT EDIT, inputs hash).
+std::string render_header(const ProblemInputs& in, const CondensedConstants& c, std::uint64_t inputs_hash);
+
+}  // namespace needle::codegen::mpc

@@ -1,0 +1,464 @@
+#include "firmware/mpc/joint_qp.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Householder>
+#include <Eigen/QR>
+#include <cmath>
+
+namespace needle::mpc {
+namespace {
+
+namespace gen = generated;
+constexpr int kN = kHorizon;
+constexpr double kTs = gen::kSamplePeriod_s;
+constexpr double kHalfTs2 = 0.5 * kTs * kTs;
+constexpr double kArmijo = 1e-4;
+
+// Active-set solves work on subsets of the N inputs: sizes bounded at compile time, no heap.
+using MaxMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kN, kN>;
+using MaxVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kN, 1>;
+
+double clamp(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+// s - s0 = S U by simulating the double integrator from rest: O(N) instead of a matrix product.
+void forced_rows(const HorizonInputs& u, HorizonRows& rows) {
+  double q = 0.0, qd = 0.0;
+  for (int k = 0; k < kN; ++k) {
+    q += kTs * qd + kHalfTs2 * u(k);
+    qd += kTs * u(k);
+    rows(2 * k) = q;
+    rows(2 * k + 1) = qd;
+  }
+}
+
+// g = S' a by the adjoint (backward) recursion of forced_rows.
+void adjoint_rows(const HorizonRows& a, HorizonInputs& g) {
+  double sum_q = 0.0, moment_q = 0.0, sum_qd = 0.0;
+  for (int i = kN - 1; i >= 0; --i) {
+    moment_q += sum_q;  // sum_{k>i} a_q(k) (k - i)
+    sum_q += a(2 * i);
+    sum_qd += a(2 * i + 1);
+    g(i) = kTs * kTs * (moment_q + 0.5 * sum_q) + kTs * sum_qd;
+  }
+}
+
+// Row i of S (q rows use Gamma_q, qd rows Gamma_v); only entries 0..k are non-zero.
+double row_entry(int row, int input) {
+  const int k = row / 2;
+  if (input > k) return 0.0;
+  return (row % 2 == 0) ? gen::kGammaQ[k * kN + input] : gen::kGammaV[k * kN + input];
+}
+
+// Augmented Lagrangian of the state rows at U: value (without constants), gradient, rows.
+struct AlPoint {
+  HorizonInputs u;
+  HorizonRows rows;       // s(U)
+  HorizonRows excess;     // z - Pi(z), z = s + y / rho
+  HorizonInputs gradient;
+  double value = 0.0;
+};
+
+void evaluate(const JointProblem& p, const HorizonRows& y, const HorizonInputs& u, AlPoint& pt) {
+  pt.u = u;
+  forced_rows(u, pt.rows);
+  pt.rows += p.free_response;
+  HorizonRows a;
+  double value = 0.0;
+  for (int i = 0; i < kStateRows; ++i) {
+    const double e = pt.rows(i) - p.reference(i);
+    const double rho = gen::kPenalty[i];
+    const double z = pt.rows(i) + y(i) / rho;
+    const double excess = z - clamp(z, -p.row_limit(i), p.row_limit(i));
+    pt.excess(i) = excess;
+    value += p.row_weight(i) * e * e + 0.5 * rho * excess * excess;
+    a(i) = 2.0 * p.row_weight(i) * e + rho * excess;
+  }
+  adjoint_rows(a, pt.gradient);
+  for (int k = 0; k < kN; ++k) {
+    const double eu = u(k) - p.input_reference(k);
+    value += gen::kInputWeight * eu * eu;
+    pt.gradient(k) += 2.0 * gen::kInputWeight * eu;
+  }
+  pt.value = value;
+}
+
+// max |projected gradient| over the input box.
+double projected_gradient_norm(const HorizonInputs& u, const HorizonInputs& g, double a) {
+  double worst = 0.0;
+  for (int k = 0; k < kN; ++k) {
+    double pg = g(k);
+    if (u(k) >= a && pg < 0.0) pg = 0.0;   // at the upper bound, g <= 0 is optimal
+    if (u(k) <= -a && pg > 0.0) pg = 0.0;  // at the lower bound, g >= 0 is optimal
+    worst = std::fmax(worst, std::fabs(pg));
+  }
+  return worst;
+}
+
+double max_row_violation(const HorizonRows& rows, const HorizonRows& limit) {
+  double worst = 0.0;
+  for (int i = 0; i < kStateRows; ++i) worst = std::fmax(worst, std::fabs(rows(i)) - limit(i));
+  return worst;
+}
+
+// In-place Cholesky of the leading n x n block (lower triangle) and solve; false if not SPD.
+bool cholesky_solve(double (&m)[kN][kN], int n, double (&rhs)[kN]) {
+  for (int j = 0; j < n; ++j) {
+    double d = m[j][j];
+    for (int k = 0; k < j; ++k) d -= m[j][k] * m[j][k];
+    if (!(d > 0.0)) return false;
+    d = std::sqrt(d);
+    m[j][j] = d;
+    for (int i = j + 1; i < n; ++i) {
+      double s = m[i][j];
+      for (int k = 0; k < j; ++k) s -= m[i][k] * m[j][k];
+      m[i][j] = s / d;
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    double s = rhs[i];
+    for (int k = 0; k < i; ++k) s -= m[i][k] * rhs[k];
+    rhs[i] = s / m[i][i];
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    double s = rhs[i];
+    for (int k = i + 1; k < n; ++k) s -= m[k][i] * rhs[k];
+    rhs[i] = s / m[i][i];
+  }
+  return true;
+}
+
+HorizonInputs project_box(const HorizonInputs& u, double a) { return u.cwiseMax(-a).cwiseMin(a); }
+
+// One projected Newton step on the augmented Lagrangian; false if no descent was possible.
+bool projected_newton_step(const JointProblem& p, const HorizonRows& y, AlPoint& pt, AlPoint& trial) {
+  const double a = p.input_limit;
+  // Bounds that are (almost) active with the gradient pushing outwards stay fixed.
+  double width = 0.0;
+  for (int k = 0; k < kN; ++k)
+    width = std::fmax(width, std::fabs(pt.u(k) - clamp(pt.u(k) - pt.gradient(k) / gen::kHessianLipschitz, -a, a)));
+  const double epsilon = std::fmin(0.01 * a, width);
+  bool fixed[kN];
+  for (int k = 0; k < kN; ++k)
+    fixed[k] = (pt.u(k) >= a - epsilon && pt.gradient(k) < 0.0) || (pt.u(k) <= -a + epsilon && pt.gradient(k) > 0.0);
+  HorizonInputs direction;
+  double t_max = 1.0;
+  // A free input sitting on its bound whose Newton step points outwards blocks the ray: fix it
+  // and recompute (at most N times).
+  for (int attempt = 0; attempt <= kN; ++attempt) {
+    int free_index[kN];
+    int n_free = 0;
+    for (int k = 0; k < kN; ++k)
+      if (!fixed[k]) free_index[n_free++] = k;
+    // Face Hessian of the current piece: H + sum over penalised rows of rho_i s_i s_i'.
+    double m[kN][kN];
+    double step[kN];
+    for (int r = 0; r < n_free; ++r) {
+      for (int c = 0; c <= r; ++c) m[r][c] = gen::kHessian[free_index[r] * kN + free_index[c]];
+      step[r] = -pt.gradient(free_index[r]);
+    }
+    for (int i = 0; i < kStateRows; ++i) {
+      if (pt.excess(i) == 0.0) continue;
+      const double rho = gen::kPenalty[i];
+      double s_free[kN];
+      for (int r = 0; r < n_free; ++r) s_free[r] = row_entry(i, free_index[r]);
+      for (int r = 0; r < n_free; ++r) {
+        if (s_free[r] == 0.0) continue;
+        const double rs = rho * s_free[r];
+        for (int c = 0; c <= r; ++c) m[r][c] += rs * s_free[c];
+      }
+    }
+    if (n_free > 0 && !cholesky_solve(m, n_free, step)) return false;
+    direction.setZero();
+    for (int r = 0; r < n_free; ++r) direction(free_index[r]) = step[r];
+    if (attempt == 0) {
+      // The full projected step (with the fixed inputs pushed along -g) changes many bounds at
+      // once; keep it if it decreases phi enough (Armijo along the projection arc).
+      HorizonInputs full = direction;
+      for (int k = 0; k < kN; ++k)
+        if (fixed[k]) full(k) = -pt.gradient(k) / gen::kHessianLipschitz;
+      evaluate(p, y, project_box(pt.u + full, a), trial);
+      const double slack = 1e-14 * (std::fabs(pt.value) + 1.0);
+      if (trial.value <= pt.value + kArmijo * pt.gradient.dot(trial.u - pt.u) + slack) {
+        pt = trial;
+        return true;
+      }
+    }
+    t_max = 1.0;
+    bool blocked = false;
+    for (int k = 0; k < kN; ++k) {
+      double tk = 1.0;
+      if (direction(k) > 0.0) tk = (a - pt.u(k)) / direction(k);
+      if (direction(k) < 0.0) tk = (-a - pt.u(k)) / direction(k);
+      if (tk <= 1e-14) {
+        fixed[k] = true;
+        blocked = true;
+      }
+      t_max = std::fmin(t_max, tk);
+    }
+    if (!blocked) break;
+  }
+  if (!(t_max > 0.0)) return false;
+  // Exact minimiser along the ray inside the box: phi is a convex piecewise quadratic along it,
+  // so bisection on its monotone derivative.
+  HorizonRows sd;
+  forced_rows(direction, sd);
+  const double slope0 = pt.gradient.dot(direction);
+  if (!(slope0 < 0.0)) return false;
+  double curvature_v = 2.0 * gen::kInputWeight * direction.squaredNorm();  // d'Hd of V alone
+  for (int i = 0; i < kStateRows; ++i) curvature_v += 2.0 * p.row_weight(i) * sd(i) * sd(i);
+  auto slope = [&](double t) {
+    // phi'(t) = d'grad V(U) + t d'Hd + sum_i rho_i (excess_i(t) - excess_i(0)) sd_i + slope of
+    // the penalty at 0 (already inside slope0).
+    double v = slope0 + t * curvature_v;
+    for (int i = 0; i < kStateRows; ++i) {
+      if (sd(i) == 0.0) continue;
+      const double rho = gen::kPenalty[i];
+      const double z = pt.rows(i) + y(i) / rho + t * sd(i);
+      const double excess = z - clamp(z, -p.row_limit(i), p.row_limit(i));
+      v += rho * (excess - pt.excess(i)) * sd(i);
+    }
+    return v;
+  };
+  double lo = 0.0, hi = t_max;
+  if (slope(hi) > 0.0) {
+    for (int it = 0; it < 60 && hi - lo > 1e-15 * t_max; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (slope(mid) > 0.0 ? hi : lo) = mid;
+    }
+  } else {
+    lo = hi;
+  }
+  if (!(lo > 0.0)) return false;
+  evaluate(p, y, project_box(pt.u + lo * direction, a), trial);
+  if (!(trial.value <= pt.value + 1e-14 * (std::fabs(pt.value) + 1.0))) return false;
+  pt = trial;
+  return true;
+}
+
+
+// Exact solve on the active set the augmented Lagrangian has identified (bounds at the box,
+// rows with a non-zero multiplier estimate as equalities), accepted only if it passes the KKT
+// test: box and rows feasible, multipliers of the right sign, projected Lagrangian gradient small.
+//
+// Null-space method on the free inputs F with the m active rows A (m <= |F|): QR of A' = Q R,
+// u_F = Q (y1, y2) with R' y1 = t (the rows' targets) and (Q'H_FF Q)_22 y2 = (Q'r)_2 - (Q'H_FF Q)_21 y1,
+// then R lambda = Q1'(r - H_FF u_F). The position rows near the end of the horizon are nearly
+// dependent (q_k and q_{k+1} differ by Ts qd_k); a range-space (Schur complement A H^-1 A')
+// solve squares their condition number and returned multipliers of the wrong sign and size.
+bool polish_active_set(const JointProblem& p, const HorizonInputs& linear, const AlPoint& pt,
+                       double tolerance, AlPoint& result, HorizonRows& y_out) {
+  const double a = p.input_limit;
+  int free_index[kN], row_index[kStateRows];
+  int n_free = 0, n_rows = 0;
+  for (int k = 0; k < kN; ++k)
+    if (std::fabs(pt.u(k)) < a) free_index[n_free++] = k;
+  for (int i = 0; i < kStateRows; ++i)
+    if (pt.excess(i) != 0.0) row_index[n_rows++] = i;
+  if (n_rows > n_free) return false;  // more equalities than unknowns: not a regular vertex
+  HorizonInputs u = pt.u;
+  for (int r = 0; r < n_free; ++r) u(free_index[r]) = 0.0;
+  HorizonRows rows0;  // rows with the free inputs at zero
+  forced_rows(u, rows0);
+  rows0 += p.free_response;
+  const Eigen::Map<const Eigen::Matrix<double, kN, kN, Eigen::RowMajor>> hessian(gen::kHessian);
+  const HorizonInputs hu = hessian * u;
+  MaxVector rhs(n_free);  // r = -(f + H u_fixed)_F: stationarity H_FF u_F - r + A' lambda = 0
+  MaxMatrix h_ff(n_free, n_free);
+  for (int r = 0; r < n_free; ++r) {
+    rhs(r) = -(linear(free_index[r]) + hu(free_index[r]));
+    for (int c = 0; c < n_free; ++c) h_ff(r, c) = gen::kHessian[free_index[r] * kN + free_index[c]];
+  }
+  MaxVector u_free(n_free);
+  MaxVector lambda(n_rows);
+  if (n_rows == 0) {
+    const Eigen::LLT<MaxMatrix> llt(h_ff);
+    if (llt.info() != Eigen::Success) return false;
+    u_free = llt.solve(rhs);
+  } else {
+    MaxMatrix a_t(n_free, n_rows);
+    MaxVector target(n_rows);
+    for (int c = 0; c < n_rows; ++c) {
+      const int i = row_index[c];
+      target(c) = (pt.excess(i) > 0.0 ? p.row_limit(i) : -p.row_limit(i)) - rows0(i);
+      for (int r = 0; r < n_free; ++r) a_t(r, c) = row_entry(i, free_index[r]);
+    }
+    const Eigen::HouseholderQR<MaxMatrix> qr(a_t);
+    const auto r_factor = qr.matrixQR().topLeftCorner(n_rows, n_rows).triangularView<Eigen::Upper>();
+    double r_max = 0.0, r_min = INFINITY;
+    for (int c = 0; c < n_rows; ++c) {
+      r_max = std::fmax(r_max, std::fabs(qr.matrixQR()(c, c)));
+      r_min = std::fmin(r_min, std::fabs(qr.matrixQR()(c, c)));
+    }
+    if (!(r_min > 1e-13 * r_max)) return false;  // dependent rows: not a regular vertex
+    MaxVector v(n_free);  // u_F in Q coordinates
+    v.head(n_rows) = r_factor.transpose().solve(target);
+    MaxMatrix qhq = h_ff;  // Q' H_FF Q
+    qhq.applyOnTheLeft(qr.householderQ().adjoint());
+    qhq.applyOnTheRight(qr.householderQ());
+    MaxVector q_rhs = rhs;
+    q_rhs.applyOnTheLeft(qr.householderQ().adjoint());
+    const int n_null = n_free - n_rows;
+    if (n_null > 0) {
+      const MaxMatrix reduced = qhq.bottomRightCorner(n_null, n_null);
+      const Eigen::LLT<MaxMatrix> llt(reduced);
+      if (llt.info() != Eigen::Success) return false;
+      const MaxVector reduced_rhs = q_rhs.tail(n_null) - qhq.bottomLeftCorner(n_null, n_rows) * v.head(n_rows);
+      v.tail(n_null) = llt.solve(reduced_rhs);
+    }
+    const MaxVector residual = q_rhs.head(n_rows) - qhq.topRows(n_rows) * v;
+    lambda = r_factor.solve(residual);
+    u_free = v;
+    u_free.applyOnTheLeft(qr.householderQ());
+  }
+  for (int r = 0; r < n_free; ++r) {
+    if (!(std::fabs(u_free(r)) <= a)) return false;
+    u(free_index[r]) = u_free(r);
+  }
+  HorizonRows y = HorizonRows::Zero();
+  for (int c = 0; c < n_rows; ++c) {
+    const int i = row_index[c];
+    if (lambda(c) * (pt.excess(i) > 0.0 ? 1.0 : -1.0) < 0.0) return false;  // wrong-sign multiplier
+    y(i) = lambda(c);
+  }
+  // KKT test: feasibility of all rows, sign of the reduced gradient on the fixed bounds.
+  evaluate(p, HorizonRows::Zero(), u, result);  // result.gradient = grad V (zero multipliers)
+  if (max_row_violation(result.rows, p.row_limit) > gen::kPrimalTolerance) return false;
+  HorizonInputs lagrangian_gradient;
+  adjoint_rows(y, lagrangian_gradient);
+  lagrangian_gradient += result.gradient;
+  if (projected_gradient_norm(u, lagrangian_gradient, a) > tolerance) return false;
+  y_out = y;
+  return true;
+}
+
+}  // namespace
+
+JointProblem build_joint_problem(int joint, double q0_rad, double qd0_rad_per_s, const HorizonPoints& q_ref,
+                                 const HorizonPoints& qd_ref, const HorizonInputs& u_ref) {
+  JointProblem p;
+  const double q_max = gen::kPositionLimit_rad[joint];
+  const double qd_max = gen::kVelocityLimit_rad_per_s[joint];
+  p.input_limit = gen::kAccelerationLimit_rad_per_s2[joint];
+  p.input_reference = u_ref;
+  const double eq0 = q0_rad - q_ref(0), eqd0 = qd0_rad_per_s - qd_ref(0);
+  p.constant = gen::kStageWeightQ * eq0 * eq0 + gen::kStageWeightQd * eqd0 * eqd0;
+  // Maximal braking to rest: if even this leaves a state limit, the limits are infeasible from x_0.
+  double q_brake = q0_rad, qd_brake = qd0_rad_per_s;
+  for (int k = 0; k < kN; ++k) {
+    p.free_response(2 * k) = q0_rad + (k + 1) * kTs * qd0_rad_per_s;
+    p.free_response(2 * k + 1) = qd0_rad_per_s;
+    p.reference(2 * k) = q_ref(k + 1);
+    p.reference(2 * k + 1) = qd_ref(k + 1);
+    p.row_weight(2 * k) = gen::kWeightQ[k];
+    p.row_weight(2 * k + 1) = gen::kWeightQd[k];
+    // Holding the position (u = -2 qd / Ts, velocity reverses) gives the smallest excursion.
+    const double u_brake = clamp(-2.0 * qd_brake / kTs, -p.input_limit, p.input_limit);
+    q_brake += kTs * qd_brake + kHalfTs2 * u_brake;
+    qd_brake += kTs * u_brake;
+    p.row_limit(2 * k) = std::fmax(q_max, std::fabs(q_brake));
+    p.row_limit(2 * k + 1) = std::fmax(qd_max, std::fabs(qd_brake));
+    p.softened = p.softened || std::fabs(q_brake) > q_max + gen::kPrimalTolerance ||
+                 std::fabs(qd_brake) > qd_max + gen::kPrimalTolerance;
+  }
+  return p;
+}
+
+double joint_objective(const JointProblem& p, const HorizonInputs& u) {
+  HorizonRows rows;
+  forced_rows(u, rows);
+  rows += p.free_response;
+  double v = p.constant;
+  for (int i = 0; i < kStateRows; ++i) v += p.row_weight(i) * (rows(i) - p.reference(i)) * (rows(i) - p.reference(i));
+  for (int k = 0; k < kN; ++k) v += gen::kInputWeight * (u(k) - p.input_reference(k)) * (u(k) - p.input_reference(k));
+  return v;
+}
+
+void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolution& out) {
+  const double a = p.input_limit;
+  AlPoint pt, trial;
+  HorizonRows y = HorizonRows::Zero();
+  // Gradient of V at U = 0 is the QP's linear term f; it scales the stationarity tolerance.
+  evaluate(p, y, HorizonInputs::Zero(), pt);
+  const HorizonInputs linear = pt.gradient;  // f of 0.5 U'HU + f'U
+  const double tolerance = gen::kStationarityTolerance * std::fmax(1.0, linear.cwiseAbs().maxCoeff());
+  const Eigen::Map<const Eigen::Matrix<double, kN, kN, Eigen::RowMajor>> h_inverse(gen::kHessianInverse);
+  const HorizonInputs unconstrained = -(h_inverse * pt.gradient);
+  out.newton_iterations = 0;
+  out.outer_iterations = 0;
+
+  // 1. The unconstrained optimum, if it meets every limit, is the exact solution.
+  if (unconstrained.cwiseAbs().maxCoeff() <= a) {
+    evaluate(p, y, unconstrained, pt);
+    if (max_row_violation(pt.rows, p.row_limit) <= 0.0) {
+      out.inputs = unconstrained;
+      out.multipliers.setZero();
+      out.primal_residual = 0.0;
+      out.stationarity_residual = projected_gradient_norm(pt.u, pt.gradient, a) / tolerance *
+                                  gen::kStationarityTolerance;
+      out.objective = joint_objective(p, unconstrained);
+      out.status = p.softened ? SolveStatus::kStateConstraintsSoftened : SolveStatus::kConverged;
+      return;
+    }
+  }
+
+  // 2. Augmented Lagrangian on the state rows, projected Newton on the input box.
+  if (warm.valid) y = warm.multipliers;
+  evaluate(p, y, project_box(unconstrained, a), pt);
+  if (warm.valid) {
+    evaluate(p, y, project_box(warm.inputs, a), trial);
+    if (trial.value < pt.value) pt = trial;
+  }
+  bool converged = false;
+  double primal = 0.0, stationarity = 0.0;
+  for (int outer = 0; outer < gen::kMaxOuterIterations && !converged; ++outer) {
+    bool inner_done = false;
+    while (out.newton_iterations < gen::kMaxNewtonIterations) {
+      stationarity = projected_gradient_norm(pt.u, pt.gradient, a);
+      if (stationarity <= tolerance) {
+        inner_done = true;
+        break;
+      }
+      ++out.newton_iterations;
+      if (!projected_newton_step(p, y, pt, trial)) break;
+    }
+    // Residual of primal feasibility and complementarity together: s - Pi(s + y/rho) = 0 iff
+    // s is feasible and y is a valid multiplier for it (y != 0 only on a row at its limit).
+    const HorizonRows y_old = y;
+    primal = 0.0;
+    for (int i = 0; i < kStateRows; ++i) {
+      const double z = pt.rows(i) + y_old(i) / gen::kPenalty[i];
+      primal = std::fmax(primal, std::fabs(pt.rows(i) - clamp(z, -p.row_limit(i), p.row_limit(i))));
+    }
+    // Multiplier update y <- rho (z - Pi(z)); the gradient at pt is then the Lagrangian's.
+    y = (pt.excess.array() * Eigen::Map<const HorizonRows>(gen::kPenalty).array()).matrix();
+    ++out.outer_iterations;
+    converged = inner_done && primal <= gen::kPrimalTolerance;
+    if (!converged && polish_active_set(p, linear, pt, tolerance, trial, y)) {
+      pt = trial;
+      primal = std::fmax(0.0, max_row_violation(pt.rows, p.row_limit));
+      stationarity = 0.0;
+      converged = true;
+    }
+    if (!converged && out.newton_iterations >= gen::kMaxNewtonIterations) break;
+    if (!converged) evaluate(p, y, pt.u, pt);
+  }
+  out.inputs = pt.u;
+  out.multipliers = y;
+  out.primal_residual = primal;
+  out.stationarity_residual = stationarity / tolerance * gen::kStationarityTolerance;
+  out.objective = joint_objective(p, pt.u);
+  if (!converged)
+    out.status = SolveStatus::kIterationCap;
+  else
+    out.status = p.softened ? SolveStatus::kStateConstraintsSoftened : SolveStatus::kConverged;
+}
+
+void shift_into_warm_start(const JointSolution& s, JointWarmStart& warm) {
+  warm.inputs.head(kN - 1) = s.inputs.tail(kN - 1);
+  warm.inputs(kN - 1) = s.inputs(kN - 1);
+  warm.multipliers.head(kStateRows - 2) = s.multipliers.tail(kStateRows - 2);
+  warm.multipliers.tail(2) = s.multipliers.tail(2);
+  warm.valid = s.status != SolveStatus::kInvalidInput;
+}
+
+}  // namespace needle::mpc

@@ -1,0 +1,182 @@
+#include "tests/mpc/dense_qp_reference.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace needle::mpc::test {
+
+DenseQp build_dense_qp(const TrackingWeights& w, double q0, double qd0, const Eigen::VectorXd& q_ref,
+                       const Eigen::VectorXd& qd_ref, const Eigen::VectorXd& u_ref, const JointLimits& limits) {
+  const int n = w.horizon;
+  const double ts = w.sample_period_s;
+  Eigen::Matrix2d a;
+  a << 1.0, ts, 0.0, 1.0;
+  const Eigen::Vector2d b(0.5 * ts * ts, ts);
+  // x_k = free_k + sens_k U, propagated with A and B.
+  Eigen::Vector2d free(q0, qd0);
+  Eigen::MatrixXd sens = Eigen::MatrixXd::Zero(2, n);
+  DenseQp qp;
+  qp.hessian = Eigen::MatrixXd::Zero(n, n);
+  qp.linear = Eigen::VectorXd::Zero(n);
+  qp.constant = 0.0;
+  qp.constraint_matrix = Eigen::MatrixXd::Zero(2 * n + 4 * n, n);
+  qp.constraint_bound = Eigen::VectorXd::Zero(2 * n + 4 * n);
+  for (int k = 0; k < n; ++k) {
+    qp.constraint_matrix(2 * k, k) = 1.0;
+    qp.constraint_matrix(2 * k + 1, k) = -1.0;
+    qp.constraint_bound(2 * k) = limits.input_limit;
+    qp.constraint_bound(2 * k + 1) = limits.input_limit;
+  }
+  auto add_state_cost = [&](int k, double wq, double wqd) {
+    const Eigen::Vector2d e = free - Eigen::Vector2d(q_ref(k), qd_ref(k));
+    const Eigen::Matrix2d weight = Eigen::Vector2d(wq, wqd).asDiagonal();
+    // (free + S U - r)' W (free + S U - r) = U' S'WS U + 2 e'WS U + e'We
+    qp.hessian += 2.0 * sens.transpose() * weight * sens;
+    qp.linear += 2.0 * sens.transpose() * weight * e;
+    qp.constant += e.dot(weight * e);
+  };
+  for (int k = 0; k < n; ++k) {
+    add_state_cost(k, w.q, w.qd);
+    // Input cost r (u_k - ur_k)^2.
+    qp.hessian(k, k) += 2.0 * w.r;
+    qp.linear(k) += -2.0 * w.r * u_ref(k);
+    qp.constant += w.r * u_ref(k) * u_ref(k);
+    // Propagate to k + 1.
+    free = a * free;
+    sens = (a * sens).eval();
+    sens.col(k) += b;
+    const int row = 2 * n + 4 * k;
+    qp.constraint_matrix.row(row) = sens.row(0);
+    qp.constraint_bound(row) = limits.position_limit_rad(k) - free(0);
+    qp.constraint_matrix.row(row + 1) = -sens.row(0);
+    qp.constraint_bound(row + 1) = limits.position_limit_rad(k) + free(0);
+    qp.constraint_matrix.row(row + 2) = sens.row(1);
+    qp.constraint_bound(row + 2) = limits.velocity_limit_rad_per_s(k) - free(1);
+    qp.constraint_matrix.row(row + 3) = -sens.row(1);
+    qp.constraint_bound(row + 3) = limits.velocity_limit_rad_per_s(k) + free(1);
+  }
+  add_state_cost(n, w.q_terminal, w.qd_terminal);
+  // e'We with e = e0 + S U is U'S'WSU + 2 e0'WS U + e0'We0 = 0.5 U'HU + f'U + c as summed above.
+  qp.hessian = 0.5 * (qp.hessian + qp.hessian.transpose()).eval();
+  return qp;
+}
+
+DenseQpSolution solve_dense_qp(const DenseQp& qp) {
+  const int n = static_cast<int>(qp.hessian.rows());
+  const int m = static_cast<int>(qp.constraint_matrix.rows());
+  DenseQpSolution out;
+  const Eigen::LLT<Eigen::MatrixXd> llt(qp.hessian);
+  if (llt.info() != Eigen::Success) return out;
+  const Eigen::MatrixXd h_inverse = llt.solve(Eigen::MatrixXd::Identity(n, n));
+  // Constraints as c_i(U) = h_i - G_i U >= 0, each row scaled to unit norm (the rows' scales
+  // differ by 1e4: inputs vs positions) so that one tolerance fits all.
+  Eigen::MatrixXd g = qp.constraint_matrix;
+  Eigen::VectorXd h = qp.constraint_bound;
+  for (int i = 0; i < m; ++i) {
+    const double norm = g.row(i).norm();
+    g.row(i) /= norm;
+    h(i) /= norm;
+  }
+  constexpr double kFeasibilityTolerance = 1e-13;  // in units of U (rad/s^2)
+  Eigen::VectorXd u = -h_inverse * qp.linear;
+  std::vector<int> active;
+  std::vector<double> lambda;
+  const int max_iterations = 50 * (n + m);
+  int iteration = 0;
+  bool done = false;
+  while (!done && iteration < max_iterations) {
+    ++iteration;
+    // Step 1: the most violated constraint.
+    const Eigen::VectorXd slack = h - g * u;
+    int p = -1;
+    double worst = -kFeasibilityTolerance;
+    for (int i = 0; i < m; ++i) {
+      if (std::find(active.begin(), active.end(), i) != active.end()) continue;
+      if (slack(i) < worst) {
+        worst = slack(i);
+        p = i;
+      }
+    }
+    if (p < 0) {
+      done = true;
+      break;
+    }
+    double lambda_p = 0.0;
+    // Step 2: move towards satisfying p while keeping the active set at equality.
+    for (int inner = 0; inner <= m + 1; ++inner) {
+      const int q = static_cast<int>(active.size());
+      const Eigen::VectorXd np = -g.row(p).transpose();  // normal of c_p >= 0
+      Eigen::MatrixXd normals(n, q);
+      for (int j = 0; j < q; ++j) normals.col(j) = -g.row(active[static_cast<std::size_t>(j)]).transpose();
+      Eigen::VectorXd r = Eigen::VectorXd::Zero(q);
+      if (q > 0) {
+        const Eigen::MatrixXd m_aa = normals.transpose() * h_inverse * normals;
+        r = m_aa.fullPivLu().solve(normals.transpose() * h_inverse * np);
+      }
+      const Eigen::VectorXd z = h_inverse * (np - normals * r);
+      double t1 = std::numeric_limits<double>::infinity();
+      int drop = -1;
+      for (int j = 0; j < q; ++j) {
+        if (r(j) > 1e-14) {
+          const double ratio = lambda[static_cast<std::size_t>(j)] / r(j);
+          if (ratio < t1) {
+            t1 = ratio;
+            drop = j;
+          }
+        }
+      }
+      const double zn = z.dot(np);
+      const double s_p = h(p) - g.row(p).dot(u);
+      const bool dependent = zn <= 1e-12 * np.dot(h_inverse * np);
+      const double t2 = dependent ? std::numeric_limits<double>::infinity() : -s_p / zn;
+      const double t = std::min(t1, t2);
+      if (!std::isfinite(t)) return out;  // infeasible
+      if (!dependent) u += t * z;
+      for (int j = 0; j < q; ++j) lambda[static_cast<std::size_t>(j)] -= t * r(j);
+      lambda_p += t;
+      if (!dependent && t2 <= t1) {
+        active.push_back(p);
+        lambda.push_back(lambda_p);
+        break;
+      }
+      active.erase(active.begin() + drop);
+      lambda.erase(lambda.begin() + drop);
+    }
+  }
+  if (!done) return out;
+  out.solved = true;
+  out.inputs = u;
+  out.objective = 0.5 * u.dot(qp.hessian * u) + qp.linear.dot(u) + qp.constant;
+  out.max_violation = std::max(0.0, (qp.constraint_matrix * u - qp.constraint_bound).maxCoeff());
+  Eigen::VectorXd stationarity = qp.hessian * u + qp.linear;
+  for (std::size_t j = 0; j < active.size(); ++j) stationarity += lambda[j] * g.row(active[j]).transpose();
+  out.kkt_residual = stationarity.cwiseAbs().maxCoeff();
+  out.iterations = iteration;
+  out.active_constraints = static_cast<int>(active.size());
+  return out;
+}
+
+JointLimits soften_for_braking(const TrackingWeights& w, double q0, double qd0, const JointLimits& limits,
+                               bool& softened) {
+  JointLimits out = limits;
+  softened = false;
+  const double ts = w.sample_period_s;
+  double q = q0, qd = qd0;
+  for (int k = 0; k < w.horizon; ++k) {
+    const double u = std::clamp(-2.0 * qd / ts, -limits.input_limit, limits.input_limit);
+    q += ts * qd + 0.5 * ts * ts * u;
+    qd += ts * u;
+    if (std::fabs(q) > out.position_limit_rad(k)) {
+      out.position_limit_rad(k) = std::fabs(q);
+      softened = true;
+    }
+    if (std::fabs(qd) > out.velocity_limit_rad_per_s(k)) {
+      out.velocity_limit_rad_per_s(k) = std::fabs(qd);
+      softened = true;
+    }
+  }
+  return out;
+}
+
+}  // namespace needle::mpc::test

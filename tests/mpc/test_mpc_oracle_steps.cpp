@@ -1,0 +1,57 @@
+// Every stored step of the exact solver's closed loops (tests/data/mpc_oracle_lbr.json), fed to the
+// MPC with the oracle's state and references, warm-started along the run as in the controller:
+// per-joint objective (simulated from the returned inputs, not from the solver's condensing)
+// within 1e-6 relative of the exact optimum, and the first input within 1e-4 rad/s^2.
+// H is positive definite (lambda_min = 2R = 4e-3), so every QP has a unique minimiser; the
+// first input is compared at every step (none is exempt).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "firmware/mpc/tracking_mpc.hpp"
+#include "tests/mpc/mpc_oracle_data.hpp"
+
+namespace needle::mpc::test {
+namespace {
+
+// The oracle's objectives reach 1e-50 near rest; below this absolute level (the oracle's own
+// primal tolerance is 1e-10 rad, i.e. ~1e-14 in V there) a relative test is meaningless.
+constexpr double kObjectiveFloor = 1e-12;
+
+TEST(MpcOracleSteps, ObjectiveAndFirstInputMatchExactSolver) {
+  const OracleData& data = oracle();
+  ASSERT_EQ(data.scenarios.size(), 3u);
+  for (const OracleScenario& sc : data.scenarios) {
+    TrackingMpc mpc;
+    double worst_rel = 0.0, worst_du = 0.0;
+    int worst_iterations = 0, converged = 0;
+    for (const OracleStep& st : sc.steps) {
+      const MpcStep out = mpc.step(st.x, st.xr, st.ur);
+      EXPECT_NE(out.status, SolveStatus::kInvalidInput) << sc.name << " k=" << st.k;
+      converged += out.status == SolveStatus::kConverged;
+      for (int j = 0; j < kJoints; ++j) {
+        const JointSolution& sol = mpc.last_solution(j);
+        const double v = simulated_objective(st.x(j), st.x(kJoints + j), st.xr.col(j), st.xr.col(kJoints + j),
+                                             st.ur.col(j), sol.inputs);
+        const double v_star = st.objective(j);
+        EXPECT_LE(std::fabs(v - v_star), 1e-6 * std::fabs(v_star) + kObjectiveFloor)
+            << sc.name << " k=" << st.k << " joint " << j;
+        EXPECT_NEAR(out.input(j), st.u0(j), 1e-4) << sc.name << " k=" << st.k << " joint " << j;
+        EXPECT_LE(sol.inputs.cwiseAbs().maxCoeff(), data.qdd_max(j) * (1 + 1e-15));
+        if (std::fabs(v - v_star) > kObjectiveFloor)
+          worst_rel = std::fmax(worst_rel, std::fabs(v - v_star) / std::fabs(v_star));
+        worst_du = std::fmax(worst_du, std::fabs(out.input(j) - st.u0(j)));
+        worst_iterations = std::max(worst_iterations, sol.newton_iterations);
+        EXPECT_LE(sol.newton_iterations, generated::kMaxNewtonIterations);
+      }
+    }
+    RecordProperty(sc.name + "_worst_rel_objective", std::to_string(worst_rel));
+    std::printf("%s: %zu steps x 7 joints, worst rel objective %.3e, worst |du0| %.3e rad/s^2, "
+                "worst Newton iterations %d (cap %d), %d steps with status converged\n",
+                sc.name.c_str(), sc.steps.size(), worst_rel, worst_du, worst_iterations,
+                generated::kMaxNewtonIterations, converged);
+  }
+}
+
+}  // namespace
+}  // namespace needle::mpc::test
