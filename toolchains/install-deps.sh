@@ -15,7 +15,7 @@ PACKAGES=(
   # timing budgets
   valgrind
   # virtual CAN (native or User-Mode Linux)
-  user-mode-linux kmod iproute2 can-utils python3-can
+  user-mode-linux kmod iproute2 can-utils python3-can libsocketcan-dev
   # plots
   python3-matplotlib python3-numpy
 )

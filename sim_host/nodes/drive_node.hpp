@@ -1,0 +1,87 @@
+#pragma once
+// A simulated CiA 402 servo drive (one LBR axis) as a CANopen node: SDO-configurable PDO mapping,
+// mode of operation (cyclic synchronous torque 10 or position 8), heartbeat, EMCY, the drive-side
+// state machine of firmware/can/cia402_drive.hpp, and E2E checks of every command.
+//
+// Per SYNC k (lockstep: after the host advanced the plant to t_k) the drive
+//   1. actuates the command received since SYNC k-1 (it must carry counter k-1): controlword
+//      into the state machine, torque or position target into the plant for [t_k, t_k+1);
+//   2. samples the plant and sends TPDO1 and TPDO2 with counter k.
+// A command missing for more than kMaxMissedCommands periods in Operation enabled is a fault.
+#include <cstdint>
+
+#include "firmware/can/cia402.hpp"
+#include "firmware/can/cia402_drive.hpp"
+#include "firmware/can/pdo_mapping.hpp"
+#include "sim_host/nodes/canopen_node.hpp"
+#include "sim_host/nodes/drive_plant.hpp"
+
+namespace needle::sim {
+
+struct DriveParameters {
+  double max_torque_Nm = 176.0;          // rated peak of the axis (0x2072 default)
+  double position_kp_Nm_rad = 2000.0;    // CSP: the drive's own position loop
+  double position_kd_Nm_s_rad = 60.0;
+  double brake_kd_Nm_s_rad = 50.0;       // quick stop / fault reaction damping
+  double at_rest_rad_s = 1e-3;
+};
+
+inline constexpr int kMaxMissedCommands = 3;
+
+class DriveNode final : public CanOpenNode {
+ public:
+  DriveNode(std::uint8_t node, hal::CanPort& port, DrivePlant& plant, DriveParameters parameters);
+
+  const can::cia402::DriveStateMachine& state_machine() const { return machine_; }
+  can::cia402::ModeOfOperation mode() const { return mode_; }
+  double applied_torque_Nm() const { return applied_torque_Nm_; }
+  // Fault injection (sim_host/sim): the drive faults as if it had detected `emcy_code` itself
+  // (Fault reaction, EMCY sent, error register set); a fault reset by the master clears it.
+  void inject_fault(std::uint16_t emcy_code, std::uint8_t detail) { fault(emcy_code, detail); }
+
+ protected:
+  std::uint32_t read_object(std::uint16_t index, std::uint8_t sub, std::uint32_t& value, std::uint8_t& size) override;
+  std::uint32_t write_object(std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size) override;
+  void on_sync(std::uint8_t counter, double now_s) override;
+  bool on_process_data(const can::CanFrame& frame, double now_s) override;
+  void on_reset_communication() override;
+  void on_reset_application() override;
+  void on_master_heartbeat_lost(double now_s) override;
+  std::uint32_t device_type() const override { return can::cia402::kDeviceTypeServoDrive; }
+  std::uint8_t error_register() const override;
+
+ private:
+  struct PdoState {
+    const can::PdoMapping* layout;
+    std::uint32_t cob_id;            // with bit 31 = invalid
+    std::uint8_t transmission_type;
+    std::uint8_t count;
+    std::uint32_t entries[can::kMaxMappingEntries];
+  };
+  PdoState* pdo_by_communication(std::uint16_t index);
+  PdoState* pdo_by_mapping(std::uint16_t index);
+  bool pdo_active(const PdoState& pdo) const;
+  void fault(std::uint16_t emcy_code, std::uint8_t detail);
+  void accept_command(std::uint16_t controlword, double target, std::uint8_t counter);
+  void actuate();
+
+  int joint_;
+  DrivePlant& plant_;
+  DriveParameters parameters_;
+  can::cia402::DriveStateMachine machine_;
+  can::cia402::ModeOfOperation mode_ = can::cia402::ModeOfOperation::kNone;
+  std::uint16_t max_torque_cNm_ = 0;
+  PdoState pdos_[4];  // RPDO1, RPDO2, TPDO1, TPDO2
+
+  std::uint8_t last_sync_ = 0;          // counter of the last SYNC (0: none yet)
+  bool have_command_ = false;           // a fresh command for the current period was accepted
+  std::uint8_t last_command_counter_ = 0;
+  std::uint16_t command_controlword_ = 0;
+  double command_target_ = 0.0;         // Nm (CST) or rad (CSP)
+  bool commanded_once_ = false;
+  int missed_in_row_ = 0;
+  double applied_torque_Nm_ = 0.0;
+  bool faulted_ = false;
+};
+
+}  // namespace needle::sim

@@ -1,0 +1,74 @@
+#include "sim_host/nodes/node_host.hpp"
+
+#include <chrono>
+
+#include "firmware/can/bus_layout.hpp"
+
+namespace needle::sim {
+
+std::array<DriveParameters, kJoints> lbr_drive_parameters() {
+  const double max_torque_Nm[kJoints] = {176, 176, 110, 110, 110, 40, 40};
+  std::array<DriveParameters, kJoints> p{};
+  for (int j = 0; j < kJoints; ++j) p[static_cast<std::size_t>(j)].max_torque_Nm = max_torque_Nm[j];
+  return p;
+}
+
+NodeHost::NodeHost(hal::CanPort& port, DrivePlant& plant, TrackerSource& tracker_source, NodeHostConfig config)
+    : port_(port), plant_(plant), config_(config) {
+  for (int j = 0; j < kJoints; ++j) {
+    drives_[static_cast<std::size_t>(j)] =
+        std::make_unique<DriveNode>(can::node_of_joint(j), port_, plant_, config_.drives[static_cast<std::size_t>(j)]);
+  }
+  tracker_ = std::make_unique<TrackerNode>(port_, tracker_source, config_.tracker_rate_hz);
+  wall_origin_s_ = wall_s();
+}
+
+double NodeHost::wall_s() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+void NodeHost::power_on() {
+  for (auto& d : drives_) d->power_on(now_s_);
+  tracker_->power_on(now_s_);
+}
+
+void NodeHost::handle(const can::CanFrame& frame) {
+  ++counters_.frames;
+  const bool sync = frame.id == can::cia301::kSyncCobId;
+  if (sync) {
+    ++counters_.syncs;
+    const double before = now_s_;
+    now_s_ = config_.clock == ClockMode::kLockstep ? now_s_ + config_.period_s : wall_s() - wall_origin_s_;
+    plant_.advance(now_s_ - before);
+  } else if (config_.clock == ClockMode::kRealTime) {
+    now_s_ = wall_s() - wall_origin_s_;
+  }
+  bool taken = false;
+  for (auto& d : drives_) taken = d->on_frame(frame, now_s_) || taken;
+  taken = tracker_->on_frame(frame, now_s_) || taken;
+  if (!taken) ++counters_.unexpected;
+  if (sync) {
+    tracker_->produce(now_s_);
+    for (auto& d : drives_) d->on_time(now_s_);
+    tracker_->on_time(now_s_);
+  }
+}
+
+bool NodeHost::run_once(std::int64_t timeout_us) {
+  bool any = false;
+  if (port_.wait_readable(timeout_us)) {
+    hal::ReceivedFrame rx;
+    for (int i = 0; i < 256 && port_.receive(rx); ++i) {
+      handle(rx.frame);
+      any = true;
+    }
+  }
+  if (config_.clock == ClockMode::kRealTime) {
+    now_s_ = wall_s() - wall_origin_s_;
+    for (auto& d : drives_) d->on_time(now_s_);
+    tracker_->on_time(now_s_);
+  }
+  return any;
+}
+
+}  // namespace needle::sim

@@ -1,0 +1,62 @@
+#pragma once
+// Hosts the simulated bus nodes (seven drives, the tracker) on one CAN port and keeps their
+// clock. Lockstep: node time advances by exactly one period per SYNC, and the plant with it,
+// so a run is deterministic however slow the machine (User-Mode Linux). Real time: node time
+// is the wall clock, and the plant advances by the time elapsed between SYNCs.
+#include <array>
+#include <cstdint>
+#include <memory>
+
+#include "hal/port/can_port.hpp"
+#include "sim_host/nodes/drive_node.hpp"
+#include "sim_host/nodes/drive_plant.hpp"
+#include "sim_host/nodes/tracker_node.hpp"
+
+namespace needle::sim {
+
+enum class ClockMode { kLockstep, kRealTime };
+
+struct NodeHostConfig {
+  ClockMode clock = ClockMode::kLockstep;
+  double period_s = 0.005;
+  std::array<DriveParameters, kJoints> drives{};
+  double tracker_rate_hz = 60.0;
+};
+
+// Axis torque limits of the LBR Med 7 (DESIGN.md): A1..A7.
+std::array<DriveParameters, kJoints> lbr_drive_parameters();
+
+struct HostCounters {
+  std::uint64_t frames = 0;
+  std::uint64_t syncs = 0;
+  std::uint64_t unexpected = 0;  // frames no node takes (unknown identifiers, others' traffic)
+};
+
+class NodeHost {
+ public:
+  NodeHost(hal::CanPort& port, DrivePlant& plant, TrackerSource& tracker_source, NodeHostConfig config);
+
+  void power_on();
+  // Waits up to timeout_us for frames and handles all that are waiting. Returns false if none came.
+  bool run_once(std::int64_t timeout_us);
+
+  double now_s() const { return now_s_; }
+  const HostCounters& counters() const { return counters_; }
+  DriveNode& drive(int joint) { return *drives_[static_cast<std::size_t>(joint)]; }
+  TrackerNode& tracker() { return *tracker_; }
+
+ private:
+  void handle(const can::CanFrame& frame);
+  double wall_s() const;
+
+  hal::CanPort& port_;
+  DrivePlant& plant_;
+  NodeHostConfig config_;
+  std::array<std::unique_ptr<DriveNode>, kJoints> drives_;
+  std::unique_ptr<TrackerNode> tracker_;
+  double now_s_ = 0.0;
+  double wall_origin_s_ = 0.0;
+  HostCounters counters_;
+};
+
+}  // namespace needle::sim

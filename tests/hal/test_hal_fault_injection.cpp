@@ -1,0 +1,219 @@
+// Fault injection on the in-process bus (lockstep, master + simulated nodes): corrupted, lost,
+// duplicated, stale, wrong-length and unknown frames are counted and refused by whoever receives
+// them and never change a state; a drive without commands faults and says so by EMCY; a lost
+// master heartbeat faults the drives; fault reset and bus-off recovery bring the arm back.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+
+#include "firmware/can/bus_layout.hpp"
+#include "firmware/can/e2e.hpp"
+#include "hal/robot/robot_interface.hpp"
+#include "tests/hal/node_host_thread.hpp"
+
+namespace needle::hal {
+namespace {
+
+using can::cia402::DriveState;
+
+struct Rig {
+  InProcessBus bus;
+  test::NodeHostThread nodes{bus};
+  CanPort& port = bus.open_port();
+  RobotInterface robot{port, config()};
+  double now_s = 0.0;
+  JointState state;
+  JointCommand command;
+
+  static RobotInterfaceConfig config() {
+    RobotInterfaceConfig c;
+    c.feedback_timeout_us = 200'000;  // short: some cycles here lose feedback on purpose
+    return c;
+  }
+  void enable() {
+    nodes.start();
+    ASSERT_EQ(robot.start_up(), HardwareReturn::kOk);
+    robot.request_enable(true);
+    ASSERT_EQ(robot.run_until_drives(DriveState::kOperationEnabled, now_s), HardwareReturn::kOk);
+  }
+  HardwareReturn cycle() {
+    const HardwareReturn r = robot.read(now_s, state);
+    robot.write(command);
+    now_s += 0.005;
+    return r;
+  }
+};
+
+TEST(HalFaultInjection, CorruptedFeedbackIsRefusedAndCounted) {
+  Rig rig;
+  rig.enable();
+  std::atomic<int> corrupt{0};
+  rig.bus.set_hook([&](can::CanFrame& f) {
+    if (f.id == can::drive_motion_feedback_id(3) && corrupt.fetch_sub(1) > 0) f.data[0] ^= 0x01;
+    return InProcessBus::HookAction::kDeliver;
+  });
+  corrupt = 1;
+  const double q_before = rig.state.position_rad[2];
+  EXPECT_EQ(rig.cycle(), HardwareReturn::kError) << "joint 3's state of this SYNC is missing";
+  EXPECT_FALSE(rig.state.complete);
+  EXPECT_EQ(rig.state.position_rad[2], q_before) << "the corrupted value was not taken";
+  EXPECT_EQ(rig.robot.health().master.rejects.of(can::CodecStatus::kBadCrc), 1u);
+  EXPECT_EQ(rig.robot.health().master.missing_feedback, 1u);
+  EXPECT_EQ(rig.cycle(), HardwareReturn::kOk) << "next cycle is clean again";
+}
+
+TEST(HalFaultInjection, DuplicatedAndStaleFeedbackRefused) {
+  Rig rig;
+  rig.enable();
+  std::atomic<bool> duplicate{true};
+  rig.bus.set_hook([&](can::CanFrame& f) {
+    if (f.id == can::drive_status_feedback_id(5) && duplicate.exchange(false)) return InProcessBus::HookAction::kDuplicate;
+    return InProcessBus::HookAction::kDeliver;
+  });
+  EXPECT_EQ(rig.cycle(), HardwareReturn::kOk);
+  EXPECT_EQ(rig.cycle(), HardwareReturn::kOk);
+  EXPECT_EQ(rig.robot.health().master.rejects.stale, 1u);
+  // A replayed feedback frame of an old SYNC (valid CRC, old counter) is stale.
+  can::CanFrame old;
+  ASSERT_EQ(can::encode(can::DriveMotionFeedback{2, 0.5, 0.0, 1}, old), can::CodecStatus::kOk);
+  CanPort& intruder = rig.bus.open_port();
+  intruder.send(old);
+  EXPECT_EQ(rig.cycle(), HardwareReturn::kOk);
+  EXPECT_EQ(rig.robot.health().master.rejects.stale, 2u);
+  EXPECT_NE(rig.state.position_rad[1], 0.5);
+}
+
+TEST(HalFaultInjection, MalformedAndUnknownFramesAtTheMaster) {
+  Rig rig;
+  rig.enable();
+  CanPort& intruder = rig.bus.open_port();
+  can::CanFrame short_fb;
+  ASSERT_EQ(can::encode(can::DriveMotionFeedback{4, 0.1, 0.0, 1}, short_fb), can::CodecStatus::kOk);
+  short_fb.length = 7;
+  intruder.send(short_fb);
+  can::CanFrame unknown;
+  unknown.id = 0x123;
+  unknown.length = 2;
+  intruder.send(unknown);
+  can::CanFrame foreign_sync;  // SYNC from someone else: a second master on the bus
+  ASSERT_EQ(can::encode(can::SyncMessage{7}, foreign_sync), can::CodecStatus::kOk);
+  intruder.send(foreign_sync);
+  EXPECT_EQ(rig.cycle(), HardwareReturn::kOk);
+  const RobotHealth h = rig.robot.health();
+  EXPECT_EQ(h.master.rejects.of(can::CodecStatus::kWrongLength), 1u);
+  EXPECT_EQ(h.master.rejects.of(can::CodecStatus::kUnknownId), 1u);
+  EXPECT_EQ(h.master.unexpected, 1u);
+}
+
+TEST(HalFaultInjection, DriveRefusesBadCommandsAndCountsGaps) {
+  Rig rig;
+  rig.enable();
+  std::atomic<int> mode{0};
+  rig.bus.set_hook([&](can::CanFrame& f) {
+    if (f.id != can::drive_torque_command_id(2)) return InProcessBus::HookAction::kDeliver;
+    switch (mode.exchange(0)) {
+      case 1: f.data[2] ^= 0x40; return InProcessBus::HookAction::kDeliver;  // torque bits flipped
+      case 2: return InProcessBus::HookAction::kDrop;
+      case 3: return InProcessBus::HookAction::kDuplicate;
+      case 4: f.length = 5; return InProcessBus::HookAction::kDeliver;
+      default: return InProcessBus::HookAction::kDeliver;
+    }
+  });
+  for (int m = 1; m <= 4; ++m) {
+    mode = m;
+    rig.cycle();
+    rig.cycle();
+  }
+  rig.cycle();
+  rig.nodes.stop();
+  const sim::NodeCounters& c = rig.nodes.host().drive(1).counters();
+  EXPECT_EQ(c.rejects.of(can::CodecStatus::kBadCrc), 1u);
+  EXPECT_EQ(c.rejects.of(can::CodecStatus::kWrongLength), 1u);
+  EXPECT_EQ(c.rejects.stale, 1u) << "the duplicate";
+  EXPECT_EQ(c.missed_commands, 3u) << "corrupt, dropped and short command: three periods without one";
+  EXPECT_EQ(c.rejects.sequence_gaps, 3u);
+  EXPECT_EQ(rig.nodes.host().drive(1).state_machine().state(), DriveState::kOperationEnabled)
+      << "single misses stay below the fault threshold";
+  EXPECT_EQ(rig.nodes.host().drive(0).counters().rejects.total(), 0u);
+}
+
+TEST(HalFaultInjection, OverLimitTorqueNeverActsAndSilentMasterFaultsTheDrive) {
+  Rig rig;
+  rig.enable();
+  // A frame from an intruder with 45 Nm for A7 (limit 40 Nm): valid CRC and counter.
+  CanPort& intruder = rig.bus.open_port();
+  rig.robot.read(rig.now_s, rig.state);
+  can::CanFrame over;
+  ASSERT_EQ(can::encode(can::DriveTorqueCommand{7, 0x000F, 45.0, rig.state.sync_counter}, over), can::CodecStatus::kOk);
+  intruder.send(over);
+  rig.robot.write(rig.command);
+  rig.now_s += 0.005;
+  // Now the master stops commanding drive 2: after kMaxMissedCommands it faults with EMCY.
+  rig.bus.set_hook([](can::CanFrame& f) {
+    return f.id == can::drive_torque_command_id(2) ? InProcessBus::HookAction::kDrop : InProcessBus::HookAction::kDeliver;
+  });
+  for (int k = 0; k < 10; ++k) rig.cycle();
+  EXPECT_EQ(rig.state.drive_state[1], DriveState::kFault);
+  const RobotHealth h = rig.robot.health();
+  EXPECT_EQ(h.last_emcy_code[1], can::cia301::emcy::kCommandTimeout);
+  EXPECT_GE(h.emcy_count[1], 1u);
+  EXPECT_FALSE(h.drives_enabled);
+  // Fault reset through the controlword once commands flow again.
+  rig.bus.set_hook(nullptr);
+  for (int k = 0; k < 10; ++k) rig.cycle();
+  EXPECT_EQ(rig.state.drive_state[1], DriveState::kFault) << "no automatic fault reset";
+  rig.robot.acknowledge_faults();
+  ASSERT_EQ(rig.robot.run_until_drives(DriveState::kOperationEnabled, rig.now_s), HardwareReturn::kOk);
+  EXPECT_EQ(rig.robot.health().last_emcy_code[1], can::cia301::emcy::kNoError) << "error reset EMCY";
+  rig.nodes.stop();
+  EXPECT_EQ(rig.nodes.host().drive(6).counters().rejects.of(can::CodecStatus::kOutOfRange) +
+                rig.nodes.host().drive(6).counters().rejects.stale,
+            1u);
+  EXPECT_LE(std::fabs(rig.nodes.host().drive(6).applied_torque_Nm()), 1e-12) << "45 Nm never reached A7";
+}
+
+TEST(HalFaultInjection, LostMasterHeartbeatFaultsEveryEnabledDrive) {
+  Rig rig;
+  rig.enable();
+  rig.bus.set_hook([](can::CanFrame& f) {
+    return f.id == 0x700u + can::kMasterNode ? InProcessBus::HookAction::kDrop : InProcessBus::HookAction::kDeliver;
+  });
+  for (int k = 0; k < 60; ++k) rig.cycle();  // 300 ms > 150 ms consumer time
+  for (int j = 0; j < kJoints; ++j) {
+    EXPECT_EQ(rig.state.drive_state[static_cast<std::size_t>(j)], DriveState::kFault) << j;
+    EXPECT_EQ(rig.robot.health().last_emcy_code[static_cast<std::size_t>(j)], can::cia301::emcy::kHeartbeatError);
+  }
+}
+
+TEST(HalFaultInjection, SilentNodeIsReportedLost) {
+  Rig rig;
+  rig.enable();
+  rig.bus.set_hook([](can::CanFrame& f) {
+    return f.id == 0x700u + can::kTrackerNode ? InProcessBus::HookAction::kDrop : InProcessBus::HookAction::kDeliver;
+  });
+  for (int k = 0; k < 60; ++k) rig.cycle();
+  const RobotHealth h = rig.robot.health();
+  EXPECT_FALSE(h.all_nodes_alive);
+  EXPECT_GT(h.heartbeat_age_s[kJoints], 0.15);
+  EXPECT_LE(h.heartbeat_age_s[0], 0.05 + 1e-9);
+}
+
+TEST(HalFaultInjection, BusOffRecoveryReinitialisesTheNodes) {
+  Rig rig;
+  rig.enable();
+  rig.bus.force_bus_off();
+  EXPECT_EQ(rig.cycle(), HardwareReturn::kError);
+  EXPECT_EQ(rig.robot.health().bus_state, BusState::kBusOff);
+  rig.nodes.stop();
+  ASSERT_TRUE(rig.nodes.port().restart());
+  rig.nodes.start();
+  ASSERT_EQ(rig.robot.recover_bus_off(), HardwareReturn::kOk);
+  rig.robot.request_enable(true);
+  ASSERT_EQ(rig.robot.run_until_drives(DriveState::kOperationEnabled, rig.now_s), HardwareReturn::kOk);
+  EXPECT_EQ(rig.cycle(), HardwareReturn::kOk);
+  EXPECT_EQ(rig.robot.health().port.restarts, 1u);
+}
+
+}  // namespace
+}  // namespace needle::hal
