@@ -5,9 +5,13 @@
 
 bool selftest_robot();
 bool selftest_mpc();
+bool selftest_gp();
+bool selftest_clik();
 
 // clang-format off
 #define NEEDLE_MODULE_SELFTESTS \
     {"robot model", selftest_robot}, \
-    {"tracking MPC", selftest_mpc},
+    {"tracking MPC", selftest_mpc}, \
+    {"GP sliding-window prediction", selftest_gp}, \
+    {"CLIK reference generation", selftest_clik},
 // clang-format on

@@ -1,0 +1,104 @@
+#include "codegen/gp/gp_parameter_file.hpp"
+
+#include <cstdio>
+#include <sstream>
+
+#include "codegen/param_file/param_file.hpp"
+
+namespace needle::codegen {
+namespace {
+constexpr const char* kAxisNames[kGpOutputs] = {"x_mm", "y_mm", "z_mm", "rx_deg", "ry_deg", "rz_deg"};
+constexpr const char* kKernel =
+    "c*exp(-tau^2/(2 l^2))*exp(-2 sin^2(pi tau/p)/lp^2) + sn2*delta (scikit-learn ConstantKernel*RBF*ExpSineSquared+White)";
+}  // namespace
+
+const char* gp_axis_name(int axis) { return axis >= 0 && axis < kGpOutputs ? kAxisNames[axis] : "?"; }
+
+nlohmann::json to_payload(const GpParameterSet& set) {
+  nlohmann::json axes = nlohmann::json::array();
+  for (int i = 0; i < kGpOutputs; ++i) {
+    const auto& h = set.axes[static_cast<std::size_t>(i)];
+    axes.push_back({{"name", kAxisNames[i]},
+                    {"fitted", set.fitted[static_cast<std::size_t>(i)]},
+                    {"signal_variance", h.signal_variance},
+                    {"length_scale_s", h.length_scale_s},
+                    {"periodic_length_scale", h.periodic_length_scale},
+                    {"period_s", h.period_s},
+                    {"noise_variance", h.noise_variance},
+                    {"lml", set.lml[static_cast<std::size_t>(i)]}});
+  }
+  return {{"kernel", kKernel},
+          {"window_samples", set.window_samples},
+          {"min_spacing_s", set.min_spacing_s},
+          {"axes", axes},
+          {"source", set.source}};
+}
+
+GpParameterSet from_payload(const nlohmann::json& payload) {
+  const PayloadReader r(payload, "payload");
+  GpParameterSet set;
+  set.window_samples = r.integer("window_samples", 2, kGpWindow);
+  set.min_spacing_s = r.number("min_spacing_s", 0.0, 10.0);
+  for (int i = 0; i < kGpOutputs; ++i) {
+    const PayloadReader a = r.element("axes", static_cast<std::size_t>(i), kGpOutputs);
+    if (a.text("name") != kAxisNames[i]) {
+      throw ParamFileError(a.path() + ".name is '" + a.text("name") + "', expected '" + kAxisNames[i] + "'");
+    }
+    gp::QuasiPeriodicHyperparameters& h = set.axes[static_cast<std::size_t>(i)];
+    h.signal_variance = a.number("signal_variance", 1e-12, 1e8);
+    h.length_scale_s = a.number("length_scale_s", 1e-3, 1e6);
+    h.periodic_length_scale = a.number("periodic_length_scale", 1e-2, 1e3);
+    h.period_s = a.number("period_s", 1e-2, 1e4);
+    h.noise_variance = a.number("noise_variance", 1e-12, 1e8);
+    const gp::HyperparameterError e = gp::validate(h);
+    if (e != gp::HyperparameterError::kNone) throw ParamFileError(a.path() + ": " + gp::describe(e));
+    set.fitted[static_cast<std::size_t>(i)] = a.boolean("fitted");
+    set.lml[static_cast<std::size_t>(i)] = a.has("lml") ? a.number("lml", -1e300, 1e300) : 0.0;
+  }
+  if (payload.contains("source")) set.source = payload["source"];
+  return set;
+}
+
+void write_gp_parameters(const std::string& path, const GpParameterSet& set) {
+  write_param_file(path, kGpParameterFormat, kGpParameterVersion, to_payload(set));
+}
+
+GpParameterSet read_gp_parameters(const std::string& path) {
+  const ParamDocument doc = read_param_file(path, kGpParameterFormat, 1, kGpParameterVersion);
+  try {
+    return from_payload(doc.payload);
+  } catch (const ParamFileError& e) {
+    throw ParamFileError(path + ": " + e.what());
+  }
+}
+
+std::string gp_parameter_summary(const GpParameterSet& set) {
+  std::ostringstream out;
+  out << "GP parameters (" << kGpParameterFormat << " v" << kGpParameterVersion << ")\n"
+      << "kernel: " << kKernel << "\n"
+      << "window: " << set.window_samples << " samples, min spacing " << set.min_spacing_s * 1e3 << " ms\n\n";
+  char line[256];
+  std::snprintf(line, sizeof line, "%-7s %-6s %12s %10s %8s %8s %12s %12s\n", "axis", "fitted", "c", "l_s", "lp", "p_s",
+                "sn2", "LML");
+  out << line;
+  for (int i = 0; i < kGpOutputs; ++i) {
+    const auto& h = set.axes[static_cast<std::size_t>(i)];
+    std::snprintf(line, sizeof line, "%-7s %-6s %12.5g %10.4g %8.4g %8.4f %12.5g %12.5g\n", kAxisNames[i],
+                  set.fitted[static_cast<std::size_t>(i)] ? "yes" : "no", h.signal_variance, h.length_scale_s,
+                  h.periodic_length_scale, h.period_s, h.noise_variance, set.lml[static_cast<std::size_t>(i)]);
+    out << line;
+  }
+  if (!set.source.empty()) out << "\nsource: " << set.source.dump() << "\n";
+  return out.str();
+}
+
+gp::MotionPredictorConfig predictor_config(const GpParameterSet& set, const gp::TrackedPose& goal) {
+  gp::MotionPredictorConfig config;
+  config.axes = set.axes;
+  config.window_samples = set.window_samples;
+  config.min_spacing_s = set.min_spacing_s;
+  config.goal = goal;
+  return config;
+}
+
+}  // namespace needle::codegen

@@ -1,0 +1,7 @@
+# GP reference prediction: six sliding-window quasi-periodic GPs (see motion_predictor.hpp).
+target_sources(needle_firmware PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/quasi_periodic_kernel.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/sliding_cholesky.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/sliding_window_gp.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/pose_coordinates.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/motion_predictor.cpp)

@@ -1,0 +1,114 @@
+#include "firmware/gp/motion_predictor.hpp"
+
+#include <cmath>
+
+namespace needle::gp {
+
+PredictorConfigResult MotionPredictor::configure(const MotionPredictorConfig& config) {
+  configured_ = false;
+  PredictorConfigResult result;
+  for (int i = 0; i < kGpOutputs; ++i) {
+    const HyperparameterError error = validate(config.axes[static_cast<std::size_t>(i)]);
+    if (error != HyperparameterError::kNone) {
+      result.error = PredictorConfigError::kAxisHyperparameters;
+      result.axis = i;
+      result.hyperparameter_error = error;
+      return result;
+    }
+  }
+  if (config.window_samples < 2 || config.window_samples > kGpWindow) {
+    result.error = PredictorConfigError::kWindowSize;
+    return result;
+  }
+  if (!std::isfinite(config.min_spacing_s) || config.min_spacing_s < 0.0 || config.min_spacing_s > 10.0) {
+    result.error = PredictorConfigError::kSpacing;
+    return result;
+  }
+  if (!config.goal.position_mm.allFinite() || !config.goal.abc_deg.allFinite()) {
+    result.error = PredictorConfigError::kGoal;
+    return result;
+  }
+  if (!(config.max_offset_mm > 0.0) || !std::isfinite(config.max_offset_mm) || !(config.max_rotation_deg > 0.0) ||
+      !(config.max_rotation_deg <= 90.0)) {
+    result.error = PredictorConfigError::kLimits;
+    return result;
+  }
+  for (int i = 0; i < kGpOutputs; ++i) {
+    axes_[static_cast<std::size_t>(i)].configure(config.axes[static_cast<std::size_t>(i)], config.window_samples,
+                                                 config.min_spacing_s);
+  }
+  config_ = config;
+  configured_ = true;
+  reset();
+  return result;
+}
+
+void MotionPredictor::reset() {
+  for (SlidingWindowGp& gp : axes_) gp.reset();
+  innovation_.setZero();
+  has_innovation_ = false;
+  counters_ = PredictorCounters{};
+}
+
+SampleVerdict MotionPredictor::reject(SampleVerdict verdict) {
+  ++counters_.rejected;
+  return verdict;
+}
+
+SampleVerdict MotionPredictor::add_sample(const TrackerSample& sample) {
+  if (!configured_) return reject(SampleVerdict::kNotConfigured);
+  if (!sample.valid) return reject(SampleVerdict::kFlaggedInvalid);
+  if (!std::isfinite(sample.t_s) || !sample.position_mm.allFinite() || !sample.abc_deg.allFinite()) {
+    return reject(SampleVerdict::kNotFinite);
+  }
+  TrackedPose pose;
+  pose.position_mm = sample.position_mm;
+  pose.abc_deg = sample.abc_deg;
+  return add_coordinates(sample.t_s, relative_coordinates(config_.goal, pose));
+}
+
+SampleVerdict MotionPredictor::add_coordinates(double t_s, const Coordinates& coordinates) {
+  if (!configured_) return reject(SampleVerdict::kNotConfigured);
+  if (!std::isfinite(t_s) || !coordinates.allFinite()) return reject(SampleVerdict::kNotFinite);
+  if (coordinates.head<3>().norm() > config_.max_offset_mm || coordinates.tail<3>().norm() > config_.max_rotation_deg) {
+    return reject(SampleVerdict::kOutOfRange);
+  }
+  if (window_size() > 0 && !(t_s > newest_sample_time_s())) return reject(SampleVerdict::kNotIncreasing);
+
+  // All axes share time stamps and policy, so they accept and drop the same samples.
+  bool innovation_available = true;
+  for (int i = 0; i < kGpOutputs; ++i) {
+    const InsertOutcome outcome = axes_[static_cast<std::size_t>(i)].insert(t_s, coordinates(i));
+    innovation_(i) = outcome.innovation;
+    innovation_available = innovation_available && outcome.has_innovation;
+    if (outcome.variance_clamped) ++counters_.variance_clamps;
+  }
+  has_innovation_ = innovation_available;
+  ++counters_.accepted;
+  return SampleVerdict::kAccepted;
+}
+
+void MotionPredictor::predict_horizon(double t_first_s, HorizonPrediction& out, std::uint32_t variance_mask) const {
+  out.t_first_s = t_first_s;
+  out.step_s = kSamplePeriod_s;
+  for (int i = 0; i < kGpOutputs; ++i) {
+    axes_[static_cast<std::size_t>(i)].predict(t_first_s, kSamplePeriod_s, kHorizonPoints, variance_mask,
+                                               axis_prediction_);
+    out.mean.row(i) = axis_prediction_.mean.transpose();
+    out.mean_rate.row(i) = axis_prediction_.mean_rate.transpose();
+    out.latent_variance.row(i) = axis_prediction_.latent_variance.transpose();
+  }
+}
+
+Coordinates MotionPredictor::window_log_likelihood() const {
+  Coordinates out;
+  for (int i = 0; i < kGpOutputs; ++i) out(i) = axes_[static_cast<std::size_t>(i)].log_marginal_likelihood();
+  return out;
+}
+
+double MotionPredictor::newest_sample_time_s() const {
+  const SlidingWindowGp& gp = axes_[0];
+  return gp.size() > 0 ? gp.time_s(gp.size() - 1) : -1e300;
+}
+
+}  // namespace needle::gp

@@ -1,0 +1,108 @@
+#pragma once
+// Six independent GPs (x, y, z, rx, ry, rz relative to p_goal, see pose_coordinates.hpp) fed by
+// the tracker and asked, every control cycle, for the horizon's reference motion.
+//
+// Per 5 ms cycle, without heap: add_sample() for each tracker sample that arrived (validated:
+// flag, NaN/inf, range, increasing time), then predict_horizon(). last_innovation() is the
+// standardised one-step prediction residual of the last accepted sample per axis: with frozen
+// hyperparameters the posterior variance does not depend on the data, so this residual (not the
+// variance) tells the supervisor whether the motion still follows the model.
+//
+// About 1 MB: allocate it statically (or on the heap at start-up), never on a thread stack.
+#include <array>
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "firmware/common/dimensions.hpp"
+#include "firmware/gp/pose_coordinates.hpp"
+#include "firmware/gp/quasi_periodic_kernel.hpp"
+#include "firmware/gp/sliding_window_gp.hpp"
+
+namespace needle::gp {
+
+struct MotionPredictorConfig {
+  std::array<QuasiPeriodicHyperparameters, kGpOutputs> axes;  // x, y, z in mm; rx, ry, rz in deg
+  int window_samples = kGpWindow;  // n_D
+  double min_spacing_s = 0.030;    // decimation: 200 samples then span >= 6 s, more than a breath
+  TrackedPose goal;                // p_goal in the tracker frame
+  double max_offset_mm = 100.0;    // samples farther from p_goal are rejected
+  double max_rotation_deg = 45.0;  // relative rotations larger than this are rejected
+};
+
+enum class PredictorConfigError { kNone, kAxisHyperparameters, kWindowSize, kSpacing, kGoal, kLimits };
+
+struct PredictorConfigResult {
+  PredictorConfigError error = PredictorConfigError::kNone;
+  int axis = -1;  // for kAxisHyperparameters
+  HyperparameterError hyperparameter_error = HyperparameterError::kNone;
+  bool ok() const { return error == PredictorConfigError::kNone; }
+};
+
+struct TrackerSample {
+  double t_s = 0.0;  // measurement time on the tracker clock
+  Eigen::Vector3d position_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d abc_deg = Eigen::Vector3d::Zero();  // KUKA A, B, C
+  bool valid = false;  // the tracker's own validity flag (marker visible, fit residual ok)
+};
+
+enum class SampleVerdict { kAccepted, kNotConfigured, kFlaggedInvalid, kNotFinite, kOutOfRange, kNotIncreasing };
+
+struct HorizonPrediction {
+  double t_first_s = 0.0;
+  double step_s = kSamplePeriod_s;
+  // Column k is horizon point k (t_first_s + k step_s); rows are the six coordinates.
+  Eigen::Matrix<double, kGpOutputs, kHorizonPoints> mean;
+  Eigen::Matrix<double, kGpOutputs, kHorizonPoints> mean_rate;        // per second
+  Eigen::Matrix<double, kGpOutputs, kHorizonPoints> latent_variance;  // NaN where not requested
+};
+
+struct PredictorCounters {
+  std::uint32_t accepted = 0;
+  std::uint32_t rejected = 0;
+  std::uint32_t variance_clamps = 0;
+};
+
+class MotionPredictor {
+ public:
+  PredictorConfigResult configure(const MotionPredictorConfig& config);
+  bool configured() const { return configured_; }
+  // Empties the windows, keeps the configuration.
+  void reset();
+
+  SampleVerdict add_sample(const TrackerSample& sample);
+  // The same for samples already expressed as coordinates relative to p_goal.
+  SampleVerdict add_coordinates(double t_s, const Coordinates& coordinates);
+
+  // Horizon points t_first_s + k Ts, k = 0..N: t_first_s is "now" on the tracker clock (the
+  // newest sample's time plus the measurement latency when a sample just arrived).
+  void predict_horizon(double t_first_s, HorizonPrediction& out,
+                       std::uint32_t variance_mask = kVarianceFirstAndLast) const;
+
+  // Standardised innovation of the last accepted sample, per axis (valid if has_innovation()).
+  const Coordinates& last_innovation() const { return innovation_; }
+  bool has_innovation() const { return has_innovation_; }
+  // Window log marginal likelihood per axis (another model-fit signal).
+  Coordinates window_log_likelihood() const;
+
+  int window_size() const { return axes_[0].size(); }
+  // True once the window holds n_D samples.
+  bool ready() const { return configured_ && window_size() >= config_.window_samples; }
+  double newest_sample_time_s() const;
+  const PredictorCounters& counters() const { return counters_; }
+  const SlidingWindowGp& axis(int i) const { return axes_[static_cast<std::size_t>(i)]; }
+  const MotionPredictorConfig& config() const { return config_; }
+
+ private:
+  SampleVerdict reject(SampleVerdict verdict);
+
+  MotionPredictorConfig config_;
+  std::array<SlidingWindowGp, kGpOutputs> axes_;
+  Coordinates innovation_ = Coordinates::Zero();
+  bool has_innovation_ = false;
+  bool configured_ = false;
+  PredictorCounters counters_;
+  mutable AxisPrediction axis_prediction_;
+};
+
+}  // namespace needle::gp

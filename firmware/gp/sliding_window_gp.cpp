@@ -1,0 +1,143 @@
+#include "firmware/gp/sliding_window_gp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace needle::gp {
+namespace {
+using ConstMap = Eigen::Map<const Eigen::VectorXd>;
+constexpr double kLogTwoPi = 1.83787706640934548356;
+
+double dot(const double* a, const double* b, int n) { return n <= 0 ? 0.0 : ConstMap(a, n).dot(ConstMap(b, n)); }
+}  // namespace
+
+WindowConfigError SlidingWindowGp::configure(const QuasiPeriodicHyperparameters& h, int window_samples,
+                                             double min_spacing_s) {
+  configured_ = false;
+  reset();
+  if (validate(h) != HyperparameterError::kNone) return WindowConfigError::kHyperparameters;
+  if (window_samples < 2 || window_samples > kGpWindow) return WindowConfigError::kWindowSize;
+  if (!std::isfinite(min_spacing_s) || min_spacing_s < 0.0 || min_spacing_s > 10.0) return WindowConfigError::kSpacing;
+  kernel_ = QuasiPeriodicKernel(h);
+  window_samples_ = window_samples;
+  min_spacing_s_ = min_spacing_s;
+  configured_ = true;
+  return WindowConfigError::kNone;
+}
+
+void SlidingWindowGp::reset() {
+  factor_.clear();
+  newest_provisional_ = false;
+  mean_ = 0.0;
+}
+
+InsertOutcome SlidingWindowGp::insert(double t_s, double y) {
+  InsertOutcome outcome;
+  const int n = factor_.size();
+  if (!configured_ || !std::isfinite(t_s) || !std::isfinite(y)) return outcome;
+  if (n > 0 && !(t_s > times_s_[n - 1])) return outcome;
+
+  // v = L^-1 k(X, t): the new factor row, and the one-step prediction of this sample.
+  for (int i = 0; i < n; ++i) row_[i] = kernel_.value(t_s - times_s_[i]);
+  factor_.forward_solve(row_, row_);
+  const double prior = kernel_.prior_variance() + kernel_.noise_variance();
+  if (n > 0) {
+    const double predictive_variance = std::max(prior - dot(row_, row_, n), kernel_.noise_variance());
+    outcome.residual = y - (mean_ + dot(row_, z_, n));
+    outcome.innovation = outcome.residual / std::sqrt(predictive_variance);
+    outcome.has_innovation = true;
+  }
+
+  // A provisional newest sample gives way; L^-1 k of the shorter window is a prefix of v.
+  int kept = n;
+  if (newest_provisional_) {
+    factor_.pop_newest();
+    --kept;
+  }
+  double diagonal_squared = prior - dot(row_, row_, kept);
+  if (diagonal_squared < kernel_.noise_variance()) {
+    diagonal_squared = kernel_.noise_variance();  // exact arithmetic gives >= sn2
+    outcome.variance_clamped = true;
+  }
+  if (!factor_.append_row(row_, std::sqrt(diagonal_squared))) {
+    // Unreachable with a valid configuration (capacity n_D + 1, diagonal >= sn2 > 0): start over
+    // rather than keep a factor that no longer matches the stored samples.
+    reset();
+    return outcome;
+  }
+  times_s_[kept] = t_s;
+  values_[kept] = y;
+  newest_provisional_ = kept > 0 && (t_s - times_s_[kept - 1]) < min_spacing_s_;
+
+  if (factor_.size() > window_samples_) {
+    factor_.drop_oldest();
+    const int m = factor_.size();
+    std::copy(times_s_ + 1, times_s_ + 1 + m, times_s_);
+    std::copy(values_ + 1, values_ + 1 + m, values_);
+  }
+  refresh_solution();
+  outcome.inserted = true;
+  return outcome;
+}
+
+void SlidingWindowGp::refresh_solution() {
+  const int n = factor_.size();
+  mean_ = n > 0 ? ConstMap(values_, n).mean() : 0.0;
+  for (int i = 0; i < n; ++i) z_[i] = values_[i] - mean_;
+  factor_.forward_solve(z_, z_);
+  std::copy(z_, z_ + n, alpha_);
+  factor_.backward_solve(alpha_);
+}
+
+void SlidingWindowGp::predict(double t_first_s, double step_s, int count, std::uint32_t variance_mask,
+                              AxisPrediction& out) const {
+  const int n = factor_.size();
+  const int points = std::clamp(count, 0, kHorizonPoints);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  out.mean.setConstant(nan);
+  out.mean_rate.setConstant(nan);
+  out.latent_variance.setConstant(nan);
+
+  // sin/cos of pi tau / p advance by a fixed rotation per step instead of a sin() per entry.
+  const double w = kernel_.half_phase_per_s();
+  for (int i = 0; i < n; ++i) {
+    tau_s_[i] = t_first_s - times_s_[i];
+    sin_[i] = std::sin(w * tau_s_[i]);
+    cos_[i] = std::cos(w * tau_s_[i]);
+  }
+  const double step_sin = std::sin(w * step_s);
+  const double step_cos = std::cos(w * step_s);
+  const double c = kernel_.prior_variance();
+
+  for (int k = 0; k < points; ++k) {
+    const double offset_s = k * step_s;
+    // Three passes so the arithmetic vectorises and only the exp() calls stay scalar.
+    for (int i = 0; i < n; ++i) {
+      const double tau = tau_s_[i] + offset_s;
+      k_star_[i] = kernel_.log_shape(tau, sin_[i]);
+      dk_star_[i] = kernel_.log_shape_rate(tau, sin_[i], cos_[i]);
+      const double s_next = sin_[i] * step_cos + cos_[i] * step_sin;
+      cos_[i] = cos_[i] * step_cos - sin_[i] * step_sin;
+      sin_[i] = s_next;
+    }
+    for (int i = 0; i < n; ++i) k_star_[i] = std::exp(k_star_[i]);
+    for (int i = 0; i < n; ++i) {
+      k_star_[i] *= c;
+      dk_star_[i] *= k_star_[i];
+    }
+    out.mean(k) = mean_ + dot(k_star_, alpha_, n);
+    out.mean_rate(k) = dot(dk_star_, alpha_, n);
+    if ((variance_mask & variance_at(k)) != 0) {
+      factor_.forward_solve(k_star_, v_);
+      out.latent_variance(k) = std::max(c - dot(v_, v_, n), 0.0);
+    }
+  }
+}
+
+double SlidingWindowGp::log_marginal_likelihood() const {
+  const int n = factor_.size();
+  return -0.5 * dot(z_, z_, n) - factor_.half_log_determinant() - 0.5 * n * kLogTwoPi;
+}
+
+}  // namespace needle::gp

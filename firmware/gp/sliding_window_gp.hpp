@@ -1,0 +1,101 @@
+#pragma once
+// One GP axis over a sliding window of tracker samples, with frozen hyperparameters.
+//
+// Window policy: samples are taken at their true time stamps. The window keeps samples at least
+// `min_spacing_s` apart (so n_D samples span a breath or more) plus, always, the newest sample:
+// a sample closer than the spacing to its predecessor is kept provisionally and replaced by the
+// next one (popping the newest row of the factor is free). So the prediction always uses the
+// freshest measurement, and dropouts or jitter only change the time stamps the kernel sees.
+//
+// Per insert, O(n^2): kernel row, one forward substitution (it gives the new factor row and the
+// innovation at once), optional pop of the provisional sample, append, drop of the oldest sample
+// when the window is over n_D (rank-1 update), then z = L^-1 (y - m) and alpha = L^-T z.
+// Mean: constant window mean m (as the oracles), subtracted before regression, added back.
+//
+// The object is large (~175 kB): allocate it statically, never on a thread stack.
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "firmware/common/dimensions.hpp"
+#include "firmware/gp/quasi_periodic_kernel.hpp"
+#include "firmware/gp/sliding_cholesky.hpp"
+
+namespace needle::gp {
+
+// Posterior at up to kHorizonPoints equally spaced times.
+struct AxisPrediction {
+  Eigen::Matrix<double, kHorizonPoints, 1> mean;             // unit
+  Eigen::Matrix<double, kHorizonPoints, 1> mean_rate;        // d mean / dt, unit/s (analytic)
+  Eigen::Matrix<double, kHorizonPoints, 1> latent_variance;  // unit^2, noise excluded; NaN where not requested
+};
+
+// Bit k of a variance mask asks for the latent variance at point k (each costs one O(n^2) solve).
+inline constexpr std::uint32_t variance_at(int point) { return std::uint32_t{1} << point; }
+inline constexpr std::uint32_t kVarianceFirstAndLast = variance_at(0) | variance_at(kHorizonPoints - 1);
+inline constexpr std::uint32_t kVarianceAllPoints = (std::uint32_t{1} << kHorizonPoints) - 1;
+
+// What happened to one sample offered to insert().
+struct InsertOutcome {
+  bool inserted = false;
+  bool has_innovation = false;  // false for the first sample of an empty window
+  double residual = 0.0;        // y - predicted mean, unit
+  double innovation = 0.0;      // residual / predictive std (incl. noise): ~N(0,1) if the model fits
+  bool variance_clamped = false;  // round-off pushed the new diagonal below the noise floor
+};
+
+enum class WindowConfigError { kNone, kHyperparameters, kWindowSize, kSpacing };
+
+class SlidingWindowGp {
+ public:
+  // window_samples in [2, kGpWindow]; min_spacing_s finite and >= 0.
+  WindowConfigError configure(const QuasiPeriodicHyperparameters& h, int window_samples, double min_spacing_s);
+  bool configured() const { return configured_; }
+  void reset();
+
+  // Offers a sample. Rejected (inserted = false) if not configured, not finite, or not later
+  // than the newest sample.
+  InsertOutcome insert(double t_s, double y);
+
+  // Posterior at t_first_s + k step_s, k < count (count <= kHorizonPoints).
+  void predict(double t_first_s, double step_s, int count, std::uint32_t variance_mask, AxisPrediction& out) const;
+
+  // Log marginal likelihood of the centred window under the frozen hyperparameters.
+  double log_marginal_likelihood() const;
+
+  int size() const { return factor_.size(); }
+  double time_s(int i) const { return times_s_[i]; }
+  double value(int i) const { return values_[i]; }
+  double window_mean() const { return mean_; }
+  bool newest_is_provisional() const { return newest_provisional_; }
+  const SlidingCholesky& factor() const { return factor_; }
+  const QuasiPeriodicKernel& kernel() const { return kernel_; }
+  int window_samples() const { return window_samples_; }
+
+ private:
+  static constexpr int kCapacity = SlidingCholesky::kCapacity;
+  void refresh_solution();
+
+  QuasiPeriodicKernel kernel_;
+  SlidingCholesky factor_;
+  int window_samples_ = kGpWindow;
+  double min_spacing_s_ = 0.0;
+  bool configured_ = false;
+  bool newest_provisional_ = false;
+  double mean_ = 0.0;
+  double times_s_[kCapacity];
+  double values_[kCapacity];
+  double z_[kCapacity];      // L^-1 (y - m)
+  double alpha_[kCapacity];  // K^-1 (y - m)
+  double row_[kCapacity];    // insert: kernel row, then L^-1 of it
+
+  // predict() scratch (mutable: results do not depend on it between calls).
+  mutable double tau_s_[kCapacity];
+  mutable double sin_[kCapacity];
+  mutable double cos_[kCapacity];
+  mutable double k_star_[kCapacity];
+  mutable double dk_star_[kCapacity];
+  mutable double v_[kCapacity];
+};
+
+}  // namespace needle::gp

@@ -1,0 +1,100 @@
+// lbr_sim: the LBR Med 7 simulator (rigid-body plant, seven CiA 402 drives, tracker gateway)
+// on a SocketCAN interface.
+//   lbr_sim --bus vcan0 --scenario sim_host/sim/scenarios/default.json --seed 3 --log-dir out/
+// Lockstep (default): one period per SYNC, deterministic; realtime: node time = wall clock.
+// Accepts --interface as a synonym of --bus, so it can stand in for needle_sim_nodes.
+// Exits after --idle-exit-s without frames, after --max-sim-s of node time, or on SIGINT/SIGTERM.
+#include <CLI/CLI.hpp>
+
+#include <csignal>
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "hal/socketcan/socketcan_port.hpp"
+#include "sim_host/sim/simulator.hpp"
+
+#ifndef NEEDLE_DEFAULT_SCENARIO
+#define NEEDLE_DEFAULT_SCENARIO "sim_host/sim/scenarios/default.json"
+#endif
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace needle;
+  CLI::App app{"LBR Med 7 simulator: rigid-body arm, CiA 402 drives and tracker gateway on CAN"};
+  std::string bus = "vcan0";
+  std::string scenario_path = NEEDLE_DEFAULT_SCENARIO;
+  std::string clock = "lockstep";
+  std::string log_dir;
+  std::int64_t seed = -1;
+  double idle_exit_s = 5.0;
+  double max_sim_s = 0.0;
+  app.add_option("--bus,--interface", bus, "SocketCAN interface")->capture_default_str();
+  app.add_option("--scenario", scenario_path, "scenario JSON")->capture_default_str();
+  app.add_option("--seed", seed, "overrides the scenario's seed")->check(CLI::NonNegativeNumber);
+  app.add_option("--clock", clock, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}))->capture_default_str();
+  app.add_option("--log-dir", log_dir, "write bus.log (candump), joints.csv, tracker_truth.csv here");
+  app.add_option("--idle-exit-s", idle_exit_s, "exit after this long without frames")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--max-sim-s", max_sim_s, "exit after this much node time (0: no limit)")->check(CLI::NonNegativeNumber);
+  CLI11_PARSE(app, argc, argv);
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  try {
+    sim::Scenario scenario = sim::load_scenario(scenario_path);
+    if (seed >= 0) {
+      // Re-derive every stream from the new seed (as parse_scenario does).
+      scenario.seed = static_cast<std::uint64_t>(seed);
+      scenario.plant.seed = scenario.seed * 2 + 1;
+      scenario.tracker.seed = scenario.seed * 2 + 2;
+      scenario.breathing.seed = scenario.seed;
+    }
+    hal::SocketCanOptions options;
+    options.interface = bus;
+    // NMT, SYNC, RPDO1/2 of drives 1..7, SDO requests to 1..7 and the tracker, master heartbeat.
+    options.filters = {{0x000, 0x7FF}, {0x080, 0x7FF}, {0x200, 0x7F8}, {0x300, 0x7F8},
+                       {0x600, 0x7F8}, {0x610, 0x7FF}, {0x77F, 0x7FF}};
+    std::string error;
+    auto port = hal::SocketCanPort::open(options, &error);
+    if (!port) {
+      std::fprintf(stderr, "lbr_sim: %s\n", error.c_str());
+      return 2;
+    }
+    sim::SimulatorOptions sim_options;
+    sim_options.clock = clock == "lockstep" ? sim::ClockMode::kLockstep : sim::ClockMode::kRealTime;
+    sim_options.log_dir = log_dir;
+    sim_options.interface = bus;
+    sim::Simulator simulator(scenario, *port, sim_options);
+    simulator.power_on();
+    std::fprintf(stderr, "lbr_sim: %s on %s, %s clock, truth %s, seed %llu\n", scenario_path.c_str(), bus.c_str(),
+                 clock.c_str(), simulator.plant().parameters().name, static_cast<unsigned long long>(scenario.seed));
+    double idle_s = 0.0;
+    const std::int64_t wait_us = 20000;
+    while (!g_stop && idle_s < idle_exit_s && (max_sim_s <= 0.0 || simulator.now_s() < max_sim_s)) {
+      idle_s = simulator.run_once(wait_us) ? 0.0 : idle_s + wait_us * 1e-6;
+    }
+    simulator.finish();
+    const auto& c = simulator.host().counters();
+    std::uint64_t rejected = 0, missed = 0;
+    for (int j = 0; j < kJoints; ++j) {
+      rejected += simulator.host().drive(j).counters().rejects.total();
+      missed += simulator.host().drive(j).counters().missed_commands;
+    }
+    std::printf("lbr_sim: frames=%llu syncs=%llu unexpected=%llu rejected=%llu missed_commands=%llu "
+                "tracker_samples=%u tracker_lost=%llu tracker_occluded=%llu saturated=%llu sim_time_s=%.3f\n",
+                static_cast<unsigned long long>(c.frames), static_cast<unsigned long long>(c.syncs),
+                static_cast<unsigned long long>(c.unexpected), static_cast<unsigned long long>(rejected),
+                static_cast<unsigned long long>(missed), simulator.host().tracker().samples_sent(),
+                static_cast<unsigned long long>(simulator.tracker().lost_count()),
+                static_cast<unsigned long long>(simulator.tracker().occluded_count()),
+                static_cast<unsigned long long>(simulator.plant().saturated_commands()), simulator.now_s());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "lbr_sim: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,48 @@
+# Tests of the GP predictor (firmware/gp) and, on the host, of its offline fit (codegen/gp).
+needle_add_gtest(test_gp_oracle SOURCES test_gp_oracle.cpp LIBS needle_firmware LABELS "unit;oracle")
+needle_add_gtest(test_sliding_window_drift SOURCES test_sliding_window_drift.cpp LIBS needle_firmware
+  LABELS "unit" TIMEOUT 3000)
+if(CMAKE_CROSSCOMPILING)
+  # Under qemu a shorter run; optimised host builds run the full 10^6 updates (~30 s).
+  set_tests_properties(test_sliding_window_drift PROPERTIES ENVIRONMENT "NEEDLE_GP_SLIDING_UPDATES=20000")
+elseif(CMAKE_BUILD_TYPE STREQUAL "Debug")
+  # -O0 makes an update ~40x slower (~1 ms): 10^5 updates keep the debug run near two minutes.
+  set_tests_properties(test_sliding_window_drift PROPERTIES ENVIRONMENT "NEEDLE_GP_SLIDING_UPDATES=100000")
+endif()
+needle_add_gtest(test_gp_kernel SOURCES test_gp_kernel.cpp LIBS needle_firmware LABELS "unit")
+needle_add_gtest(test_motion_predictor SOURCES test_motion_predictor.cpp LIBS needle_firmware LABELS "unit")
+needle_add_gtest(test_gp_alloc SOURCES test_gp_alloc.cpp LIBS needle_firmware LABELS "alloc")
+
+# Instruction budget of the worst GP cycle (callgrind counts are repeatable; wall clock is not),
+# with the project's runner (tests/timing/run_callgrind_budget.sh). Host, optimised builds only:
+# that is where the budget was measured (and valgrind's header is not in the cross sysroot).
+find_program(NEEDLE_VALGRIND valgrind)
+if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING)
+  add_executable(gp_cycle_driver gp_cycle_driver.cpp)
+  target_link_libraries(gp_cycle_driver PRIVATE needle_firmware needle_warnings)
+  if(CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$" AND NOT NEEDLE_SANITIZE)
+    # Budgets = measured worst cycle + 15 % (Release, GCC 12, glibc 2.36, x86-64):
+    # one sample per arrival: worst 7 695 602 (mean 4 865 125) over 120 cycles; two samples
+    # arriving together: worst 9 175 448.
+    foreach(case "1;8850000" "2;10550000")
+      list(GET case 0 per_arrival)
+      list(GET case 1 budget)
+      add_test(NAME gp_cycle_instruction_budget_${per_arrival}
+        COMMAND bash ${PROJECT_SOURCE_DIR}/tests/timing/run_callgrind_budget.sh gp_cycle_${per_arrival} ${budget}
+                $<TARGET_FILE:gp_cycle_driver> 120 ${per_arrival})
+      set_tests_properties(gp_cycle_instruction_budget_${per_arrival} PROPERTIES LABELS "timing" TIMEOUT 900)
+    endforeach()
+  endif()
+endif()
+
+# Offline fit and evaluation (codegen/gp), wherever its library is built.
+if(TARGET needle_gp_fit)
+  needle_add_gtest(test_gp_fit SOURCES test_gp_fit.cpp LIBS needle_gp_fit LABELS "unit;oracle")
+endif()
+if(TARGET needle_gp_fit AND TARGET needle_motion)
+  needle_add_gtest(test_gp_synthetic_accuracy SOURCES test_gp_synthetic_accuracy.cpp LIBS needle_gp_fit needle_motion
+    LABELS "unit" TIMEOUT 1800)
+  if(CMAKE_CROSSCOMPILING OR CMAKE_BUILD_TYPE STREQUAL "Debug")
+    set_tests_properties(test_gp_synthetic_accuracy PROPERTIES ENVIRONMENT "NEEDLE_GP_ACCURACY_SECONDS=50")
+  endif()
+endif()

@@ -1,0 +1,188 @@
+// The six-axis predictor: pose coordinates (rotation vector of the relative rotation, safe at
+// the +-180 deg wrap of KUKA's C), sample validation, the window policy, and the innovation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include "firmware/gp/motion_predictor.hpp"
+
+namespace needle::gp {
+namespace {
+
+MotionPredictorConfig test_config() {
+  MotionPredictorConfig config;
+  for (auto& h : config.axes) h = {30.0, 12.0, 1.3, 4.1, 0.02};
+  config.window_samples = 60;
+  config.min_spacing_s = 0.030;
+  config.goal.position_mm = Eigen::Vector3d(400.0, -20.0, 300.0);
+  config.goal.abc_deg = Eigen::Vector3d(30.0, 0.0, 180.0);  // needle pointing down: C at the wrap
+  return config;
+}
+
+TEST(PoseCoordinates, RotationVectorIsContinuousAcrossTheEulerWrap) {
+  TrackedPose goal;
+  goal.abc_deg = Eigen::Vector3d(0.0, 0.0, 180.0);
+  TrackedPose pose;
+  pose.abc_deg = Eigen::Vector3d(0.0, 0.0, -179.5);  // 0.5 deg past the wrap: Rx(-179.5) Rx(180)^T = Rx(0.5)
+  Coordinates c = relative_coordinates(goal, pose);
+  EXPECT_NEAR(c(3), 0.5, 1e-12);
+  EXPECT_NEAR(c(4), 0.0, 1e-12);
+  EXPECT_NEAR(c(5), 0.0, 1e-12);
+  pose.abc_deg = Eigen::Vector3d(0.0, 0.0, 179.5);
+  c = relative_coordinates(goal, pose);
+  EXPECT_NEAR(c(3), -0.5, 1e-12);
+  // A pure A (yaw) offset is a rotation about world z.
+  goal.abc_deg = Eigen::Vector3d(10.0, 0.0, 0.0);
+  pose.abc_deg = Eigen::Vector3d(12.5, 0.0, 0.0);
+  c = relative_coordinates(goal, pose);
+  EXPECT_NEAR(c(5), 2.5, 1e-12);
+  EXPECT_NEAR(c.segment<2>(3).norm(), 0.0, 1e-12);
+}
+
+TEST(PoseCoordinates, AbcAndCoordinatesRoundTrip) {
+  const Eigen::Vector3d abc(-37.0, 21.0, 178.0);
+  EXPECT_LE((abc_deg_from_rotation(rotation_from_abc_deg(abc)) - abc).norm(), 1e-10);
+  // R = Rz(A) Ry(B) Rx(C) maps x to (cosA cosB, sinA cosB, -sinB).
+  const Eigen::Vector3d x_image = rotation_from_abc_deg(abc).col(0);
+  const double a = -37.0 * M_PI / 180.0, b = 21.0 * M_PI / 180.0;
+  EXPECT_LE((x_image - Eigen::Vector3d(std::cos(a) * std::cos(b), std::sin(a) * std::cos(b), -std::sin(b))).norm(), 1e-12);
+
+  TrackedPose goal;
+  goal.position_mm = Eigen::Vector3d(1.0, 2.0, 3.0);
+  goal.abc_deg = Eigen::Vector3d(90.0, -10.0, -179.9);
+  Coordinates c;
+  c << 3.0, -2.0, 7.5, 1.2, -0.7, 2.1;
+  const Coordinates back = relative_coordinates(goal, pose_from_coordinates(goal, c));
+  EXPECT_LE((back - c).norm(), 1e-10);
+}
+
+TEST(MotionPredictor, RejectsInvalidSamplesAndConfigurations) {
+  auto p = std::make_unique<MotionPredictor>();
+  TrackerSample s;
+  s.valid = true;
+  EXPECT_EQ(p->add_sample(s), SampleVerdict::kNotConfigured);
+
+  MotionPredictorConfig bad = test_config();
+  bad.axes[4].period_s = -1.0;
+  const PredictorConfigResult r = p->configure(bad);
+  EXPECT_EQ(r.error, PredictorConfigError::kAxisHyperparameters);
+  EXPECT_EQ(r.axis, 4);
+  EXPECT_EQ(r.hyperparameter_error, HyperparameterError::kPeriodOutOfRange);
+  bad = test_config();
+  bad.window_samples = kGpWindow + 1;
+  EXPECT_EQ(p->configure(bad).error, PredictorConfigError::kWindowSize);
+  bad = test_config();
+  bad.min_spacing_s = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(p->configure(bad).error, PredictorConfigError::kSpacing);
+  bad = test_config();
+  bad.goal.abc_deg(1) = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(p->configure(bad).error, PredictorConfigError::kGoal);
+
+  const MotionPredictorConfig config = test_config();
+  ASSERT_TRUE(p->configure(config).ok());
+  s.t_s = 1.0;
+  s.position_mm = config.goal.position_mm + Eigen::Vector3d(1.0, 0.0, 0.0);
+  s.abc_deg = Eigen::Vector3d(30.0, 0.0, -179.0);
+  s.valid = false;
+  EXPECT_EQ(p->add_sample(s), SampleVerdict::kFlaggedInvalid);
+  s.valid = true;
+  s.position_mm(2) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(p->add_sample(s), SampleVerdict::kNotFinite);
+  s.position_mm = config.goal.position_mm + Eigen::Vector3d(0.0, 150.0, 0.0);
+  EXPECT_EQ(p->add_sample(s), SampleVerdict::kOutOfRange);
+  s.position_mm = config.goal.position_mm;
+  s.abc_deg = Eigen::Vector3d(30.0, 60.0, 180.0);
+  EXPECT_EQ(p->add_sample(s), SampleVerdict::kOutOfRange);
+  s.abc_deg = Eigen::Vector3d(30.0, 0.0, -179.0);
+  EXPECT_EQ(p->add_sample(s), SampleVerdict::kAccepted);
+  EXPECT_EQ(p->add_sample(s), SampleVerdict::kNotIncreasing);
+  s.t_s = 0.5;
+  EXPECT_EQ(p->add_sample(s), SampleVerdict::kNotIncreasing);
+  EXPECT_EQ(p->counters().accepted, 1u);
+  EXPECT_EQ(p->window_size(), 1);
+  // C from 180 to -179 deg is +1 deg about the goal's x axis, which A = 30 deg turns in the world.
+  EXPECT_NEAR(p->axis(3).value(0), std::cos(M_PI / 6.0), 1e-12);
+  EXPECT_NEAR(p->axis(4).value(0), std::sin(M_PI / 6.0), 1e-12);
+  EXPECT_NEAR(p->axis(5).value(0), 0.0, 1e-12);
+}
+
+double breathing_mm(double t) { return -10.0 * std::pow(std::cos(M_PI * t / 4.1 + 0.3), 4); }
+
+TEST(MotionPredictor, WindowKeepsSpacedSamplesPlusTheNewestOne) {
+  auto p = std::make_unique<MotionPredictor>();
+  const MotionPredictorConfig config = test_config();
+  ASSERT_TRUE(p->configure(config).ok());
+  Coordinates c = Coordinates::Zero();
+  double t = 0.0;
+  for (int i = 0; i < 1000; ++i) {
+    t = i / 60.0 + 0.001 * std::sin(7.0 * i);  // 60 Hz with jitter
+    if (i % 37 == 5) continue;                  // dropouts
+    c(2) = breathing_mm(t);
+    ASSERT_EQ(p->add_coordinates(t, c), SampleVerdict::kAccepted);
+    const SlidingWindowGp& gp = p->axis(2);
+    ASSERT_DOUBLE_EQ(gp.time_s(gp.size() - 1), t) << "the newest sample is always in the window";
+    for (int j = 1; j + 1 < gp.size(); ++j) ASSERT_GE(gp.time_s(j) - gp.time_s(j - 1), config.min_spacing_s);
+  }
+  EXPECT_TRUE(p->ready());
+  EXPECT_EQ(p->window_size(), config.window_samples);
+  const SlidingWindowGp& gp = p->axis(2);
+  EXPECT_GE(gp.time_s(gp.size() - 1) - gp.time_s(0), (config.window_samples - 1) * config.min_spacing_s);
+}
+
+TEST(MotionPredictor, InnovationIsTheStandardisedOneStepResidual) {
+  auto p = std::make_unique<MotionPredictor>();
+  const MotionPredictorConfig config = test_config();
+  ASSERT_TRUE(p->configure(config).ok());
+  Coordinates c = Coordinates::Zero();
+  for (int i = 0; i < 300; ++i) {
+    const double t = i / 60.0;
+    c(0) = breathing_mm(t);
+    c(4) = 0.3 * std::sin(t);
+    ASSERT_EQ(p->add_coordinates(t, c), SampleVerdict::kAccepted);
+  }
+  // Independent path: the posterior at the next time stamp, from predict().
+  const double t_next = 300 / 60.0 + 0.004;
+  c(0) = breathing_mm(t_next) + 0.25;  // a 0.25 mm surprise
+  c(4) = 0.3 * std::sin(t_next);
+  AxisPrediction before;
+  p->axis(0).predict(t_next, 0.005, 1, variance_at(0), before);
+  const double sn2 = config.axes[0].noise_variance;
+  const double expected = (c(0) - before.mean(0)) / std::sqrt(before.latent_variance(0) + sn2);
+  ASSERT_EQ(p->add_coordinates(t_next, c), SampleVerdict::kAccepted);
+  ASSERT_TRUE(p->has_innovation());
+  EXPECT_NEAR(p->last_innovation()(0), expected, 1e-9 * (1.0 + std::abs(expected)));
+  EXPECT_GT(p->last_innovation()(0), 1.0) << "0.25 mm against 0.14 mm noise sd";
+  EXPECT_LT(std::abs(p->last_innovation()(4)), 1.0);
+}
+
+TEST(MotionPredictor, HorizonRowsAreTheAxisPredictions) {
+  auto p = std::make_unique<MotionPredictor>();
+  ASSERT_TRUE(p->configure(test_config()).ok());
+  Coordinates c;
+  for (int i = 0; i < 200; ++i) {
+    const double t = i / 60.0;
+    c << breathing_mm(t), 0.5 * breathing_mm(t + 0.2), 2.0, 0.1 * t, 0.0, -0.2;
+    ASSERT_EQ(p->add_coordinates(t, c), SampleVerdict::kAccepted);
+  }
+  auto horizon = std::make_unique<HorizonPrediction>();
+  const double t_first = p->newest_sample_time_s() + 0.015;
+  p->predict_horizon(t_first, *horizon);
+  for (int axis = 0; axis < kGpOutputs; ++axis) {
+    AxisPrediction a;
+    p->axis(axis).predict(t_first, kSamplePeriod_s, kHorizonPoints, kVarianceFirstAndLast, a);
+    for (int k = 0; k < kHorizonPoints; ++k) {
+      EXPECT_DOUBLE_EQ(horizon->mean(axis, k), a.mean(k));
+      EXPECT_DOUBLE_EQ(horizon->mean_rate(axis, k), a.mean_rate(k));
+    }
+    EXPECT_GT(horizon->latent_variance(axis, 0), 0.0);
+    EXPECT_GT(horizon->latent_variance(axis, kHorizonPoints - 1), horizon->latent_variance(axis, 0))
+        << "uncertainty grows along the horizon";
+    EXPECT_TRUE(std::isnan(horizon->latent_variance(axis, 15)));
+  }
+  EXPECT_NEAR(horizon->mean(2, 0), 2.0, 1e-6) << "a constant axis predicts its constant";
+}
+
+}  // namespace
+}  // namespace needle::gp
