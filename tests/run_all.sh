@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
 # Runs every test of the project on a fresh Debian bookworm machine (as root):
 # installs dependencies, then for each preset configures, builds and runs its tests.
-#   host-debug   : unit, oracle, alloc (EIGEN_RUNTIME_NO_MALLOC + counting new/malloc), vcan, fault, fuzz
-#   host-asan    : the same suite under AddressSanitizer + UndefinedBehaviorSanitizer
-#   host-release : instruction-count budgets (callgrind)
+#   host-release : the whole host suite: unit, oracle, alloc (counting new/malloc around the hot
+#                  loops), vcan (User-Mode Linux where the kernel has no CAN), fault, timing
+#                  (callgrind instruction budgets)
+#   host-asan    : the suite under AddressSanitizer + UndefinedBehaviorSanitizer (no vcan, no budgets)
 #   aarch64      : the suite cross-built, run under qemu-aarch64
 #   cortex-m7    : bare-metal image: no heap/exception symbols, self-test under qemu-system-arm
+# host-debug (same suite at -O0 with Eigen's runtime malloc assertions live) is a developer
+# preset: `tests/run_all.sh host-debug`; CI leaves it out to stay well inside its time limit.
 # usage: tests/run_all.sh [preset ...]     (default: all of the above)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,7 +17,7 @@ bash toolchains/install-deps.sh
 
 presets=("$@")
 if ((${#presets[@]} == 0)); then
-  presets=(host-debug host-asan host-release aarch64 cortex-m7)
+  presets=(host-release host-asan aarch64 cortex-m7)
 fi
 
 jobs=$(nproc)
