@@ -40,8 +40,10 @@ if(TARGET needle_gp_fit)
   needle_add_gtest(test_gp_fit SOURCES test_gp_fit.cpp LIBS needle_gp_fit LABELS "unit;oracle")
 endif()
 if(TARGET needle_gp_fit AND TARGET needle_motion)
+  # A statistical evaluation of minutes of breathing: label "host" keeps it out of the qemu run
+  # (13 min there); the firmware GP code runs under qemu through the oracle and drift tests.
   needle_add_gtest(test_gp_synthetic_accuracy SOURCES test_gp_synthetic_accuracy.cpp LIBS needle_gp_fit needle_motion
-    LABELS "unit" TIMEOUT 1800)
+    LABELS "unit;host" TIMEOUT 1800)
   if(CMAKE_CROSSCOMPILING OR CMAKE_BUILD_TYPE STREQUAL "Debug")
     set_tests_properties(test_gp_synthetic_accuracy PROPERTIES ENVIRONMENT "NEEDLE_GP_ACCURACY_SECONDS=50")
   endif()
