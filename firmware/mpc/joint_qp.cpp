@@ -1,8 +1,5 @@
 #include "firmware/mpc/joint_qp.hpp"
 
-#include <Eigen/Cholesky>
-#include <Eigen/Householder>
-#include <Eigen/QR>
 #include <cmath>
 
 namespace needle::mpc {
@@ -14,9 +11,6 @@ constexpr double kTs = gen::kSamplePeriod_s;
 constexpr double kHalfTs2 = 0.5 * kTs * kTs;
 constexpr double kArmijo = 1e-4;
 
-// Active-set solves work on subsets of the N inputs: sizes bounded at compile time, no heap.
-using MaxMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kN, kN>;
-using MaxVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kN, 1>;
 
 double clamp(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
@@ -58,7 +52,8 @@ struct AlPoint {
   double value = 0.0;
 };
 
-void evaluate(const JointProblem& p, const HorizonRows& y, const HorizonInputs& u, AlPoint& pt) {
+void evaluate(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y, const HorizonInputs& u,
+              AlPoint& pt) {
   pt.u = u;
   forced_rows(u, pt.rows);
   pt.rows += p.free_response;
@@ -66,7 +61,7 @@ void evaluate(const JointProblem& p, const HorizonRows& y, const HorizonInputs& 
   double value = 0.0;
   for (int i = 0; i < kStateRows; ++i) {
     const double e = pt.rows(i) - p.reference(i);
-    const double rho = gen::kPenalty[i];
+    const double rho = rho_rows(i);
     const double z = pt.rows(i) + y(i) / rho;
     const double excess = z - clamp(z, -p.row_limit(i), p.row_limit(i));
     pt.excess(i) = excess;
@@ -80,6 +75,16 @@ void evaluate(const JointProblem& p, const HorizonRows& y, const HorizonInputs& 
     pt.gradient(k) += 2.0 * gen::kInputWeight * eu;
   }
   pt.value = value;
+}
+
+// grad V(U) and the rows s(U) of the plain objective (no penalty terms, whatever U violates).
+void objective_gradient(const JointProblem& p, const HorizonInputs& u, HorizonRows& rows, HorizonInputs& g) {
+  forced_rows(u, rows);
+  rows += p.free_response;
+  HorizonRows a;
+  for (int i = 0; i < kStateRows; ++i) a(i) = 2.0 * p.row_weight(i) * (rows(i) - p.reference(i));
+  adjoint_rows(a, g);
+  for (int k = 0; k < kN; ++k) g(k) += 2.0 * gen::kInputWeight * (u(k) - p.input_reference(k));
 }
 
 // max |projected gradient| over the input box.
@@ -127,10 +132,62 @@ bool cholesky_solve(double (&m)[kN][kN], int n, double (&rhs)[kN]) {
   return true;
 }
 
+// Householder QR of the n x m matrix a (n >= m): reflector j (unit 2-norm, entries j..n-1) in
+// row j of `reflector`, R in r_factor. False if a column is (numerically) dependent.
+bool householder_qr(double (&a)[kN][kN], int n, int m, double (&reflector)[kN][kN], double (&r_factor)[kN][kN]) {
+  double first_norm = 0.0;
+  for (int j = 0; j < m; ++j) {
+    double norm2 = 0.0;
+    for (int r = j; r < n; ++r) norm2 += a[r][j] * a[r][j];
+    const double norm = std::sqrt(norm2);
+    if (j == 0) first_norm = norm;
+    if (!(norm > 1e-13 * first_norm) || !(norm > 0.0)) return false;
+    const double alpha = a[j][j] > 0.0 ? -norm : norm;
+    double v_norm2 = 0.0;
+    for (int r = j; r < n; ++r) {
+      reflector[j][r] = a[r][j] - (r == j ? alpha : 0.0);
+      v_norm2 += reflector[j][r] * reflector[j][r];
+    }
+    const double scale = 1.0 / std::sqrt(v_norm2);
+    for (int r = j; r < n; ++r) reflector[j][r] *= scale;
+    for (int c = j + 1; c < m; ++c) {
+      double dot = 0.0;
+      for (int r = j; r < n; ++r) dot += reflector[j][r] * a[r][c];
+      for (int r = j; r < n; ++r) a[r][c] -= 2.0 * dot * reflector[j][r];
+      r_factor[j][c] = a[j][c];
+    }
+    r_factor[j][j] = alpha;
+  }
+  // A column whose norm collapsed relative to the largest diagonal of R is dependent too.
+  double r_max = 0.0, r_min = INFINITY;
+  for (int j = 0; j < m; ++j) {
+    r_max = std::fmax(r_max, std::fabs(r_factor[j][j]));
+    r_min = std::fmin(r_min, std::fabs(r_factor[j][j]));
+  }
+  return r_min > 1e-13 * r_max;
+}
+
+// x <- Q' x and x <- Q x for the reflectors of householder_qr (Q = P_0 P_1 ... P_{m-1}).
+void apply_reflectors_transposed(const double (&reflector)[kN][kN], int n, int m, double* x) {
+  for (int j = 0; j < m; ++j) {
+    double dot = 0.0;
+    for (int r = j; r < n; ++r) dot += reflector[j][r] * x[r];
+    for (int r = j; r < n; ++r) x[r] -= 2.0 * dot * reflector[j][r];
+  }
+}
+void apply_reflectors(const double (&reflector)[kN][kN], int n, int m, double* x) {
+  for (int j = m - 1; j >= 0; --j) {
+    double dot = 0.0;
+    for (int r = j; r < n; ++r) dot += reflector[j][r] * x[r];
+    for (int r = j; r < n; ++r) x[r] -= 2.0 * dot * reflector[j][r];
+  }
+}
+
 HorizonInputs project_box(const HorizonInputs& u, double a) { return u.cwiseMax(-a).cwiseMin(a); }
 
 // One projected Newton step on the augmented Lagrangian; false if no descent was possible.
-bool projected_newton_step(const JointProblem& p, const HorizonRows& y, AlPoint& pt, AlPoint& trial) {
+bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y, AlPoint& pt,
+                           AlPoint& trial) {
   const double a = p.input_limit;
   // Bounds that are (almost) active with the gradient pushing outwards stay fixed.
   double width = 0.0;
@@ -158,7 +215,7 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& y, AlPoint&
     }
     for (int i = 0; i < kStateRows; ++i) {
       if (pt.excess(i) == 0.0) continue;
-      const double rho = gen::kPenalty[i];
+      const double rho = rho_rows(i);
       double s_free[kN];
       for (int r = 0; r < n_free; ++r) s_free[r] = row_entry(i, free_index[r]);
       for (int r = 0; r < n_free; ++r) {
@@ -176,7 +233,7 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& y, AlPoint&
       HorizonInputs full = direction;
       for (int k = 0; k < kN; ++k)
         if (fixed[k]) full(k) = -pt.gradient(k) / gen::kHessianLipschitz;
-      evaluate(p, y, project_box(pt.u + full, a), trial);
+      evaluate(p, rho_rows, y, project_box(pt.u + full, a), trial);
       const double slack = 1e-14 * (std::fabs(pt.value) + 1.0);
       if (trial.value <= pt.value + kArmijo * pt.gradient.dot(trial.u - pt.u) + slack) {
         pt = trial;
@@ -212,7 +269,7 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& y, AlPoint&
     double v = slope0 + t * curvature_v;
     for (int i = 0; i < kStateRows; ++i) {
       if (sd(i) == 0.0) continue;
-      const double rho = gen::kPenalty[i];
+      const double rho = rho_rows(i);
       const double z = pt.rows(i) + y(i) / rho + t * sd(i);
       const double excess = z - clamp(z, -p.row_limit(i), p.row_limit(i));
       v += rho * (excess - pt.excess(i)) * sd(i);
@@ -229,7 +286,7 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& y, AlPoint&
     lo = hi;
   }
   if (!(lo > 0.0)) return false;
-  evaluate(p, y, project_box(pt.u + lo * direction, a), trial);
+  evaluate(p, rho_rows, y, project_box(pt.u + lo * direction, a), trial);
   if (!(trial.value <= pt.value + 1e-14 * (std::fabs(pt.value) + 1.0))) return false;
   pt = trial;
   return true;
@@ -245,16 +302,31 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& y, AlPoint&
 // then R lambda = Q1'(r - H_FF u_F). The position rows near the end of the horizon are nearly
 // dependent (q_k and q_{k+1} differ by Ts qd_k); a range-space (Schur complement A H^-1 A')
 // solve squares their condition number and returned multipliers of the wrong sign and size.
-bool polish_active_set(const JointProblem& p, const HorizonInputs& linear, const AlPoint& pt,
-                       double tolerance, AlPoint& result, HorizonRows& y_out) {
+enum class PolishOutcome : std::uint8_t { kAccepted, kDependent, kRejected };
+
+// One exact solve with the inputs marked in `fixed` held at their bounds and the rows with a
+// non-zero excess at pt as equalities.
+PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_rows, const HorizonInputs& linear,
+                                  const AlPoint& pt, const bool (&fixed)[kN], double tolerance, AlPoint& result,
+                                  HorizonRows& y_out) {
   const double a = p.input_limit;
   int free_index[kN], row_index[kStateRows];
   int n_free = 0, n_rows = 0;
   for (int k = 0; k < kN; ++k)
-    if (std::fabs(pt.u(k)) < a) free_index[n_free++] = k;
-  for (int i = 0; i < kStateRows; ++i)
-    if (pt.excess(i) != 0.0) row_index[n_rows++] = i;
-  if (n_rows > n_free) return false;  // more equalities than unknowns: not a regular vertex
+    if (!fixed[k]) free_index[n_free++] = k;
+  // Rows that depend on fixed inputs only (q_k, qd_k with u_0..u_{k-1} all at bounds) are met or
+  // not by the bounds alone; they leave the equality system and get their multiplier afterwards.
+  int pinned_index[kStateRows];
+  int n_pinned = 0;
+  const int first_free = n_free > 0 ? free_index[0] : kN;
+  for (int i = 0; i < kStateRows; ++i) {
+    if (pt.excess(i) == 0.0) continue;
+    if (i / 2 < first_free)
+      pinned_index[n_pinned++] = i;
+    else
+      row_index[n_rows++] = i;
+  }
+  if (n_rows > n_free) return PolishOutcome::kDependent;
   HorizonInputs u = pt.u;
   for (int r = 0; r < n_free; ++r) u(free_index[r]) = 0.0;
   HorizonRows rows0;  // rows with the free inputs at zero
@@ -262,73 +334,123 @@ bool polish_active_set(const JointProblem& p, const HorizonInputs& linear, const
   rows0 += p.free_response;
   const Eigen::Map<const Eigen::Matrix<double, kN, kN, Eigen::RowMajor>> hessian(gen::kHessian);
   const HorizonInputs hu = hessian * u;
-  MaxVector rhs(n_free);  // r = -(f + H u_fixed)_F: stationarity H_FF u_F - r + A' lambda = 0
-  MaxMatrix h_ff(n_free, n_free);
+  double rhs[kN];  // r = -(f + H u_fixed)_F: stationarity H_FF u_F - r + A' lambda = 0
+  double h_ff[kN][kN];
   for (int r = 0; r < n_free; ++r) {
-    rhs(r) = -(linear(free_index[r]) + hu(free_index[r]));
-    for (int c = 0; c < n_free; ++c) h_ff(r, c) = gen::kHessian[free_index[r] * kN + free_index[c]];
+    rhs[r] = -(linear(free_index[r]) + hu(free_index[r]));
+    for (int c = 0; c < n_free; ++c) h_ff[r][c] = gen::kHessian[free_index[r] * kN + free_index[c]];
   }
-  MaxVector u_free(n_free);
-  MaxVector lambda(n_rows);
+  double u_free[kN];
+  double lambda[kN];
   if (n_rows == 0) {
-    const Eigen::LLT<MaxMatrix> llt(h_ff);
-    if (llt.info() != Eigen::Success) return false;
-    u_free = llt.solve(rhs);
+    for (int r = 0; r < n_free; ++r) u_free[r] = rhs[r];
+    if (!cholesky_solve(h_ff, n_free, u_free)) return PolishOutcome::kRejected;
   } else {
-    MaxMatrix a_t(n_free, n_rows);
-    MaxVector target(n_rows);
+    // A' (n_free x n_rows) in qr[][]; its Householder vectors replace it column by column.
+    double qr[kN][kN], reflector[kN][kN], r_factor[kN][kN], target[kN];
     for (int c = 0; c < n_rows; ++c) {
       const int i = row_index[c];
-      target(c) = (pt.excess(i) > 0.0 ? p.row_limit(i) : -p.row_limit(i)) - rows0(i);
-      for (int r = 0; r < n_free; ++r) a_t(r, c) = row_entry(i, free_index[r]);
+      target[c] = (pt.excess(i) > 0.0 ? p.row_limit(i) : -p.row_limit(i)) - rows0(i);
+      for (int r = 0; r < n_free; ++r) qr[r][c] = row_entry(i, free_index[r]);
     }
-    const Eigen::HouseholderQR<MaxMatrix> qr(a_t);
-    const auto r_factor = qr.matrixQR().topLeftCorner(n_rows, n_rows).triangularView<Eigen::Upper>();
-    double r_max = 0.0, r_min = INFINITY;
+    if (!householder_qr(qr, n_free, n_rows, reflector, r_factor)) return PolishOutcome::kDependent;
+    double v[kN];  // u_F in Q coordinates: v = (y1, y2), R' y1 = target
     for (int c = 0; c < n_rows; ++c) {
-      r_max = std::fmax(r_max, std::fabs(qr.matrixQR()(c, c)));
-      r_min = std::fmin(r_min, std::fabs(qr.matrixQR()(c, c)));
+      double t = target[c];
+      for (int k = 0; k < c; ++k) t -= r_factor[k][c] * v[k];
+      v[c] = t / r_factor[c][c];
     }
-    if (!(r_min > 1e-13 * r_max)) return false;  // dependent rows: not a regular vertex
-    MaxVector v(n_free);  // u_F in Q coordinates
-    v.head(n_rows) = r_factor.transpose().solve(target);
-    MaxMatrix qhq = h_ff;  // Q' H_FF Q
-    qhq.applyOnTheLeft(qr.householderQ().adjoint());
-    qhq.applyOnTheRight(qr.householderQ());
-    MaxVector q_rhs = rhs;
-    q_rhs.applyOnTheLeft(qr.householderQ().adjoint());
+    // Q' H_FF Q: Q' applied to every column, then to every row (H_FF is symmetric).
+    double qhq[kN][kN];
+    for (int r = 0; r < n_free; ++r)
+      for (int c = 0; c < n_free; ++c) qhq[r][c] = h_ff[r][c];
+    double column[kN];
+    for (int c = 0; c < n_free; ++c) {
+      for (int r = 0; r < n_free; ++r) column[r] = qhq[r][c];
+      apply_reflectors_transposed(reflector, n_free, n_rows, column);
+      for (int r = 0; r < n_free; ++r) qhq[r][c] = column[r];
+    }
+    for (int r = 0; r < n_free; ++r) apply_reflectors_transposed(reflector, n_free, n_rows, qhq[r]);
+    double q_rhs[kN];
+    for (int r = 0; r < n_free; ++r) q_rhs[r] = rhs[r];
+    apply_reflectors_transposed(reflector, n_free, n_rows, q_rhs);
     const int n_null = n_free - n_rows;
     if (n_null > 0) {
-      const MaxMatrix reduced = qhq.bottomRightCorner(n_null, n_null);
-      const Eigen::LLT<MaxMatrix> llt(reduced);
-      if (llt.info() != Eigen::Success) return false;
-      const MaxVector reduced_rhs = q_rhs.tail(n_null) - qhq.bottomLeftCorner(n_null, n_rows) * v.head(n_rows);
-      v.tail(n_null) = llt.solve(reduced_rhs);
+      double (&reduced)[kN][kN] = qr;  // A is no longer needed: reuse its storage (stack on the M7)
+      double y2[kN];
+      for (int r = 0; r < n_null; ++r) {
+        for (int c = 0; c <= r; ++c) reduced[r][c] = qhq[n_rows + r][n_rows + c];
+        double t = q_rhs[n_rows + r];
+        for (int c = 0; c < n_rows; ++c) t -= qhq[n_rows + r][c] * v[c];
+        y2[r] = t;
+      }
+      if (!cholesky_solve(reduced, n_null, y2)) return PolishOutcome::kRejected;
+      for (int r = 0; r < n_null; ++r) v[n_rows + r] = y2[r];
     }
-    const MaxVector residual = q_rhs.head(n_rows) - qhq.topRows(n_rows) * v;
-    lambda = r_factor.solve(residual);
-    u_free = v;
-    u_free.applyOnTheLeft(qr.householderQ());
+    // R lambda = Q1'(r - H_FF u_F) = (Q'r)_1 - (Q'H_FF Q v)_1.
+    for (int c = n_rows - 1; c >= 0; --c) {
+      double t = q_rhs[c];
+      for (int k = 0; k < n_free; ++k) t -= qhq[c][k] * v[k];
+      for (int k = c + 1; k < n_rows; ++k) t -= r_factor[c][k] * lambda[k];
+      lambda[c] = t / r_factor[c][c];
+    }
+    for (int r = 0; r < n_free; ++r) u_free[r] = v[r];
+    apply_reflectors(reflector, n_free, n_rows, u_free);
   }
   for (int r = 0; r < n_free; ++r) {
-    if (!(std::fabs(u_free(r)) <= a)) return false;
-    u(free_index[r]) = u_free(r);
+    // An input released at a degenerate vertex lands on its bound up to round-off.
+    if (!(std::fabs(u_free[r]) <= a * (1.0 + 1e-12))) return PolishOutcome::kRejected;
+    u(free_index[r]) = clamp(u_free[r], -a, a);
   }
   HorizonRows y = HorizonRows::Zero();
   for (int c = 0; c < n_rows; ++c) {
     const int i = row_index[c];
-    if (lambda(c) * (pt.excess(i) > 0.0 ? 1.0 : -1.0) < 0.0) return false;  // wrong-sign multiplier
-    y(i) = lambda(c);
+    if (lambda[c] * (pt.excess(i) > 0.0 ? 1.0 : -1.0) < 0.0) return PolishOutcome::kRejected;  // wrong-sign multiplier
+    y(i) = lambda[c];
   }
   // KKT test: feasibility of all rows, sign of the reduced gradient on the fixed bounds.
-  evaluate(p, HorizonRows::Zero(), u, result);  // result.gradient = grad V (zero multipliers)
-  if (max_row_violation(result.rows, p.row_limit) > gen::kPrimalTolerance) return false;
-  HorizonInputs lagrangian_gradient;
+  HorizonRows rows;
+  HorizonInputs objective_g, lagrangian_gradient;
+  objective_gradient(p, u, rows, objective_g);
+  if (max_row_violation(rows, p.row_limit) > gen::kPrimalTolerance) return PolishOutcome::kRejected;
   adjoint_rows(y, lagrangian_gradient);
-  lagrangian_gradient += result.gradient;
-  if (projected_gradient_norm(u, lagrangian_gradient, a) > tolerance) return false;
+  lagrangian_gradient += objective_g;
+  // A pinned row's multiplier only enters the bound conditions of the fixed inputs it depends on
+  // (the rows are at a degenerate vertex): each gives a half-line for it; take the feasible value
+  // nearest zero. Exact for one pinned row, a greedy choice for several (the test below decides).
+  for (int c = 0; c < n_pinned; ++c) {
+    const int i = pinned_index[c];
+    const double sign = pt.excess(i) > 0.0 ? 1.0 : -1.0;
+    double lo = sign > 0.0 ? 0.0 : -INFINITY, hi = sign > 0.0 ? INFINITY : 0.0;
+    for (int k = 0; k <= i / 2; ++k) {
+      const double s_ik = row_entry(i, k);
+      if (s_ik == 0.0) continue;
+      // At the upper bound g_k + lambda s_ik <= 0, at the lower bound >= 0.
+      const double bound = -lagrangian_gradient(k) / s_ik;
+      const bool upper_side = (u(k) >= a) == (s_ik > 0.0);
+      if (upper_side)
+        hi = std::fmin(hi, bound);
+      else
+        lo = std::fmax(lo, bound);
+    }
+    if (!(lo <= hi)) return PolishOutcome::kRejected;
+    const double lambda_i = clamp(0.0, lo, hi);
+    y(i) = lambda_i;
+    for (int k = 0; k <= i / 2; ++k) lagrangian_gradient(k) += lambda_i * row_entry(i, k);
+  }
+  if (projected_gradient_norm(u, lagrangian_gradient, a) > tolerance) return PolishOutcome::kRejected;
+  evaluate(p, rho_rows, y, u, result);
   y_out = y;
-  return true;
+  return PolishOutcome::kAccepted;
+}
+
+// Exact solve on the active set the augmented Lagrangian has identified: inputs at the box
+// fixed, rows with a non-zero multiplier estimate as equalities.
+bool polish_active_set(const JointProblem& p, const HorizonRows& rho_rows, const HorizonInputs& linear,
+                       const AlPoint& pt, double tolerance, AlPoint& result, HorizonRows& y_out) {
+  bool fixed[kN];
+  for (int k = 0; k < kN; ++k) fixed[k] = std::fabs(pt.u(k)) >= p.input_limit;
+  return solve_on_active_set(p, rho_rows, linear, pt, fixed, tolerance, result, y_out) == PolishOutcome::kAccepted;
 }
 
 }  // namespace
@@ -377,18 +499,20 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
   const double a = p.input_limit;
   AlPoint pt, trial;
   HorizonRows y = HorizonRows::Zero();
+  // Penalties start at the generated values and grow where the outer loop stalls (below).
+  HorizonRows rho_rows = Eigen::Map<const HorizonRows>(gen::kPenalty);
   // Gradient of V at U = 0 is the QP's linear term f; it scales the stationarity tolerance.
-  evaluate(p, y, HorizonInputs::Zero(), pt);
-  const HorizonInputs linear = pt.gradient;  // f of 0.5 U'HU + f'U
+  HorizonInputs linear;  // f of 0.5 U'HU + f'U
+  objective_gradient(p, HorizonInputs::Zero(), pt.rows, linear);
   const double tolerance = gen::kStationarityTolerance * std::fmax(1.0, linear.cwiseAbs().maxCoeff());
   const Eigen::Map<const Eigen::Matrix<double, kN, kN, Eigen::RowMajor>> h_inverse(gen::kHessianInverse);
-  const HorizonInputs unconstrained = -(h_inverse * pt.gradient);
+  const HorizonInputs unconstrained = -(h_inverse * linear);
   out.newton_iterations = 0;
   out.outer_iterations = 0;
 
   // 1. The unconstrained optimum, if it meets every limit, is the exact solution.
   if (unconstrained.cwiseAbs().maxCoeff() <= a) {
-    evaluate(p, y, unconstrained, pt);
+    evaluate(p, rho_rows, y, unconstrained, pt);
     if (max_row_violation(pt.rows, p.row_limit) <= 0.0) {
       out.inputs = unconstrained;
       out.multipliers.setZero();
@@ -403,13 +527,15 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
 
   // 2. Augmented Lagrangian on the state rows, projected Newton on the input box.
   if (warm.valid) y = warm.multipliers;
-  evaluate(p, y, project_box(unconstrained, a), pt);
+  evaluate(p, rho_rows, y, project_box(unconstrained, a), pt);
   if (warm.valid) {
-    evaluate(p, y, project_box(warm.inputs, a), trial);
+    evaluate(p, rho_rows, y, project_box(warm.inputs, a), trial);
     if (trial.value < pt.value) pt = trial;
   }
   bool converged = false;
   double primal = 0.0, stationarity = 0.0;
+  double previous_primal = INFINITY, rho_growth = 1.0;
+  constexpr double kMaxPenaltyGrowth = 1e6;
   for (int outer = 0; outer < gen::kMaxOuterIterations && !converged; ++outer) {
     bool inner_done = false;
     while (out.newton_iterations < gen::kMaxNewtonIterations) {
@@ -419,28 +545,36 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
         break;
       }
       ++out.newton_iterations;
-      if (!projected_newton_step(p, y, pt, trial)) break;
+      if (!projected_newton_step(p, rho_rows, y, pt, trial)) break;
     }
     // Residual of primal feasibility and complementarity together: s - Pi(s + y/rho) = 0 iff
     // s is feasible and y is a valid multiplier for it (y != 0 only on a row at its limit).
     const HorizonRows y_old = y;
     primal = 0.0;
     for (int i = 0; i < kStateRows; ++i) {
-      const double z = pt.rows(i) + y_old(i) / gen::kPenalty[i];
+      const double z = pt.rows(i) + y_old(i) / rho_rows(i);
       primal = std::fmax(primal, std::fabs(pt.rows(i) - clamp(z, -p.row_limit(i), p.row_limit(i))));
     }
     // Multiplier update y <- rho (z - Pi(z)); the gradient at pt is then the Lagrangian's.
-    y = (pt.excess.array() * Eigen::Map<const HorizonRows>(gen::kPenalty).array()).matrix();
+    y = (pt.excess.array() * rho_rows.array()).matrix();
     ++out.outer_iterations;
     converged = inner_done && primal <= gen::kPrimalTolerance;
-    if (!converged && polish_active_set(p, linear, pt, tolerance, trial, y)) {
+    if (!converged && polish_active_set(p, rho_rows, linear, pt, tolerance, trial, y)) {
       pt = trial;
       primal = std::fmax(0.0, max_row_violation(pt.rows, p.row_limit));
       stationarity = 0.0;
       converged = true;
     }
     if (!converged && out.newton_iterations >= gen::kMaxNewtonIterations) break;
-    if (!converged) evaluate(p, y, pt.u, pt);
+    // A row whose multiplier must balance a much larger cost gradient (e.g. the velocity limit
+    // against the 1e6 position weight when the target is far) gains only rho * excess per update:
+    // when the residual did not shrink by 4, raise the penalties tenfold (bounded).
+    if (!converged && primal > 0.25 * previous_primal && rho_growth < kMaxPenaltyGrowth) {
+      rho_rows *= 10.0;
+      rho_growth *= 10.0;
+    }
+    previous_primal = primal;
+    if (!converged) evaluate(p, rho_rows, y, pt.u, pt);
   }
   out.inputs = pt.u;
   out.multipliers = y;

@@ -10,14 +10,19 @@
 //  1. The unconstrained optimum -H^-1 grad V(0) (H^-1 generated offline); if it satisfies all
 //     limits it is the exact optimum (no iteration).
 //  2. Otherwise the state rows enter an augmented Lagrangian (method of multipliers, penalty per
-//     row from codegen, multipliers warm-started), and each inner problem
+//     row from codegen, raised tenfold per outer update where the residual did not shrink by 4,
+//     at most 1e6 times; multipliers warm-started), and each inner problem
 //        min_{|U|<=a} V(U) + sum_i rho_i/2 dist^2(s_i + y_i/rho_i, [-m_i, m_i])
 //     is solved by a projected Newton method (Bertsekas 1982): gradient projection onto the
 //     input box identifies the bounds, the step on the free inputs is scaled by the inverse of
 //     the face Hessian, and an Armijo search along the projection arc keeps descent.
 //     After each multiplier update the active set it implies (bounds hit, rows with y != 0) is
-//     solved exactly (Schur complement on H_FF) and kept only if it passes the KKT test
-//     (feasible, multipliers of the right sign, projected Lagrangian gradient below tolerance).
+//     solved exactly and kept only if it passes the KKT test (feasible, multipliers of the right
+//     sign, projected Lagrangian gradient below tolerance). The exact solve is a null-space
+//     method (Householder QR of the active rows): the position rows at the end of the horizon
+//     are nearly dependent and a Schur-complement solve squared their condition number. Rows
+//     that depend on bound-fixed inputs only (a degenerate vertex, typical while braking onto a
+//     position limit) leave the equality system; their multipliers follow from the bound signs.
 //  3. If the state rows cannot be met from x_0 (the maximal-braking trajectory already leaves
 //     them), each such row's limit is widened to that trajectory's |s_i| (documented softening,
 //     status kStateConstraintsSoftened); the braking trajectory is then feasible.

@@ -62,6 +62,33 @@ DenseQp build_dense_qp(const TrackingWeights& w, double q0, double qd0, const Ei
   return qp;
 }
 
+namespace {
+
+// The minimiser with the active rows as equalities and its multipliers, solved afresh from the
+// full KKT system so that round-off of the incremental steps does not accumulate.
+void resolve_on_active_set(const Eigen::MatrixXd& hessian, const Eigen::VectorXd& linear, const Eigen::MatrixXd& g,
+                           const Eigen::VectorXd& h, const std::vector<int>& active, Eigen::VectorXd& u,
+                           std::vector<double>& lambda) {
+  const int n = static_cast<int>(hessian.rows());
+  const int q = static_cast<int>(active.size());
+  Eigen::MatrixXd kkt = Eigen::MatrixXd::Zero(n + q, n + q);
+  Eigen::VectorXd rhs(n + q);
+  kkt.topLeftCorner(n, n) = hessian;
+  rhs.head(n) = -linear;
+  for (int j = 0; j < q; ++j) {
+    const int i = active[static_cast<std::size_t>(j)];
+    kkt.block(0, n + j, n, 1) = g.row(i).transpose();
+    kkt.block(n + j, 0, 1, n) = g.row(i);
+    rhs(n + j) = h(i);
+  }
+  Eigen::VectorXd solution = kkt.partialPivLu().solve(rhs);
+  if (!solution.allFinite()) solution = kkt.fullPivLu().solve(rhs);  // (nearly) dependent rows
+  u = solution.head(n);
+  for (int j = 0; j < q; ++j) lambda[static_cast<std::size_t>(j)] = std::max(0.0, solution(n + j));
+}
+
+}  // namespace
+
 DenseQpSolution solve_dense_qp(const DenseQp& qp) {
   const int n = static_cast<int>(qp.hessian.rows());
   const int m = static_cast<int>(qp.constraint_matrix.rows());
@@ -78,7 +105,7 @@ DenseQpSolution solve_dense_qp(const DenseQp& qp) {
     g.row(i) /= norm;
     h(i) /= norm;
   }
-  constexpr double kFeasibilityTolerance = 1e-13;  // in units of U (rad/s^2)
+  constexpr double kFeasibilityTolerance = 1e-10;  // in units of U (rad/s^2)
   Eigen::VectorXd u = -h_inverse * qp.linear;
   std::vector<int> active;
   std::vector<double> lambda;
@@ -112,7 +139,7 @@ DenseQpSolution solve_dense_qp(const DenseQp& qp) {
       Eigen::VectorXd r = Eigen::VectorXd::Zero(q);
       if (q > 0) {
         const Eigen::MatrixXd m_aa = normals.transpose() * h_inverse * normals;
-        r = m_aa.fullPivLu().solve(normals.transpose() * h_inverse * np);
+        r = m_aa.ldlt().solve(normals.transpose() * h_inverse * np);
       }
       const Eigen::VectorXd z = h_inverse * (np - normals * r);
       double t1 = std::numeric_limits<double>::infinity();
@@ -131,26 +158,38 @@ DenseQpSolution solve_dense_qp(const DenseQp& qp) {
       const bool dependent = zn <= 1e-12 * np.dot(h_inverse * np);
       const double t2 = dependent ? std::numeric_limits<double>::infinity() : -s_p / zn;
       const double t = std::min(t1, t2);
-      if (!std::isfinite(t)) return out;  // infeasible
+      if (!std::isfinite(t)) {
+        // No step can reduce the violation: infeasible, unless the violation is round-off at a
+        // degenerate vertex (the softened problems' braking trajectory is often the only
+        // feasible point).
+        if (s_p < -1e-8) return out;
+        done = true;
+        break;
+      }
       if (!dependent) u += t * z;
       for (int j = 0; j < q; ++j) lambda[static_cast<std::size_t>(j)] -= t * r(j);
       lambda_p += t;
       if (!dependent && t2 <= t1) {
         active.push_back(p);
         lambda.push_back(lambda_p);
+        resolve_on_active_set(qp.hessian, qp.linear, g, h, active, u, lambda);
         break;
       }
       active.erase(active.begin() + drop);
       lambda.erase(lambda.begin() + drop);
     }
   }
-  if (!done) return out;
+  if (!done || !u.allFinite()) return out;
   out.solved = true;
   out.inputs = u;
   out.objective = 0.5 * u.dot(qp.hessian * u) + qp.linear.dot(u) + qp.constant;
   out.max_violation = std::max(0.0, (qp.constraint_matrix * u - qp.constraint_bound).maxCoeff());
   Eigen::VectorXd stationarity = qp.hessian * u + qp.linear;
-  for (std::size_t j = 0; j < active.size(); ++j) stationarity += lambda[j] * g.row(active[j]).transpose();
+  out.multipliers = Eigen::VectorXd::Zero(m);
+  for (std::size_t j = 0; j < active.size(); ++j) {
+    stationarity += lambda[j] * g.row(active[j]).transpose();
+    out.multipliers(active[j]) = lambda[j] / qp.constraint_matrix.row(active[j]).norm();  // unscaled rows
+  }
   out.kkt_residual = stationarity.cwiseAbs().maxCoeff();
   out.iterations = iteration;
   out.active_constraints = static_cast<int>(active.size());

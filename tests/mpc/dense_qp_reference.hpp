@@ -47,6 +47,7 @@ struct DenseQpSolution {
   double kkt_residual = 0.0;   // |H U + f + G_A' lambda|_inf
   int iterations = 0;
   int active_constraints = 0;
+  Eigen::VectorXd multipliers;  // one per row of G (zero where inactive), >= 0
 };
 
 DenseQpSolution solve_dense_qp(const DenseQp& qp);

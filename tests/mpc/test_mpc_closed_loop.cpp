@@ -78,10 +78,9 @@ TEST(MpcClosedLoop, CostWithinTenthOfAPercentAndLimitsHeld) {
   }
 }
 
-// KNOWN ISSUE (issue 4 report): in the near-limit approach (k = 9..~40) the augmented-Lagrangian
-// outer loop stalls at a complementarity residual of ~1e-8 rad on position rows at the end of the
-// horizon and returns kIterationCap (cost and plant limits above are still met). Enable when fixed.
-TEST(MpcClosedLoop, DISABLED_EveryStepReportsConverged) {
+// Every step of every scenario must converge: in the near-limit approach the exact active-set
+// solve meets nearly dependent position rows and degenerate vertices (firmware/mpc/README.md).
+TEST(MpcClosedLoop, EveryStepReportsConverged) {
   const OracleData& data = oracle();
   for (const OracleScenario& sc : data.scenarios) EXPECT_TRUE(run(sc, data).all_converged) << sc.name;
 }
