@@ -45,6 +45,9 @@ endif()
 
 if(NEEDLE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  # GCC 12's flow analysis under the sanitizers reports false maybe-uninitialized inside libstdc++
+  # (<regex>'s std::function states); the release build keeps the warning as an error.
+  add_compile_options(-Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
