@@ -1,0 +1,25 @@
+# The host runner: the closed loop (controller <-> simulator, direct or over CAN) as a library
+# (the integration tests use it) and the main job's needle_insertion command (CLI11, host only).
+if(NOT TARGET needle_sim OR NOT TARGET needle_gp_fit OR NOT TARGET needle_path_file)
+  message(STATUS "sim_host/runner: needs needle_sim, needle_gp_fit and needle_path_file; not built")
+  return()
+endif()
+add_library(needle_runner STATIC
+  buffered_io.cpp
+  run_setup.cpp
+  run_recorder.cpp
+  closed_loop.cpp)
+target_include_directories(needle_runner PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(needle_runner PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(needle_runner PUBLIC needle_sim needle_gp_fit needle_path_file needle_hal needle_firmware
+  nlohmann_json::nlohmann_json PRIVATE needle_warnings)
+
+if(NOT CMAKE_CROSSCOMPILING)
+  find_package(CLI11 CONFIG QUIET)
+  if(CLI11_FOUND)
+    add_executable(needle_insertion needle_insertion_main.cpp)
+    target_compile_definitions(needle_insertion PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    target_link_libraries(needle_insertion PRIVATE needle_runner CLI11::CLI11 needle_warnings)
+  endif()
+endif()

@@ -1,0 +1,39 @@
+#pragma once
+// The closed loop on the host: the controller (the firmware's static instance) against the
+// simulated LBR, either directly (plant and tracker called in-process, no bus: the controller's
+// torque acts at once) or over CAN (in-process bus or vcan0) with the CANopen master
+// (hal::RobotInterface) on this thread and the simulator's nodes on another. Lockstep (the
+// simulator advances one period per SYNC, deterministic) or real time (absolute-time
+// clock_nanosleep at Ts).
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "sim_host/runner/run_setup.hpp"
+
+namespace needle::runner {
+
+enum class Bus { kDirect, kInProcess, kVcan0 };
+const char* bus_name(Bus bus);
+
+struct LoopOptions {
+  Bus bus = Bus::kInProcess;
+  bool lockstep = true;
+  double duration_s = 40.0;
+  std::string out_dir;    // run.csv, summary.json, transitions.txt
+  bool progress = true;   // a status line on stderr every simulated second
+  std::string label;      // shown in the progress line ("predictive", "reactive")
+  // Called right before and after every controller step() (tests: allocation counting).
+  std::function<void()> before_step, after_step;
+};
+
+// Runs the loop and writes the run's files; returns the summary (also in out_dir/summary.json).
+// Throws std::runtime_error when the bus or the simulator cannot be brought up.
+nlohmann::json run_closed_loop(RunSetup& setup, const LoopOptions& options);
+
+// SCHED_FIFO and mlockall where permitted; returns the warnings (empty when both worked).
+std::string enter_real_time_scheduling(int priority = 80);
+
+}  // namespace needle::runner

@@ -1,0 +1,151 @@
+#include "sim_host/runner/run_recorder.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "firmware/clik/target_motion.hpp"
+#include "firmware/gp/pose_coordinates.hpp"
+#include "firmware/robot/rotation.hpp"
+
+namespace needle::runner {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / robot::kPi;
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = p * static_cast<double>(v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(pos);
+  const double f = pos - static_cast<double>(i);
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+}  // namespace
+
+nlohmann::json RunRecorder::Stat::json() const {
+  return {{"rms", n ? std::sqrt(sum_sq / static_cast<double>(n)) : 0.0}, {"max", max}, {"samples", n}};
+}
+
+RunRecorder::RunRecorder(const std::string& out_dir, const std::vector<clik::PathSample>& path,
+                         const Eigen::Vector3d& goal_position_m, const sim::TargetTrackerSource& truth)
+    : csv_(out_dir + "/run.csv"), path_(path), goal_position_m_(goal_position_m), truth_(truth) {
+  if (!csv_) throw std::runtime_error("cannot write " + out_dir + "/run.csv");
+  csv_ << "# needle_insertion run: one row per control cycle; positions in the robot base frame\n";
+  csv_ << "t_s,in_insertion,mode,reason,path_index";
+  for (const char* a : {"x", "y", "z"}) csv_ << ",tip_" << a << "_mm,ref_" << a << "_mm,truth_" << a << "_mm";
+  csv_ << ",err_ref_mm,err_ref_deg,err_truth_mm,err_truth_deg";
+  for (const char* a : {"x", "y", "z"})
+    csv_ << ",gp150_" << a << "_mm,gp150_std_" << a << "_mm,motion_truth_" << a << "_mm,meas_" << a << "_mm";
+  for (int j = 1; j <= kJoints; ++j) csv_ << ",q" << j << "_rad,qr" << j << "_rad,tau" << j << "_Nm";
+  csv_ << ",mpc_iterations,mpc_status,clik_status,innovation,compute_us,lateness_us\n";
+  csv_.precision(9);
+}
+
+void RunRecorder::record(const control::Telemetry& tel, double truth_t_s, const CycleTiming& timing) {
+  ++cycles_;
+  compute_us_.push_back(timing.compute_us);
+  max_lateness_us_ = std::max(max_lateness_us_, timing.lateness_us);
+  if (timing.deadline_miss) ++deadline_misses_;
+  if (!scoring_ && tel.mode == control::Mode::kInsertion) {
+    scoring_ = true;
+    scoring_start_s_ = tel.t_s;
+  }
+
+  // Truth: the target's noise-free pose now, composed with the path sample of the reference.
+  const robot::Pose target = truth_.truth_pose(truth_t_s);
+  const robot::Pose& goal = truth_.goal();
+  gp::Coordinates motion_si;
+  motion_si.head<3>() = target.position_m - goal.position_m;
+  motion_si.tail<3>() = gp::rotation_vector_deg(target.rotation * goal.rotation.transpose()) * (robot::kPi / 180.0);
+  const std::size_t index = std::min(tel.reference_path_index, path_.size() - 1);
+  const clik::CartesianReference truth_tip =
+      clik::compose_reference(path_[index], goal_position_m_, motion_si, gp::Coordinates::Zero());
+  const double err_truth_mm = (tel.tip_position_m - truth_tip.position_m).norm() * 1e3;
+  const double err_truth_deg = robot::orientation_error_rad(truth_tip.rotation, tel.tip_rotation).norm() * kRadToDeg;
+  const double err_ref_mm = tel.tip_error_vs_reference_m * 1e3;
+  const double err_ref_deg = tel.tip_error_vs_reference_rad * kRadToDeg;
+
+  // GP: the prediction made 150 ms ago for now (plot), and this cycle's prediction scored
+  // against the truth at its target time.
+  if (tel.prediction_valid && tel.gp_ready) {
+    pending_.push_back({tel.prediction_target_t_s, tel.prediction_150ms.head<3>(), tel.prediction_150ms_std.head<3>()});
+    if (scoring_) {
+      const robot::Pose future = truth_.truth_pose(tel.prediction_target_t_s);
+      gp_mm_.add((tel.prediction_150ms.head<3>() - (future.position_m - goal.position_m) * 1e3).norm());
+    }
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  Eigen::Vector3d gp150 = Eigen::Vector3d::Constant(nan), gp150_std = Eigen::Vector3d::Constant(nan);
+  while (!pending_.empty() && pending_.front().target_t_s < truth_t_s - 0.0026) pending_.pop_front();
+  if (!pending_.empty() && std::fabs(pending_.front().target_t_s - truth_t_s) <= 0.0026) {
+    gp150 = pending_.front().mean_mm;
+    gp150_std = pending_.front().std_mm;
+  }
+
+  const bool violation = tel.joint_position_limit || tel.joint_velocity_limit;
+  if (violation) ++constraint_violations_;
+  if (tel.torque_clipped && tel.mode != control::Mode::kStartup) ++torque_clips_;
+  if (scoring_) {
+    ref_mm_.add(err_ref_mm);
+    ref_deg_.add(err_ref_deg);
+    truth_mm_.add(err_truth_mm);
+    truth_deg_.add(err_truth_deg);
+    mpc_iterations_max_ = std::max(mpc_iterations_max_, tel.mpc_iterations);
+  }
+  final_mode_ = tel.mode;
+  final_reason_ = tel.reason;
+  final_goal_distance_mm_ = err_truth_mm;
+  if (tel.mode != control::Mode::kHold || !scoring_) final_hold_mm_.clear();
+  else {
+    final_hold_mm_.push_back(err_truth_mm);
+    if (final_hold_mm_.size() > kFinalHoldCycles) final_hold_mm_.pop_front();
+  }
+
+  csv_ << tel.t_s << ',' << (scoring_ ? 1 : 0) << ',' << control::mode_name(tel.mode) << ','
+       << control::reason_name(tel.reason) << ',' << tel.path_index;
+  for (int a = 0; a < 3; ++a)
+    csv_ << ',' << tel.tip_position_m(a) * 1e3 << ',' << tel.reference_position_m(a) * 1e3 << ','
+         << truth_tip.position_m(a) * 1e3;
+  csv_ << ',' << err_ref_mm << ',' << err_ref_deg << ',' << err_truth_mm << ',' << err_truth_deg;
+  for (int a = 0; a < 3; ++a) {
+    csv_ << ',' << gp150(a) << ',' << gp150_std(a) << ',' << motion_si(a) * 1e3 << ',';
+    if (tel.new_sample) csv_ << tel.last_measurement(a);
+    else csv_ << "nan";
+  }
+  for (int j = 0; j < kJoints; ++j) csv_ << ',' << tel.q_rad(j) << ',' << tel.q_ref_rad(j) << ',' << tel.torque_Nm(j);
+  csv_ << ',' << tel.mpc_iterations << ',' << static_cast<int>(tel.mpc_status) << ',' << static_cast<int>(tel.clik_status)
+       << ',' << tel.max_abs_innovation << ',' << timing.compute_us << ',' << timing.lateness_us << '\n';
+}
+
+nlohmann::json RunRecorder::summary(const nlohmann::json& extra) const {
+  nlohmann::json s;
+  s["tip_error_vs_reference_mm"] = ref_mm_.json();
+  s["tip_error_vs_reference_deg"] = ref_deg_.json();
+  s["tip_error_vs_truth_mm"] = truth_mm_.json();
+  s["tip_error_vs_truth_deg"] = truth_deg_.json();
+  s["gp_prediction_error_150ms_mm"] = gp_mm_.json();
+  s["cycles"] = cycles_;
+  s["deadline_misses"] = deadline_misses_;
+  s["cycle_compute_us"] = {{"median", percentile(compute_us_, 0.5)},
+                           {"p99", percentile(compute_us_, 0.99)},
+                           {"max", compute_us_.empty() ? 0.0 : *std::max_element(compute_us_.begin(), compute_us_.end())}};
+  s["cycle_lateness_us_max"] = max_lateness_us_;
+  s["mpc_iterations_max"] = mpc_iterations_max_;
+  s["constraint_violations"] = constraint_violations_;
+  s["torque_clipped_cycles"] = torque_clips_;
+  s["supervisor_final_state"] = control::mode_name(final_mode_);
+  s["supervisor_final_reason"] = control::reason_name(final_reason_);
+  s["final_tip_distance_to_goal_mm"] = final_goal_distance_mm_;
+  Stat hold;
+  for (double e : final_hold_mm_) hold.add(e);
+  s["final_hold_tip_to_goal_mm"] = hold.json();  // last 1 s in hold
+  s["scoring_start_s"] = scoring_start_s_;
+  s["joint_position_limits_deg"] = {170, 120, 170, 120, 170, 120, 175};
+  for (auto it = extra.begin(); it != extra.end(); ++it) s[it.key()] = it.value();
+  return s;
+}
+
+}  // namespace needle::runner

@@ -1,0 +1,35 @@
+# Closed-loop integration tests (controller + simulator); need the runner library (host and
+# aarch64 builds that have the simulator, the GP fit and the path planner).
+if(TARGET needle_runner)
+  needle_add_gtest(test_closed_loop_direct SOURCES test_closed_loop_direct.cpp
+    LIBS needle_runner LABELS "unit;alloc" TIMEOUT 1800)
+  target_compile_definitions(test_closed_loop_direct PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
+# Worst controller step() over a closed-loop run, in instructions (callgrind, deterministic).
+if(TARGET needle_runner AND NOT CMAKE_CROSSCOMPILING)
+  add_executable(closed_loop_budget_driver closed_loop_budget_driver.cpp)
+  target_compile_definitions(closed_loop_budget_driver PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(closed_loop_budget_driver PRIVATE needle_runner needle_warnings)
+  # Budget: measured worst step 8 215 205 instructions (2600 steps: start-up, approach, insertion start)
+  # + 25 % margin. Issue 7 aims for <= 2e6: NOT met yet, the GP horizon prediction dominates.
+  needle_add_instruction_budget(timing_controller_step_instructions DRIVER closed_loop_budget_driver
+    BUDGET 10300000 ARGS 13 ${NEEDLE_TEST_DATA_DIR}/closed_loop_gp_parameters.json)
+endif()
+
+# Google Benchmark of step() in the closed loop, with the breakdown by stage (host only).
+find_package(benchmark QUIET)
+if(TARGET needle_runner AND benchmark_FOUND AND NOT CMAKE_CROSSCOMPILING)
+  add_executable(bench_controller_step bench_controller_step.cpp)
+  target_compile_definitions(bench_controller_step PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(bench_controller_step PRIVATE needle_runner benchmark::benchmark needle_warnings)
+endif()
+
+# Issue 7's acceptance run on a real vcan0 (natively or in User-Mode Linux): default scenario,
+# lockstep, predictive + reactive baseline, figures checked by check_summary.py.
+if(NOT CMAKE_CROSSCOMPILING AND TARGET needle_insertion AND NEEDLE_WITH_VCAN0)
+  add_test(NAME test_closed_loop_vcan
+    COMMAND bash ${NEEDLE_WITH_VCAN0} bash ${CMAKE_CURRENT_SOURCE_DIR}/vcan/closed_loop_vcan.sh
+            $<TARGET_FILE:needle_insertion> ${CMAKE_CURRENT_BINARY_DIR}/closed_loop_vcan)
+  set_tests_properties(test_closed_loop_vcan PROPERTIES LABELS "vcan;integration" TIMEOUT 1200 RESOURCE_LOCK vcan0)
+endif()

@@ -1,0 +1,84 @@
+// The closed loop without a bus: the firmware controller (its static instance) drives the
+// rigid-body simulator of the LBR (iiwa 7 truth, the controller models a Med 7) through a short
+// needle insertion while the target breathes (default scenario: 10 mm cranio-caudal Lujan
+// breathing, 0.1 mm tracker noise, 3 % dropouts, 15 ms latency). Scored from the start of the
+// insertion: tip vs the GP reference and vs the noise-free truth (issue 7's figures), no joint
+// limit violated, the supervisor ends holding at the goal, and step() never allocates.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <memory>
+
+#include "sim_host/runner/closed_loop.hpp"
+#include "tests/support/alloc_counter.hpp"
+
+namespace needle::runner {
+namespace {
+
+SetupOptions short_insertion() {
+  SetupOptions o;
+  o.scenario_file = std::string(NEEDLE_SOURCE_DIR) + "/sim_host/sim/scenarios/default.json";
+  o.approach_duration_s = 4.0;
+  o.dwell_at_entry_s = 0.5;
+  o.insertion_speed_m_s = 0.02;  // 10 cm in ~6 s
+  return o;
+}
+
+struct Scored {
+  nlohmann::json summary;
+  std::size_t allocations = 0;
+};
+
+Scored run(bool reactive, const std::string& name) {
+  RunSetup setup;
+  SetupOptions o = short_insertion();
+  o.reactive = reactive;
+  make_setup(o, setup);
+  LoopOptions loop;
+  loop.bus = Bus::kDirect;
+  loop.duration_s = 19.0;  // ~6.3 s GP window fill, 4.5 s approach, 6 s insertion, hold
+  loop.out_dir = (std::filesystem::temp_directory_path() / ("needle_it_" + name)).string();
+  loop.progress = false;
+  std::unique_ptr<test::AllocationGuard> guard;
+  Scored result;
+  loop.before_step = [&] { guard = std::make_unique<test::AllocationGuard>(); };
+  loop.after_step = [&] {
+    result.allocations += guard->count();
+    guard.reset();
+  };
+  result.summary = run_closed_loop(setup, loop);
+  return result;
+}
+
+// One predictive and one reactive run (each ~3800 cycles), scored together.
+TEST(ClosedLoopDirect, PredictiveInsertionMeetsTheAccuracyFiguresAndBeatsTheReactiveBaseline) {
+  const Scored r = run(false, "predictive");
+  const nlohmann::json& s = r.summary;
+  SCOPED_TRACE(s.dump(1));
+  EXPECT_EQ(r.allocations, 0u) << "step() allocated";
+  EXPECT_GT(s["tip_error_vs_truth_mm"]["samples"].get<int>(), 1000) << "insertion never started";
+  EXPECT_EQ(s["supervisor_final_state"], "hold");
+  EXPECT_EQ(s["supervisor_final_reason"], "insertion_complete");
+  // Ends holding at the moving goal: judged over the last second of the hold.
+  EXPECT_EQ(s["final_hold_tip_to_goal_mm"]["samples"].get<int>(), 200);
+  EXPECT_LE(s["final_hold_tip_to_goal_mm"]["rms"].get<double>(), 0.1);
+  EXPECT_EQ(s["constraint_violations"].get<int>(), 0);
+  // Issue 7, tip vs the true target.
+  EXPECT_LE(s["tip_error_vs_truth_mm"]["rms"].get<double>(), 0.25);
+  EXPECT_LE(s["tip_error_vs_truth_mm"]["max"].get<double>(), 1.0);
+  EXPECT_LE(s["tip_error_vs_truth_deg"]["max"].get<double>(), 0.1);
+  // Issue 7, tip vs the GP reference.
+  EXPECT_LE(s["tip_error_vs_reference_mm"]["max"].get<double>(), 0.1);
+  EXPECT_LE(s["tip_error_vs_reference_deg"]["max"].get<double>(), 0.01);
+
+  const Scored b = run(true, "reactive");
+  EXPECT_EQ(b.allocations, 0u);
+  const double predictive = s["tip_error_vs_truth_mm"]["rms"].get<double>();
+  const double reactive = b.summary["tip_error_vs_truth_mm"]["rms"].get<double>();
+  RecordProperty("predictive_rms_mm", std::to_string(predictive));
+  RecordProperty("reactive_rms_mm", std::to_string(reactive));
+  EXPECT_GE(reactive, 2.0 * predictive) << "predictive " << predictive << " mm, reactive " << reactive << " mm";
+}
+
+}  // namespace
+}  // namespace needle::runner
