@@ -91,9 +91,22 @@ SampleVerdict MotionPredictor::add_coordinates(double t_s, const Coordinates& co
 void MotionPredictor::predict_horizon(double t_first_s, HorizonPrediction& out, std::uint32_t variance_mask) const {
   out.t_first_s = t_first_s;
   out.step_s = kSamplePeriod_s;
+  std::uint32_t off_knot = 0;
+  const std::uint32_t knot_mask = knot_variance_mask(variance_mask, off_knot);
   for (int i = 0; i < kGpOutputs; ++i) {
-    axes_[static_cast<std::size_t>(i)].predict(t_first_s, kSamplePeriod_s, kHorizonPoints, variance_mask,
-                                               axis_prediction_);
+    const SlidingWindowGp& gp = axes_[static_cast<std::size_t>(i)];
+    if (config_.interpolate_horizon) {
+      gp.predict(t_first_s, kHorizonKnotStride * kSamplePeriod_s, kHorizonKnots, knot_mask, axis_knots_);
+      interpolate_horizon(axis_knots_, kSamplePeriod_s, axis_prediction_);
+      // A variance asked for between knots: one exact evaluation at that point.
+      for (int k = 0; k < kHorizonPoints && off_knot != 0; ++k) {
+        if ((off_knot & variance_at(k)) == 0) continue;
+        gp.predict(t_first_s + k * kSamplePeriod_s, kSamplePeriod_s, 1, variance_at(0), axis_point_);
+        axis_prediction_.latent_variance(k) = axis_point_.latent_variance(0);
+      }
+    } else {
+      gp.predict(t_first_s, kSamplePeriod_s, kHorizonPoints, variance_mask, axis_prediction_);
+    }
     out.mean.row(i) = axis_prediction_.mean.transpose();
     out.mean_rate.row(i) = axis_prediction_.mean_rate.transpose();
     out.latent_variance.row(i) = axis_prediction_.latent_variance.transpose();

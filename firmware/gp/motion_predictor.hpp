@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "firmware/common/dimensions.hpp"
+#include "firmware/gp/hermite_horizon.hpp"
 #include "firmware/gp/pose_coordinates.hpp"
 #include "firmware/gp/quasi_periodic_kernel.hpp"
 #include "firmware/gp/sliding_window_gp.hpp"
@@ -28,6 +29,9 @@ struct MotionPredictorConfig {
   TrackedPose goal;                // p_goal in the tracker frame
   double max_offset_mm = 100.0;    // samples farther from p_goal are rejected
   double max_rotation_deg = 45.0;  // relative rotations larger than this are rejected
+  // predict_horizon(): exact GP at knots every kHorizonKnotStride points, cubic Hermite between
+  // (hermite_horizon.hpp, ~4x cheaper); false evaluates the GP at every point.
+  bool interpolate_horizon = true;
 };
 
 enum class PredictorConfigError { kNone, kAxisHyperparameters, kWindowSize, kSpacing, kGoal, kLimits };
@@ -103,6 +107,8 @@ class MotionPredictor {
   bool configured_ = false;
   PredictorCounters counters_;
   mutable AxisPrediction axis_prediction_;
+  mutable AxisPrediction axis_knots_;
+  mutable AxisPrediction axis_point_;
 };
 
 }  // namespace needle::gp

@@ -173,8 +173,10 @@ TEST(MotionPredictor, HorizonRowsAreTheAxisPredictions) {
     AxisPrediction a;
     p->axis(axis).predict(t_first, kSamplePeriod_s, kHorizonPoints, kVarianceFirstAndLast, a);
     for (int k = 0; k < kHorizonPoints; ++k) {
-      EXPECT_DOUBLE_EQ(horizon->mean(axis, k), a.mean(k));
-      EXPECT_DOUBLE_EQ(horizon->mean_rate(axis, k), a.mean_rate(k));
+      // Exact at the knots, cubic Hermite between them (test_hermite_horizon.cpp bounds it).
+      const double tolerance = k % kHorizonKnotStride == 0 ? 1e-12 : 1e-5;
+      EXPECT_NEAR(horizon->mean(axis, k), a.mean(k), tolerance) << k;
+      EXPECT_NEAR(horizon->mean_rate(axis, k), a.mean_rate(k), 1e3 * tolerance) << k;
     }
     EXPECT_GT(horizon->latent_variance(axis, 0), 0.0);
     EXPECT_GT(horizon->latent_variance(axis, kHorizonPoints - 1), horizon->latent_variance(axis, 0))
