@@ -47,29 +47,27 @@ void SlidingCholesky::drop_oldest() {
     size_ = 0;
     return;
   }
-  // L = [l00 0; l1 L22]: K22 = L22 L22' + l1 l1'. Rotate l1 into L22 column by column.
-  double* x = rotation_work_;
-  for (int i = 1; i < n; ++i) x[i] = packed_[row_start(i)];
-  for (int k = 1; k < n; ++k) {
-    double* diag = packed_ + row_start(k) + k;
-    const double r = std::sqrt(*diag * *diag + x[k] * x[k]);
-    const double c = *diag / r;
-    const double s = x[k] / r;
-    *diag = r;
-    // Column k below the diagonal: rows i > k, element (i, k); rows are i+1 apart in memory.
-    double* lik = diag + (k + 1);
-    for (int i = k + 1; i < n; ++i) {
-      const double l = *lik;
-      *lik = c * l + s * x[i];
-      x[i] = c * x[i] - s * l;
-      lik += i + 1;
-    }
-  }
-  // Move rows up: new row i-1 = old row i without its column 0. Destinations lie before
-  // sources, so a forward copy is safe.
+  // L = [l00 0; l1 L22]: K22 = L22 L22' + l1 l1'. Givens rotations k = 1..n-1 fold l1 into L22.
+  // Row by row: row i meets rotations 1..i-1 in order, carrying its entry of l1, then defines
+  // rotation i at its diagonal. Every access is along a contiguous row (the column-by-column
+  // order strides through the packed rows), and each finished row is written one row up
+  // without its column 0: the destination ends where row i begins, so nothing unread is hit.
+  double* c = rotation_cos_;
+  double* s = rotation_sin_;
   for (int i = 1; i < n; ++i) {
-    const double* source = packed_ + row_start(i) + 1;
-    std::copy(source, source + i, packed_ + row_start(i - 1));
+    const double* source = packed_ + row_start(i);
+    double* target = packed_ + row_start(i - 1);
+    double x = source[0];
+    for (int k = 1; k < i; ++k) {
+      const double l = source[k];
+      target[k - 1] = c[k] * l + s[k] * x;
+      x = c[k] * x - s[k] * l;
+    }
+    const double d = source[i];
+    const double r = std::sqrt(d * d + x * x);
+    c[i] = d / r;
+    s[i] = x / r;
+    target[i - 1] = r;
   }
   size_ = n - 1;
 }

@@ -44,7 +44,8 @@ class SlidingCholesky {
   static constexpr int row_start(int i) { return i * (i + 1) / 2; }
 
   double packed_[kPackedSize];
-  double rotation_work_[kCapacity];  // column being rotated out by drop_oldest()
+  double rotation_cos_[kCapacity];  // the Givens rotations of drop_oldest()
+  double rotation_sin_[kCapacity];
   int size_ = 0;
 };
 
