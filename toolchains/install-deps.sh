@@ -14,6 +14,8 @@ PACKAGES=(
   gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib binutils-arm-none-eabi qemu-system-arm
   # timing budgets
   valgrind
+  # coverage-guided fuzzing (libFuzzer ships with clang's runtime)
+  clang libclang-rt-14-dev
   # virtual CAN (native or User-Mode Linux)
   user-mode-linux kmod iproute2 can-utils python3-can libsocketcan-dev
   # plots

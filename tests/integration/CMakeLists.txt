@@ -1,9 +1,14 @@
 # Closed-loop integration tests (controller + simulator); need the runner library (host and
 # aarch64 builds that have the simulator, the GP fit and the path planner).
 if(TARGET needle_runner)
+  # Predictive + reactive, 2 x 19 s simulated: host only (label host; qemu runs the short one).
   needle_add_gtest(test_closed_loop_direct SOURCES test_closed_loop_direct.cpp
-    LIBS needle_runner LABELS "unit;alloc" TIMEOUT 1800)
+    LIBS needle_runner LABELS "unit;alloc;host" TIMEOUT 1800)
   target_compile_definitions(test_closed_loop_direct PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # In-process CAN bus, 16 s simulated: host and aarch64 (qemu), compared with the host's figures.
+  needle_add_gtest(test_closed_loop_short SOURCES test_closed_loop_short.cpp
+    LIBS needle_runner LABELS "unit;alloc;cross" TIMEOUT 1800)
+  target_compile_definitions(test_closed_loop_short PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 # Worst controller step() over a closed-loop run, in instructions (callgrind, deterministic).
@@ -32,4 +37,12 @@ if(NOT CMAKE_CROSSCOMPILING AND TARGET needle_insertion AND NEEDLE_WITH_VCAN0)
     COMMAND bash ${NEEDLE_WITH_VCAN0} bash ${CMAKE_CURRENT_SOURCE_DIR}/vcan/closed_loop_vcan.sh
             $<TARGET_FILE:needle_insertion> ${CMAKE_CURRENT_BINARY_DIR}/closed_loop_vcan)
   set_tests_properties(test_closed_loop_vcan PROPERTIES LABELS "vcan;integration" TIMEOUT 1200 RESOURCE_LOCK vcan0)
+endif()
+
+# The runner's real-time mode (clock_nanosleep at Ts, SCHED_FIFO/mlockall or a warning), 3 s.
+if(NOT CMAKE_CROSSCOMPILING AND TARGET needle_insertion)
+  add_test(NAME test_runner_real_time
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/real_time_smoke.sh $<TARGET_FILE:needle_insertion>
+            ${NEEDLE_TEST_DATA_DIR}/closed_loop_gp_parameters.json ${CMAKE_CURRENT_BINARY_DIR}/real_time_smoke)
+  set_tests_properties(test_runner_real_time PROPERTIES LABELS "integration" TIMEOUT 120)
 endif()
