@@ -70,6 +70,7 @@ ConfigError Controller::configure(const ControllerConfig& config) {
       !(config.max_disturbance_rad_s2 >= 0.0 && config.max_disturbance_rad_s2 <= 1000.0) ||
       !(config.tracker_latency_s >= 0.0 && config.tracker_latency_s <= 1.0) ||
       !(config.reference_smoothing_s >= 0.0 && config.reference_smoothing_s <= 1.0) ||
+      !(config.supervisor.max_prediction_std_mm > 0.0 && config.supervisor.max_prediction_std_mm <= 100.0) ||
       config.max_missing_feedback_cycles < 0)
     return ConfigError::kTuning;
   if (!predictor_.configure(config.predictor).ok()) return ConfigError::kPredictor;
@@ -346,6 +347,7 @@ void Controller::step(double now_s, ControllerIo& io, StageClock* clock) {
   in.gp_window_filled = predictor_.ready();
   in.new_tracker_sample = tel.new_sample && predictor_.has_innovation();
   in.innovation = tel.max_abs_innovation;
+  in.prediction_std_mm = have_prediction ? tel.prediction_150ms_std.head<3>().maxCoeff() : 0.0;
   in.tracking_age_cycles = tracking_age_;
   in.approach_done = progress_.index() >= config_.insertion_start_index;
   in.insertion_done = progress_.index() >= config_.insertion_end_index;

@@ -21,6 +21,7 @@ const char* reason_name(Reason reason) {
     case Reason::kApproachDone: return "approach_done";
     case Reason::kInsertionComplete: return "insertion_complete";
     case Reason::kPredictionUntrusted: return "prediction_untrusted";
+    case Reason::kPredictionUncertain: return "prediction_uncertain";
     case Reason::kTrackingStale: return "tracking_stale";
     case Reason::kMpcIterationCap: return "mpc_iteration_cap";
     case Reason::kMpcInfeasible: return "mpc_infeasible";
@@ -81,6 +82,7 @@ Reason Supervisor::distrust_reason(const SupervisorInputs& in) {
 
   if (in.tracking_age_cycles > config_.tracking_stale_cycles) return Reason::kTrackingStale;
   if (innovation_strikes_ >= config_.innovation_strikes) return Reason::kPredictionUntrusted;
+  if (!(in.prediction_std_mm <= config_.max_prediction_std_mm)) return Reason::kPredictionUncertain;  // NaN too
   if (in.mpc_infeasible) return Reason::kMpcInfeasible;
   if (mpc_cap_strikes_ >= config_.mpc_cap_strikes) return Reason::kMpcIterationCap;
   return Reason::kNone;

@@ -4,7 +4,7 @@
 // stay enabled. Fault stops latch; holds resume by themselves when their cause has gone.
 //
 //   startup --ready--> approach --at entry--> insertion --at goal--> hold (insertion complete)
-//   insertion <--> hold (prediction untrusted / tracking stale / MPC iteration cap), resumes
+//   insertion <--> hold (prediction untrusted or uncertain / tracking stale / MPC iteration cap), resumes
 //   hold too long, or retract requested --> retract --back at entry--> hold (retracted)
 //   any mode --fault (heartbeat, EMCY, bus off, joint limit, non-finite data)--> fault stop
 #include <cstdint>
@@ -19,6 +19,7 @@ enum class Reason : std::uint8_t {
   kApproachDone,          // needle tip at the entry pose
   kInsertionComplete,     // goal depth reached
   kPredictionUntrusted,   // GP standardised innovation above threshold
+  kPredictionUncertain,   // GP latent std of the 150 ms prediction above threshold
   kTrackingStale,         // no valid tracker sample for too long
   kMpcIterationCap,       // solver hit its iteration cap repeatedly
   kTrustRestored,         // cause of a hold gone for long enough: resume
@@ -40,6 +41,9 @@ const char* reason_name(Reason reason);
 struct SupervisorConfig {
   double innovation_threshold = 4.0;         // |standardised innovation| above this is suspect
   std::uint32_t innovation_strikes = 3;      // consecutive suspect samples before holding
+  // The prediction's own uncertainty (latent std at the horizon's end, largest position axis):
+  // it grows while no sample arrives; 1 mm is ten times the tracker noise.
+  double max_prediction_std_mm = 1.0;
   std::uint32_t tracking_stale_cycles = 30;  // 150 ms without a valid sample: stale
   std::uint32_t resume_cycles = 40;          // 200 ms of trusted data before resuming
   std::uint32_t mpc_cap_strikes = 5;         // consecutive iteration caps before holding
@@ -52,6 +56,7 @@ struct SupervisorInputs {
   bool gp_window_filled = false;
   bool new_tracker_sample = false;       // a valid sample entered the GP this cycle
   double innovation = 0.0;               // standardised innovation of that sample
+  double prediction_std_mm = 0.0;        // latent std of the 150 ms prediction (0: none yet)
   std::uint32_t tracking_age_cycles = 0; // cycles since the last valid tracker sample
   bool approach_done = false;
   bool insertion_done = false;

@@ -1,6 +1,8 @@
 // Supervisor state machine: transitions, reaction times in cycles, latching, log.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "firmware/control/supervisor.hpp"
 
 namespace needle::control {
@@ -160,6 +162,23 @@ TEST(Supervisor, RepeatedIterationCapsHold) {
   EXPECT_EQ(s.hold_reason(), Reason::kMpcIterationCap);
   // Holding on a solver cap keeps following the (trusted) prediction.
   EXPECT_TRUE(s.step(in).follow_prediction);
+}
+
+TEST(Supervisor, UncertainPredictionHoldsAtOnceAndResumesWhenItShrinks) {
+  const SupervisorConfig config;
+  Supervisor s = in_insertion(config);
+  SupervisorInputs in = ready_inputs();
+  in.prediction_std_mm = 0.9 * config.max_prediction_std_mm;
+  EXPECT_EQ(s.step(in).mode, Mode::kInsertion);
+  in.prediction_std_mm = 1.1 * config.max_prediction_std_mm;
+  EXPECT_EQ(s.step(in).mode, Mode::kHold) << "no strikes: the uncertainty is already a smoothed signal";
+  EXPECT_EQ(s.hold_reason(), Reason::kPredictionUncertain);
+  in.prediction_std_mm = 0.5;
+  for (std::uint32_t i = 1; i < config.resume_cycles; ++i) EXPECT_EQ(s.step(in).mode, Mode::kHold);
+  EXPECT_EQ(s.step(in).mode, Mode::kInsertion);
+  in.prediction_std_mm = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(s.step(in).mode, Mode::kHold) << "a NaN uncertainty is no certainty";
+  EXPECT_EQ(s.hold_reason(), Reason::kPredictionUncertain);
 }
 
 TEST(Supervisor, TransitionLogKeepsTheNewestEntries) {

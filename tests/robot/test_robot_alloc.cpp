@@ -2,6 +2,10 @@
 // Eigen's run-time malloc check armed around repeated calls (AllocationGuard).
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <cstdlib>
+#include <thread>
+
 #include "firmware/robot/dynamics.hpp"
 #include "firmware/robot/joint_limits.hpp"
 #include "firmware/robot/kinematics.hpp"
@@ -50,6 +54,35 @@ TEST(RobotModelAllocations, HotFunctionsAllocateNothing) {
     EXPECT_EQ(guard.count(), 0u);
   }
   EXPECT_TRUE(std::isfinite(sink));
+}
+
+// Negative control of the counter itself: it sees new and (where wrapped) malloc on the armed
+// thread, and not what another thread allocates meanwhile.
+TEST(AllocationCounter, SeesThisThreadsAllocationsOnly) {
+  {
+    needle::test::AllocationGuard guard;
+    auto* volatile p = new int(3);
+    EXPECT_EQ(guard.count(), 1u);
+    delete p;
+    if (needle::test::counts_malloc()) {
+      void* volatile m = std::malloc(16);
+      EXPECT_EQ(guard.count(), 2u);
+      std::free(m);
+    }
+  }
+  std::atomic<int> stage{0};
+  std::thread other([&stage] {  // started before arming: std::thread allocates its state
+    while (stage.load() == 0) std::this_thread::yield();
+    delete new double(1.0);
+    stage.store(2);
+  });
+  {
+    needle::test::AllocationGuard guard;
+    stage.store(1);
+    while (stage.load() != 2) std::this_thread::yield();
+    EXPECT_EQ(guard.count(), 0u) << "another thread's allocation was counted";
+  }
+  other.join();
 }
 
 }  // namespace

@@ -6,11 +6,14 @@
 #include <new>
 
 namespace {
-std::atomic<bool> g_armed{false};
+// Armed per thread: the guard counts what the code under test does on its own thread, not what
+// other threads of the test (a simulator's bus nodes, say) allocate at the same time.
+thread_local bool t_armed = false;
 std::atomic<std::size_t> g_count{0};
 
+bool armed() { return t_armed; }
 void note_allocation() {
-  if (g_armed.load(std::memory_order_relaxed)) g_count.fetch_add(1, std::memory_order_relaxed);
+  if (armed()) g_count.fetch_add(1, std::memory_order_relaxed);
 }
 }  // namespace
 
@@ -46,7 +49,7 @@ namespace {
 void* counted_new(std::size_t size) {
   note_allocation();
   const bool malloc_counted = NEEDLE_COUNTS_MALLOC != 0;
-  const bool was_armed = g_armed.load(std::memory_order_relaxed);
+  const bool was_armed = armed();
   // Do not count the same allocation twice when malloc is counted too.
   if (malloc_counted && was_armed) g_count.fetch_sub(1, std::memory_order_relaxed);
   void* p = std::malloc(size == 0 ? 1 : size);
@@ -59,7 +62,7 @@ void* operator new(std::size_t size) { return counted_new(size); }
 void* operator new[](std::size_t size) { return counted_new(size); }
 void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
   note_allocation();
-  if (NEEDLE_COUNTS_MALLOC != 0 && g_armed.load(std::memory_order_relaxed))
+  if (NEEDLE_COUNTS_MALLOC != 0 && armed())
     g_count.fetch_sub(1, std::memory_order_relaxed);
   return std::malloc(size == 0 ? 1 : size);
 }
@@ -78,13 +81,13 @@ bool counts_malloc() { return NEEDLE_COUNTS_MALLOC != 0; }
 
 AllocationGuard::AllocationGuard() {
   g_count.store(0);
-  g_armed.store(true);
+  t_armed = true;
   Eigen::internal::set_is_malloc_allowed(false);
 }
 
 AllocationGuard::~AllocationGuard() {
   Eigen::internal::set_is_malloc_allowed(true);
-  g_armed.store(false);
+  t_armed = false;
 }
 
 std::size_t AllocationGuard::count() const { return g_count.load(); }

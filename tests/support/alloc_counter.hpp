@@ -1,5 +1,6 @@
 #pragma once
-// Counts heap allocations made by this process while armed. Linking needle_test_support
+// Counts heap allocations made by the arming thread while armed (other threads of the test,
+// e.g. the simulator's bus nodes, are not counted). Linking needle_test_support
 // replaces the global operator new/delete and (outside sanitizer builds) malloc/calloc/
 // realloc/free, so both C++ and C allocations are seen, in release builds too.
 #include <cstddef>
