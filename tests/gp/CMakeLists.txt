@@ -23,9 +23,9 @@ if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING)
   target_link_libraries(gp_cycle_driver PRIVATE needle_firmware needle_warnings)
   if(CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$" AND NOT NEEDLE_SANITIZE)
     # Budgets = measured worst cycle + 15 % (Release, GCC 12, glibc 2.36, x86-64):
-    # one sample per arrival: worst 7 695 602 (mean 4 865 125) over 120 cycles; two samples
-    # arriving together: worst 9 175 448.
-    foreach(case "1;8850000" "2;10550000")
+    # one sample per arrival: worst 4 720 738 (mean 2 327 744) over 120 cycles; two samples
+    # arriving together: worst 6 203 542 (horizon: 7 exact knots + Hermite, row-wise drop).
+    foreach(case "1;5430000" "2;7135000")
       list(GET case 0 per_arrival)
       list(GET case 1 budget)
       add_test(NAME gp_cycle_instruction_budget_${per_arrival}

@@ -16,10 +16,11 @@ if(TARGET needle_runner AND NOT CMAKE_CROSSCOMPILING)
   add_executable(closed_loop_budget_driver closed_loop_budget_driver.cpp)
   target_compile_definitions(closed_loop_budget_driver PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(closed_loop_budget_driver PRIVATE needle_runner needle_warnings)
-  # Budget: measured worst step 8 215 205 instructions (2600 steps: start-up, approach, insertion start)
-  # + 25 % margin. Issue 7 aims for <= 2e6: NOT met yet, the GP horizon prediction dominates.
+  # Budget: measured worst step 5 238 037 instructions (2600 steps: start-up, approach, insertion
+  # start; Release, GCC 12, x86-64) + 25 % margin. Issue 7 aims for <= 2e6: not met, the GP's
+  # sample update (6 x rank-1 drop + re-solve, ~3.1e6) and horizon prediction (~1.6e6) dominate.
   needle_add_instruction_budget(timing_controller_step_instructions DRIVER closed_loop_budget_driver
-    BUDGET 10300000 ARGS 13 ${NEEDLE_TEST_DATA_DIR}/closed_loop_gp_parameters.json)
+    BUDGET 6550000 ARGS 13 ${NEEDLE_TEST_DATA_DIR}/closed_loop_gp_parameters.json)
 endif()
 
 # Google Benchmark of step() in the closed loop, with the breakdown by stage (host only).
