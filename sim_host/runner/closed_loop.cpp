@@ -158,6 +158,7 @@ nlohmann::json run_direct(RunSetup& setup, const LoopOptions& options, control::
     plant.advance(kTs);
     const control::Telemetry& tel = controller.telemetry();
     recorder.record(tel, now_s, CycleTiming{compute_us, 0.0, false});
+    if (options.on_cycle) options.on_cycle(tel, CycleContext{now_s, &tracker, control::BusHealth{}});
     if (recorder.insertion_started()) err_ref_max_mm = std::max(err_ref_max_mm, tel.tip_error_vs_reference_m * 1e3);
     if (options.progress && k % 200 == 0) progress_line(options, tel, err_ref_max_mm);
   }
@@ -300,6 +301,7 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
     const bool miss = timer && timer->overrun();
     const control::Telemetry& tel = controller.telemetry();
     recorder.record(tel, sim_time_s, CycleTiming{compute_us, lateness_us, miss});
+    if (options.on_cycle) options.on_cycle(tel, CycleContext{sim_time_s, &simulator.tracker(), bh});
     if (recorder.insertion_started()) err_ref_max_mm = std::max(err_ref_max_mm, tel.tip_error_vs_reference_m * 1e3);
     if (options.progress && k % 200 == 0) progress_line(options, tel, err_ref_max_mm);
   }

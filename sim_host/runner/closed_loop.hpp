@@ -11,12 +11,22 @@
 
 #include <nlohmann/json.hpp>
 
+#include "firmware/control/controller_io.hpp"
+#include "firmware/control/telemetry.hpp"
 #include "sim_host/runner/run_setup.hpp"
+#include "sim_host/sim/target_tracker_source.hpp"
 
 namespace needle::runner {
 
 enum class Bus { kDirect, kInProcess, kVcan0 };
 const char* bus_name(Bus bus);
+
+// What the loop knows of a cycle besides the controller's telemetry (operator display, issue 9).
+struct CycleContext {
+  double truth_t_s = 0.0;                          // simulator time of this cycle's measurement
+  const sim::TargetTrackerSource* truth = nullptr; // noise-free target (simulation only)
+  control::BusHealth bus;                          // as given to step() (direct: all healthy)
+};
 
 struct LoopOptions {
   Bus bus = Bus::kInProcess;
@@ -27,6 +37,8 @@ struct LoopOptions {
   std::string label;      // shown in the progress line ("predictive", "reactive")
   // Called right before and after every controller step() (tests: allocation counting).
   std::function<void()> before_step, after_step;
+  // Called once per cycle after the recorder, outside step() (operator display: publish, pace).
+  std::function<void(const control::Telemetry&, const CycleContext&)> on_cycle;
 };
 
 // Runs the loop and writes the run's files; returns the summary (also in out_dir/summary.json).

@@ -13,6 +13,9 @@
 #include <unistd.h>
 
 #include "sim_host/runner/closed_loop.hpp"
+#ifdef NEEDLE_HAVE_DISPLAY
+#include "sim_host/display/display_option.hpp"
+#endif
 
 namespace {
 
@@ -79,6 +82,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   app.add_flag("--quiet", quiet, "no progress line");
+#ifdef NEEDLE_HAVE_DISPLAY
+  needle::display::DisplayCli display_cli;  // --display PORT [--display-address A] [--display-pace X]
+  needle::display::add_display_options(app, display_cli);
+#endif
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -98,6 +105,9 @@ int main(int argc, char** argv) {
                  setup.path.samples.size(), setup.insertion_start_index, setup.insertion_end_index,
                  setup.gp_source.c_str(), bus_name.c_str(), loop.lockstep ? "lockstep" : "real time");
 
+#ifdef NEEDLE_HAVE_DISPLAY
+    auto display = needle::display::start_display(display_cli, setup, loop);  // null without --display
+#endif
     nlohmann::json predictive, reactive;
     const std::string out = loop.out_dir;
     std::filesystem::create_directories(out);
@@ -106,12 +116,18 @@ int main(int argc, char** argv) {
       loop.label = "predictive";
       setup.controller.reactive = false;
       predictive = run_closed_loop(setup, loop);
+#ifdef NEEDLE_HAVE_DISPLAY
+      if (display) needle::display::add_display_summary(*display, out, predictive);
+#endif
     }
     if (reactive_only || !no_baseline) {
       loop.label = "reactive";
       loop.out_dir = reactive_only ? out : out + "/reactive";
       setup.controller.reactive = true;
       reactive = run_closed_loop(setup, loop);
+#ifdef NEEDLE_HAVE_DISPLAY
+      if (display && reactive_only) needle::display::add_display_summary(*display, out, reactive);
+#endif
       loop.out_dir = out;
     }
     if (!predictive.is_null()) print_result("predictive", predictive);
