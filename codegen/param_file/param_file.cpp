@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace needle::codegen {
@@ -129,9 +130,12 @@ double PayloadReader::number(const std::string& key, double min, double max) con
 int PayloadReader::integer(const std::string& key, int min, int max) const {
   const nlohmann::json& v = field(key);
   if (!v.is_number_integer()) throw ParamFileError(path_ + "." + key + " must be an integer");
-  const long long x = v.get<long long>();
-  if (x < min || x > max) {
-    throw ParamFileError(path_ + "." + key + " = " + std::to_string(x) + " out of range [" + std::to_string(min) + ", " +
+  // An unsigned value above the long long range would wrap to a negative, possibly in-range, number.
+  const bool above_long_long =
+      v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<long long>::max());
+  const long long x = above_long_long ? std::numeric_limits<long long>::max() : v.get<long long>();
+  if (above_long_long || x < min || x > max) {
+    throw ParamFileError(path_ + "." + key + " = " + v.dump() + " out of range [" + std::to_string(min) + ", " +
                          std::to_string(max) + "]");
   }
   return static_cast<int>(x);

@@ -338,7 +338,7 @@ CodecStatus decode(const CanFrame& frame, SdoResponse& m) {
   r.value = get_u32(frame, 4);
   if (command == cia301::sdo::kDownloadResponse) {
     r.kind = SdoResponse::Kind::kDownloadAck;
-    r.value = 0;
+    if (r.value != 0) return CodecStatus::kReservedBitsSet;  // bytes 4..7 reserved (CiA 301)
   } else if ((command & 0xF3u) == 0x43u) {
     r.kind = SdoResponse::Kind::kUploadData;
     r.size = static_cast<std::uint8_t>(4 - ((command >> 2) & 0x3u));

@@ -271,7 +271,7 @@ Scenario parse_scenario(const std::string& json_text, const std::string& source_
   json j;
   try {
     j = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number overflow ("1e400")
     throw ScenarioError(source_name + ": not valid JSON: " + e.what());
   }
   Scenario out;
