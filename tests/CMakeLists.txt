@@ -53,7 +53,7 @@ function(needle_add_instruction_budget name)
   set_tests_properties(${name} PROPERTIES LABELS "timing" TIMEOUT 1200)
 endfunction()
 
-foreach(group robot gp mpc clik can hal sim control codegen integration timing fault fuzz)
+foreach(group robot gp mpc clik can hal sim control codegen integration timing fault fuzz display browser)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${group}/CMakeLists.txt)
     add_subdirectory(${group})
   endif()

@@ -3,8 +3,9 @@
 # installs dependencies, then for each preset configures, builds and runs its tests.
 #   host-release : the whole host suite: unit, oracle, alloc (counting new/malloc around the hot
 #                  loops), vcan (User-Mode Linux where the kernel has no CAN), fault, timing
-#                  (callgrind instruction budgets)
+#                  (callgrind instruction budgets), browser (operator display in headless Chromium)
 #   host-asan    : the suite under AddressSanitizer + UndefinedBehaviorSanitizer (no vcan, no budgets)
+#   host-fuzz    : clang + libFuzzer: every outside-data reader fuzzed for 15 s, regressions replayed
 #   aarch64      : the suite cross-built, run under qemu-aarch64
 #   cortex-m7    : bare-metal image: no heap/exception symbols, self-test under qemu-system-arm
 # host-debug (same suite at -O0 with Eigen's runtime malloc assertions live) is a developer
@@ -17,7 +18,7 @@ bash toolchains/install-deps.sh
 
 presets=("$@")
 if ((${#presets[@]} == 0)); then
-  presets=(host-release host-asan aarch64 cortex-m7)
+  presets=(host-release host-asan host-fuzz aarch64 cortex-m7)
 fi
 
 jobs=$(nproc)

@@ -20,6 +20,9 @@ PACKAGES=(
   user-mode-linux kmod iproute2 can-utils python3-can libsocketcan-dev
   # plots
   python3-matplotlib python3-numpy
+  # operator display (sim_host/display): HTTP/SSE server, node for npm (uPlot, playwright-core),
+  # headless Chromium for its browser test (tests/browser)
+  libcpp-httplib-dev nodejs chromium
 )
 
 missing=()
@@ -38,4 +41,15 @@ if ((${#missing[@]})); then
   $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
 else
   echo "install-deps: all packages present"
+fi
+
+# npm: Debian's package, unless the installed node already brings its own (NodeSource's nodejs
+# ships npm and conflicts with Debian's npm package).
+if ! command -v npm > /dev/null; then
+  echo "install-deps: installing npm"
+  SUDO=""
+  if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -q
+  $SUDO apt-get install -y -q --no-install-recommends npm
 fi

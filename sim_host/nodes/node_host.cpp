@@ -43,12 +43,15 @@ void NodeHost::handle(const can::CanFrame& frame) {
   } else if (config_.clock == ClockMode::kRealTime) {
     now_s_ = wall_s() - wall_origin_s_;
   }
+  // The tracker's samples due at this SYNC go out before the drives answer it: a master that
+  // returns once the joint feedback is complete has them too, so lockstep runs are
+  // deterministic (otherwise thread timing decides in which cycle a sample arrives).
+  if (sync) tracker_->produce(now_s_);
   bool taken = false;
   for (auto& d : drives_) taken = d->on_frame(frame, now_s_) || taken;
   taken = tracker_->on_frame(frame, now_s_) || taken;
   if (!taken) ++counters_.unexpected;
   if (sync) {
-    tracker_->produce(now_s_);
     for (auto& d : drives_) d->on_time(now_s_);
     tracker_->on_time(now_s_);
   }

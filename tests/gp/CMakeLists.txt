@@ -5,7 +5,8 @@ needle_add_gtest(test_sliding_window_drift SOURCES test_sliding_window_drift.cpp
 if(CMAKE_CROSSCOMPILING)
   # Under qemu a shorter run; optimised host builds run the full 10^6 updates (~30 s).
   set_tests_properties(test_sliding_window_drift PROPERTIES ENVIRONMENT "NEEDLE_GP_SLIDING_UPDATES=20000")
-elseif(CMAKE_BUILD_TYPE STREQUAL "Debug")
+elseif(CMAKE_BUILD_TYPE STREQUAL "Debug" OR NEEDLE_SANITIZE)
+  # (ASan+UBSan: 10^6 updates took 17.5 min in CI; the release build runs the full count.)
   # -O0 makes an update ~40x slower (~1 ms): 10^5 updates keep the debug run near two minutes.
   set_tests_properties(test_sliding_window_drift PROPERTIES ENVIRONMENT "NEEDLE_GP_SLIDING_UPDATES=100000")
 endif()
