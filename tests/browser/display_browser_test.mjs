@@ -122,11 +122,13 @@ async function main() {
   // The hold alarm.
   await page.waitForFunction(() => window.displayTest.alarms.some((x) => x.to === 'hold' && x.reason === 'tracking_stale'),
     null, { timeout: 90000, polling: 'raf' });
+  // Banner read at once, then the screenshot (slow under load): the hold lasts ~1.9 s of wall
+  // clock at pace 2 and must not have ended before the banner is checked.
   const alarm = await page.evaluate(() => window.displayTest.alarms.find((x) => x.to === 'hold'));
-  const screenshot = path.join(opt.artifacts, 'display_hold_alarm.png');
-  await page.screenshot({ path: screenshot, fullPage: true });
   const banner = await page.evaluate(() => ({ cls: document.getElementById('banner').className,
     text: document.getElementById('banner').textContent }));
+  const screenshot = path.join(opt.artifacts, 'display_hold_alarm.png');
+  await page.screenshot({ path: screenshot, fullPage: true });
   const latency = alarm.shown_ms - alarm.wall_ms;
   check(latency >= 0 && latency < ALARM_LIMIT_MS, `hold alarm shown ${latency} ms after the transition (limit ${ALARM_LIMIT_MS} ms)`);
   check(banner.cls === 'hold' && /HOLD/.test(banner.text), `banner: "${banner.text.trim()}" (${banner.cls})`);
