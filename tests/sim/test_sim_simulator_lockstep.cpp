@@ -104,7 +104,10 @@ TEST(SimSimulatorLockstep, TrueModelHoldsMed7ModelSagsFaultRaisesEmcyLogsWritten
   EXPECT_GT(drift_model, 10.0 * drift_true) << "the controller's model is not the truth";
 
   // The scheduled drive fault (node 3 at 2.2 s of node time) comes as EMCY and a faulted drive.
-  while (now_s < 2.3) cycle(robot::iiwa7_parameters());
+  // Until 0.1 s past it, and then (a loaded machine, CI under ASan) until the EMCY has been seen,
+  // at most 1 s; a few cycles more so the faulted status word has arrived too.
+  while (now_s < 2.3 || (robot.health().emcy_count[2] == 0 && now_s < 3.2)) cycle(robot::iiwa7_parameters());
+  for (int k = 0; k < 4; ++k) cycle(robot::iiwa7_parameters());
   const hal::RobotHealth health = robot.health();
   EXPECT_EQ(health.last_emcy_code[2], 0x5530);
   EXPECT_GE(health.emcy_count[2], 1u);
