@@ -18,9 +18,12 @@ int main(int argc, char** argv) {
   app.add_option("--params", params_path, "GP parameter file (default: fit on the first --fit-s seconds)");
   app.add_option("--fit-s", options.fit.fit_s, "seconds fitted when no --params; scoring starts after")->capture_default_str();
   app.add_option("--spacing-ms", spacing_ms, "window spacing when fitting")->capture_default_str();
+  bool no_phase_clock = false;
+  app.add_flag("--no-phase-clock", no_phase_clock, "fit on tracker time (no breathing phase clock; see firmware/gp/breathing_phase_clock.hpp)");
   app.add_option("--truth", truth_path, "noise-free trace of the same motion: score against it");
   app.add_option("--json", json_path, "write the scores as JSON");
   CLI11_PARSE(app, argc, argv);
+  options.fit.phase_clock = !no_phase_clock;
   options.fit.min_spacing_s = spacing_ms * 1e-3;
   try {
     const Trace trace = read_trace(trace_path);
@@ -29,7 +32,13 @@ int main(int argc, char** argv) {
     if (!params_path.empty()) options.parameters = read_gp_parameters(params_path);
     const EvalResult result = evaluate(trace, truth ? &*truth : nullptr, options);
     if (result.fit) {
-      std::printf("fitted on %.0f s:\n", options.fit.fit_s);
+      const auto& clock = result.parameters.phase_clock;
+      if (clock.reference_period_s > 0.0) {
+        std::printf("fitted on %.0f s, in breathing phase time (reference period %.4f s, driven by %s):\n",
+                    options.fit.fit_s, clock.reference_period_s, gp_axis_name(clock.reference_axis));
+      } else {
+        std::printf("fitted on %.0f s:\n", options.fit.fit_s);
+      }
       for (int a = 0; a < needle::kGpOutputs; ++a) {
         if (!result.parameters.fitted[static_cast<std::size_t>(a)]) continue;
         const auto& h = result.parameters.axes[static_cast<std::size_t>(a)];

@@ -19,9 +19,12 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_path, "parameter file to write (JSON, checksummed)")->required();
   app.add_option("--fit-s", options.fit_s, "fit on the first S seconds")->capture_default_str();
   app.add_option("--spacing-ms", spacing_ms, "window spacing (decimation)")->capture_default_str();
+  bool no_phase_clock = false;
+  app.add_flag("--no-phase-clock", no_phase_clock, "fit on tracker time (no breathing phase clock; see firmware/gp/breathing_phase_clock.hpp)");
   app.add_option("--window", options.window_samples, "window samples n_D")->capture_default_str();
   app.add_option("--starts", options.fit.starts, "optimiser start designs (1..6)")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+  options.phase_clock = !no_phase_clock;
   options.min_spacing_s = spacing_ms * 1e-3;
   try {
     const Trace trace = read_trace(trace_path);

@@ -27,11 +27,17 @@ nlohmann::json to_payload(const GpParameterSet& set) {
                     {"noise_variance", h.noise_variance},
                     {"lml", set.lml[static_cast<std::size_t>(i)]}});
   }
-  return {{"kernel", kKernel},
-          {"window_samples", set.window_samples},
-          {"min_spacing_s", set.min_spacing_s},
-          {"axes", axes},
-          {"source", set.source}};
+  nlohmann::json payload = {{"kernel", kKernel},
+                             {"window_samples", set.window_samples},
+                             {"min_spacing_s", set.min_spacing_s},
+                             {"axes", axes},
+                             {"source", set.source}};
+  if (set.phase_clock.reference_period_s > 0.0) {
+    payload["phase_clock"] = {{"reference_period_s", set.phase_clock.reference_period_s},
+                              {"reference_axis", kAxisNames[set.phase_clock.reference_axis]},
+                              {"min_hysteresis", set.phase_clock.min_hysteresis}};
+  }
+  return payload;
 }
 
 GpParameterSet from_payload(const nlohmann::json& payload) {
@@ -55,6 +61,17 @@ GpParameterSet from_payload(const nlohmann::json& payload) {
     set.fitted[static_cast<std::size_t>(i)] = a.boolean("fitted");
     set.lml[static_cast<std::size_t>(i)] = a.has("lml") ? a.number("lml", -1e300, 1e300) : 0.0;
   }
+  if (r.has("phase_clock")) {
+    const PayloadReader c = r.object("phase_clock");
+    set.phase_clock.reference_period_s = c.number("reference_period_s", 0.5, 60.0);
+    const std::string axis = c.text("reference_axis");
+    set.phase_clock.reference_axis = -1;
+    for (int i = 0; i < kGpOutputs; ++i)
+      if (axis == kAxisNames[i]) set.phase_clock.reference_axis = i;
+    if (set.phase_clock.reference_axis < 0) throw ParamFileError(c.path() + ".reference_axis '" + axis + "' is not an axis");
+    set.phase_clock.min_hysteresis = c.number("min_hysteresis", 0.0, 1e3);
+    if (gp::validate(set.phase_clock) != gp::PhaseClockConfigError::kNone) throw ParamFileError(c.path() + " is invalid");
+  }
   if (payload.contains("source")) set.source = payload["source"];
   return set;
 }
@@ -76,7 +93,14 @@ std::string gp_parameter_summary(const GpParameterSet& set) {
   std::ostringstream out;
   out << "GP parameters (" << kGpParameterFormat << " v" << kGpParameterVersion << ")\n"
       << "kernel: " << kKernel << "\n"
-      << "window: " << set.window_samples << " samples, min spacing " << set.min_spacing_s * 1e3 << " ms\n\n";
+      << "window: " << set.window_samples << " samples, min spacing " << set.min_spacing_s * 1e3 << " ms\n";
+  if (set.phase_clock.reference_period_s > 0.0) {
+    out << "phase clock: reference period " << set.phase_clock.reference_period_s << " s, driven by "
+        << kAxisNames[set.phase_clock.reference_axis] << " (hysteresis >= " << set.phase_clock.min_hysteresis << ")\n";
+  } else {
+    out << "phase clock: off (GP input = tracker time)\n";
+  }
+  out << "\n";
   char line[256];
   std::snprintf(line, sizeof line, "%-7s %-6s %12s %10s %8s %8s %12s %12s\n", "axis", "fitted", "c", "l_s", "lp", "p_s",
                 "sn2", "LML");
@@ -97,6 +121,7 @@ gp::MotionPredictorConfig predictor_config(const GpParameterSet& set, const gp::
   config.axes = set.axes;
   config.window_samples = set.window_samples;
   config.min_spacing_s = set.min_spacing_s;
+  config.phase_clock = set.phase_clock;
   config.goal = goal;
   return config;
 }

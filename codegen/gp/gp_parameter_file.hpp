@@ -4,7 +4,9 @@
 //   {"kernel": "...sklearn convention...", "window_samples": 200, "min_spacing_s": 0.03,
 //    "axes": [ {"name": "x_mm", "fitted": true, "signal_variance": .., "length_scale_s": ..,
 //               "periodic_length_scale": .., "period_s": .., "noise_variance": .., "lml": ..}, x6 ],
+//    "phase_clock": {"reference_period_s": 3.9, "reference_axis": "x_mm", "min_hysteresis": 0.3},
 //    "source": {...free-form provenance...}}
+// "phase_clock" is optional: absent, the GPs run on tracker time (firmware/gp/breathing_phase_clock.hpp).
 // Axis order: x_mm, y_mm, z_mm, rx_deg, ry_deg, rz_deg (rotation vector relative to p_goal).
 #include <array>
 #include <string>
@@ -25,6 +27,7 @@ struct GpParameterSet {
   std::array<double, kGpOutputs> lml{};
   int window_samples = kGpWindow;
   double min_spacing_s = 0.030;
+  gp::PhaseClockConfig phase_clock;  // reference_period_s = 0: disabled
   nlohmann::json source = nlohmann::json::object();
 };
 

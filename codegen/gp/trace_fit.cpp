@@ -1,5 +1,6 @@
 #include "codegen/gp/trace_fit.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -56,12 +57,32 @@ TraceFit fit_trace(const Trace& trace, const TraceFitOptions& options) {
   GpParameterSet& set = result.parameters;
   set.window_samples = options.window_samples;
   set.min_spacing_s = options.min_spacing_s;
+
+  // The windows see phase time, exactly as the online predictor will (same clock, same samples).
+  std::vector<double> fit_times = times;
+  double s_begin = t_begin, s_end = t_end;
+  if (options.phase_clock && main_period > 0.0) {
+    gp::PhaseClockConfig clock_config;
+    clock_config.reference_period_s = main_period;
+    clock_config.reference_axis = main_axis;
+    clock_config.min_hysteresis = 5.0 * std::sqrt(estimate_noise_variance(values[static_cast<std::size_t>(main_axis)]));
+    if (gp::validate(clock_config) == gp::PhaseClockConfigError::kNone) {
+      set.phase_clock = clock_config;
+      gp::BreathingPhaseClock clock;
+      clock.configure(clock_config);
+      for (std::size_t i = 0; i < fit_times.size(); ++i) {
+        fit_times[i] = clock.observe(times[i], values[static_cast<std::size_t>(main_axis)][i]);
+      }
+      s_begin = fit_times.front();
+      s_end = clock.phase_time(t_end);
+    }
+  }
   for (int a = 0; a < fitted_axes; ++a) {
     const auto& v = values[static_cast<std::size_t>(a)];
     const std::vector<FitSegment> segments =
-        make_fit_segments(times, v, t_begin, t_end, options.min_spacing_s, options.window_samples);
+        make_fit_segments(fit_times, v, s_begin, s_end, options.min_spacing_s, options.window_samples);
     if (segments.empty()) throw std::invalid_argument("fit interval too short for one window");
-    double period = estimate_period_s(times, v, t_begin, t_end, lo, hi);
+    double period = estimate_period_s(fit_times, v, s_begin, s_end, lo, hi);
     if (period <= 0.0) period = main_period;
     AxisFit fit = fit_axis(segments, period, estimate_noise_variance(v), options.fit);
     set.axes[static_cast<std::size_t>(a)] = fit.hyperparameters;
@@ -75,7 +96,8 @@ TraceFit fit_trace(const Trace& trace, const TraceFitOptions& options) {
     set.axes[static_cast<std::size_t>(a)] = {1.0, 12.0, 1.3, p, 0.01};
     set.fitted[static_cast<std::size_t>(a)] = false;
   }
-  set.source = {{"fit_s", options.fit_s}, {"samples", trace.size()}, {"t_begin_s", t_begin}};
+  set.source = {{"fit_s", options.fit_s}, {"samples", trace.size()}, {"t_begin_s", t_begin},
+                {"phase_clock", set.phase_clock.reference_period_s > 0.0}};
   return result;
 }
 

@@ -17,6 +17,9 @@ struct TraceFitOptions {
   double fit_s = 60.0;
   double min_spacing_s = 0.030;
   int window_samples = kGpWindow;
+  // Fit (and later predict) in breathing phase time (firmware/gp/breathing_phase_clock.hpp),
+  // driven by the axis with the most motion, reference period = that axis's period guess.
+  bool phase_clock = true;
   FitOptions fit;
 };
 

@@ -5,4 +5,5 @@ target_sources(needle_firmware PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/sliding_window_gp.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/pose_coordinates.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/hermite_horizon.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/breathing_phase_clock.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/motion_predictor.cpp)

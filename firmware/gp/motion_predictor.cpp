@@ -33,6 +33,11 @@ PredictorConfigResult MotionPredictor::configure(const MotionPredictorConfig& co
     result.error = PredictorConfigError::kLimits;
     return result;
   }
+  if (validate(config.phase_clock) != PhaseClockConfigError::kNone) {
+    result.error = PredictorConfigError::kPhaseClock;
+    return result;
+  }
+  clock_.configure(config.phase_clock);
   for (int i = 0; i < kGpOutputs; ++i) {
     axes_[static_cast<std::size_t>(i)].configure(config.axes[static_cast<std::size_t>(i)], config.window_samples,
                                                  config.min_spacing_s);
@@ -45,6 +50,8 @@ PredictorConfigResult MotionPredictor::configure(const MotionPredictorConfig& co
 
 void MotionPredictor::reset() {
   for (SlidingWindowGp& gp : axes_) gp.reset();
+  clock_.reset();
+  newest_t_s_ = -1e300;
   innovation_.setZero();
   has_innovation_ = false;
   counters_ = PredictorCounters{};
@@ -76,9 +83,11 @@ SampleVerdict MotionPredictor::add_coordinates(double t_s, const Coordinates& co
   if (window_size() > 0 && !(t_s > newest_sample_time_s())) return reject(SampleVerdict::kNotIncreasing);
 
   // All axes share time stamps and policy, so they accept and drop the same samples.
+  const double s = clock_.observe(t_s, coordinates(config_.phase_clock.reference_axis));
+  newest_t_s_ = t_s;
   bool innovation_available = true;
   for (int i = 0; i < kGpOutputs; ++i) {
-    const InsertOutcome outcome = axes_[static_cast<std::size_t>(i)].insert(t_s, coordinates(i));
+    const InsertOutcome outcome = axes_[static_cast<std::size_t>(i)].insert(s, coordinates(i));
     innovation_(i) = outcome.innovation;
     innovation_available = innovation_available && outcome.has_innovation;
     if (outcome.variance_clamped) ++counters_.variance_clamps;
@@ -91,24 +100,28 @@ SampleVerdict MotionPredictor::add_coordinates(double t_s, const Coordinates& co
 void MotionPredictor::predict_horizon(double t_first_s, HorizonPrediction& out, std::uint32_t variance_mask) const {
   out.t_first_s = t_first_s;
   out.step_s = kSamplePeriod_s;
+  // The GPs run in phase time: points ds = rate Ts apart, rates scaled back by ds/dt.
+  const double s_first = clock_.phase_time(t_first_s);
+  const double rate = clock_.rate();
+  const double step = kSamplePeriod_s * rate;
   std::uint32_t off_knot = 0;
   const std::uint32_t knot_mask = knot_variance_mask(variance_mask, off_knot);
   for (int i = 0; i < kGpOutputs; ++i) {
     const SlidingWindowGp& gp = axes_[static_cast<std::size_t>(i)];
     if (config_.interpolate_horizon) {
-      gp.predict(t_first_s, kHorizonKnotStride * kSamplePeriod_s, kHorizonKnots, knot_mask, axis_knots_);
-      interpolate_horizon(axis_knots_, kSamplePeriod_s, axis_prediction_);
+      gp.predict(s_first, kHorizonKnotStride * step, kHorizonKnots, knot_mask, axis_knots_);
+      interpolate_horizon(axis_knots_, step, axis_prediction_);
       // A variance asked for between knots: one exact evaluation at that point.
       for (int k = 0; k < kHorizonPoints && off_knot != 0; ++k) {
         if ((off_knot & variance_at(k)) == 0) continue;
-        gp.predict(t_first_s + k * kSamplePeriod_s, kSamplePeriod_s, 1, variance_at(0), axis_point_);
+        gp.predict(s_first + k * step, step, 1, variance_at(0), axis_point_);
         axis_prediction_.latent_variance(k) = axis_point_.latent_variance(0);
       }
     } else {
-      gp.predict(t_first_s, kSamplePeriod_s, kHorizonPoints, variance_mask, axis_prediction_);
+      gp.predict(s_first, step, kHorizonPoints, variance_mask, axis_prediction_);
     }
     out.mean.row(i) = axis_prediction_.mean.transpose();
-    out.mean_rate.row(i) = axis_prediction_.mean_rate.transpose();
+    out.mean_rate.row(i) = axis_prediction_.mean_rate.transpose() * rate;
     out.latent_variance.row(i) = axis_prediction_.latent_variance.transpose();
   }
 }
@@ -119,9 +132,6 @@ Coordinates MotionPredictor::window_log_likelihood() const {
   return out;
 }
 
-double MotionPredictor::newest_sample_time_s() const {
-  const SlidingWindowGp& gp = axes_[0];
-  return gp.size() > 0 ? gp.time_s(gp.size() - 1) : -1e300;
-}
+double MotionPredictor::newest_sample_time_s() const { return window_size() > 0 ? newest_t_s_ : -1e300; }
 
 }  // namespace needle::gp

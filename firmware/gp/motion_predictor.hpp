@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "firmware/common/dimensions.hpp"
+#include "firmware/gp/breathing_phase_clock.hpp"
 #include "firmware/gp/hermite_horizon.hpp"
 #include "firmware/gp/pose_coordinates.hpp"
 #include "firmware/gp/quasi_periodic_kernel.hpp"
@@ -32,9 +33,12 @@ struct MotionPredictorConfig {
   // predict_horizon(): exact GP at knots every kHorizonKnotStride points, cubic Hermite between
   // (hermite_horizon.hpp, ~4x cheaper); false evaluates the GP at every point.
   bool interpolate_horizon = true;
+  // GP input = breathing phase time (breathing_phase_clock.hpp); disabled by default. The
+  // hyperparameters must have been fitted with the same clock (codegen's fit does).
+  PhaseClockConfig phase_clock;
 };
 
-enum class PredictorConfigError { kNone, kAxisHyperparameters, kWindowSize, kSpacing, kGoal, kLimits };
+enum class PredictorConfigError { kNone, kAxisHyperparameters, kWindowSize, kSpacing, kGoal, kLimits, kPhaseClock };
 
 struct PredictorConfigResult {
   PredictorConfigError error = PredictorConfigError::kNone;
@@ -94,7 +98,11 @@ class MotionPredictor {
   bool ready() const { return configured_ && window_size() >= config_.window_samples; }
   double newest_sample_time_s() const;
   const PredictorCounters& counters() const { return counters_; }
+  // The axes work in phase time (= tracker time when the clock is disabled): ask them at
+  // phase_time(t), and scale their rates by phase_clock().rate().
   const SlidingWindowGp& axis(int i) const { return axes_[static_cast<std::size_t>(i)]; }
+  double phase_time(double t_s) const { return clock_.phase_time(t_s); }
+  const BreathingPhaseClock& phase_clock() const { return clock_; }
   const MotionPredictorConfig& config() const { return config_; }
 
  private:
@@ -102,6 +110,8 @@ class MotionPredictor {
 
   MotionPredictorConfig config_;
   std::array<SlidingWindowGp, kGpOutputs> axes_;
+  BreathingPhaseClock clock_;
+  double newest_t_s_ = -1e300;  // tracker time of the newest accepted sample
   Coordinates innovation_ = Coordinates::Zero();
   bool has_innovation_ = false;
   bool configured_ = false;

@@ -9,6 +9,7 @@
 
 #include "codegen/gp/gp_parameter_file.hpp"
 #include "codegen/gp/hyperparameter_fit.hpp"
+#include "codegen/gp/trace_fit.hpp"
 #include "codegen/gp/window_likelihood.hpp"
 #include "codegen/param_file/param_file.hpp"
 #include "tests/support/test_data.hpp"
@@ -140,6 +141,57 @@ TEST(GpParameterFile, RoundTripsAndRejectsOutOfRangeValues) {
   payload = to_payload(set);
   payload["axes"].erase(5);
   EXPECT_THROW(from_payload(payload), ParamFileError);
+}
+
+TEST(GpParameterFile, PhaseClockRoundTripsAndIsChecked) {
+  GpParameterSet set;
+  const GpParameterSet without = from_payload(to_payload(set));
+  EXPECT_EQ(without.phase_clock.reference_period_s, 0.0) << "absent: the GPs run on tracker time";
+  set.phase_clock.reference_period_s = 3.95;
+  set.phase_clock.reference_axis = 2;
+  set.phase_clock.min_hysteresis = 0.5;
+  const GpParameterSet back = from_payload(to_payload(set));
+  EXPECT_DOUBLE_EQ(back.phase_clock.reference_period_s, 3.95);
+  EXPECT_EQ(back.phase_clock.reference_axis, 2);
+  EXPECT_DOUBLE_EQ(back.phase_clock.min_hysteresis, 0.5);
+  EXPECT_DOUBLE_EQ(predictor_config(back, gp::TrackedPose{}).phase_clock.reference_period_s, 3.95);
+
+  nlohmann::json payload = to_payload(set);
+  payload["phase_clock"]["reference_axis"] = "w_mm";
+  EXPECT_THROW(from_payload(payload), ParamFileError);
+  payload = to_payload(set);
+  payload["phase_clock"]["reference_period_s"] = 0.1;
+  EXPECT_THROW(from_payload(payload), ParamFileError);
+  payload = to_payload(set);
+  payload["phase_clock"].erase("min_hysteresis");
+  EXPECT_THROW(from_payload(payload), ParamFileError);
+}
+
+// The fit warps its trace with the same clock the predictor will run: on breathing whose period
+// drifts, the fitted kernel period is the clock's reference period, whatever the drift.
+TEST(TraceFit, FitsInPhaseTimeWithTheReferencePeriod) {
+  Trace trace;
+  double phase = 0.0;
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  for (int k = 0; k < 60 * 40; ++k) {
+    const double t = k / 60.0;
+    const double period = 3.8 + 0.4 * t / 40.0;  // 3.8 -> 4.2 s
+    phase += 2.0 * M_PI / 60.0 / period;
+    trace.t_s.push_back(t);
+    const double x = -10.0 * std::pow(std::cos(0.5 * phase), 4);
+    trace.position_mm.push_back({x + noise(rng), 0.2 * x + noise(rng), 0.3 * x + noise(rng)});
+  }
+  TraceFitOptions options;
+  options.fit_s = 40.0;
+  options.fit.starts = 1;
+  const TraceFit fit = fit_trace(trace, options);
+  const gp::PhaseClockConfig& clock = fit.parameters.phase_clock;
+  ASSERT_GT(clock.reference_period_s, 3.6);
+  ASSERT_LT(clock.reference_period_s, 4.4);
+  EXPECT_EQ(clock.reference_axis, 0) << "the axis with the most motion";
+  EXPECT_NEAR(clock.min_hysteresis, 0.5, 0.1) << "5 noise sd";
+  EXPECT_NEAR(fit.parameters.axes[0].period_s, clock.reference_period_s, 0.02 * clock.reference_period_s);
 }
 
 }  // namespace

@@ -1,10 +1,9 @@
 // 150 ms-ahead accuracy on synthetic breathing (sim_host/motion), measured by gp_eval's engine
 // (fit on the first part, frozen, causal walk) and scored against the noise-free truth.
-//  - constant breathing (no period/amplitude variation): GP RMSE below the 0.1 mm noise and at
-//    most 0.7x the best linear extrapolation, per axis;
 //  - the issue's scenario (10 mm, 4 s, 5 % period and amplitude variation, 0.1 mm noise, 60 Hz,
-//    3 % dropouts): at most 0.7x the best linear extrapolation per axis. Its RMSE is printed;
-//    the 0.1 mm target is not met there (see the report: ~0.15-0.2 mm).
+//    3 % dropouts) and the same without variation: GP RMSE below the 0.1 mm noise and at most
+//    0.7x the best linear extrapolation, per axis. The varying period needs the breathing phase
+//    clock (firmware/gp/breathing_phase_clock.hpp): without it this scenario gave 0.145 mm.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -62,9 +61,11 @@ TEST(GpSyntheticAccuracy, ConstantBreathingBeatsNoiseAndLinearExtrapolation) {
   }
 }
 
-TEST(GpSyntheticAccuracy, VaryingBreathingBeatsLinearExtrapolation) {
+TEST(GpSyntheticAccuracy, VaryingBreathingBeatsNoiseAndLinearExtrapolation) {
   const EvalResult r = run(issue_scenario());
+  ASSERT_EQ(r.gp.axes.size(), 3u);
   for (std::size_t a = 0; a < 3; ++a) {
+    EXPECT_LT(r.gp.axes[a].rmse, 0.1) << r.axis_names[a];
     EXPECT_LE(r.gp.axes[a].rmse, 0.7 * r.linear.axes[a].rmse) << r.axis_names[a];
     EXPECT_LT(r.gp.axes[a].rmse, r.hold.axes[a].rmse) << r.axis_names[a];
     RecordProperty(r.axis_names[a] + "_gp_rmse_mm", std::to_string(r.gp.axes[a].rmse));

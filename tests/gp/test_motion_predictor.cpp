@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <limits>
+#include <cstdio>
 #include <memory>
+#include <random>
 
 #include "firmware/gp/motion_predictor.hpp"
 
@@ -184,6 +186,93 @@ TEST(MotionPredictor, HorizonRowsAreTheAxisPredictions) {
     EXPECT_TRUE(std::isnan(horizon->latent_variance(axis, 15)));
   }
   EXPECT_NEAR(horizon->mean(2, 0), 2.0, 1e-6) << "a constant axis predicts its constant";
+}
+
+}  // namespace
+}  // namespace needle::gp
+
+namespace needle::gp {
+namespace {
+
+// With the phase clock on, the GPs see phase time; the predictor's output is still a function of
+// tracker time: its rate is the time derivative of its mean (central differences), and the
+// window's stamps are the clock's phase times.
+TEST(MotionPredictor, PhaseClockKeepsMeanAndRateConsistentInTrackerTime) {
+  auto p = std::make_unique<MotionPredictor>();
+  MotionPredictorConfig config = test_config();
+  config.phase_clock.reference_period_s = 4.1;
+  config.phase_clock.reference_axis = 0;
+  config.phase_clock.min_hysteresis = 0.5;
+  config.interpolate_horizon = false;
+  ASSERT_TRUE(p->configure(config).ok());
+  Coordinates c;
+  const double true_period = 3.7;
+  double t = 0.0;
+  for (int i = 0; i < 60 * 30; ++i) {
+    t = i / 60.0;
+    const double x = -10.0 * std::pow(std::cos(M_PI * t / true_period), 4);
+    c << x, 0.3 * x, 2.0, 0.0, 0.05 * x, 0.0;
+    ASSERT_EQ(p->add_coordinates(t, c), SampleVerdict::kAccepted);
+  }
+  EXPECT_NEAR(p->phase_clock().period_estimate_s(), true_period, 0.02);
+  EXPECT_EQ(p->newest_sample_time_s(), t) << "tracker time, not phase time";
+  const SlidingWindowGp& gp = p->axis(0);
+  EXPECT_NEAR(gp.time_s(gp.size() - 1), p->phase_clock().phase_time(t), 1e-9);
+
+  auto a = std::make_unique<HorizonPrediction>();
+  auto b = std::make_unique<HorizonPrediction>();
+  auto m = std::make_unique<HorizonPrediction>();
+  const double t_first = t + 0.015, h = 1e-5;
+  p->predict_horizon(t_first, *m);
+  p->predict_horizon(t_first + h, *a);
+  p->predict_horizon(t_first - h, *b);
+  EXPECT_EQ(m->t_first_s, t_first);
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int k = 0; k < kHorizonPoints; k += 5) {
+      const double fd = (a->mean(axis, k) - b->mean(axis, k)) / (2.0 * h);
+      EXPECT_NEAR(m->mean_rate(axis, k), fd, 1e-5 * (1.0 + std::abs(fd))) << axis << " " << k;
+    }
+  }
+}
+
+// What the clock is for: breathing at 3.7 s seen by a kernel fitted for 4.1 s. With the clock the
+// window is re-timed to 4.1 s breaths and the 150 ms prediction is far better than without.
+TEST(MotionPredictor, PhaseClockCorrectsAPeriodMismatch) {
+  const double true_period = 3.7;
+  auto truth = [&](double t) { return -10.0 * std::pow(std::cos(M_PI * t / true_period), 4); };
+  double rms[2] = {0.0, 0.0};
+  for (int with_clock = 0; with_clock < 2; ++with_clock) {
+    auto p = std::make_unique<MotionPredictor>();
+    MotionPredictorConfig config = test_config();
+    for (auto& h : config.axes) h = {40.0, 15.0, 2.2, 4.1, 0.01};  // as fitted on such breathing
+    config.window_samples = 200;
+    if (with_clock == 1) {
+      config.phase_clock.reference_period_s = 4.1;
+      config.phase_clock.min_hysteresis = 0.5;
+    }
+    ASSERT_TRUE(p->configure(config).ok());
+    auto horizon = std::make_unique<HorizonPrediction>();
+    std::mt19937_64 rng(11);
+    std::normal_distribution<double> noise(0.0, 0.1);
+    double sum = 0.0;
+    int count = 0;
+    for (int i = 0; i < 60 * 40; ++i) {
+      const double t = i / 60.0;
+      Coordinates c;
+      c << truth(t) + noise(rng), 0.0, 0.0, 0.0, 0.0, 0.0;
+      ASSERT_EQ(p->add_coordinates(t, c), SampleVerdict::kAccepted);
+      if (t < 20.0) continue;
+      p->predict_horizon(t, *horizon);
+      const double e = horizon->mean(0, 30) - truth(t + 30 * kSamplePeriod_s);
+      sum += e * e;
+      ++count;
+    }
+    rms[with_clock] = std::sqrt(sum / count);
+  }
+  std::printf("150 ms rms error, kernel period 4.1 s, breathing 3.7 s: %.4f mm without clock, %.4f mm with\n", rms[0],
+              rms[1]);
+  EXPECT_LT(rms[1], 0.1);
+  EXPECT_LT(rms[1], 0.5 * rms[0]);
 }
 
 }  // namespace
