@@ -7,6 +7,7 @@
 namespace needle::gp {
 namespace {
 using ConstMap = Eigen::Map<const Eigen::VectorXd>;
+using ArrayMap = Eigen::Map<Eigen::ArrayXd>;  // a view: no allocation
 constexpr double kLogTwoPi = 1.83787706640934548356;
 
 double dot(const double* a, const double* b, int n) { return n <= 0 ? 0.0 : ConstMap(a, n).dot(ConstMap(b, n)); }
@@ -39,7 +40,13 @@ InsertOutcome SlidingWindowGp::insert(double t_s, double y) {
   if (n > 0 && !(t_s > times_s_[n - 1])) return outcome;
 
   // v = L^-1 k(X, t): the new factor row, and the one-step prediction of this sample.
-  for (int i = 0; i < n; ++i) row_[i] = kernel_.value(t_s - times_s_[i]);
+  // k = c exp(log_shape): the exponentials in one vectorised pass (Eigen's packet exp).
+  const double w = kernel_.half_phase_per_s();
+  for (int i = 0; i < n; ++i) {
+    const double tau = t_s - times_s_[i];
+    row_[i] = kernel_.log_shape(tau, std::sin(w * tau));
+  }
+  if (n > 0) ArrayMap(row_, n) = kernel_.prior_variance() * ArrayMap(row_, n).exp();
   factor_.forward_solve(row_, row_);
   const double prior = kernel_.prior_variance() + kernel_.noise_variance();
   if (n > 0) {
@@ -112,7 +119,7 @@ void SlidingWindowGp::predict(double t_first_s, double step_s, int count, std::u
 
   for (int k = 0; k < points; ++k) {
     const double offset_s = k * step_s;
-    // Three passes so the arithmetic vectorises and only the exp() calls stay scalar.
+    // Three passes so the arithmetic and the exp() calls vectorise.
     for (int i = 0; i < n; ++i) {
       const double tau = tau_s_[i] + offset_s;
       k_star_[i] = kernel_.log_shape(tau, sin_[i]);
@@ -121,10 +128,9 @@ void SlidingWindowGp::predict(double t_first_s, double step_s, int count, std::u
       cos_[i] = cos_[i] * step_cos - sin_[i] * step_sin;
       sin_[i] = s_next;
     }
-    for (int i = 0; i < n; ++i) k_star_[i] = std::exp(k_star_[i]);
-    for (int i = 0; i < n; ++i) {
-      k_star_[i] *= c;
-      dk_star_[i] *= k_star_[i];
+    if (n > 0) {
+      ArrayMap(k_star_, n) = c * ArrayMap(k_star_, n).exp();
+      ArrayMap(dk_star_, n) *= ArrayMap(k_star_, n);
     }
     out.mean(k) = mean_ + dot(k_star_, alpha_, n);
     out.mean_rate(k) = dot(dk_star_, alpha_, n);
