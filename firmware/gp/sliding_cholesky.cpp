@@ -52,9 +52,50 @@ void SlidingCholesky::drop_oldest() {
   // rotation i at its diagonal. Every access is along a contiguous row (the column-by-column
   // order strides through the packed rows), and each finished row is written one row up
   // without its column 0: the destination ends where row i begins, so nothing unread is hit.
+  //
+  // Speed: each row's carry x is a serial chain (x = c x - s l), latency-bound. Rows are taken
+  // kBlock at a time: the rotations they all share (k < first row of the block) run over the
+  // block's rows together, so kBlock independent chains interleave; the small triangle of
+  // rotations defined inside the block follows row by row. Reads of iteration k (column k of
+  // the block's rows) never hit what iteration k writes (column k-1 of the rows one up).
+  constexpr int kBlock = 4;
   double* c = rotation_cos_;
   double* s = rotation_sin_;
-  for (int i = 1; i < n; ++i) {
+  int i = 1;
+  for (; i + kBlock <= n; i += kBlock) {
+    const double* src[kBlock];
+    double* dst[kBlock];
+    double x[kBlock];
+    for (int r = 0; r < kBlock; ++r) {
+      src[r] = packed_ + row_start(i + r);
+      dst[r] = packed_ + row_start(i + r - 1);
+      x[r] = src[r][0];
+    }
+    for (int k = 1; k < i; ++k) {
+      const double ck = c[k], sk = s[k];
+      double l[kBlock];
+      for (int r = 0; r < kBlock; ++r) l[r] = src[r][k];
+      for (int r = 0; r < kBlock; ++r) {
+        dst[r][k - 1] = ck * l[r] + sk * x[r];
+        x[r] = ck * x[r] - sk * l[r];
+      }
+    }
+    // Inside the block: row r meets the rotations of rows i..i+r-1, then defines its own.
+    for (int r = 0; r < kBlock; ++r) {
+      for (int k = i; k < i + r; ++k) {
+        const double l = src[r][k];
+        dst[r][k - 1] = c[k] * l + s[k] * x[r];
+        x[r] = c[k] * x[r] - s[k] * l;
+      }
+      const int row = i + r;
+      const double d = src[r][row];
+      const double radius = std::sqrt(d * d + x[r] * x[r]);
+      c[row] = d / radius;
+      s[row] = x[r] / radius;
+      dst[r][row - 1] = radius;
+    }
+  }
+  for (; i < n; ++i) {
     const double* source = packed_ + row_start(i);
     double* target = packed_ + row_start(i - 1);
     double x = source[0];
@@ -70,6 +111,15 @@ void SlidingCholesky::drop_oldest() {
     target[i - 1] = r;
   }
   size_ = n - 1;
+}
+
+void SlidingCholesky::carry_through_drop(double* v) const {
+  double x = v[0];
+  for (int k = 1; k <= size_; ++k) {
+    const double vk = v[k];
+    v[k - 1] = rotation_cos_[k] * vk + rotation_sin_[k] * x;
+    x = rotation_cos_[k] * x - rotation_sin_[k] * vk;
+  }
 }
 
 double SlidingCholesky::half_log_determinant() const {

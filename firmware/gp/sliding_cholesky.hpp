@@ -36,6 +36,10 @@ class SlidingCholesky {
   void pop_newest();
   // Removes the oldest row and column and re-factors the rest by a rank-1 update.
   void drop_oldest();
+  // After drop_oldest(): turns v with L v = b (old size) into v' with L' v' = b minus its first
+  // entry (new size), in place, O(n), by the same rotations: [L22 l1] Q = [L22' 0] gives
+  // b2 = L22 v2 + l1 v0 = L22' (Q^T [v2; v0]), so v' is Q^T [v2; v0] without its last entry.
+  void carry_through_drop(double* v) const;
 
   // Sum of log L(i, i): half the log determinant of the factored matrix.
   double half_log_determinant() const;

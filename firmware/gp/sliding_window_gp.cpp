@@ -40,13 +40,20 @@ InsertOutcome SlidingWindowGp::insert(double t_s, double y) {
   if (n > 0 && !(t_s > times_s_[n - 1])) return outcome;
 
   // v = L^-1 k(X, t): the new factor row, and the one-step prediction of this sample.
-  // k = c exp(log_shape): the exponentials in one vectorised pass (Eigen's packet exp).
+  // sin/cos of pi (t - t_i) / p from the stored ones of the newest sample by one rotation (no
+  // sin() per entry); k = c exp(log_shape) with the exponentials in one vectorised pass.
   const double w = kernel_.half_phase_per_s();
-  for (int i = 0; i < n; ++i) {
-    const double tau = t_s - times_s_[i];
-    row_[i] = kernel_.log_shape(tau, std::sin(w * tau));
+  if (n > 0) {
+    const double delta_s = t_s - times_s_[n - 1];
+    const double sd = std::sin(w * delta_s), cd = std::cos(w * delta_s);
+    for (int i = 0; i < n; ++i) {
+      const double s_new = sin_newest_[i] * cd + cos_newest_[i] * sd;
+      cos_next_[i] = cos_newest_[i] * cd - sin_newest_[i] * sd;
+      sin_next_[i] = s_new;
+      row_[i] = kernel_.log_shape(t_s - times_s_[i], s_new);
+    }
+    ArrayMap(row_, n) = kernel_.prior_variance() * ArrayMap(row_, n).exp();
   }
-  if (n > 0) ArrayMap(row_, n) = kernel_.prior_variance() * ArrayMap(row_, n).exp();
   factor_.forward_solve(row_, row_);
   const double prior = kernel_.prior_variance() + kernel_.noise_variance();
   if (n > 0) {
@@ -67,7 +74,11 @@ InsertOutcome SlidingWindowGp::insert(double t_s, double y) {
     diagonal_squared = kernel_.noise_variance();  // exact arithmetic gives >= sn2
     outcome.variance_clamped = true;
   }
-  if (!factor_.append_row(row_, std::sqrt(diagonal_squared))) {
+  const double diagonal = std::sqrt(diagonal_squared);
+  // The new entries of u = L^-1 y and w = L^-1 1 (the row is the new row of L).
+  const double u_new = (y - dot(row_, u_, kept)) / diagonal;
+  const double w_new = (1.0 - dot(row_, w_, kept)) / diagonal;
+  if (!factor_.append_row(row_, diagonal)) {
     // Unreachable with a valid configuration (capacity n_D + 1, diagonal >= sn2 > 0): start over
     // rather than keep a factor that no longer matches the stored samples.
     reset();
@@ -75,13 +86,23 @@ InsertOutcome SlidingWindowGp::insert(double t_s, double y) {
   }
   times_s_[kept] = t_s;
   values_[kept] = y;
+  u_[kept] = u_new;
+  w_[kept] = w_new;
+  std::copy(sin_next_, sin_next_ + kept, sin_newest_);
+  std::copy(cos_next_, cos_next_ + kept, cos_newest_);
+  sin_newest_[kept] = 0.0;
+  cos_newest_[kept] = 1.0;
   newest_provisional_ = kept > 0 && (t_s - times_s_[kept - 1]) < min_spacing_s_;
 
   if (factor_.size() > window_samples_) {
     factor_.drop_oldest();
+    factor_.carry_through_drop(u_);
+    factor_.carry_through_drop(w_);
     const int m = factor_.size();
     std::copy(times_s_ + 1, times_s_ + 1 + m, times_s_);
     std::copy(values_ + 1, values_ + 1 + m, values_);
+    std::copy(sin_newest_ + 1, sin_newest_ + 1 + m, sin_newest_);
+    std::copy(cos_newest_ + 1, cos_newest_ + 1 + m, cos_newest_);
   }
   refresh_solution();
   outcome.inserted = true;
@@ -91,8 +112,8 @@ InsertOutcome SlidingWindowGp::insert(double t_s, double y) {
 void SlidingWindowGp::refresh_solution() {
   const int n = factor_.size();
   mean_ = n > 0 ? ConstMap(values_, n).mean() : 0.0;
-  for (int i = 0; i < n; ++i) z_[i] = values_[i] - mean_;
-  factor_.forward_solve(z_, z_);
+  // z = L^-1 (y - m 1) = u - m w: O(n), no forward solve.
+  for (int i = 0; i < n; ++i) z_[i] = u_[i] - mean_ * w_[i];
   std::copy(z_, z_ + n, alpha_);
   factor_.backward_solve(alpha_);
 }
@@ -106,12 +127,17 @@ void SlidingWindowGp::predict(double t_first_s, double step_s, int count, std::u
   out.mean_rate.setConstant(nan);
   out.latent_variance.setConstant(nan);
 
-  // sin/cos of pi tau / p advance by a fixed rotation per step instead of a sin() per entry.
+  // sin/cos of pi tau / p: from the newest sample's by one rotation, then advanced by a fixed
+  // rotation per step, instead of a sin() per entry.
   const double w = kernel_.half_phase_per_s();
-  for (int i = 0; i < n; ++i) {
-    tau_s_[i] = t_first_s - times_s_[i];
-    sin_[i] = std::sin(w * tau_s_[i]);
-    cos_[i] = std::cos(w * tau_s_[i]);
+  if (n > 0) {
+    const double delta_s = t_first_s - times_s_[n - 1];
+    const double sd = std::sin(w * delta_s), cd = std::cos(w * delta_s);
+    for (int i = 0; i < n; ++i) {
+      tau_s_[i] = t_first_s - times_s_[i];
+      sin_[i] = sin_newest_[i] * cd + cos_newest_[i] * sd;
+      cos_[i] = cos_newest_[i] * cd - sin_newest_[i] * sd;
+    }
   }
   const double step_sin = std::sin(w * step_s);
   const double step_cos = std::cos(w * step_s);

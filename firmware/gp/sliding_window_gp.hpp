@@ -9,7 +9,8 @@
 //
 // Per insert, O(n^2): kernel row, one forward substitution (it gives the new factor row and the
 // innovation at once), optional pop of the provisional sample, append, drop of the oldest sample
-// when the window is over n_D (rank-1 update), then z = L^-1 (y - m) and alpha = L^-T z.
+// when the window is over n_D (rank-1 update), then z = L^-1 (y - m) = u - m w from the
+// vectors u = L^-1 y, w = L^-1 1 carried along in O(n), and alpha = L^-T z.
 // Mean: constant window mean m (as the oracles), subtracted before regression, added back.
 //
 // The object is large (~175 kB): allocate it statically, never on a thread stack.
@@ -85,9 +86,18 @@ class SlidingWindowGp {
   double mean_ = 0.0;
   double times_s_[kCapacity];
   double values_[kCapacity];
-  double z_[kCapacity];      // L^-1 (y - m)
+  double u_[kCapacity];      // L^-1 y, kept up to date through appends and drops in O(n)
+  double w_[kCapacity];      // L^-1 1
+  double z_[kCapacity];      // L^-1 (y - m) = u - m w
   double alpha_[kCapacity];  // K^-1 (y - m)
   double row_[kCapacity];    // insert: kernel row, then L^-1 of it
+  // sin / cos of pi (t_newest - t_i) / p for every sample i: rotated forward on each insert
+  // (~360 rotations in a sample's life at 60 Hz: rounding stays ~1e-15), so neither insert nor
+  // predict calls sin() per entry.
+  double sin_newest_[kCapacity];
+  double cos_newest_[kCapacity];
+  double sin_next_[kCapacity];  // insert scratch
+  double cos_next_[kCapacity];
 
   // predict() scratch (mutable: results do not depend on it between calls).
   mutable double tau_s_[kCapacity];

@@ -143,15 +143,23 @@ void BM_GpCycleNaiveRefactorisation(benchmark::State& state) {
 }
 BENCHMARK(BM_GpCycleNaiveRefactorisation)->Unit(benchmark::kMicrosecond);
 
-// Records each benchmark's mean real time so the ratio can be printed after the run.
+// Records each benchmark's real and CPU time (the median with --benchmark_repetitions) so the
+// ratio can be printed after the run. CPU time is the figure to quote on a shared machine: other
+// processes stretch the wall clock of both sides differently.
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
-    for (const Run& r : runs)
-      if (r.run_type == Run::RT_Iteration) times_[r.benchmark_name()] = r.GetAdjustedRealTime();
+    for (const Run& r : runs) {
+      const bool single = r.run_type == Run::RT_Iteration && r.repetitions <= 1;
+      const bool median = r.run_type == Run::RT_Aggregate && r.aggregate_name == "median";
+      if (single || median) {
+        times_[r.run_name.function_name] = r.GetAdjustedRealTime();
+        cpu_times_[r.run_name.function_name] = r.GetAdjustedCPUTime();
+      }
+    }
     ConsoleReporter::ReportRuns(runs);
   }
-  std::map<std::string, double> times_;
+  std::map<std::string, double> times_, cpu_times_;
 };
 
 }  // namespace
@@ -163,8 +171,12 @@ int main(int argc, char** argv) {
   const auto sliding = reporter.times_.find("BM_GpCycleSliding");
   const auto naive = reporter.times_.find("BM_GpCycleNaiveRefactorisation");
   if (sliding != reporter.times_.end() && naive != reporter.times_.end()) {
-    std::printf("GP cycle, 6 axes, n_D = %d, 31 points: sliding %.1f us, naive refactorisation %.1f us, ratio %.1fx\n",
-                kGpWindow, sliding->second, naive->second, naive->second / sliding->second);
+    const double sliding_cpu = reporter.cpu_times_["BM_GpCycleSliding"];
+    const double naive_cpu = reporter.cpu_times_["BM_GpCycleNaiveRefactorisation"];
+    std::printf("GP cycle, 6 axes, n_D = %d, 31 points: sliding %.1f us, naive refactorisation %.1f us, ratio %.1fx "
+                "(CPU time: %.1f vs %.1f us, ratio %.1fx)\n",
+                kGpWindow, sliding->second, naive->second, naive->second / sliding->second, sliding_cpu, naive_cpu,
+                naive_cpu / sliding_cpu);
   }
   std::printf("RAM: MotionPredictor (six GPs) %zu bytes (%.1f KiB), of which packed factors %zu bytes\n",
               sizeof(MotionPredictor), sizeof(MotionPredictor) / 1024.0, kGpOutputs * sizeof(SlidingCholesky));

@@ -25,9 +25,10 @@ if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING)
   target_link_libraries(gp_cycle_driver PRIVATE needle_firmware needle_warnings)
   if(CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$" AND NOT NEEDLE_SANITIZE)
     # Budgets = measured worst cycle + 15 % (Release, GCC 12, glibc 2.36, x86-64):
-    # one sample per arrival: worst 4 720 738 (mean 2 327 744) over 120 cycles; two samples
-    # arriving together: worst 6 203 542 (horizon: 7 exact knots + Hermite, row-wise drop).
-    foreach(case "1;5430000" "2;7135000")
+    # one sample per arrival: worst 3 878 565 (mean 1 864 160) over 120 cycles; two samples
+    # arriving together: worst 4 869 982 (horizon: 7 exact knots + Hermite; row-wise drop in
+    # blocks of 4; no sin() per entry; z = u - m w carried through drops in O(n)).
+    foreach(case "1;4460000" "2;5600000")
       list(GET case 0 per_arrival)
       list(GET case 1 budget)
       add_test(NAME gp_cycle_instruction_budget_${per_arrival}
