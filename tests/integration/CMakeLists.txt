@@ -20,7 +20,7 @@ if(TARGET needle_runner AND NOT CMAKE_CROSSCOMPILING)
   # start; Release, GCC 12, x86-64) + 25 % margin. Issue 7 aims for <= 2e6: not met, the GP's
   # sample update (6 x rank-1 drop + re-solve, ~3.1e6) and horizon prediction (~1.6e6) dominate.
   needle_add_instruction_budget(timing_controller_step_instructions DRIVER closed_loop_budget_driver
-    BUDGET 6550000 ARGS 13 ${NEEDLE_TEST_DATA_DIR}/closed_loop_gp_parameters.json)
+    BUDGET 6550000 ARGS 13 ${NEEDLE_TEST_DATA_DIR}/closed_loop_gp_parameters_phase_clock.json)
 endif()
 
 # Google Benchmark of step() in the closed loop, with the breakdown by stage (host only).
@@ -44,6 +44,6 @@ endif()
 if(NOT CMAKE_CROSSCOMPILING AND TARGET needle_insertion)
   add_test(NAME test_runner_real_time
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/real_time_smoke.sh $<TARGET_FILE:needle_insertion>
-            ${NEEDLE_TEST_DATA_DIR}/closed_loop_gp_parameters.json ${CMAKE_CURRENT_BINARY_DIR}/real_time_smoke)
+            ${NEEDLE_TEST_DATA_DIR}/closed_loop_gp_parameters_phase_clock.json ${CMAKE_CURRENT_BINARY_DIR}/real_time_smoke)
   set_tests_properties(test_runner_real_time PROPERTIES LABELS "integration" TIMEOUT 120)
 endif()

@@ -20,7 +20,7 @@ namespace {
 TEST(ClosedLoopShort, InProcessBusInsertionMeetsTheFiguresAndMatchesTheHost) {
   SetupOptions o;
   o.scenario_file = std::string(NEEDLE_SOURCE_DIR) + "/sim_host/sim/scenarios/default.json";
-  o.gp_parameters_file = std::string(NEEDLE_TEST_DATA_DIR) + "/closed_loop_gp_parameters.json";
+  o.gp_parameters_file = std::string(NEEDLE_TEST_DATA_DIR) + "/closed_loop_gp_parameters_phase_clock.json";
   o.approach_duration_s = 2.0;
   o.dwell_at_entry_s = 0.2;
   o.insertion_speed_m_s = 0.02;  // 10 cm in ~5 s
