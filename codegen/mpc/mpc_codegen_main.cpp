@@ -5,11 +5,6 @@
 
 #include "codegen/mpc/mpc_constants.hpp"
 
-namespace {
-// Bumped when the generator's arithmetic or output format changes (enters the inputs hash).
-constexpr const char* kGeneratorVersion = "needle_mpc_codegen 1";
-}  // namespace
-
 int main(int argc, char** argv) {
   using namespace needle::codegen::mpc;
   if (argc != 3) {

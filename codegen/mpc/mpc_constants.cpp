@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <algorithm>
 #include <sstream>
 
 namespace needle::codegen::mpc {
@@ -79,11 +80,15 @@ bool parse_inputs(const std::string& json_text, ProblemInputs& out, std::string&
       !read_number(j, "max_newton_iterations", newton, error) ||
       !read_number(j, "max_outer_iterations", outer, error) ||
       !read_number(j, "primal_tolerance", out.primal_tolerance, error) ||
-      !read_number(j, "stationarity_tolerance", out.stationarity_tolerance, error))
+      !read_number(j, "stationarity_tolerance", out.stationarity_tolerance, error) ||
+      !read_number(j, "certified_relative_suboptimality", out.certified_relative_suboptimality, error) ||
+      !read_number(j, "certified_absolute_suboptimality", out.certified_absolute_suboptimality, error) ||
+      !read_number(j, "fgm_suboptimality", out.fgm_suboptimality, error))
     return false;
   for (const char* key : {"Q", "Qf"}) {
     if (!j.contains(key) || !j[key].is_array() || j[key].size() != 2 || !j[key][0].is_number() ||
-        !j[key][1].is_number()) {
+        !j[key][1].is_number() || !std::isfinite(j[key][0].get<double>()) ||
+        !std::isfinite(j[key][1].get<double>())) {
       error = std::string("field '") + key + "' must be [position weight, velocity weight]";
       return false;
     }
@@ -92,6 +97,18 @@ bool parse_inputs(const std::string& json_text, ProblemInputs& out, std::string&
   out.qd_weight = j["Q"][1].get<double>();
   out.q_terminal_weight = j["Qf"][0].get<double>();
   out.qd_terminal_weight = j["Qf"][1].get<double>();
+  if (!(out.sample_period_s >= 1e-4 && out.sample_period_s <= 1.0)) {
+    error = "Ts_s must be in [1e-4, 1] s";
+    return false;
+  }
+  if (!(n >= 2 && n <= 200) || n != std::floor(n)) {
+    error = "N must be an integer in [2, 200]";
+    return false;
+  }
+  if (!(newton >= 1 && newton <= 1e6 && outer >= 1 && outer <= 1e6)) {
+    error = "max_newton_iterations and max_outer_iterations must be in [1, 1e6]";
+    return false;
+  }
   out.horizon = static_cast<int>(n);
   out.max_newton_iterations = static_cast<int>(newton);
   out.max_outer_iterations = static_cast<int>(outer);
@@ -105,10 +122,6 @@ bool parse_inputs(const std::string& json_text, ProblemInputs& out, std::string&
       return false;
     }
   }
-  if (!(out.sample_period_s > 0) || out.horizon < 2 || out.horizon > 200 || n != out.horizon) {
-    error = "Ts must be > 0 and N an integer in [2, 200]";
-    return false;
-  }
   if (!(out.q_weight >= 0 && out.qd_weight >= 0 && out.input_weight > 0 && out.q_terminal_weight >= 0 &&
         out.qd_terminal_weight >= 0)) {
     error = "weights must be >= 0 and R > 0 (strict convexity)";
@@ -119,7 +132,9 @@ bool parse_inputs(const std::string& json_text, ProblemInputs& out, std::string&
     return false;
   }
   if (!(out.penalty_conditioning > 0) || out.max_newton_iterations < 1 || out.max_outer_iterations < 1 ||
-      !(out.primal_tolerance > 0) || !(out.stationarity_tolerance > 0)) {
+      !(out.primal_tolerance > 0) || !(out.stationarity_tolerance > 0) ||
+      !(out.certified_relative_suboptimality > 0) || !(out.certified_absolute_suboptimality > 0) ||
+      !(out.fgm_suboptimality > 0)) {
     error = "penalty, iteration caps and tolerances must be positive";
     return false;
   }
@@ -169,12 +184,24 @@ CondensedConstants condense(const ProblemInputs& in) {
     c.penalty(2 * k) = in.penalty_conditioning / sq.dot(c.hessian_inverse * sq);
     c.penalty(2 * k + 1) = in.penalty_conditioning / sv.dot(c.hessian_inverse * sv);
   }
-  // FGM (constant step 1/L, momentum (sqrt(kappa)-1)/(sqrt(kappa)+1)): V_k - V* <= (V_0 - V* +
-  // mu/2 |U0-U*|^2)(1 - 1/sqrt(kappa))^k <= L D^2 (1 - 1/sqrt(kappa))^k, D = box diameter.
-  const double kappa = c.lipschitz / c.strong_convexity;
-  c.fgm_certified_iterations_1e6 =
-      static_cast<int>(std::ceil(std::log(1e6) / -std::log(1.0 - 1.0 / std::sqrt(kappa))));
+  const double sqrt_l = std::sqrt(c.lipschitz), sqrt_mu = std::sqrt(c.strong_convexity);
+  c.fgm_momentum = (sqrt_l - sqrt_mu) / (sqrt_l + sqrt_mu);
+  for (int j = 0; j < kJoints; ++j)
+    c.fgm_certified_iterations[static_cast<std::size_t>(j)] = certified_fgm_iterations(
+        c.lipschitz, c.strong_convexity, n, in.qdd_max_rad_per_s2[static_cast<std::size_t>(j)], in.fgm_suboptimality);
   return c;
+}
+
+int certified_fgm_iterations(double lipschitz, double strong_convexity, int horizon, double input_limit, double eps) {
+  // Nesterov's constant-step scheme (Introductory Lectures, 2.2.1, scheme (2.2.19), projected as
+  // in Richter, Jones, Morari, IEEE TAC 2012): V(U_k) - V* <= (1 - sqrt(mu/L))^k
+  // (V(U_0) - V* + mu/2 |U_0 - U*|^2). U_0 = P(z - grad V(z)/L) for a start z in the box, and the
+  // projected-gradient inequality V(U_0) - V* <= L/2 (|z - U*|^2 - |U_0 - U*|^2) with mu <= L
+  // bounds the bracket by L/2 |z - U*|^2 <= L/2 * 4 N a^2 (the box diameter squared).
+  const double initial = 0.5 * lipschitz * 4.0 * horizon * input_limit * input_limit;
+  if (initial <= eps) return 1;
+  const double rate = 1.0 - std::sqrt(strong_convexity / lipschitz);
+  return 1 + static_cast<int>(std::ceil(std::log(eps / initial) / std::log(rate)));
 }
 
 std::string render_header(const ProblemInputs& in, const CondensedConstants& c, std::uint64_t inputs_hash) {
@@ -200,8 +227,23 @@ std::string render_header(const ProblemInputs& in, const CondensedConstants& c, 
      << ";  // relative to max(1, |f|_inf)\n"
      << "inline constexpr double kHessianLipschitz = " << fmt(c.lipschitz) << ";\n"
      << "inline constexpr double kHessianStrongConvexity = " << fmt(c.strong_convexity) << ";\n"
-     << "inline constexpr int kFgmCertifiedIterations1e6 = " << c.fgm_certified_iterations_1e6
-     << ";  // for comparison only\n\n";
+     << "inline constexpr double kCertifiedRelativeSuboptimality = " << fmt(in.certified_relative_suboptimality)
+     << ";  // run-time certificate: V - V* <= rel V* + abs\n"
+     << "inline constexpr double kCertifiedAbsoluteSuboptimality = " << fmt(in.certified_absolute_suboptimality)
+     << ";\n"
+     << "inline constexpr double kFgmMomentum = " << fmt(c.fgm_momentum) << ";\n"
+     << "inline constexpr double kFgmSuboptimality = " << fmt(in.fgm_suboptimality)
+     << ";  // a-priori FGM certificate: V - V*_box <= this (absolute)\n";
+  int fgm_max = 0;
+  os << "// gradient steps of the FGM certifying kFgmSuboptimality from any start in joint j's box\n"
+     << "inline constexpr int kFgmCertifiedIterations[" << kJoints << "] = {";
+  for (int j = 0; j < kJoints; ++j) {
+    const int k = c.fgm_certified_iterations[static_cast<std::size_t>(j)];
+    fgm_max = std::max(fgm_max, k);
+    os << (j ? ", " : "") << k;
+  }
+  os << "};\n"
+     << "inline constexpr int kFgmCertifiedIterationsMax = " << fgm_max << ";\n\n";
   Eigen::MatrixXd q_max(1, kJoints), qd_max(1, kJoints), qdd_max(1, kJoints);
   for (int j = 0; j < kJoints; ++j) {
     q_max(0, j) = in.q_max_rad[static_cast<std::size_t>(j)];

@@ -25,7 +25,13 @@ struct ProblemInputs {
   int max_outer_iterations = 0;
   double primal_tolerance = 0.0;
   double stationarity_tolerance = 0.0;
+  double certified_relative_suboptimality = 0.0;  // run-time certificate target (qp_certificate.hpp)
+  double certified_absolute_suboptimality = 0.0;
+  double fgm_suboptimality = 0.0;                 // a-priori FGM target, absolute, in units of V
 };
+
+// Bumped when the generator's arithmetic or output format changes (enters the inputs hash).
+inline constexpr const char* kGeneratorVersion = "needle_mpc_codegen 2";
 
 // Parses and validates the JSON text; returns false with a message on bad input.
 bool parse_inputs(const std::string& json_text, ProblemInputs& out, std::string& error);
@@ -42,10 +48,17 @@ struct CondensedConstants {
   Eigen::VectorXd penalty;          // 2N, rows interleaved (q_1, qd_1, ..., q_N, qd_N)
   double lipschitz = 0.0;           // lambda_max(H)
   double strong_convexity = 0.0;    // lambda_min(H)
-  // Fast-gradient certificate (Richter et al.): iterations so that a cold start anywhere in the
-  // input box reaches V - V* <= eps_rel * (L D^2 / 2), for comparison with the chosen solver.
-  int fgm_certified_iterations_1e6 = 0;
+  // Fast-gradient certificate (Richter et al. 2012, derivation in certified_fgm_iterations):
+  // gradient steps so that a start anywhere in joint j's input box reaches
+  // V - V*_box <= fgm_suboptimality for every admissible state and reference.
+  double fgm_momentum = 0.0;  // (sqrt L - sqrt mu) / (sqrt L + sqrt mu)
+  std::array<int, kJoints> fgm_certified_iterations{};
 };
+
+// Gradient steps of the FGM (one projected gradient step, then k FGM steps) that certify
+// V - V*_box <= eps from any start in the box |u| <= a: smallest 1 + k with
+// (1 - sqrt(mu/L))^k * L/2 * 4 N a^2 <= eps.
+int certified_fgm_iterations(double lipschitz, double strong_convexity, int horizon, double input_limit, double eps);
 
 CondensedConstants condense(const ProblemInputs& in);
 

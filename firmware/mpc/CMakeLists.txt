@@ -38,5 +38,8 @@ add_dependencies(needle_firmware needle_mpc_constants)
 target_include_directories(needle_firmware PUBLIC ${NEEDLE_MPC_GENERATED_DIR})
 
 target_sources(needle_firmware PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/fast_gradient.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/horizon_model.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/joint_qp.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/qp_certificate.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/tracking_mpc.cpp)

@@ -1,5 +1,8 @@
 #include "firmware/mpc/joint_qp.hpp"
 
+#include "firmware/mpc/horizon_model.hpp"
+#include "firmware/mpc/qp_certificate.hpp"
+
 #include <cmath>
 
 namespace needle::mpc {
@@ -10,31 +13,15 @@ constexpr int kN = kHorizon;
 constexpr double kTs = gen::kSamplePeriod_s;
 constexpr double kHalfTs2 = 0.5 * kTs * kTs;
 constexpr double kArmijo = 1e-4;
+constexpr double kKinkBand = 1e-9;
+constexpr int kMaxStalledSteps = 4;  // Newton steps without a new best value before handing over
 
 
 double clamp(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
-// s - s0 = S U by simulating the double integrator from rest: O(N) instead of a matrix product.
-void forced_rows(const HorizonInputs& u, HorizonRows& rows) {
-  double q = 0.0, qd = 0.0;
-  for (int k = 0; k < kN; ++k) {
-    q += kTs * qd + kHalfTs2 * u(k);
-    qd += kTs * u(k);
-    rows(2 * k) = q;
-    rows(2 * k + 1) = qd;
-  }
-}
-
-// g = S' a by the adjoint (backward) recursion of forced_rows.
-void adjoint_rows(const HorizonRows& a, HorizonInputs& g) {
-  double sum_q = 0.0, moment_q = 0.0, sum_qd = 0.0;
-  for (int i = kN - 1; i >= 0; --i) {
-    moment_q += sum_q;  // sum_{k>i} a_q(k) (k - i)
-    sum_q += a(2 * i);
-    sum_qd += a(2 * i + 1);
-    g(i) = kTs * kTs * (moment_q + 0.5 * sum_q) + kTs * sum_qd;
-  }
-}
+using detail::adjoint_rows;
+using detail::forced_rows;
+using detail::objective_gradient;
 
 // Row i of S (q rows use Gamma_q, qd rows Gamma_v); only entries 0..k are non-zero.
 double row_entry(int row, int input) {
@@ -75,16 +62,6 @@ void evaluate(const JointProblem& p, const HorizonRows& rho_rows, const HorizonR
     pt.gradient(k) += 2.0 * gen::kInputWeight * eu;
   }
   pt.value = value;
-}
-
-// grad V(U) and the rows s(U) of the plain objective (no penalty terms, whatever U violates).
-void objective_gradient(const JointProblem& p, const HorizonInputs& u, HorizonRows& rows, HorizonInputs& g) {
-  forced_rows(u, rows);
-  rows += p.free_response;
-  HorizonRows a;
-  for (int i = 0; i < kStateRows; ++i) a(i) = 2.0 * p.row_weight(i) * (rows(i) - p.reference(i));
-  adjoint_rows(a, g);
-  for (int k = 0; k < kN; ++k) g(k) += 2.0 * gen::kInputWeight * (u(k) - p.input_reference(k));
 }
 
 // max |projected gradient| over the input box.
@@ -214,8 +191,12 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, c
       step[r] = -pt.gradient(free_index[r]);
     }
     for (int i = 0; i < kStateRows; ++i) {
-      if (pt.excess(i) == 0.0) continue;
       const double rho = rho_rows(i);
+      // Rows on (or within round-off of) their kink count as penalised: the exact ray search
+      // lands iterates on kinks, and leaving such a row out made the next Newton step overshoot
+      // it and stall at a zero step length.
+      const double z = pt.rows(i) + y(i) / rho;
+      if (pt.excess(i) == 0.0 && std::fabs(z) < p.row_limit(i) * (1.0 - kKinkBand)) continue;
       double s_free[kN];
       for (int r = 0; r < n_free; ++r) s_free[r] = row_entry(i, free_index[r]);
       for (int r = 0; r < n_free; ++r) {
@@ -287,7 +268,8 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, c
   }
   if (!(lo > 0.0)) return false;
   evaluate(p, rho_rows, y, project_box(pt.u + lo * direction, a), trial);
-  if (!(trial.value <= pt.value + 1e-14 * (std::fabs(pt.value) + 1.0))) return false;
+  // A step without strict decrease is a stall: hand over to the multiplier update and the polish.
+  if (!(trial.value < pt.value - 1e-15 * std::fabs(pt.value))) return false;
   pt = trial;
   return true;
 }
@@ -308,7 +290,9 @@ enum class PolishOutcome : std::uint8_t { kAccepted, kDependent, kRejected };
 // non-zero excess at pt as equalities.
 PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_rows, const HorizonInputs& linear,
                                   const AlPoint& pt, const bool (&fixed)[kN], double tolerance, AlPoint& result,
-                                  HorizonRows& y_out) {
+                                  HorizonRows& y_out, int& blocking_input, double& blocking_value) {
+  blocking_input = -1;
+  blocking_value = 0.0;
   const double a = p.input_limit;
   int free_index[kN], row_index[kStateRows];
   int n_free = 0, n_rows = 0;
@@ -397,11 +381,22 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
     for (int r = 0; r < n_free; ++r) u_free[r] = v[r];
     apply_reflectors(reflector, n_free, n_rows, u_free);
   }
+  // A free input outside the box: the active set misses a bound. Report the first bound met on
+  // the segment from pt.u (inside the box) to this solution, as a primal active-set step would.
+  double t_block = INFINITY;
   for (int r = 0; r < n_free; ++r) {
-    // An input released at a degenerate vertex lands on its bound up to round-off.
-    if (!(std::fabs(u_free[r]) <= a * (1.0 + 1e-12))) return PolishOutcome::kRejected;
-    u(free_index[r]) = clamp(u_free[r], -a, a);
+    const int k = free_index[r];
+    if (std::fabs(u_free[r]) <= a * (1.0 + 1e-12)) continue;  // round-off at a degenerate vertex
+    const double bound = u_free[r] > 0.0 ? a : -a;
+    const double t = (bound - pt.u(k)) / (u_free[r] - pt.u(k));
+    if (t < t_block) {
+      t_block = t;
+      blocking_input = k;
+      blocking_value = bound;
+    }
   }
+  if (blocking_input >= 0) return PolishOutcome::kRejected;
+  for (int r = 0; r < n_free; ++r) u(free_index[r]) = clamp(u_free[r], -a, a);
   HorizonRows y = HorizonRows::Zero();
   for (int c = 0; c < n_rows; ++c) {
     const int i = row_index[c];
@@ -434,6 +429,9 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
         lo = std::fmax(lo, bound);
     }
     if (!(lo <= hi)) return PolishOutcome::kRejected;
+    // Complementarity: a pinned row strictly inside its limit must carry no multiplier.
+    if (std::fabs(rows(i)) < p.row_limit(i) - gen::kPrimalTolerance && !(lo <= 0.0 && 0.0 <= hi))
+      return PolishOutcome::kRejected;
     const double lambda_i = clamp(0.0, lo, hi);
     y(i) = lambda_i;
     for (int k = 0; k <= i / 2; ++k) lagrangian_gradient(k) += lambda_i * row_entry(i, k);
@@ -450,7 +448,20 @@ bool polish_active_set(const JointProblem& p, const HorizonRows& rho_rows, const
                        const AlPoint& pt, double tolerance, AlPoint& result, HorizonRows& y_out) {
   bool fixed[kN];
   for (int k = 0; k < kN; ++k) fixed[k] = std::fabs(pt.u(k)) >= p.input_limit;
-  return solve_on_active_set(p, rho_rows, linear, pt, fixed, tolerance, result, y_out) == PolishOutcome::kAccepted;
+  // A missing bound (the iterate stalled just inside it) is added and the solve repeated: at most
+  // one attempt per input, each adding a bound.
+  AlPoint base = pt;
+  for (int attempt = 0; attempt < kN; ++attempt) {
+    int blocking = -1;
+    double blocking_value = 0.0;
+    const PolishOutcome outcome =
+        solve_on_active_set(p, rho_rows, linear, base, fixed, tolerance, result, y_out, blocking, blocking_value);
+    if (outcome == PolishOutcome::kAccepted) return true;
+    if (blocking < 0) return false;
+    fixed[blocking] = true;
+    base.u(blocking) = blocking_value;
+  }
+  return false;
 }
 
 }  // namespace
@@ -520,8 +531,12 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
       out.stationarity_residual = projected_gradient_norm(pt.u, pt.gradient, a) / tolerance *
                                   gen::kStationarityTolerance;
       out.objective = joint_objective(p, unconstrained);
-      out.status = p.softened ? SolveStatus::kStateConstraintsSoftened : SolveStatus::kConverged;
-      return;
+      const QpCertificate certificate = certify_solution(p, out.inputs, out.multipliers);
+      out.suboptimality_bound = certificate.suboptimality_bound;
+      if (certificate_accepts(certificate, out.objective)) {
+        out.status = p.softened ? SolveStatus::kStateConstraintsSoftened : SolveStatus::kConverged;
+        return;
+      }
     }
   }
 
@@ -538,6 +553,11 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
   constexpr double kMaxPenaltyGrowth = 1e6;
   for (int outer = 0; outer < gen::kMaxOuterIterations && !converged; ++outer) {
     bool inner_done = false;
+    // The full projected step is accepted with a rounding slack, so at the rounding floor two
+    // iterates can alternate without progress: a few steps without a new best value end the
+    // inner loop and hand over to the multiplier update and the exact polish.
+    double best_value = pt.value;
+    int stalled_steps = 0;
     while (out.newton_iterations < gen::kMaxNewtonIterations) {
       stationarity = projected_gradient_norm(pt.u, pt.gradient, a);
       if (stationarity <= tolerance) {
@@ -546,6 +566,12 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
       }
       ++out.newton_iterations;
       if (!projected_newton_step(p, rho_rows, y, pt, trial)) break;
+      if (pt.value < best_value) {
+        best_value = pt.value;
+        stalled_steps = 0;
+      } else if (++stalled_steps >= kMaxStalledSteps) {
+        break;
+      }
     }
     // Residual of primal feasibility and complementarity together: s - Pi(s + y/rho) = 0 iff
     // s is feasible and y is a valid multiplier for it (y != 0 only on a row at its limit).
@@ -581,6 +607,10 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
   out.primal_residual = primal;
   out.stationarity_residual = stationarity / tolerance * gen::kStationarityTolerance;
   out.objective = joint_objective(p, pt.u);
+  // Every returned solution carries its duality-gap certificate; "converged" requires it.
+  const QpCertificate certificate = certify_solution(p, out.inputs, out.multipliers);
+  out.suboptimality_bound = certificate.suboptimality_bound;
+  converged = converged && certificate_accepts(certificate, out.objective);
   if (!converged)
     out.status = SolveStatus::kIterationCap;
   else

@@ -23,9 +23,13 @@
 //     are nearly dependent and a Schur-complement solve squared their condition number. Rows
 //     that depend on bound-fixed inputs only (a degenerate vertex, typical while braking onto a
 //     position limit) leave the equality system; their multipliers follow from the bound signs.
+//     If the exact solve puts a free input outside the box, the first bound met on the way to it
+//     is added and the solve repeated (a primal active-set step, at most N times).
 //  3. If the state rows cannot be met from x_0 (the maximal-braking trajectory already leaves
 //     them), each such row's limit is widened to that trajectory's |s_i| (documented softening,
 //     status kStateConstraintsSoftened); the braking trajectory is then feasible.
+//  4. Every returned solution carries a duality-gap certificate (qp_certificate.hpp); the status
+//     is converged only if it proves the generated suboptimality tolerance.
 #include <Eigen/Core>
 #include <cstdint>
 
@@ -44,8 +48,9 @@ using HorizonRows = Eigen::Matrix<double, kStateRows, 1>;       // interleaved (
 using HorizonPoints = Eigen::Matrix<double, kHorizon + 1, 1>;   // k = 0..N
 
 enum class SolveStatus : std::uint8_t {
-  kConverged = 0,                 // KKT residuals below tolerance
-  kStateConstraintsSoftened = 1,  // converged on widened state limits (x_0 cannot meet them)
+  kConverged = 0,                 // KKT residuals below tolerance and the duality-gap certificate
+                                  // proves V - V* <= eps_rel V* + eps_abs (generated)
+  kStateConstraintsSoftened = 1,  // the same on widened state limits (x_0 cannot meet them)
   kIterationCap = 2,              // caps reached; the best iterate (input-feasible) is returned
   kInvalidInput = 3,              // non-finite or out-of-range data; nothing was solved
 };
@@ -74,6 +79,7 @@ struct JointSolution {
   double objective = 0.0;             // V(U) including the constant k = 0 term
   double primal_residual = 0.0;       // max state-row violation (rad or rad/s)
   double stationarity_residual = 0.0; // max |projected gradient of the Lagrangian|, relative
+  double suboptimality_bound = 0.0;   // duality-gap certificate: V(U) - V* <= this (qp_certificate.hpp)
   int newton_iterations = 0;          // total inner iterations (0: unconstrained optimum)
   int outer_iterations = 0;           // multiplier updates
   SolveStatus status = SolveStatus::kIterationCap;

@@ -43,6 +43,7 @@ MpcStep TrackingMpc::step(const JointState& x, const ReferenceStates& xr, const 
     report.primal_residual = solution.primal_residual;
     report.stationarity_residual = solution.stationarity_residual;
     report.objective = solution.objective;
+    report.suboptimality_bound = solution.suboptimality_bound;
     if (static_cast<int>(solution.status) > static_cast<int>(result.status)) result.status = solution.status;
     if (solution.newton_iterations > result.max_newton_iterations) result.max_newton_iterations = solution.newton_iterations;
   }

@@ -26,6 +26,7 @@ struct JointReport {
   double primal_residual = 0.0;
   double stationarity_residual = 0.0;
   double objective = 0.0;
+  double suboptimality_bound = 0.0;  // certificate: V - V* <= this
 };
 
 struct MpcStep {

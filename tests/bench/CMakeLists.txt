@@ -10,3 +10,7 @@ foreach(source ${NEEDLE_BENCH_SOURCES})
     target_link_libraries(${name} PRIVATE needle_codegen_lib)
   endif()
 endforeach()
+# The MPC benchmark runs the oracle's scenarios (tests/mpc/mpc_oracle_data.hpp).
+if(TARGET bench_mpc AND TARGET needle_mpc_test_oracle)
+  target_link_libraries(bench_mpc PRIVATE needle_mpc_test_oracle)
+endif()

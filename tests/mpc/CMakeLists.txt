@@ -13,3 +13,17 @@ target_link_libraries(needle_mpc_test_reference PUBLIC Eigen3::Eigen PRIVATE nee
 target_include_directories(needle_mpc_test_reference PUBLIC ${PROJECT_SOURCE_DIR})
 needle_add_gtest(test_mpc_randomised SOURCES test_mpc_randomised.cpp
   LIBS needle_mpc_test_oracle needle_mpc_test_reference LABELS "unit;oracle")
+needle_add_gtest(test_mpc_fgm_certificate SOURCES test_mpc_fgm_certificate.cpp
+  LIBS needle_mpc_test_oracle needle_mpc_test_reference LABELS "unit;oracle;alloc")
+
+# Instruction budget of the worst control step of the MPC alone (7 joints), over the oracle's
+# scenarios warm-started (driver: tests/timing/mpc_step_driver.cpp). Host, optimised,
+# non-sanitizer builds with valgrind only (needle_add_instruction_budget skips the others).
+find_program(NEEDLE_VALGRIND valgrind)
+if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
+  add_executable(mpc_step_driver ${PROJECT_SOURCE_DIR}/tests/timing/mpc_step_driver.cpp)
+  target_link_libraries(mpc_step_driver PRIVATE needle_mpc_test_oracle needle_warnings)
+  # Budget = measured worst step + 15 % (Release, GCC 12, glibc 2.36, x86-64): worst 4 651 018
+  # instructions (mean 366 880) over the 900 stored steps (S3 near-limit approach, 36 Newton steps).
+  needle_add_instruction_budget(mpc_step_instruction_budget DRIVER mpc_step_driver BUDGET 5350000)
+endif()

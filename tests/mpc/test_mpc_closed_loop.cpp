@@ -37,6 +37,14 @@ ClosedLoop run(const OracleScenario& sc, const OracleData& data) {
     const MpcStep out = mpc.step(x, xr, ur);
     r.all_converged = r.all_converged && out.status == SolveStatus::kConverged;
     r.worst_iterations = std::max(r.worst_iterations, out.max_newton_iterations);
+    for (const JointReport& jr : out.joints) {
+      // Within the a-priori caps, and every step carries a certificate of the stated suboptimality.
+      EXPECT_LE(jr.newton_iterations, generated::kMaxNewtonIterations) << sc.name << " k=" << k;
+      EXPECT_LE(jr.outer_iterations, generated::kMaxOuterIterations) << sc.name << " k=" << k;
+      EXPECT_LE(jr.suboptimality_bound, generated::kCertifiedRelativeSuboptimality * std::fabs(jr.objective) +
+                                            generated::kCertifiedAbsoluteSuboptimality)
+          << sc.name << " k=" << k;
+    }
     for (int j = 0; j < kJoints; ++j) {
       const double eq = x(j) - xr(0, j), eqd = x(kJoints + j) - xr(0, kJoints + j), eu = out.input(j) - ur(0, j);
       r.cost += 1e6 * eq * eq + 2e-3 * eqd * eqd + 2e-3 * eu * eu;

@@ -3,7 +3,8 @@
 // per-joint objective (simulated from the returned inputs, not from the solver's condensing)
 // within 1e-6 relative of the exact optimum, and the first input within 1e-4 rad/s^2.
 // H is positive definite (lambda_min = 2R = 4e-3), so every QP has a unique minimiser; the
-// first input is compared at every step (none is exempt).
+// first input is compared at every step (none is exempt). Each solve stays within the iteration
+// caps and carries a certificate of the stated suboptimality that bounds its distance to the oracle.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -24,7 +25,8 @@ TEST(MpcOracleSteps, ObjectiveAndFirstInputMatchExactSolver) {
   for (const OracleScenario& sc : data.scenarios) {
     TrackingMpc mpc;
     double worst_rel = 0.0, worst_du = 0.0;
-    int worst_iterations = 0, converged = 0;
+    int worst_iterations = 0, converged = 0, worst_outer = 0;
+    double worst_bound = 0.0;
     for (const OracleStep& st : sc.steps) {
       const MpcStep out = mpc.step(st.x, st.xr, st.ur);
       EXPECT_NE(out.status, SolveStatus::kInvalidInput) << sc.name << " k=" << st.k;
@@ -43,13 +45,27 @@ TEST(MpcOracleSteps, ObjectiveAndFirstInputMatchExactSolver) {
         worst_du = std::fmax(worst_du, std::fabs(out.input(j) - st.u0(j)));
         worst_iterations = std::max(worst_iterations, sol.newton_iterations);
         EXPECT_LE(sol.newton_iterations, generated::kMaxNewtonIterations);
+        EXPECT_LE(sol.outer_iterations, generated::kMaxOuterIterations);
+        worst_outer = std::max(worst_outer, sol.outer_iterations);
+        // The run-time certificate: it proves the stated suboptimality, and it really bounds the
+        // distance to the exact optimum, up to the oracle's own KKT accuracy (its meta block: primal
+        // violation <= 6.7e-10 times our multipliers, complementarity <= 1.3e-6, rounding).
+        EXPECT_LE(sol.suboptimality_bound, generated::kCertifiedRelativeSuboptimality * std::fabs(v) +
+                                               generated::kCertifiedAbsoluteSuboptimality)
+            << sc.name << " k=" << st.k << " joint " << j;
+        EXPECT_LE(v - v_star, sol.suboptimality_bound + 1e-9 * sol.multipliers.lpNorm<1>() + 2e-6 + 1e-12 * std::fabs(v_star) +
+                                  kObjectiveFloor)
+            << sc.name << " k=" << st.k << " joint " << j;
+        worst_bound = std::fmax(worst_bound, sol.suboptimality_bound / (generated::kCertifiedRelativeSuboptimality * std::fabs(v) +
+                                                                           generated::kCertifiedAbsoluteSuboptimality));
       }
     }
     RecordProperty(sc.name + "_worst_rel_objective", std::to_string(worst_rel));
     std::printf("%s: %zu steps x 7 joints, worst rel objective %.3e, worst |du0| %.3e rad/s^2, "
-                "worst Newton iterations %d (cap %d), %d steps with status converged\n",
+                "worst Newton iterations %d (cap %d), worst outer %d (cap %d), worst certified bound %.2e "
+                "of its tolerance, %d steps with status converged\n",
                 sc.name.c_str(), sc.steps.size(), worst_rel, worst_du, worst_iterations,
-                generated::kMaxNewtonIterations, converged);
+                generated::kMaxNewtonIterations, worst_outer, generated::kMaxOuterIterations, worst_bound, converged);
   }
 }
 

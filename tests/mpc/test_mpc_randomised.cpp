@@ -3,7 +3,8 @@
 // applies) and random previewed references, each solved cold and then warm-started one control
 // step later as in the controller. The reference (tests/mpc/dense_qp_reference.hpp) builds the QP
 // from the state-space model and solves it with a dual active-set method; limits come from the
-// oracle file, not from the generated header.
+// oracle file, not from the generated header. Every solve must converge within the caps, and its
+// run-time certificate (qp_certificate.hpp) must bound its true distance to the exact optimum.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -69,7 +70,8 @@ class ReferenceShape {
 };
 
 struct Agreement {
-  double worst_rel_objective = 0.0, worst_du0 = 0.0, worst_violation = 0.0;
+  double worst_rel_objective = 0.0, worst_du0 = 0.0, worst_violation = 0.0, worst_certificate_rel = 0.0;
+  int worst_outer = 0;
   int worst_iterations = 0, softened = 0, checked = 0, capped = 0;
 };
 
@@ -90,14 +92,20 @@ void compare(int joint, double q0, double qd0, const Reference& r, const JointWa
   const JointProblem problem = build_joint_problem(joint, q0, qd0, r.q, r.qd, r.u);
   solve_joint(problem, warm, sol);
   EXPECT_LE(exact.max_violation, 1e-8) << what << " joint " << joint << " q0 " << q0 << " qd0 " << qd0;
+  
   EXPECT_LE(sol.newton_iterations, generated::kMaxNewtonIterations);
   EXPECT_LE(sol.outer_iterations, generated::kMaxOuterIterations);
   EXPECT_LE(sol.inputs.cwiseAbs().maxCoeff(), limits.input_limit * (1 + 1e-15));  // also when capped
   agg.worst_iterations = std::max(agg.worst_iterations, sol.newton_iterations);
+  agg.worst_outer = std::max(agg.worst_outer, sol.outer_iterations);
   agg.softened += softened;
   ++agg.checked;
   if (sol.status == SolveStatus::kIterationCap) {
     ++agg.capped;
+    std::printf("capped: %s joint %d q0 %.17g qd0 %.17g newton %d outer %d primal %.3e stat %.3e bound %.3e V %.6e "
+                "max|y| %.3e\n",
+                what, joint, q0, qd0, sol.newton_iterations, sol.outer_iterations, sol.primal_residual,
+                sol.stationarity_residual, sol.suboptimality_bound, sol.objective, sol.multipliers.cwiseAbs().maxCoeff());
     return;
   }
   // A solve that reports convergence must be exact: this is what the supervisor relies on.
@@ -112,6 +120,16 @@ void compare(int joint, double q0, double qd0, const Reference& r, const JointWa
   // Constraint rows of G are in rad/s^2 (inputs), rad and rad/s (states).
   const double violation = std::fmax(0.0, (qp.constraint_matrix * u - qp.constraint_bound).maxCoeff());
   EXPECT_LE(violation, 1e-9) << what << " joint " << joint << " q0 " << q0 << " qd0 " << qd0;
+  // The run-time certificate must bound the true suboptimality. The reference's objective is exact
+  // only up to its own infeasibility times the multipliers (first order; they reach 2e8 on the
+  // softened slivers) and the rounding of the two objective evaluations (~1e-13 relative).
+  const double reference_error = sol.multipliers.lpNorm<1>() * exact.max_violation + 1e-13 * std::fabs(exact.objective);
+  EXPECT_LE(v - exact.objective, sol.suboptimality_bound + reference_error + kObjectiveFloor)
+      << what << " joint " << joint << " q0 " << q0 << " qd0 " << qd0 << " V* " << exact.objective << " ref violation "
+      << exact.max_violation << " our violation " << sol.primal_residual << " max|y| " << sol.multipliers.cwiseAbs().maxCoeff();
+  EXPECT_LE(sol.suboptimality_bound, generated::kCertifiedRelativeSuboptimality * std::fabs(exact.objective) +
+                                         generated::kCertifiedAbsoluteSuboptimality + reference_error);
+  agg.worst_certificate_rel = std::fmax(agg.worst_certificate_rel, sol.suboptimality_bound / std::fmax(std::fabs(v), 1e-300));
   if (std::fabs(v - exact.objective) > kObjectiveFloor) agg.worst_rel_objective = std::fmax(agg.worst_rel_objective, rel);
   agg.worst_du0 = std::fmax(agg.worst_du0, std::fabs(u(0) - exact.inputs(0)));
   agg.worst_violation = std::fmax(agg.worst_violation, violation);
@@ -140,25 +158,33 @@ Agreement run_random_cases() {
     compare(joint, q0 + kTs * qd0 + 0.5 * kTs * kTs * u0, qd0 + kTs * u0, shape.at(1), warm, next, agg, "warm");
   }
   std::printf("%d solves (%d softened, %d at the iteration cap): converged ones: worst rel objective %.3e, "
-              "worst |du0| %.3e rad/s^2, worst violation %.3e; worst Newton iterations %d (cap %d)\n",
+              "worst |du0| %.3e rad/s^2, worst violation %.3e, worst certified bound %.3e relative; worst Newton "
+              "iterations %d (cap %d), worst outer %d (cap %d)\n",
               agg.checked, agg.softened, agg.capped, agg.worst_rel_objective, agg.worst_du0, agg.worst_violation,
-              agg.worst_iterations, generated::kMaxNewtonIterations);
+              agg.worst_certificate_rel, agg.worst_iterations, generated::kMaxNewtonIterations, agg.worst_outer,
+              generated::kMaxOuterIterations);
+  return agg;
+}
+
+// The cases run once per process (the per-solve checks report in the first test that asks).
+const Agreement& random_cases() {
+  static const Agreement agg = run_random_cases();
   return agg;
 }
 
 TEST(MpcRandomised, ConvergedSolvesAgreeWithIndependentExactSolver) {
-  const Agreement agg = run_random_cases();
+  const Agreement& agg = random_cases();
   EXPECT_GT(agg.softened, kCases / 20);  // the softened path is exercised
   EXPECT_EQ(agg.checked, 2 * kCases);
-  // Regression gate on the known defect below (measured: 8 of 4000 solves capped).
-  EXPECT_LE(agg.capped, std::max(2, 2 * kCases / 400));
 }
 
-// KNOWN ISSUE (issue 4 report): a few random cold starts near a position limit with the
-// velocity towards it (softened problems, whose feasible set is a thin sliver around the braking
-// trajectory) exhaust the projected-Newton budget and return kIterationCap. The issue requires
-// every solve to converge; enable when fixed.
-TEST(MpcRandomised, DISABLED_EveryRandomSolveConverges) { EXPECT_EQ(run_random_cases().capped, 0); }
+// Formerly a known defect (8 of 4000 cold starts near a position limit ended at the cap): the
+// exact polish now adds the input bound the stalled iterate missed (primal active-set step), and
+// Newton steps without strict decrease hand over to the outer loop. Every solve must converge.
+TEST(MpcRandomised, EveryRandomSolveConverges) {
+  EXPECT_EQ(random_cases().capped, 0);
+  EXPECT_EQ(random_cases().checked, 2 * kCases);
+}
 
 }  // namespace
 }  // namespace needle::mpc::test

@@ -1,0 +1,28 @@
+#pragma once
+// Fast gradient method (Nesterov's constant-step scheme for strongly convex functions) on the
+// input-box-only QP  min_{|U|<=a} V(U)  of one joint: the state rows are ignored. It is the
+// method with an a-priori certificate (Richter, Jones, Morari 2012): from any start z in the
+// box, one projected gradient step gives U_0 with V(U_0) - V*_box + mu/2 |U_0 - U*|^2 <=
+// L/2 |z - U*|^2 <= L/2 D^2 (D^2 = 4 N a^2, the box diameter), and then
+//   V(U_k) - V*_box <= (1 - sqrt(mu/L))^k L/2 D^2,
+// so generated::kFgmCertifiedIterations[joint] gradient steps reach generated::kFgmSuboptimality
+// for every admissible state and reference. If the result also meets the state rows it is as
+// good for the full problem (V*_box <= V*). Used as the certified baseline and in the tests of
+// the certificate; the per-cycle solver is solve_joint (joint_qp.hpp).
+#include "firmware/mpc/joint_qp.hpp"
+
+namespace needle::mpc {
+
+struct FgmResult {
+  HorizonInputs inputs = HorizonInputs::Zero();
+  double objective = 0.0;  // V(U) including the constant term
+  int iterations = 0;      // gradient evaluations (the first projected gradient step included)
+};
+
+// Runs exactly `iterations` gradient steps (>= 1) from `start` (projected onto the box).
+// `trace_objective`, if given, receives V after each step (entry k for step k + 1) so that tests
+// can find the first step below a tolerance; it must hold `iterations` entries.
+void solve_box_qp_fgm(const JointProblem& p, const HorizonInputs& start, int iterations, FgmResult& out,
+                      double* trace_objective = nullptr);
+
+}  // namespace needle::mpc

@@ -1,0 +1,39 @@
+#include "firmware/mpc/horizon_model.hpp"
+
+namespace needle::mpc::detail {
+namespace {
+constexpr int kN = kHorizon;
+constexpr double kTs = generated::kSamplePeriod_s;
+constexpr double kHalfTs2 = 0.5 * kTs * kTs;
+}  // namespace
+
+void forced_rows(const HorizonInputs& u, HorizonRows& rows) {
+  double q = 0.0, qd = 0.0;
+  for (int k = 0; k < kN; ++k) {
+    q += kTs * qd + kHalfTs2 * u(k);
+    qd += kTs * u(k);
+    rows(2 * k) = q;
+    rows(2 * k + 1) = qd;
+  }
+}
+
+void adjoint_rows(const HorizonRows& a, HorizonInputs& g) {
+  double sum_q = 0.0, moment_q = 0.0, sum_qd = 0.0;
+  for (int i = kN - 1; i >= 0; --i) {
+    moment_q += sum_q;  // sum_{k>i} a_q(k) (k - i)
+    sum_q += a(2 * i);
+    sum_qd += a(2 * i + 1);
+    g(i) = kTs * kTs * (moment_q + 0.5 * sum_q) + kTs * sum_qd;
+  }
+}
+
+void objective_gradient(const JointProblem& p, const HorizonInputs& u, HorizonRows& rows, HorizonInputs& g) {
+  forced_rows(u, rows);
+  rows += p.free_response;
+  HorizonRows a;
+  for (int i = 0; i < kStateRows; ++i) a(i) = 2.0 * p.row_weight(i) * (rows(i) - p.reference(i));
+  adjoint_rows(a, g);
+  for (int k = 0; k < kN; ++k) g(k) += 2.0 * generated::kInputWeight * (u(k) - p.input_reference(k));
+}
+
+}  // namespace needle::mpc::detail
