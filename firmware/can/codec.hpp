@@ -89,12 +89,15 @@ struct RejectCounters {
   std::uint32_t by_status[static_cast<int>(CodecStatus::kCount)] = {};
   std::uint32_t sequence_gaps = 0;  // frames whose counter skipped values
   std::uint32_t stale = 0;          // counter repeated or not the expected one
+  // Same identifier and counter as a frame already taken, other content: a second sender on the
+  // identifier (a rogue node, spoofing). An identical repeat is a benign duplicate (stale).
+  std::uint32_t conflicting = 0;
   void count(CodecStatus status) {
     if (status != CodecStatus::kOk && status < CodecStatus::kCount) ++by_status[static_cast<int>(status)];
   }
   std::uint32_t of(CodecStatus status) const { return by_status[static_cast<int>(status)]; }
   std::uint32_t total() const {
-    std::uint32_t sum = sequence_gaps + stale;
+    std::uint32_t sum = sequence_gaps + stale + conflicting;
     for (int i = 1; i < static_cast<int>(CodecStatus::kCount); ++i) sum += by_status[i];
     return sum;
   }

@@ -7,6 +7,14 @@
 namespace needle::can {
 namespace {
 constexpr std::uint8_t kAllParts = 0x0F;
+}  // namespace
+
+void TrackerAssembler::count_repeat(const CanFrame& frame, const CanFrame& taken) {
+  if (frame != taken) {
+    ++counters_.rejects.conflicting;
+  } else {
+    ++counters_.rejects.stale;
+  }
 }
 
 void TrackerAssembler::reset() {
@@ -36,7 +44,7 @@ bool TrackerAssembler::on_frame(const CanFrame& frame, TrackerSample& sample) {
     return false;
   }
   if (have_last_ && sequence == last_sequence_) {  // a frame of a sample already delivered
-    ++counters_.rejects.stale;
+    count_repeat(frame, delivered_frames_[part]);
     return false;
   }
   if (parts_ != 0 && sequence != partial_.sequence) {  // the previous sample lost a frame
@@ -45,10 +53,11 @@ bool TrackerAssembler::on_frame(const CanFrame& frame, TrackerSample& sample) {
   }
   const std::uint8_t bit = static_cast<std::uint8_t>(1u << part);
   if ((parts_ & bit) != 0) {  // duplicate within the sample: keep the first
-    ++counters_.rejects.stale;
+    count_repeat(frame, partial_frames_[part]);
     return false;
   }
   partial_.sequence = sequence;
+  partial_frames_[part] = frame;
   switch (part) {
     case 0:
       partial_.timestamp_us = header.timestamp_us;
@@ -90,6 +99,7 @@ bool TrackerAssembler::finish(TrackerSample& sample) {
     counters_.rejects.sequence_gaps += static_cast<std::uint8_t>(partial_.sequence - expected);
   }
   have_last_ = true;
+  for (int i = 0; i < 4; ++i) delivered_frames_[i] = partial_frames_[i];
   last_sequence_ = partial_.sequence;
   last_timestamp_us_ = partial_.timestamp_us;
   ++counters_.samples;

@@ -1,6 +1,9 @@
 #pragma once
 // Reassembles the tracker's pose samples from their four frames (header, xy, z+qw, qx..qz,
 // bound by one sequence number) and validates the whole sample before anyone may use it.
+// Spoofing: a frame repeating the sequence number of the sample being assembled or of the last
+// delivered one is compared with the frame taken for that part: identical is a benign duplicate
+// (rejects.stale), different is a second sender on the tracker's identifiers (rejects.conflicting).
 #include <array>
 #include <cstdint>
 
@@ -37,10 +40,14 @@ class TrackerAssembler {
 
  private:
   bool finish(TrackerSample& sample);
+  // Counts a repeat as stale (identical to the frame taken for its part) or conflicting.
+  void count_repeat(const CanFrame& frame, const CanFrame& taken);
 
   TrackerCounters counters_;
   TrackerSample partial_;
   std::uint8_t parts_ = 0;  // bit i: frame i of the sample received
+  CanFrame partial_frames_[4] = {};    // the frames taken for the sample being assembled
+  CanFrame delivered_frames_[4] = {};  // those of the last delivered sample
   bool have_last_ = false;
   std::uint8_t last_sequence_ = 0;
   std::uint32_t last_timestamp_us_ = 0;

@@ -71,6 +71,7 @@ ConfigError Controller::configure(const ControllerConfig& config) {
       !(config.tracker_latency_s >= 0.0 && config.tracker_latency_s <= 1.0) ||
       !(config.reference_smoothing_s >= 0.0 && config.reference_smoothing_s <= 1.0) ||
       !(config.supervisor.max_prediction_std_mm > 0.0 && config.supervisor.max_prediction_std_mm <= 100.0) ||
+      !(config.tracker_outlier_gate_sigma >= 0.0 && config.tracker_outlier_gate_sigma <= 1e6) ||
       config.max_missing_feedback_cycles < 0)
     return ConfigError::kTuning;
   if (!predictor_.configure(config.predictor).ok()) return ConfigError::kPredictor;
@@ -98,6 +99,7 @@ ConfigError Controller::configure(const ControllerConfig& config) {
   tracking_age_ = 0;
   have_sample_ = false;
   last_measurement_.setZero();
+  injected_cap_cycles_ = 0;
   have_clock_offset_ = false;
   clock_offset_s_ = 0.0;
   have_previous_reference_ = false;
@@ -110,15 +112,39 @@ ConfigError Controller::configure(const ControllerConfig& config) {
 void Controller::read_tracker(double now_s, ControllerIo& io) {
   Telemetry& tel = telemetry_;
   TrackerMeasurement sample;
+  TrackerAccounting& account = tel.tracker_accounting;
   for (int i = 0; i < kMaxTrackerSamplesPerCycle && io.next_tracker_sample(sample); ++i) {
     ++tel.tracker_samples;
-    if (!std::isfinite(sample.t_s) || !finite3(sample.position_m) || !sample.rotation.allFinite()) continue;
+    ++account.received;
+    if (!std::isfinite(sample.t_s) || !finite3(sample.position_m) || !sample.rotation.allFinite()) {
+      ++account.rejected_not_finite;
+      continue;
+    }
     gp::TrackerSample g;
     g.t_s = sample.t_s;
     g.position_mm = sample.position_m * 1e3;
     g.abc_deg = gp::abc_deg_from_rotation(sample.rotation);
     g.valid = sample.valid;
-    if (predictor_.add_sample(g) != gp::SampleVerdict::kAccepted) continue;
+    if (g.valid && config_.tracker_outlier_gate_sigma > 0.0) {
+      const gp::Coordinates c = gp::relative_coordinates(config_.predictor.goal, gp::TrackedPose{g.position_mm, g.abc_deg});
+      const double z = gate_.position_residual_sigma(predictor_, g.t_s, c);
+      if (!(z <= config_.tracker_outlier_gate_sigma)) {  // NaN too
+        ++account.rejected_outlier;
+        ++tel.tracker_outliers;
+        tel.max_abs_innovation = std::fmax(tel.max_abs_innovation, std::isfinite(z) ? z : 1e9);
+        continue;
+      }
+    }
+    const gp::SampleVerdict verdict = predictor_.add_sample(g);
+    switch (verdict) {
+      case gp::SampleVerdict::kAccepted: ++account.used; break;
+      case gp::SampleVerdict::kFlaggedInvalid: ++account.rejected_flagged_invalid; break;
+      case gp::SampleVerdict::kNotFinite: ++account.rejected_not_finite; break;
+      case gp::SampleVerdict::kOutOfRange: ++account.rejected_out_of_range; break;
+      case gp::SampleVerdict::kNotIncreasing: ++account.rejected_not_increasing; break;
+      case gp::SampleVerdict::kNotConfigured: ++account.rejected_other; break;
+    }
+    if (verdict != gp::SampleVerdict::kAccepted) continue;
     ++tel.tracker_accepted;
     tel.new_sample = true;
     tel.last_sample_t_s = sample.t_s;
@@ -164,6 +190,7 @@ void Controller::step(double now_s, ControllerIo& io, StageClock* clock) {
   tel.tracker_accepted = 0;
   tel.new_sample = false;
   tel.max_abs_innovation = 0.0;
+  tel.tracker_outliers = 0;
   tel.command_written = false;
   if (!configured_) {
     io.write(TorqueCommand{});
@@ -325,7 +352,12 @@ void Controller::step(double now_s, ControllerIo& io, StageClock* clock) {
     xr_.row(k).tail<kJoints>() = reference_.qd_rad_s.row(k);
   }
   ur_ = reference_.qdd_rad_s2;
-  const mpc::MpcStep solved = mpc_.step(x, xr_, ur_);
+  mpc::MpcStep solved = mpc_.step(x, xr_, ur_);
+  tel.mpc_status_injected = injected_cap_cycles_ > 0 && solved.status == mpc::SolveStatus::kConverged;
+  if (injected_cap_cycles_ > 0) {
+    --injected_cap_cycles_;
+    if (tel.mpc_status_injected) solved.status = mpc::SolveStatus::kIterationCap;
+  }
   robot::JointVector u = solved.input;
   if (solved.status == mpc::SolveStatus::kInvalidInput) u.setZero();
   tel.mpc_status = solved.status;
@@ -345,7 +377,8 @@ void Controller::step(double now_s, ControllerIo& io, StageClock* clock) {
   SupervisorInputs in;
   in.drives_enabled = m.drives_enabled;
   in.gp_window_filled = predictor_.ready();
-  in.new_tracker_sample = tel.new_sample && predictor_.has_innovation();
+  // A gated outlier is evidence against the prediction too: it counts as a suspect sample.
+  in.new_tracker_sample = (tel.new_sample && predictor_.has_innovation()) || tel.tracker_outliers > 0;
   in.innovation = tel.max_abs_innovation;
   in.prediction_std_mm = have_prediction ? tel.prediction_150ms_std.head<3>().maxCoeff() : 0.0;
   in.tracking_age_cycles = tracking_age_;
@@ -355,10 +388,14 @@ void Controller::step(double now_s, ControllerIo& io, StageClock* clock) {
   in.retract_requested = retract_requested_;
   in.mpc_iteration_cap = solved.status == mpc::SolveStatus::kIterationCap;
   in.mpc_infeasible = solved.status == mpc::SolveStatus::kStateConstraintsSoftened;
+  // Before the first measurement there is nothing to generate from (kNotStarted): no verdict.
+  in.reference_failed = clik_status != clik::ClikStatus::kNotStarted && !reference_ok;
+  in.reference_error_mm = reference_ok ? diagnostics_.max_position_error_m * 1e3 : 0.0;
   in.heartbeat_lost = health.heartbeat_lost ||
                       missing_feedback_ > static_cast<std::uint32_t>(config_.max_missing_feedback_cycles);
   in.drive_emergency = health.drive_emergency;
   in.bus_off = health.bus_off;
+  in.rogue_sender = health.rogue_sender;
   in.joint_limit_violated = tel.joint_position_limit || tel.joint_velocity_limit;
   in.non_finite_data = non_finite_measurement || !tau.allFinite() || !u.allFinite();
   const SupervisorOutputs out = supervisor_.step(in);

@@ -24,6 +24,7 @@
 #include "firmware/clik/clik_horizon.hpp"
 #include "firmware/control/controller_config.hpp"
 #include "firmware/control/controller_io.hpp"
+#include "firmware/control/outlier_gate.hpp"
 #include "firmware/control/path_progress.hpp"
 #include "firmware/control/prediction_smoother.hpp"
 #include "firmware/control/supervisor.hpp"
@@ -52,6 +53,11 @@ class Controller {
   // Operator request: retract (honoured by the supervisor in insertion or hold).
   void request_retract() { retract_requested_ = true; }
 
+  // Fault-injection hook (fault tests, field diagnostics): the next `cycles` MPC solves are
+  // reported to the supervisor as having hit their iteration cap. The input is kept (a capped
+  // solve returns its best input-feasible iterate), so only the supervision is exercised.
+  void inject_mpc_iteration_cap(std::uint32_t cycles) { injected_cap_cycles_ = cycles; }
+
   const Telemetry& telemetry() const { return telemetry_; }
   const Supervisor& supervisor() const { return supervisor_; }
   const gp::MotionPredictor& predictor() const { return predictor_; }
@@ -74,6 +80,7 @@ class Controller {
   mpc::TrackingMpc mpc_;
   Supervisor supervisor_;
   PathProgress progress_;
+  OutlierGate gate_;
 
   clik::PathWindow window_{};
   clik::PredictedTargetMotion motion_{};
@@ -105,6 +112,7 @@ class Controller {
   clik::CartesianReference previous_reference_{};  // point 0 of the last horizon
   std::size_t previous_path_index_ = 0;
   std::uint64_t cycle_ = 0;
+  std::uint32_t injected_cap_cycles_ = 0;
 };
 
 // The firmware's controller instance (static storage, ~1 MB: the GP windows).

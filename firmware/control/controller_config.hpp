@@ -45,6 +45,11 @@ struct ControllerConfig {
   // d <- d + gain (qdd_measured - qdd_commanded - d) per cycle; 0 switches it off.
   double disturbance_observer_gain = 0.0;
   double max_disturbance_rad_s2 = 50.0;
+  // Innovation gate (outlier_gate.hpp): a sample farther than this many predictive standard
+  // deviations (position axes) from the GP's prediction never enters the window; 0 switches the
+  // gate off. 8: a false rejection of a sample that fits the model has odds below 1e-14, a 5 mm
+  // spike against ~0.2 mm of predictive std is 25 sigma.
+  double tracker_outlier_gate_sigma = 8.0;
   // Consecutive cycles without complete joint feedback before the supervisor is told the
   // drives are lost (until then the state is predicted from the last one).
   int max_missing_feedback_cycles = 3;

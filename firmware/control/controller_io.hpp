@@ -31,6 +31,9 @@ struct BusHealth {
   bool bus_off = false;
   bool heartbeat_lost = false;   // any node's heartbeat older than its timeout
   bool drive_emergency = false;  // an EMCY (other than "no error") arrived since the last cycle
+  // Two senders on one identifier: a frame with the counter of one already taken but other
+  // content (can::RejectCounters::conflicting, drives' TPDOs or the tracker's frames).
+  bool rogue_sender = false;
   std::uint64_t frames_lost = 0; // cumulative: missing feedback, decode rejects, receive overflow
 };
 

@@ -34,6 +34,8 @@ const char* reason_name(Reason reason) {
     case Reason::kBusOff: return "bus_off";
     case Reason::kJointLimit: return "joint_limit";
     case Reason::kNonFiniteData: return "non_finite_data";
+    case Reason::kRogueSender: return "rogue_sender";
+    case Reason::kReferenceUnreachable: return "reference_unreachable";
   }
   return "unknown";
 }
@@ -65,6 +67,7 @@ void Supervisor::enter(Mode mode, Reason reason) {
 Reason Supervisor::fault_reason(const SupervisorInputs& in) const {
   if (in.non_finite_data) return Reason::kNonFiniteData;
   if (in.bus_off) return Reason::kBusOff;
+  if (in.rogue_sender) return Reason::kRogueSender;
   if (in.heartbeat_lost) return Reason::kHeartbeatLost;
   if (in.drive_emergency) return Reason::kDriveEmergency;
   if (in.joint_limit_violated) return Reason::kJointLimit;
@@ -83,6 +86,7 @@ Reason Supervisor::distrust_reason(const SupervisorInputs& in) {
   if (in.tracking_age_cycles > config_.tracking_stale_cycles) return Reason::kTrackingStale;
   if (innovation_strikes_ >= config_.innovation_strikes) return Reason::kPredictionUntrusted;
   if (!(in.prediction_std_mm <= config_.max_prediction_std_mm)) return Reason::kPredictionUncertain;  // NaN too
+  if (in.reference_failed || !(in.reference_error_mm <= config_.max_reference_error_mm)) return Reason::kReferenceUnreachable;
   if (in.mpc_infeasible) return Reason::kMpcInfeasible;
   if (mpc_cap_strikes_ >= config_.mpc_cap_strikes) return Reason::kMpcIterationCap;
   return Reason::kNone;
@@ -131,7 +135,11 @@ SupervisorOutputs Supervisor::step(const SupervisorInputs& in) {
           hold_reason_ = distrust;  // same mode, new cause: logged as a transition
           log_.push(Transition{cycle_, Mode::kHold, Mode::kHold, distrust});
         }
-        if (distrust == Reason::kNone && trust_restored(in)) {
+        // The path is fixed for the intervention: a part of it that CLIK could not follow
+        // will not become reachable by waiting (and holding, the window no longer looks
+        // ahead at it), so that hold never resumes by itself: retract after max_hold_cycles.
+        const bool resumable = hold_reason_ != Reason::kReferenceUnreachable;
+        if (resumable && distrust == Reason::kNone && trust_restored(in)) {
           enter(resume_mode_, Reason::kTrustRestored);
         } else if (hold_cycles_ > config_.max_hold_cycles && resume_mode_ == Mode::kInsertion) {
           enter(Mode::kRetract, Reason::kHoldTooLong);

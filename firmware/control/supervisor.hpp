@@ -4,9 +4,11 @@
 // stay enabled. Fault stops latch; holds resume by themselves when their cause has gone.
 //
 //   startup --ready--> approach --at entry--> insertion --at goal--> hold (insertion complete)
-//   insertion <--> hold (prediction untrusted or uncertain / tracking stale / MPC iteration cap), resumes
+//   insertion <--> hold (prediction untrusted or uncertain / tracking stale / MPC iteration cap /
+//                        reference unreachable), resumes
+//   hold (reference unreachable) does not resume by itself (the path does not change)
 //   hold too long, or retract requested --> retract --back at entry--> hold (retracted)
-//   any mode --fault (heartbeat, EMCY, bus off, joint limit, non-finite data)--> fault stop
+//   any mode --fault (heartbeat, EMCY, bus off, rogue sender, joint limit, non-finite data)--> fault stop
 #include <cstdint>
 
 namespace needle::control {
@@ -32,6 +34,8 @@ enum class Reason : std::uint8_t {
   kJointLimit,            // measured joint state outside its limits
   kNonFiniteData,         // NaN/Inf in measurements or controller output
   kMpcInfeasible,         // state constraints had to be softened beyond tolerance
+  kRogueSender,           // a second sender on a drive's or the tracker's identifier (spoofing)
+  kReferenceUnreachable,  // CLIK could not make a joint reference within limits for the path
 };
 
 const char* mode_name(Mode mode);
@@ -47,6 +51,9 @@ struct SupervisorConfig {
   std::uint32_t tracking_stale_cycles = 30;  // 150 ms without a valid sample: stale
   std::uint32_t resume_cycles = 40;          // 200 ms of trusted data before resuming
   std::uint32_t mpc_cap_strikes = 5;         // consecutive iteration caps before holding
+  // CLIK's largest Cartesian error of its joint reference against the composed path (the joint
+  // limits or the reach stop it): nominally micrometres; beyond this the path cannot be followed.
+  double max_reference_error_mm = 5.0;
   std::uint32_t max_hold_cycles = 2000;      // 10 s in an unplanned hold: retract
 };
 
@@ -64,9 +71,12 @@ struct SupervisorInputs {
   bool retract_requested = false;
   bool mpc_iteration_cap = false;
   bool mpc_infeasible = false;
+  bool reference_failed = false;     // CLIK produced no valid reference this cycle
+  double reference_error_mm = 0.0;   // CLIK's largest position error over the horizon
   bool heartbeat_lost = false;
   bool drive_emergency = false;
   bool bus_off = false;
+  bool rogue_sender = false;  // spoofing detected on the bus: no frame can be trusted any more
   bool joint_limit_violated = false;
   bool non_finite_data = false;
 };

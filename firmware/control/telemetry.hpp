@@ -25,6 +25,23 @@ enum class Stage : std::uint8_t {
 inline constexpr int kStageCount = static_cast<int>(Stage::kCount);
 const char* stage_name(Stage stage);
 
+// Every tracker sample the controller was handed, by fate (cumulative since configure()):
+// received = used + the rejections, always.
+struct TrackerAccounting {
+  std::uint64_t received = 0;
+  std::uint64_t used = 0;                      // entered the GP windows
+  std::uint64_t rejected_not_finite = 0;       // NaN/Inf in time, position or rotation
+  std::uint64_t rejected_flagged_invalid = 0;  // the tracker's own flag (occlusion)
+  std::uint64_t rejected_out_of_range = 0;     // farther from p_goal than the predictor accepts
+  std::uint64_t rejected_not_increasing = 0;   // time stamp not after the newest in the window
+  std::uint64_t rejected_outlier = 0;          // outside the innovation gate (outlier_gate.hpp)
+  std::uint64_t rejected_other = 0;            // predictor not configured
+  std::uint64_t rejected() const {
+    return rejected_not_finite + rejected_flagged_invalid + rejected_out_of_range + rejected_not_increasing +
+           rejected_outlier + rejected_other;
+  }
+};
+
 struct Telemetry {
   std::uint64_t cycle = 0;
   double t_s = 0.0;  // controller time of the measurement
@@ -60,7 +77,9 @@ struct Telemetry {
   bool new_sample = false;
   double last_sample_t_s = 0.0;                        // tracker clock
   gp::Coordinates last_measurement = gp::Coordinates::Zero();  // mm / deg relative to p_goal
-  double max_abs_innovation = 0.0;
+  double max_abs_innovation = 0.0;  // of accepted samples and of those the gate rejected
+  int tracker_outliers = 0;         // samples the innovation gate rejected this cycle
+  TrackerAccounting tracker_accounting;
   std::uint32_t tracking_age_cycles = 0;
   bool gp_ready = false;
   double tracker_clock_offset_s = 0.0;
@@ -76,7 +95,8 @@ struct Telemetry {
   double clik_max_position_error_m = 0.0;
   robot::JointVector q_ref_rad = robot::JointVector::Zero();   // horizon point 0
   robot::JointVector qd_ref_rad_s = robot::JointVector::Zero();
-  mpc::SolveStatus mpc_status = mpc::SolveStatus::kInvalidInput;
+  mpc::SolveStatus mpc_status = mpc::SolveStatus::kInvalidInput;  // as the supervisor saw it
+  bool mpc_status_injected = false;  // overridden by Controller::inject_mpc_iteration_cap
   int mpc_iterations = 0;  // worst joint's Newton iterations
   robot::JointVector qdd_command_rad_s2 = robot::JointVector::Zero();
   robot::JointVector disturbance_rad_s2 = robot::JointVector::Zero();

@@ -87,7 +87,7 @@ SampleVerdict MotionPredictor::add_coordinates(double t_s, const Coordinates& co
   newest_t_s_ = t_s;
   bool innovation_available = true;
   for (int i = 0; i < kGpOutputs; ++i) {
-    const InsertOutcome outcome = axes_[static_cast<std::size_t>(i)].insert(s, coordinates(i));
+    const InsertOutcome outcome = axes_[static_cast<std::size_t>(i)].insert(s, coordinates(i), t_s);
     innovation_(i) = outcome.innovation;
     innovation_available = innovation_available && outcome.has_innovation;
     if (outcome.variance_clamped) ++counters_.variance_clamps;

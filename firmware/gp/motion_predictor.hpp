@@ -99,7 +99,8 @@ class MotionPredictor {
   double newest_sample_time_s() const;
   const PredictorCounters& counters() const { return counters_; }
   // The axes work in phase time (= tracker time when the clock is disabled): ask them at
-  // phase_time(t), and scale their rates by phase_clock().rate().
+  // phase_time(t), and scale their rates by phase_clock().rate(); axis(i).stamp_s(j) is the
+  // tracker time of window sample j.
   const SlidingWindowGp& axis(int i) const { return axes_[static_cast<std::size_t>(i)]; }
   double phase_time(double t_s) const { return clock_.phase_time(t_s); }
   const BreathingPhaseClock& phase_clock() const { return clock_; }

@@ -33,7 +33,9 @@ void SlidingWindowGp::reset() {
   mean_ = 0.0;
 }
 
-InsertOutcome SlidingWindowGp::insert(double t_s, double y) {
+InsertOutcome SlidingWindowGp::insert(double t_s, double y) { return insert(t_s, y, t_s); }
+
+InsertOutcome SlidingWindowGp::insert(double t_s, double y, double stamp_s) {
   InsertOutcome outcome;
   const int n = factor_.size();
   if (!configured_ || !std::isfinite(t_s) || !std::isfinite(y)) return outcome;
@@ -86,6 +88,7 @@ InsertOutcome SlidingWindowGp::insert(double t_s, double y) {
   }
   times_s_[kept] = t_s;
   values_[kept] = y;
+  stamps_s_[kept] = stamp_s;
   u_[kept] = u_new;
   w_[kept] = w_new;
   std::copy(sin_next_, sin_next_ + kept, sin_newest_);
@@ -101,6 +104,7 @@ InsertOutcome SlidingWindowGp::insert(double t_s, double y) {
     const int m = factor_.size();
     std::copy(times_s_ + 1, times_s_ + 1 + m, times_s_);
     std::copy(values_ + 1, values_ + 1 + m, values_);
+    std::copy(stamps_s_ + 1, stamps_s_ + 1 + m, stamps_s_);
     std::copy(sin_newest_ + 1, sin_newest_ + 1 + m, sin_newest_);
     std::copy(cos_newest_ + 1, cos_newest_ + 1 + m, cos_newest_);
   }

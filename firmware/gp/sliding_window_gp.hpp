@@ -56,7 +56,10 @@ class SlidingWindowGp {
 
   // Offers a sample. Rejected (inserted = false) if not configured, not finite, or not later
   // than the newest sample.
+  // `stamp_s` is carried with the sample and only reported back (stamp_s(i)): the tracker time of
+  // a sample whose GP input t_s is a phase time; omitted, it is t_s.
   InsertOutcome insert(double t_s, double y);
+  InsertOutcome insert(double t_s, double y, double stamp_s);
 
   // Posterior at t_first_s + k step_s, k < count (count <= kHorizonPoints).
   void predict(double t_first_s, double step_s, int count, std::uint32_t variance_mask, AxisPrediction& out) const;
@@ -66,6 +69,7 @@ class SlidingWindowGp {
 
   int size() const { return factor_.size(); }
   double time_s(int i) const { return times_s_[i]; }
+  double stamp_s(int i) const { return stamps_s_[i]; }
   double value(int i) const { return values_[i]; }
   double window_mean() const { return mean_; }
   bool newest_is_provisional() const { return newest_provisional_; }
@@ -86,6 +90,7 @@ class SlidingWindowGp {
   double mean_ = 0.0;
   double times_s_[kCapacity];
   double values_[kCapacity];
+  double stamps_s_[kCapacity];
   double u_[kCapacity];      // L^-1 y, kept up to date through appends and drops in O(n)
   double w_[kCapacity];      // L^-1 1
   double z_[kCapacity];      // L^-1 (y - m) = u - m w

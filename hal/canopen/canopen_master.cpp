@@ -130,10 +130,24 @@ void CanOpenMaster::handle_feedback(const ReceivedFrame& rx, MessageKind kind) {
   node = kind == MessageKind::kDriveMotionFeedback ? motion.node : status.node;
   counter = kind == MessageKind::kDriveMotionFeedback ? motion.sync_counter : status.sync_counter;
   DriveFeedback& fb = feedback_[static_cast<std::size_t>(can::joint_of_node(node))];
-  const bool already = kind == MessageKind::kDriveMotionFeedback ? fb.motion_fresh : fb.status_fresh;
+  const bool is_motion = kind == MessageKind::kDriveMotionFeedback;
+  const bool already = is_motion ? fb.motion_fresh : fb.status_fresh;
+  const can::CanFrame& taken = is_motion ? fb.motion_frame : fb.status_frame;
+  const std::uint8_t taken_counter = is_motion ? fb.motion_counter : fb.status_counter;  // SYNC counters are 1..240
+  if (taken_counter != 0 && counter == taken_counter && rx.frame != taken) {  // two senders, one identifier
+    ++counters_.rejects.conflicting;
+    return;
+  }
   if (counter != sync_counter_ || already) {  // an older SYNC's sample, or a duplicate
     ++counters_.rejects.stale;
     return;
+  }
+  if (is_motion) {
+    fb.motion_frame = rx.frame;
+    fb.motion_counter = counter;
+  } else {
+    fb.status_frame = rx.frame;
+    fb.status_counter = counter;
   }
   if (kind == MessageKind::kDriveMotionFeedback) {
     fb.position_rad = motion.position_rad;
@@ -311,8 +325,10 @@ bool CanOpenMaster::send_commands(const JointCommand& command) {
   std::array<can::CanFrame, kJoints> frames;
   for (int j = 0; j < kJoints; ++j) {
     const auto i = static_cast<std::size_t>(j);
-    const DriveFeedback& fb = feedback_[i];
-    const DriveState state = fb.status_fresh ? fb.state : DriveState::kUnknown;
+    DriveFeedback& fb = feedback_[i];
+    fb.status_missing_cycles = fb.status_fresh ? 0 : fb.status_missing_cycles + 1;
+    const bool state_known = fb.status_fresh || (fb.status_counter != 0 && fb.status_missing_cycles <= kMaxStatusMissingCycles);
+    const DriveState state = state_known ? fb.state : DriveState::kUnknown;
     const bool resetting = fault_reset_cycles_ > 0 && fault_reset_phase_;
     const std::uint16_t controlword = can::cia402::controlword_toward(state, target_, resetting);
     const bool enabled = state == DriveState::kOperationEnabled && target_ == DriveState::kOperationEnabled;

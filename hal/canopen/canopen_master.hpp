@@ -44,6 +44,13 @@ struct DriveFeedback {
   bool motion_fresh = false;  // TPDO1 of the current SYNC arrived and passed every check
   bool status_fresh = false;  // TPDO2 likewise
   std::int64_t receive_time_ns = 0;
+  // The last TPDO1 / TPDO2 taken (any SYNC): a later frame with its counter but other content
+  // comes from a second sender on the drive's identifier (spoofing, rejects.conflicting).
+  can::CanFrame motion_frame{};
+  can::CanFrame status_frame{};
+  std::uint8_t motion_counter = 0, status_counter = 0;  // their counters (0: none taken yet)
+  // Consecutive SYNCs without this drive's status (TPDO2), counted when commands are sent.
+  std::uint32_t status_missing_cycles = 0;
 };
 
 struct NodeHealth {
@@ -73,6 +80,12 @@ struct JointCommand {
 };
 
 inline constexpr int kTrackerQueue = 16;
+// A drive whose status frame of this SYNC is missing keeps the controlword of its last validated
+// state for this many SYNCs (the drive itself faults after 3 missed commands, the controller
+// stops after 3 incomplete feedbacks); beyond, its state is unknown and it is sent "disable
+// voltage". Without this grace one lost TPDO2 disabled a drive mid-insertion (brake on, joint
+// stopped, 3 cycles to re-enable): tests/fault/test_fault_bus.cpp, 1 % frame loss.
+inline constexpr std::uint32_t kMaxStatusMissingCycles = 3;
 
 class CanOpenMaster {
  public:

@@ -80,6 +80,8 @@ def build():
                     sig("Qz", 32, 16, True, q, 0, -1, 1)] + protected("Sequence", 6, (MASTER,)))
     out.append('CM_ "needle bus: CiA 301/402, 1 Mbit/s, drives 1..7, tracker 0x10, master 0x7F; '
                'SyncCounter/Sequence + Crc = E2E protection (CRC-8/AUTOSAR over COB-ID LE + data), '
+               'a frame repeating the SyncCounter/Sequence of one already taken on its ID with other '
+               'content = second sender (spoofing), counted conflicting, safe stop; '
                'see hal/dbc/PROTOCOL.md";')
     states = '0 "BootUp" 4 "Stopped" 5 "Operational" 127 "PreOperational"'
     for name in ["MASTER"] + DRIVES + [TRACKER]:

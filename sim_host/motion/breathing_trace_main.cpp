@@ -25,8 +25,8 @@ int main(int argc, char** argv) {
   app.add_option("--variation-time-s", c.variation_time_scale_s, "time scale of the variations")->capture_default_str();
   bool ornstein_uhlenbeck = false;
   app.add_flag("--ou-variation", ornstein_uhlenbeck, "Ornstein-Uhlenbeck variations (default: Gaussian-smoothed noise)");
-  app.add_option("--amplitude-mm", c.amplitude_mm, "amplitude b of x, y, z")->expected(3);
-  app.add_option("--phase-rad", c.phase_rad, "phase lag of x, y, z")->expected(3);
+  app.add_option("--amplitude-mm", c.amplitude_mm, "amplitude b of x, y, z (three values)");
+  app.add_option("--phase-rad", c.phase_rad, "phase lag of x, y, z (three values)");
   app.add_option("--drift-mm-per-min", c.drift_mm_per_min, "linear drift")->capture_default_str();
   app.add_option("--noise-mm", c.noise_sd_mm, "tracker noise sd")->capture_default_str();
   app.add_flag("--angles", c.with_angles, "add a_deg, b_deg, c_deg columns");

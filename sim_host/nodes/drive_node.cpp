@@ -262,7 +262,12 @@ void DriveNode::on_sync(std::uint8_t counter, double /*now_s*/) {
       fault(can::cia301::emcy::kCommandTimeout, static_cast<std::uint8_t>(missed_in_row_));
     }
   }
-  machine_.step(std::fabs(plant_.read(joint_).velocity_rad_s) < parameters_.at_rest_rad_s);
+  // Quick stop / fault reaction: braked by the motor until at rest, the holding brake engaging
+  // after at most kMaxBrakingCycles (a damping torque alone never stops a joint that gravity
+  // pulls: the arm would sink for ever).
+  braking_cycles_ = machine_.braking() ? braking_cycles_ + 1 : 0;
+  machine_.step(std::fabs(plant_.read(joint_).velocity_rad_s) < parameters_.at_rest_rad_s ||
+                braking_cycles_ > kMaxBrakingCycles);
   actuate();
 
   // Feedback sampled at this SYNC.

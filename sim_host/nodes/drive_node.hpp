@@ -27,6 +27,9 @@ struct DriveParameters {
 };
 
 inline constexpr int kMaxMissedCommands = 3;
+// Quick stop and fault reaction brake with the motor for at most this many periods (100 ms),
+// then the holding brake engages whatever the speed.
+inline constexpr int kMaxBrakingCycles = 20;
 
 class DriveNode final : public CanOpenNode {
  public:
@@ -80,6 +83,7 @@ class DriveNode final : public CanOpenNode {
   double command_target_ = 0.0;         // Nm (CST) or rad (CSP)
   bool commanded_once_ = false;
   int missed_in_row_ = 0;
+  int braking_cycles_ = 0;
   double applied_torque_Nm_ = 0.0;
   bool faulted_ = false;
 };

@@ -20,6 +20,7 @@ TrackerNode::TrackerNode(hal::CanPort& port, TrackerSource& source, double rate_
 void TrackerNode::on_reset_communication() {
   next_sample_s_ = 0.0;
   sequence_ = 0;
+  have_last_frames_ = false;
 }
 
 void TrackerNode::produce(double now_s) {
@@ -31,6 +32,13 @@ void TrackerNode::produce(double now_s) {
   for (int guard = 0; guard < 8 && now_s + 1e-9 >= next_sample_s_ + latency_s; ++guard) {
     const double t = next_sample_s_;
     const TrackerPose pose = source_.pose(t);
+    if (pose.repeat_previous) {  // frozen: the last sample again, sequence not advanced
+      if (have_last_frames_) {
+        for (const can::CanFrame& frame : last_frames_) send(frame);
+      }
+      next_sample_s_ += period_s_;
+      continue;
+    }
     const std::uint8_t seq = sequence_++;
     if (pose.lost) {  // dropout: nothing on the bus, the sequence number is gone
       next_sample_s_ += period_s_;
@@ -40,14 +48,19 @@ void TrackerNode::produce(double now_s) {
     if (pose.valid) flags |= can::tracker_flags::kPoseValid;
     if (pose.partly_occluded) flags |= can::tracker_flags::kPartlyOccluded;
     can::CanFrame f[4];
-    const auto stamp = static_cast<std::uint32_t>(static_cast<std::uint64_t>(std::llround(t * 1e6)) & 0xFFFFFFFFu);
+    const auto stamp = static_cast<std::uint32_t>(
+        static_cast<std::uint64_t>(std::llround(std::fmax(0.0, t + pose.timestamp_shift_s) * 1e6)) & 0xFFFFFFFFu);
     bool ok = can::encode(can::TrackerHeader{stamp, flags, pose.fit_rms_m, seq}, f[0]) == can::CodecStatus::kOk;
     ok = ok && can::encode(can::TrackerPositionXy{pose.position_m[0], pose.position_m[1], seq}, f[1]) == can::CodecStatus::kOk;
     ok = ok && can::encode(can::TrackerPositionZQw{pose.position_m[2], pose.quaternion_wxyz[0], seq}, f[2]) == can::CodecStatus::kOk;
     ok = ok && can::encode(can::TrackerQuaternionXyz{pose.quaternion_wxyz[1], pose.quaternion_wxyz[2],
                                                      pose.quaternion_wxyz[3], seq}, f[3]) == can::CodecStatus::kOk;
     if (ok) {
-      for (const can::CanFrame& frame : f) send(frame);
+      for (int i = 0; i < 4; ++i) {
+        send(f[i]);
+        last_frames_[i] = f[i];
+      }
+      have_last_frames_ = true;
       ++samples_sent_;
     }
     next_sample_s_ += period_s_;

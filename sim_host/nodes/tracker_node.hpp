@@ -19,6 +19,11 @@ struct TrackerPose {
   // The sample never reaches the bus (a tracker dropout): its sequence number is consumed, so
   // the receiver sees the gap. Default false: every sample is sent.
   bool lost = false;
+  // Frozen gateway: instead of this sample the node re-sends its last one, frames, time stamp and
+  // sequence number unchanged (nothing if none was sent yet).
+  bool repeat_previous = false;
+  // The time stamp sent is t + timestamp_shift_s (a tracker clock that jumped).
+  double timestamp_shift_s = 0.0;
 };
 
 class TrackerSource {
@@ -56,6 +61,8 @@ class TrackerNode final : public CanOpenNode {
   double next_sample_s_ = 0.0;
   std::uint8_t sequence_ = 0;
   std::uint32_t samples_sent_ = 0;
+  can::CanFrame last_frames_[4] = {};
+  bool have_last_frames_ = false;
 };
 
 }  // namespace needle::sim

@@ -120,6 +120,7 @@ nlohmann::json run_direct(RunSetup& setup, const LoopOptions& options, control::
   plant.set_state(initial);
   sim::TargetTrackerSource tracker(sim::scenario_motion(scenario), scenario.goal, scenario.tracker);
   RunRecorder recorder(options.out_dir, setup.path.samples, setup.path.goal_position_m, tracker);
+  if (!options.write_run_csv) recorder.disable_csv();
   BufferedIo io;
   MonotonicClock clock;
   const double tracker_period_s = 1.0 / scenario.tracker.rate_hz;
@@ -228,12 +229,13 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
 
   hal::RobotInterfaceConfig rc;
   rc.period_s = kTs;
-  rc.feedback_timeout_us = options.lockstep ? 500000 : 3000;
+  rc.feedback_timeout_us = options.lockstep ? options.lockstep_feedback_timeout_us : 3000;
   hal::RobotInterface robot(*master_port, rc);
   if (robot.start_up() != hal::HardwareReturn::kOk) throw std::runtime_error("CANopen start-up failed on " + std::string(bus_name(options.bus)));
   robot.request_enable(true);
 
   RunRecorder recorder(options.out_dir, setup.path.samples, setup.path.goal_position_m, simulator.tracker());
+  if (!options.write_run_csv) recorder.disable_csv();
   BufferedIo io;
   MonotonicClock clock;
   std::unique_ptr<PeriodicTimer> timer;
@@ -278,6 +280,7 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
     control::BusHealth bh;
     bh.bus_off = health.bus_state == hal::BusState::kBusOff;
     bh.heartbeat_lost = !health.all_nodes_alive;
+    bh.rogue_sender = health.master.rejects.conflicting > 0 || health.tracker.rejects.conflicting > 0;
     std::uint32_t emcy = 0;
     for (int j = 0; j < kJoints; ++j) emcy += health.emcy_count[static_cast<std::size_t>(j)];
     bh.drive_emergency = emcy > emcy_seen;
@@ -315,6 +318,18 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
                            {"frames_lost", frames_lost(health)},
                            {"missing_feedback", health.master.missing_feedback},
                            {"tracker_samples_received", health.tracker.samples},
+                           {"tracker_assembler", {{"incomplete", health.tracker.incomplete},
+                                                  {"stale", health.tracker.rejects.stale},
+                                                  {"conflicting", health.tracker.rejects.conflicting},
+                                                  {"sequence_gaps", health.tracker.rejects.sequence_gaps},
+                                                  {"timestamp_not_increasing", health.tracker.timestamp_not_increasing},
+                                                  {"bad_quaternion", health.tracker.bad_quaternion}}},
+                           {"master_rejects", {{"stale", health.master.rejects.stale},
+                                               {"conflicting", health.master.rejects.conflicting},
+                                               {"total", health.master.rejects.total()},
+                                               {"tracker_overflow", health.master.tracker_overflow}}},
+                           {"tracker_samples_sent", simulator.host().tracker().samples_sent()},
+                           {"tracker_outliers_sent", simulator.tracker().outlier_count()},
                            {"tracker_samples_lost", simulator.tracker().lost_count()},
                            {"tracker_samples_occluded", simulator.tracker().occluded_count()},
                            {"transitions", transitions_json(controller.supervisor())}});

@@ -35,6 +35,11 @@ struct LoopOptions {
   std::string out_dir;    // run.csv, summary.json, transitions.txt
   bool progress = true;   // a status line on stderr every simulated second
   std::string label;      // shown in the progress line ("predictive", "reactive")
+  // Lockstep: how long (wall time) read() waits for a SYNC's feedback before counting it
+  // missing. Long by default (a loaded host must not fake losses); fault runs that lose frames on
+  // purpose shorten it, since every lost feedback frame costs this much wall time.
+  std::int64_t lockstep_feedback_timeout_us = 500000;
+  bool write_run_csv = true;  // false: run.csv keeps only its header (soaks)
   // Called right before and after every controller step() (tests: allocation counting).
   std::function<void()> before_step, after_step;
   // Called once per cycle after the recorder, outside step() (operator display: publish, pace).

@@ -104,6 +104,7 @@ void RunRecorder::record(const control::Telemetry& tel, double truth_t_s, const 
     if (final_hold_mm_.size() > kFinalHoldCycles) final_hold_mm_.pop_front();
   }
 
+  if (!csv_enabled_) return;
   csv_ << tel.t_s << ',' << (scoring_ ? 1 : 0) << ',' << control::mode_name(tel.mode) << ','
        << control::reason_name(tel.reason) << ',' << tel.path_index;
   for (int a = 0; a < 3; ++a)

@@ -35,6 +35,8 @@ class RunRecorder {
   // Summary (issue 7 keys plus extras). `extra` is merged in.
   nlohmann::json summary(const nlohmann::json& extra) const;
   std::uint64_t cycles() const { return cycles_; }
+  // Stops writing run.csv rows (long soaks: ~0.7 kB per cycle); the summary is unaffected.
+  void disable_csv() { csv_enabled_ = false; }
   bool insertion_started() const { return scoring_; }
 
  private:
@@ -59,6 +61,7 @@ class RunRecorder {
   const sim::TargetTrackerSource& truth_;
   std::deque<PendingPrediction> pending_;
   bool scoring_ = false;
+  bool csv_enabled_ = true;
   std::uint64_t cycles_ = 0, deadline_misses_ = 0, constraint_violations_ = 0, torque_clips_ = 0;
   int mpc_iterations_max_ = 0;
   Stat ref_mm_, ref_deg_, truth_mm_, truth_deg_, gp_mm_;

@@ -73,7 +73,7 @@ void make_setup(const SetupOptions& options, RunSetup& setup) {
       throw std::runtime_error("the path's home pose and the scenario's initial_q_deg differ on A" + std::to_string(j + 1));
   }
   path::PlanResult plan = path::plan_path(intervention.intervention, intervention.margins);
-  if (!plan.ok()) throw std::runtime_error(std::string("path planning failed: ") + plan.reason);
+  if (!plan.ok()) throw std::runtime_error(intervention_file + ": path planning failed: " + plan.reason);
   setup.path = std::move(plan.path);
   setup.insertion_start_index = setup.insertion_end_index = 0;
   for (std::size_t i = 0; i < setup.path.phases.size(); ++i) {

@@ -3,6 +3,7 @@
 add_library(needle_sim STATIC
   rigid_body_plant.cpp
   target_tracker_source.cpp
+  tracker_faults.cpp
   scenario.cpp
   fault_injecting_port.cpp
   candump_log.cpp

@@ -27,6 +27,25 @@ void FaultInjectingPort::silence_node(std::uint8_t node, bool silent) {
   silenced_[node] = silent;
 }
 
+void FaultInjectingPort::spoof_drive_feedback(std::uint8_t node, bool active, double offset_rad) {
+  if (node == 0 || node > 127) throw std::invalid_argument("fault port: node must be 1..127");
+  spoof_node_ = active ? node : 0;
+  spoof_offset_rad_ = offset_rad;
+}
+
+void FaultInjectingPort::spoof_after_sync(const can::CanFrame& sync) {
+  if (spoof_node_ == 0 || !have_tpdo1_[spoof_node_]) return;
+  can::SyncMessage s;
+  can::DriveMotionFeedback m;
+  if (can::decode(sync, s) != can::CodecStatus::kOk || can::decode(last_tpdo1_[spoof_node_], m) != can::CodecStatus::kOk) return;
+  m.sync_counter = s.counter;
+  m.position_rad += spoof_offset_rad_;
+  can::CanFrame rogue;
+  if (can::encode(m, rogue) != can::CodecStatus::kOk) return;
+  ++faults_.spoofed;
+  send_through(rogue);
+}
+
 bool FaultInjectingPort::silenced(std::uint8_t node) const { return node < 128 && silenced_[node]; }
 
 FaultInjectingPort::Verdict FaultInjectingPort::judge(can::CanFrame& frame, bool sending, double& delay_s) {
@@ -91,6 +110,10 @@ hal::SendResult FaultInjectingPort::send(const can::CanFrame& original) {
     return hal::SendResult::kBusOff;
   }
   const std::uint8_t node = static_cast<std::uint8_t>(original.id & 0x7F);
+  if (original.id >= 0x181 && original.id <= 0x1FF) {  // TPDO1: what a rogue would copy
+    last_tpdo1_[node] = original;
+    have_tpdo1_[node] = true;
+  }
   if (original.id != 0x000 && original.id != 0x080 && silenced_[node]) {
     ++faults_.silenced;
     return hal::SendResult::kSent;  // the node believes it sent
@@ -146,6 +169,7 @@ bool FaultInjectingPort::receive(hal::ReceivedFrame& out) {
       case Verdict::kDuplicate: duplicate_rx_.push_back(rx); break;
       case Verdict::kPass: break;
     }
+    if (rx.frame.id == 0x080) spoof_after_sync(rx.frame);  // the rogue answers first
     out = rx;
     return true;
   }

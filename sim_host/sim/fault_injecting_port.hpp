@@ -45,6 +45,7 @@ struct FaultCounters {
   std::uint64_t silenced = 0;  // frames of a silenced node not sent
   std::uint64_t injected = 0;  // frames put on the bus by inject()
   std::uint64_t refused_bus_off = 0;
+  std::uint64_t spoofed = 0;   // rogue frames sent by spoof_drive_feedback
 };
 
 class FaultInjectingPort final : public hal::CanPort {
@@ -63,6 +64,10 @@ class FaultInjectingPort final : public hal::CanPort {
   // Puts a frame on the bus now, bypassing the rules (an intruder, a spurious EMCY).
   hal::SendResult inject(const can::CanFrame& frame);
   hal::SendResult inject_emcy(std::uint8_t node, std::uint16_t error_code, std::uint8_t error_register);
+  // A rogue node on drive `node`'s TPDO1 identifier (spoofing): at every SYNC the nodes receive,
+  // before the real drive answers, it sends a well-formed TPDO1 (valid CRC, the SYNC's counter)
+  // copying the drive's last one with the position moved by offset_rad. false stops it.
+  void spoof_drive_feedback(std::uint8_t node, bool active, double offset_rad = 0.01);
   // This port refuses to send (kBusOff) until restart().
   void force_bus_off();
   // Sends the delayed frames that are due; the nodes' next send/receive/wait also does this.
@@ -91,6 +96,7 @@ class FaultInjectingPort final : public hal::CanPort {
   // Applies the matching rules to `frame` (may corrupt it); delay_s is set for kDelay.
   Verdict judge(can::CanFrame& frame, bool sending, double& delay_s);
   hal::SendResult send_through(const can::CanFrame& frame);
+  void spoof_after_sync(const can::CanFrame& sync);
 
   hal::CanPort& inner_;
   std::function<double()> clock_s_;
@@ -101,6 +107,10 @@ class FaultInjectingPort final : public hal::CanPort {
   std::deque<Held> held_tx_, held_rx_;  // in due order per direction (stable for equal delays)
   std::deque<hal::ReceivedFrame> duplicate_rx_;
   bool bus_off_ = false;
+  std::uint8_t spoof_node_ = 0;  // 0: no spoofing
+  double spoof_offset_rad_ = 0.0;
+  std::vector<can::CanFrame> last_tpdo1_ = std::vector<can::CanFrame>(128);  // per node, as sent
+  std::vector<bool> have_tpdo1_ = std::vector<bool>(128, false);
   FaultCounters faults_;
   std::uint64_t own_bus_off_events_ = 0, own_restarts_ = 0;
   mutable hal::PortCounters counters_;  // the inner port's, plus this port's bus-off events

@@ -202,6 +202,38 @@ void read_tracker(Section s, Scenario& out) {
       t.occlusions.push_back(w);
     }
   }
+  t.faults.clear();
+  if (const json* list = s.find("faults")) {
+    if (!list->is_array()) s.fail("faults", "expected an array of tracker faults");
+    for (std::size_t i = 0; i < list->size(); ++i) {
+      Section f((*list)[i], s.name("faults") + "[" + std::to_string(i) + "]", s.source());
+      const std::string kind = f.choice("kind", "", {"outlier", "offset", "frozen", "time_backwards", "cough"});
+      TrackerFault tf;
+      tf.kind = kind == "outlier" ? TrackerFault::Kind::kOutlier
+                : kind == "offset" ? TrackerFault::Kind::kOffset
+                : kind == "frozen" ? TrackerFault::Kind::kFrozen
+                : kind == "time_backwards" ? TrackerFault::Kind::kTimeBackwards
+                                           : TrackerFault::Kind::kCough;
+      if (!f.has("start_s") || !f.has("duration_s")) f.fail("", "needs start_s and duration_s");
+      tf.start_s = f.number("start_s", 0.0, 0.0, 1e6);
+      tf.duration_s = f.number("duration_s", 1.0, 1e-3, 1e6);
+      // Only the keys of this kind are read: another kind's key is an error (unknown key).
+      if (kind == "outlier" || kind == "offset" || kind == "cough") tf.magnitude_mm = f.number("magnitude_mm", 5.0, 0.0, 1000.0);
+      if (kind == "outlier") tf.probability = f.number("probability", 1.0, 0.0, 1.0);
+      if (kind == "offset" || kind == "cough") {
+        tf.direction = f.numbers<3>("direction", tf.direction, -1e3, 1e3);
+        const double n2 = tf.direction[0] * tf.direction[0] + tf.direction[1] * tf.direction[1] + tf.direction[2] * tf.direction[2];
+        if (!(n2 > 0.0)) f.fail("direction", "must not be the zero vector");
+      }
+      if (kind == "time_backwards") tf.time_step_s = f.number("time_step_s", 0.5, 1e-6, 3600.0);
+      if (kind == "cough") {
+        tf.rise_s = f.number("rise_s", 0.3, 1e-3, 10.0);
+        if (tf.rise_s > tf.duration_s) f.fail("rise_s", "must not be above duration_s");
+      }
+      f.finish();
+      t.faults.push_back(tf);
+    }
+  }
   s.finish();
 }
 
@@ -209,20 +241,24 @@ void read_faults(const json& list, const std::string& name, const std::string& s
   if (!list.is_array()) throw ScenarioError(source + ": " + name + ": expected an array");
   for (std::size_t i = 0; i < list.size(); ++i) {
     Section f(list[i], name + "[" + std::to_string(i) + "]", source);
-    const std::string kind = f.choice("kind", "", {"drop", "delay", "corrupt", "duplicate", "drive_fault", "emcy", "silence_node", "bus_off"});
-    if (kind == "drive_fault" || kind == "emcy" || kind == "silence_node" || kind == "bus_off") {
+    const std::string kind = f.choice("kind", "", {"drop", "delay", "corrupt", "duplicate", "drive_fault", "emcy", "silence_node", "bus_off", "spoof_feedback"});
+    if (kind == "drive_fault" || kind == "emcy" || kind == "silence_node" || kind == "bus_off" || kind == "spoof_feedback") {
       TimedFault t;
-      t.kind = kind == "drive_fault" ? TimedFault::Kind::kDriveFault
-               : kind == "emcy"      ? TimedFault::Kind::kEmcy
-               : kind == "bus_off"   ? TimedFault::Kind::kBusOff
-                                     : TimedFault::Kind::kSilenceNode;
+      t.kind = kind == "drive_fault"      ? TimedFault::Kind::kDriveFault
+               : kind == "emcy"           ? TimedFault::Kind::kEmcy
+               : kind == "bus_off"        ? TimedFault::Kind::kBusOff
+               : kind == "spoof_feedback" ? TimedFault::Kind::kSpoofFeedback
+                                          : TimedFault::Kind::kSilenceNode;
       t.at_s = f.number("at_s", 0.0, 0.0, 1e6);
       if (t.kind != TimedFault::Kind::kBusOff) t.node = static_cast<std::uint8_t>(f.integer("node", 1, 1, 127));
-      if (t.kind == TimedFault::Kind::kDriveFault && t.node > kJoints) f.fail("node", "drive_fault needs a drive node 1..7");
+      if ((t.kind == TimedFault::Kind::kDriveFault || t.kind == TimedFault::Kind::kSpoofFeedback) && t.node > kJoints)
+        f.fail("node", kind + " needs a drive node 1..7");
+      if (t.kind == TimedFault::Kind::kSpoofFeedback) t.offset_rad = f.number("offset_rad", 0.01, -1.0, 1.0);
       if (t.kind == TimedFault::Kind::kDriveFault || t.kind == TimedFault::Kind::kEmcy) {
         t.emcy_code = static_cast<std::uint16_t>(f.code("emcy_code", 0x1000, 0xFFFF));
       }
-      if (t.kind == TimedFault::Kind::kSilenceNode || t.kind == TimedFault::Kind::kBusOff) {
+      if (t.kind == TimedFault::Kind::kSilenceNode || t.kind == TimedFault::Kind::kBusOff ||
+          t.kind == TimedFault::Kind::kSpoofFeedback) {
         t.until_s = f.number("until_s", -1.0, -1.0, 1e6);
         if (t.until_s >= 0.0 && t.until_s <= t.at_s) f.fail("until_s", "must be after at_s");
       }

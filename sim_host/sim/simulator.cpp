@@ -75,12 +75,14 @@ void Simulator::apply_timed_faults() {
         case TimedFault::Kind::kEmcy: fault_port_->inject_emcy(f.node, f.emcy_code, 0x01); break;
         case TimedFault::Kind::kSilenceNode: fault_port_->silence_node(f.node, true); break;
         case TimedFault::Kind::kBusOff: fault_port_->force_bus_off(); break;
+        case TimedFault::Kind::kSpoofFeedback: fault_port_->spoof_drive_feedback(f.node, true, f.offset_rad); break;
       }
     }
     if (timed_done_[i] && !timed_ended_[i] && f.until_s >= 0.0 && now + 1e-9 >= f.until_s) {
       timed_ended_[i] = true;
       if (f.kind == TimedFault::Kind::kSilenceNode) fault_port_->silence_node(f.node, false);
       if (f.kind == TimedFault::Kind::kBusOff) fault_port_->restart();  // the controller recovers
+      if (f.kind == TimedFault::Kind::kSpoofFeedback) fault_port_->spoof_drive_feedback(f.node, false);
     }
   }
 }

@@ -41,7 +41,8 @@ codegen::Trace synthetic_relative_motion(BreathingConfig breathing, double durat
 
 TargetTrackerSource::TargetTrackerSource(codegen::Trace relative_motion, const robot::Pose& goal,
                                          TrackerMeasurementConfig config)
-    : motion_(std::move(relative_motion)), goal_(goal), config_(std::move(config)), rng_(config_.seed) {
+    : motion_(std::move(relative_motion)), goal_(goal), config_(std::move(config)), rng_(config_.seed),
+      fault_rng_(config_.seed * 0x9E3779B97F4A7C15ull + 0x51) {
   if (motion_.size() == 0) throw std::invalid_argument("tracker source: the motion trace has no rows");
   if (!robot::is_valid_pose(goal_)) throw std::invalid_argument("tracker source: the goal pose is not a valid rigid transform");
   const TrackerMeasurementConfig& c = config_;
@@ -54,6 +55,7 @@ TargetTrackerSource::TargetTrackerSource(codegen::Trace relative_motion, const r
   for (const OcclusionWindow& w : c.occlusions) {
     if (!(w.duration_s > 0.0) || !std::isfinite(w.start_s)) throw std::invalid_argument("tracker source: bad occlusion window");
   }
+  for (const TrackerFault& f : c.faults) check_tracker_fault(f);
 }
 
 robot::Pose TargetTrackerSource::truth_pose(double t_s) const {
@@ -74,7 +76,7 @@ robot::Pose TargetTrackerSource::truth_pose(double t_s) const {
     r = relative_rotation(motion_, lower).slerp(f, relative_rotation(motion_, upper));
   }
   robot::Pose p;
-  p.position_m = goal_.position_m + d;
+  p.position_m = goal_.position_m + d + cough_displacement_m(config_.faults, t_s);
   p.rotation = r.toRotationMatrix() * goal_.rotation;
   return p;
 }
@@ -85,7 +87,10 @@ TrackerPose TargetTrackerSource::pose(double t_s) {
   for (const OcclusionWindow& w : config_.occlusions) s.occluded = s.occluded || w.contains(t_s);
   // One uniform draw per sample, occluded or not, so occlusions do not shift the dropout pattern.
   s.lost = unit_(rng_) < config_.dropout_probability && !s.occluded;
+  const MeasurementFaults mf = measurement_faults(config_.faults, t_s, fault_rng_);
   TrackerPose out;
+  out.repeat_previous = mf.repeat_previous;
+  out.timestamp_shift_s = mf.timestamp_shift_s;
   if (s.lost) {
     ++lost_;
     out.lost = true;
@@ -94,7 +99,9 @@ TrackerPose TargetTrackerSource::pose(double t_s) {
     out.valid = false;
     out.fit_rms_m = 0.0;
   } else {
-    Eigen::Vector3d position = s.truth.position_m;
+    Eigen::Vector3d position = s.truth.position_m + mf.position_offset_m;
+    s.outlier = mf.outlier;
+    if (mf.outlier) ++outliers_;
     for (int a = 0; a < 3; ++a) position(a) += config_.noise_sd_m * normal_(rng_);
     Eigen::Vector3d rotation_noise;
     for (int a = 0; a < 3; ++a) rotation_noise(a) = config_.angle_noise_sd_rad * normal_(rng_);
@@ -109,6 +116,7 @@ TrackerPose TargetTrackerSource::pose(double t_s) {
     out.quaternion_wxyz = {q.w(), q.x(), q.y(), q.z()};
     out.fit_rms_m = config_.fit_rms_m;
   }
+  s.faulty = mf.outlier || mf.repeat_previous || mf.timestamp_shift_s != 0.0 || !mf.position_offset_m.isZero(0.0);
   samples_.push_back(s);
   return out;
 }

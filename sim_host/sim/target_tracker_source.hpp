@@ -14,6 +14,10 @@
 // rotation noise (a random rotation vector, sd per axis), is lost with the dropout probability
 // (nothing on the bus, its sequence number consumed), and inside a scheduled occlusion window
 // it is sent flagged invalid (marker not visible), with a zero pose.
+// Tracker faults (tracker_faults.hpp: outliers, marker swap, frozen stream, time stamps going
+// backwards, and the patient's cough, which is true motion) act on the samples stamped in their
+// windows; their draws come from a stream of their own, so the noise and dropouts of a run are
+// the same with and without them.
 // Every sample's noise-free truth is kept (samples()) and can be written in the trace format.
 #include <cstdint>
 #include <random>
@@ -24,6 +28,7 @@
 #include "firmware/robot/types.hpp"
 #include "sim_host/motion/breathing_motion.hpp"
 #include "sim_host/nodes/tracker_node.hpp"
+#include "sim_host/sim/tracker_faults.hpp"
 
 namespace needle::sim {
 
@@ -41,6 +46,7 @@ struct TrackerMeasurementConfig {
   double dropout_probability = 0.03;
   double fit_rms_m = 1e-4;  // what the tracker reports as its marker fit error
   std::vector<OcclusionWindow> occlusions;
+  std::vector<TrackerFault> faults;
   std::uint64_t seed = 1;
 };
 
@@ -56,6 +62,8 @@ class TargetTrackerSource final : public TrackerSource {
     robot::Pose truth;   // noise-free target pose in the base frame
     bool lost;           // dropout: never sent
     bool occluded;       // sent flagged invalid
+    bool outlier = false;  // an outlier spike was added to the measurement
+    bool faulty = false;   // any measurement fault acted (offset, frozen, time shift, outlier)
   };
 
   // `relative_motion` needs >= 1 row; a trace without angles means no rotation.
@@ -79,6 +87,7 @@ class TargetTrackerSource final : public TrackerSource {
   std::uint64_t lost_count() const { return lost_; }
   std::uint64_t occluded_count() const { return occluded_; }
   std::uint64_t queries_beyond_motion() const { return beyond_; }  // held at the last row
+  std::uint64_t outlier_count() const { return outliers_; }
 
  private:
   codegen::Trace motion_;
@@ -87,8 +96,9 @@ class TargetTrackerSource final : public TrackerSource {
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
   std::uniform_real_distribution<double> unit_{0.0, 1.0};
+  std::mt19937_64 fault_rng_;
   std::vector<Sample> samples_;
-  std::uint64_t lost_ = 0, occluded_ = 0, beyond_ = 0;
+  std::uint64_t lost_ = 0, occluded_ = 0, beyond_ = 0, outliers_ = 0;
 };
 
 }  // namespace needle::sim

@@ -82,6 +82,25 @@ TEST(CanTrackerAssembler, DuplicatesAreRefused) {
   EXPECT_EQ(feed(a, {frames[1], frames[2], frames[3]}, s), 1);
   EXPECT_EQ(feed(a, frames, s), 0);  // the whole sample replayed
   EXPECT_EQ(a.counters().rejects.stale, 5u);
+  EXPECT_EQ(a.counters().rejects.conflicting, 0u) << "identical repeats are no second sender";
+  EXPECT_EQ(a.counters().samples, 1u);
+}
+
+TEST(CanTrackerAssembler, SameSequenceOtherContentIsConflicting) {
+  // A second sender on the tracker's identifiers: its frames repeat a sequence number already
+  // taken (in the sample being assembled, or of the last delivered one) with other content.
+  TrackerAssembler a;
+  TrackerSample s;
+  const std::vector<CanFrame> real = sample_frames(7, 5000, 0.0, 0.1);
+  const std::vector<CanFrame> rogue = sample_frames(7, 5000, 0.005, 0.1);  // 5 mm away, same sequence
+  EXPECT_FALSE(a.on_frame(real[1], s));
+  EXPECT_FALSE(a.on_frame(rogue[1], s));  // inside the sample being assembled
+  EXPECT_EQ(a.counters().rejects.conflicting, 1u);
+  EXPECT_EQ(feed(a, {real[0], real[2], real[3]}, s), 1);
+  EXPECT_DOUBLE_EQ(s.position_m[0], 0.0) << "the first (real) frame was kept";
+  EXPECT_EQ(feed(a, rogue, s), 0);  // after delivery: the header, z and q are identical, x differs
+  EXPECT_EQ(a.counters().rejects.conflicting, 2u);
+  EXPECT_EQ(a.counters().rejects.stale, 3u);
   EXPECT_EQ(a.counters().samples, 1u);
 }
 

@@ -112,13 +112,14 @@ TEST(Supervisor, SingleOutliersDoNotHoldConsecutiveOnesDo) {
 
 TEST(Supervisor, FaultsStopAndLatch) {
   const Reason expected[] = {Reason::kHeartbeatLost, Reason::kDriveEmergency, Reason::kBusOff,
-                             Reason::kJointLimit, Reason::kNonFiniteData};
+                             Reason::kJointLimit, Reason::kNonFiniteData, Reason::kRogueSender};
   for (const Reason reason : expected) {
     Supervisor s = in_insertion();
     SupervisorInputs in = ready_inputs();
     in.heartbeat_lost = reason == Reason::kHeartbeatLost;
     in.drive_emergency = reason == Reason::kDriveEmergency;
     in.bus_off = reason == Reason::kBusOff;
+    in.rogue_sender = reason == Reason::kRogueSender;
     in.joint_limit_violated = reason == Reason::kJointLimit;
     in.non_finite_data = reason == Reason::kNonFiniteData;
     SupervisorOutputs out = s.step(in);
@@ -190,10 +191,35 @@ TEST(Supervisor, TransitionLogKeepsTheNewestEntries) {
   EXPECT_EQ(log.at(TransitionLog::kCapacity - 1).cycle, 99u);
 }
 
+TEST(Supervisor, UnreachableReferenceHoldsUntilRetract) {
+  for (int variant = 0; variant < 2; ++variant) {
+    const SupervisorConfig config;
+    Supervisor s = in_insertion(config);
+    SupervisorInputs in = ready_inputs();
+    if (variant == 0) in.reference_failed = true;
+    else in.reference_error_mm = config.max_reference_error_mm * 1.01;
+    SupervisorOutputs out = s.step(in);
+    EXPECT_EQ(out.mode, Mode::kHold);
+    EXPECT_FALSE(out.advance_path);
+    EXPECT_EQ(s.hold_reason(), Reason::kReferenceUnreachable);
+    // Holding, the window stops looking ahead and the error vanishes: still no resume...
+    in = ready_inputs();
+    in.reference_error_mm = config.max_reference_error_mm * 0.99;
+    for (std::uint32_t k = 0; k < config.max_hold_cycles; ++k) {
+      out = s.step(in);
+      ASSERT_EQ(out.mode, Mode::kHold) << "resumed toward an unreachable path at cycle " << k;
+      EXPECT_FALSE(out.advance_path);
+    }
+    // ...until the hold has lasted too long: retract.
+    out = s.step(in);
+    EXPECT_EQ(out.mode, Mode::kRetract);
+  }
+}
+
 TEST(Supervisor, EveryModeAndReasonHasAName) {
   for (int m = 0; m <= static_cast<int>(Mode::kFaultStop); ++m)
     EXPECT_STRNE(mode_name(static_cast<Mode>(m)), "unknown");
-  for (int r = 0; r <= static_cast<int>(Reason::kMpcInfeasible); ++r)
+  for (int r = 0; r <= static_cast<int>(Reason::kReferenceUnreachable); ++r)
     EXPECT_STRNE(reason_name(static_cast<Reason>(r)), "unknown");
 }
 

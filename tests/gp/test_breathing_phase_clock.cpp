@@ -89,9 +89,9 @@ TEST(BreathingPhaseClock, FollowsASlowlyChangingPeriod) {
     clock.observe(t, lujan_mm(phase));
     if (t > 15.0) worst_late_error = std::fmax(worst_late_error, std::abs(clock.period_estimate_s() - period));
   }
-  // The estimate is the last breath's length, refreshed every half breath: it lags the drift
-  // (0.01 s/s) by half to one period, 0.02-0.046 s.
-  EXPECT_LT(worst_late_error, 0.055);
+  // The estimate follows the breath lengths (refreshed every half breath, gain 0.5): it lags the
+  // drift (0.01 s/s) by about 1.5 periods, ~0.07 s; a stuck estimate would be 0.6 s off.
+  EXPECT_LT(worst_late_error, 0.08);
 }
 
 // Gaps: a 1.5-breath occlusion must not be measured as one breath, and phase time stays continuous.

@@ -218,6 +218,7 @@ TEST(MotionPredictor, PhaseClockKeepsMeanAndRateConsistentInTrackerTime) {
   EXPECT_EQ(p->newest_sample_time_s(), t) << "tracker time, not phase time";
   const SlidingWindowGp& gp = p->axis(0);
   EXPECT_NEAR(gp.time_s(gp.size() - 1), p->phase_clock().phase_time(t), 1e-9);
+  EXPECT_EQ(gp.stamp_s(gp.size() - 1), t) << "the window keeps each sample's tracker time too";
 
   auto a = std::make_unique<HorizonPrediction>();
   auto b = std::make_unique<HorizonPrediction>();

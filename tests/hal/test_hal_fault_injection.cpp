@@ -81,7 +81,56 @@ TEST(HalFaultInjection, DuplicatedAndStaleFeedbackRefused) {
   intruder.send(old);
   EXPECT_EQ(rig.cycle(), HardwareReturn::kOk);
   EXPECT_EQ(rig.robot.health().master.rejects.stale, 2u);
+  EXPECT_EQ(rig.robot.health().master.rejects.conflicting, 0u) << "a duplicate or an old frame is no second sender";
   EXPECT_NE(rig.state.position_rad[1], 0.5);
+}
+
+TEST(HalFaultInjection, RogueFeedbackWithTheCurrentCounterIsConflicting) {
+  // A rogue node sends a well-formed TPDO1 on drive 4's identifier with the counter the master
+  // just took from the real drive (valid CRC), other content: a second sender (spoofing).
+  Rig rig;
+  rig.enable();
+  EXPECT_EQ(rig.cycle(), HardwareReturn::kOk);
+  const std::uint8_t taken = rig.state.sync_counter;
+  const double q4 = rig.state.position_rad[3];
+  can::CanFrame rogue;
+  ASSERT_EQ(can::encode(can::DriveMotionFeedback{4, q4 + 0.01, 0.0, taken}, rogue), can::CodecStatus::kOk);
+  CanPort& intruder = rig.bus.open_port();
+  intruder.send(rogue);
+  EXPECT_EQ(rig.cycle(), HardwareReturn::kOk);
+  EXPECT_EQ(rig.robot.health().master.rejects.conflicting, 1u);
+  EXPECT_EQ(rig.robot.health().master.rejects.stale, 0u) << "counted twice";
+  EXPECT_NE(rig.state.position_rad[3], q4 + 0.01) << "the rogue value was taken";
+  // Benign duplicates never count as conflicting (bit-identical): DuplicatedAndStaleFeedbackRefused.
+}
+
+TEST(HalFaultInjection, OneLostStatusFrameDoesNotDisableTheDrive) {
+  // Drive 5's TPDO2 lost for n SYNCs in a row: up to kMaxStatusMissingCycles the master keeps
+  // walking it by its last validated state (enable operation); beyond, the state is unknown and
+  // the drive is sent "disable voltage".
+  // (With no grace, the old behaviour, one lost frame shows as Switch on disabled here.)
+  for (const std::uint32_t lost : {1u, kMaxStatusMissingCycles, kMaxStatusMissingCycles + 1}) {
+    Rig rig;
+    rig.enable();
+    std::atomic<int> drop{static_cast<int>(lost)};
+    rig.bus.set_hook([&](can::CanFrame& f) {
+      if (f.id == can::drive_status_feedback_id(5) && drop.fetch_sub(1) > 0) return InProcessBus::HookAction::kDrop;
+      return InProcessBus::HookAction::kDeliver;
+    });
+    for (std::uint32_t k = 0; k < lost; ++k) EXPECT_EQ(rig.cycle(), HardwareReturn::kError);
+    rig.bus.set_hook(nullptr);
+    // A disable-voltage answer to SYNC k shows in the status of SYNC k+1: watch 4 cycles.
+    bool enabled = true;
+    for (int k = 0; k < 4; ++k) {
+      EXPECT_EQ(rig.cycle(), HardwareReturn::kOk);
+      enabled = enabled && rig.state.drive_state[4] == DriveState::kOperationEnabled;
+    }
+    if (lost <= kMaxStatusMissingCycles) {
+      EXPECT_TRUE(enabled) << lost << " lost status frames disabled the drive";
+    } else {
+      EXPECT_FALSE(enabled) << "an unknown drive kept being enabled";
+    }
+  }
 }
 
 TEST(HalFaultInjection, MalformedAndUnknownFramesAtTheMaster) {

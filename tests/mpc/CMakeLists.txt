@@ -13,6 +13,10 @@ target_link_libraries(needle_mpc_test_reference PUBLIC Eigen3::Eigen PRIVATE nee
 target_include_directories(needle_mpc_test_reference PUBLIC ${PROJECT_SOURCE_DIR})
 needle_add_gtest(test_mpc_randomised SOURCES test_mpc_randomised.cpp
   LIBS needle_mpc_test_oracle needle_mpc_test_reference LABELS "unit;oracle")
+if(CMAKE_CROSSCOMPILING)
+  # 2000 cases took 333 s under qemu-aarch64; 400 keep the cross check at about a minute.
+  target_compile_definitions(test_mpc_randomised PRIVATE NEEDLE_MPC_RANDOM_CASES=400)
+endif()
 needle_add_gtest(test_mpc_fgm_certificate SOURCES test_mpc_fgm_certificate.cpp
   LIBS needle_mpc_test_oracle needle_mpc_test_reference LABELS "unit;oracle;alloc")
 

@@ -17,7 +17,9 @@
 namespace needle::mpc::test {
 namespace {
 
-#ifdef NDEBUG
+#if defined(NEEDLE_MPC_RANDOM_CASES)
+constexpr int kCases = NEEDLE_MPC_RANDOM_CASES;  // cross builds under qemu (CMake)
+#elif defined(NDEBUG)
 constexpr int kCases = 2000;  // x 2 solves (cold, then warm one step later)
 #else
 constexpr int kCases = 300;  // unoptimised Eigen in the reference solver is ~50x slower

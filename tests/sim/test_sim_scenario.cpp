@@ -116,6 +116,42 @@ TEST(SimScenario, FaultsAreRead) {
   EXPECT_EQ(s.timed_faults[1].until_s, 2.0);
 }
 
+TEST(SimScenario, TrackerFaultsAndSpoofingAreReadWithEveryKeyChecked) {
+  const Scenario s = parse_scenario(minimal(R"(, "tracker": {"faults": [
+      {"kind": "outlier", "start_s": 10, "duration_s": 3, "magnitude_mm": 5, "probability": 0.2},
+      {"kind": "offset", "start_s": 11, "duration_s": 2, "magnitude_mm": 20, "direction": [0, 1, 0]},
+      {"kind": "frozen", "start_s": 12, "duration_s": 1},
+      {"kind": "time_backwards", "start_s": 13, "duration_s": 0.4, "time_step_s": 0.5},
+      {"kind": "cough", "start_s": 14, "duration_s": 0.5, "rise_s": 0.3, "magnitude_mm": 15, "direction": [0, 0, 1]}]},
+      "faults": [{"kind": "spoof_feedback", "node": 4, "at_s": 10, "until_s": 11, "offset_rad": 0.002}])"),
+                                    "test.json");
+  ASSERT_EQ(s.tracker.faults.size(), 5u);
+  EXPECT_EQ(s.tracker.faults[0].kind, TrackerFault::Kind::kOutlier);
+  EXPECT_EQ(s.tracker.faults[0].probability, 0.2);
+  EXPECT_EQ(s.tracker.faults[1].direction[1], 1.0);
+  EXPECT_EQ(s.tracker.faults[2].kind, TrackerFault::Kind::kFrozen);
+  EXPECT_EQ(s.tracker.faults[3].time_step_s, 0.5);
+  EXPECT_EQ(s.tracker.faults[4].rise_s, 0.3);
+  ASSERT_EQ(s.timed_faults.size(), 1u);
+  EXPECT_EQ(s.timed_faults[0].kind, TimedFault::Kind::kSpoofFeedback);
+  EXPECT_EQ(s.timed_faults[0].offset_rad, 0.002);
+  EXPECT_EQ(s.timed_faults[0].until_s, 11.0);
+
+  expect_error(minimal(R"(, "tracker": {"faults": [{"kind": "glitch", "start_s": 1, "duration_s": 1}]})"), "tracker.faults[0].kind");
+  expect_error(minimal(R"(, "tracker": {"faults": [{"kind": "frozen", "start_s": 1}]})"), "needs start_s and duration_s");
+  // A key of another kind is unknown for this one (no silent default).
+  expect_error(minimal(R"(, "tracker": {"faults": [{"kind": "frozen", "start_s": 1, "duration_s": 1, "magnitude_mm": 5}]})"),
+               "tracker.faults[0].magnitude_mm: unknown key");
+  expect_error(minimal(R"(, "tracker": {"faults": [{"kind": "offset", "start_s": 1, "duration_s": 1, "direction": [0, 0, 0]}]})"),
+               "tracker.faults[0].direction");
+  expect_error(minimal(R"(, "tracker": {"faults": [{"kind": "outlier", "start_s": 1, "duration_s": 1, "probability": 1.5}]})"),
+               "tracker.faults[0].probability");
+  expect_error(minimal(R"(, "tracker": {"faults": [{"kind": "cough", "start_s": 1, "duration_s": 0.2, "rise_s": 0.3}]})"),
+               "tracker.faults[0].rise_s");
+  expect_error(minimal(R"(, "faults": [{"kind": "spoof_feedback", "node": 16, "at_s": 1}])"), "faults[0].node");
+  expect_error(minimal(R"(, "faults": [{"kind": "emcy", "node": 2, "offset_rad": 0.1}])"), "faults[0].offset_rad: unknown key");
+}
+
 TEST(SimScenario, TraceReplayIsRelativeToTheFileAndItsFirstRow) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "needle_sim_scenario_test";
   std::filesystem::create_directories(dir);

@@ -242,6 +242,70 @@ TEST(SimTrackerSource, ReplaysATraceByInterpolation) {
   EXPECT_EQ(source.queries_beyond_motion(), 1u);
 }
 
+TEST(SimTrackerSource, TrackerFaultsActOnTheirWindowOnly) {
+  // Noise and dropouts off: a measured sample is the truth plus what the faults add.
+  TrackerMeasurementConfig m = default_measurement();
+  m.dropout_probability = 0.0;
+  m.noise_sd_m = 0.0;
+  m.angle_noise_sd_rad = 0.0;
+  m.occlusions.clear();
+  TrackerFault offset;
+  offset.kind = TrackerFault::Kind::kOffset;
+  offset.start_s = 1.0;
+  offset.duration_s = 1.0;
+  offset.magnitude_mm = 20.0;
+  offset.direction = {0.0, 3.0, 4.0};  // normalised: (0, 0.6, 0.8)
+  TrackerFault outlier;
+  outlier.kind = TrackerFault::Kind::kOutlier;
+  outlier.start_s = 3.0;
+  outlier.duration_s = 1.0;
+  outlier.magnitude_mm = 5.0;
+  TrackerFault frozen;
+  frozen.kind = TrackerFault::Kind::kFrozen;
+  frozen.start_s = 5.0;
+  frozen.duration_s = 0.5;
+  TrackerFault back;
+  back.kind = TrackerFault::Kind::kTimeBackwards;
+  back.start_s = 6.0;
+  back.duration_s = 0.5;
+  back.time_step_s = 0.25;
+  TrackerFault cough;
+  cough.kind = TrackerFault::Kind::kCough;
+  cough.start_s = 8.0;
+  cough.duration_s = 0.5;
+  cough.rise_s = 0.3;
+  cough.magnitude_mm = 15.0;
+  cough.direction = {0.0, 0.0, 1.0};
+  m.faults = {offset, outlier, frozen, back, cough};
+  TargetTrackerSource with(synthetic_relative_motion(breathing(), 12.0), goal_pose(), m);
+  m.faults.clear();
+  const TargetTrackerSource without(synthetic_relative_motion(breathing(), 12.0), goal_pose(), m);
+  auto offset_mm = [&](double t) -> Eigen::Vector3d {
+    const TrackerPose p = with.pose(t);
+    const Eigen::Vector3d measured(p.position_m[0], p.position_m[1], p.position_m[2]);
+    const Eigen::Vector3d truth = with.truth_pose(t).position_m;
+    return (measured - truth) * 1e3;
+  };
+  EXPECT_LT(offset_mm(0.5).norm(), 1e-9);
+  EXPECT_LT((offset_mm(1.5) - Eigen::Vector3d(0.0, 12.0, 16.0)).norm(), 1e-6);
+  EXPECT_LT(offset_mm(2.0).norm(), 1e-9) << "the window is [start, start + duration)";
+  EXPECT_NEAR(offset_mm(3.5).norm(), 5.0, 1e-6);
+  EXPECT_EQ(with.outlier_count(), 1u);
+  EXPECT_TRUE(with.pose(5.2).repeat_previous);
+  EXPECT_FALSE(with.pose(5.6).repeat_previous);
+  EXPECT_DOUBLE_EQ(with.pose(6.1).timestamp_shift_s, -0.25);
+  EXPECT_DOUBLE_EQ(with.pose(6.6).timestamp_shift_s, 0.0);
+  // The cough is true motion: in the truth, risen by 15 mm after rise_s, gone after it fell.
+  const double rise_mm = (with.truth_pose(8.4).position_m - without.truth_pose(8.4).position_m).z() * 1e3;
+  EXPECT_NEAR(rise_mm, 15.0, 1e-9);
+  EXPECT_LT((with.truth_pose(7.9).position_m - without.truth_pose(7.9).position_m).norm(), 1e-12);
+  EXPECT_LT((with.truth_pose(8.9).position_m - without.truth_pose(8.9).position_m).norm(), 1e-12);
+  EXPECT_LT(offset_mm(8.4).norm(), 1e-9) << "a cough is no measurement error";
+  m.faults = {offset};
+  m.faults[0].direction = {0.0, 0.0, 0.0};
+  EXPECT_THROW(TargetTrackerSource(synthetic_relative_motion(breathing(), 2.0), goal_pose(), m), std::invalid_argument);
+}
+
 TEST(SimTrackerSource, RejectsBadConfiguration) {
   const codegen::Trace motion = synthetic_relative_motion(breathing(), 5.0);
   TrackerMeasurementConfig m;
