@@ -76,10 +76,11 @@ if(TARGET needle_gp_fit)
   needle_add_fuzzer(gp_parameters SOURCES ${src}/codegen/gp/gp_parameter_file.cpp
     LIBS needle_fuzz_param_file needle_firmware nlohmann_json::nlohmann_json)
 endif()
-# The reader instrumented, with the two simulator files whose types it fills (not all of
+# The reader instrumented, with the simulator files whose types it fills (not all of
 # needle_sim: its CAN nodes and HAL are not needed); robot and breathing from their libraries.
 needle_add_fuzzer(scenario SOURCES ${src}/sim_host/sim/scenario.cpp ${src}/sim_host/sim/rigid_body_plant.cpp
-  ${src}/sim_host/sim/target_tracker_source.cpp LIBS needle_motion needle_firmware nlohmann_json::nlohmann_json)
+  ${src}/sim_host/sim/target_tracker_source.cpp ${src}/sim_host/sim/tracker_faults.cpp
+  LIBS needle_motion needle_firmware nlohmann_json::nlohmann_json)
 
 # Writes the can_frames seeds with the project's encoder (see make_can_seeds.cpp).
 add_executable(make_can_seeds make_can_seeds.cpp)
