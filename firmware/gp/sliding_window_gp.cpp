@@ -29,7 +29,6 @@ WindowConfigError SlidingWindowGp::configure(const QuasiPeriodicHyperparameters&
 
 void SlidingWindowGp::reset() {
   factor_.clear();
-  newest_provisional_ = false;
   mean_ = 0.0;
 }
 
@@ -39,63 +38,80 @@ InsertOutcome SlidingWindowGp::insert(double t_s, double y, double stamp_s) {
   InsertOutcome outcome;
   const int n = factor_.size();
   if (!configured_ || !std::isfinite(t_s) || !std::isfinite(y)) return outcome;
-  if (n > 0 && !(t_s > times_s_[n - 1])) return outcome;
+  if (n > 0 && !(t_s > newest_sample_s_)) return outcome;
 
-  // v = L^-1 k(X, t): the new factor row, and the one-step prediction of this sample.
-  // sin/cos of pi (t - t_i) / p from the stored ones of the newest sample by one rotation (no
-  // sin() per entry); k = c exp(log_shape) with the exponentials in one vectorised pass.
+  // The sample joins the newest bin if it is within min_spacing_s of the bin's first sample; the
+  // entry to append is then the bin's new mean, with noise sn2 / count.
+  const bool joins_newest = n > 0 && (t_s - newest_first_s_) < min_spacing_s_;
+  const int count = joins_newest ? counts_[n - 1] + 1 : 1;
+  double t_entry_s = t_s, y_entry = y, stamp_entry_s = stamp_s;
+  if (joins_newest) {
+    const double weight = 1.0 / count;
+    t_entry_s = times_s_[n - 1] + weight * (t_s - times_s_[n - 1]);
+    y_entry = values_[n - 1] + weight * (y - values_[n - 1]);
+    stamp_entry_s = stamps_s_[n - 1] + weight * (stamp_s - stamps_s_[n - 1]);
+  }
+  const double noise_variance = kernel_.noise_variance() / count;
+  // The entries that stay: all, or all but the newest bin (which is re-appended merged).
+  const int kept = joins_newest ? n - 1 : n;
+
+  // v = L^-1 k(X, t_entry): the new factor row, and the one-step prediction of the entry
+  // (L^-1 k of the kept prefix is the prefix of v). sin/cos of pi (t - t_i) / p from the stored
+  // ones of the newest entry by one rotation (no sin() per entry); k = c exp(log_shape) with the
+  // exponentials in one vectorised pass.
   const double w = kernel_.half_phase_per_s();
   if (n > 0) {
-    const double delta_s = t_s - times_s_[n - 1];
+    const double delta_s = t_entry_s - times_s_[n - 1];
     const double sd = std::sin(w * delta_s), cd = std::cos(w * delta_s);
     for (int i = 0; i < n; ++i) {
       const double s_new = sin_newest_[i] * cd + cos_newest_[i] * sd;
       cos_next_[i] = cos_newest_[i] * cd - sin_newest_[i] * sd;
       sin_next_[i] = s_new;
-      row_[i] = kernel_.log_shape(t_s - times_s_[i], s_new);
+      row_[i] = kernel_.log_shape(t_entry_s - times_s_[i], s_new);
     }
     ArrayMap(row_, n) = kernel_.prior_variance() * ArrayMap(row_, n).exp();
   }
   factor_.forward_solve(row_, row_);
-  const double prior = kernel_.prior_variance() + kernel_.noise_variance();
-  if (n > 0) {
-    const double predictive_variance = std::max(prior - dot(row_, row_, n), kernel_.noise_variance());
-    outcome.residual = y - (mean_ + dot(row_, z_, n));
+  const double prior = kernel_.prior_variance() + noise_variance;
+  const double projected = dot(row_, row_, kept);
+  if (kept > 0) {
+    // Posterior of the kept window: mean m_k, z_k = u - m_k w (O(n), no solve).
+    const double kept_mean = joins_newest ? (n * mean_ - values_[n - 1]) / kept : mean_;
+    const double predicted = kept_mean + dot(row_, u_, kept) - kept_mean * dot(row_, w_, kept);
+    const double predictive_variance = std::max(prior - projected, noise_variance);
+    outcome.residual = y_entry - predicted;
     outcome.innovation = outcome.residual / std::sqrt(predictive_variance);
     outcome.has_innovation = true;
   }
 
-  // A provisional newest sample gives way; L^-1 k of the shorter window is a prefix of v.
-  int kept = n;
-  if (newest_provisional_) {
-    factor_.pop_newest();
-    --kept;
-  }
-  double diagonal_squared = prior - dot(row_, row_, kept);
-  if (diagonal_squared < kernel_.noise_variance()) {
-    diagonal_squared = kernel_.noise_variance();  // exact arithmetic gives >= sn2
+  if (joins_newest) factor_.pop_newest();
+  double diagonal_squared = prior - projected;
+  if (diagonal_squared < noise_variance) {
+    diagonal_squared = noise_variance;  // exact arithmetic gives >= sn2 / count
     outcome.variance_clamped = true;
   }
   const double diagonal = std::sqrt(diagonal_squared);
   // The new entries of u = L^-1 y and w = L^-1 1 (the row is the new row of L).
-  const double u_new = (y - dot(row_, u_, kept)) / diagonal;
+  const double u_new = (y_entry - dot(row_, u_, kept)) / diagonal;
   const double w_new = (1.0 - dot(row_, w_, kept)) / diagonal;
   if (!factor_.append_row(row_, diagonal)) {
-    // Unreachable with a valid configuration (capacity n_D + 1, diagonal >= sn2 > 0): start over
-    // rather than keep a factor that no longer matches the stored samples.
+    // Unreachable with a valid configuration (capacity n_D + 1, diagonal >= sn2 / count > 0):
+    // start over rather than keep a factor that no longer matches the stored samples.
     reset();
     return outcome;
   }
-  times_s_[kept] = t_s;
-  values_[kept] = y;
-  stamps_s_[kept] = stamp_s;
+  times_s_[kept] = t_entry_s;
+  values_[kept] = y_entry;
+  stamps_s_[kept] = stamp_entry_s;
   u_[kept] = u_new;
   w_[kept] = w_new;
   std::copy(sin_next_, sin_next_ + kept, sin_newest_);
   std::copy(cos_next_, cos_next_ + kept, cos_newest_);
   sin_newest_[kept] = 0.0;
   cos_newest_[kept] = 1.0;
-  newest_provisional_ = kept > 0 && (t_s - times_s_[kept - 1]) < min_spacing_s_;
+  counts_[kept] = count;
+  if (!joins_newest) newest_first_s_ = t_s;
+  newest_sample_s_ = t_s;
 
   if (factor_.size() > window_samples_) {
     factor_.drop_oldest();
@@ -105,6 +121,7 @@ InsertOutcome SlidingWindowGp::insert(double t_s, double y, double stamp_s) {
     std::copy(times_s_ + 1, times_s_ + 1 + m, times_s_);
     std::copy(values_ + 1, values_ + 1 + m, values_);
     std::copy(stamps_s_ + 1, stamps_s_ + 1 + m, stamps_s_);
+    std::copy(counts_ + 1, counts_ + 1 + m, counts_);
     std::copy(sin_newest_ + 1, sin_newest_ + 1 + m, sin_newest_);
     std::copy(cos_newest_ + 1, cos_newest_ + 1 + m, cos_newest_);
   }

@@ -1,14 +1,17 @@
 #pragma once
 // One GP axis over a sliding window of tracker samples, with frozen hyperparameters.
 //
-// Window policy: samples are taken at their true time stamps. The window keeps samples at least
-// `min_spacing_s` apart (so n_D samples span a breath or more) plus, always, the newest sample:
-// a sample closer than the spacing to its predecessor is kept provisionally and replaced by the
-// next one (popping the newest row of the factor is free). So the prediction always uses the
-// freshest measurement, and dropouts or jitter only change the time stamps the kernel sees.
+// Window policy: samples are taken at their true time stamps. Each window entry is a bin: the
+// tracker samples that arrive within `min_spacing_s` of the bin's first sample are averaged into
+// it (time, value and stamp), and its noise variance is sn2 / count, which is exactly the
+// likelihood of the samples it holds when they are close in time (within 30 ms the breath moves
+// like a straight line to ~1 um). So n_D bins span n_D min_spacing_s or more (a breath), no
+// measurement is thrown away (at 60 Hz and 30 ms, two per bin: the noise of a bin is 1/sqrt(2)
+// of a sample's), and the newest bin always holds the freshest measurement. Updating the newest
+// bin pops its row of the factor (free) and appends the merged one.
 //
 // Per insert, O(n^2): kernel row, one forward substitution (it gives the new factor row and the
-// innovation at once), optional pop of the provisional sample, append, drop of the oldest sample
+// innovation at once), pop of the newest bin when the sample joins it, append, drop of the oldest sample
 // when the window is over n_D (rank-1 update), then z = L^-1 (y - m) = u - m w from the
 // vectors u = L^-1 y, w = L^-1 1 carried along in O(n), and alpha = L^-T z.
 // Mean: constant window mean m (as the oracles), subtracted before regression, added back.
@@ -40,6 +43,7 @@ inline constexpr std::uint32_t kVarianceAllPoints = (std::uint32_t{1} << kHorizo
 struct InsertOutcome {
   bool inserted = false;
   bool has_innovation = false;  // false for the first sample of an empty window
+  // Of the entry appended (the sample, or the bin it joined, against the window without that bin).
   double residual = 0.0;        // y - predicted mean, unit
   double innovation = 0.0;      // residual / predictive std (incl. noise): ~N(0,1) if the model fits
   bool variance_clamped = false;  // round-off pushed the new diagonal below the noise floor
@@ -72,7 +76,9 @@ class SlidingWindowGp {
   double stamp_s(int i) const { return stamps_s_[i]; }
   double value(int i) const { return values_[i]; }
   double window_mean() const { return mean_; }
-  bool newest_is_provisional() const { return newest_provisional_; }
+  // Tracker samples averaged into entry i, and that entry's noise variance sn2 / count.
+  int count(int i) const { return counts_[i]; }
+  double noise_variance(int i) const { return kernel_.noise_variance() / counts_[i]; }
   const SlidingCholesky& factor() const { return factor_; }
   const QuasiPeriodicKernel& kernel() const { return kernel_; }
   int window_samples() const { return window_samples_; }
@@ -86,11 +92,13 @@ class SlidingWindowGp {
   int window_samples_ = kGpWindow;
   double min_spacing_s_ = 0.0;
   bool configured_ = false;
-  bool newest_provisional_ = false;
+  double newest_first_s_ = 0.0;  // time of its first sample
+  double newest_sample_s_ = 0.0; // time of its last sample (inputs must increase)
   double mean_ = 0.0;
   double times_s_[kCapacity];
   double values_[kCapacity];
   double stamps_s_[kCapacity];
+  int counts_[kCapacity];    // samples per bin
   double u_[kCapacity];      // L^-1 y, kept up to date through appends and drops in O(n)
   double w_[kCapacity];      // L^-1 1
   double z_[kCapacity];      // L^-1 (y - m) = u - m w

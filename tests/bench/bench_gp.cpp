@@ -97,7 +97,7 @@ void naive_cycle(const SlidingWindowGp& window, const QuasiPeriodicHyperparamete
   a.k.resize(n, n);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j <= i; ++j) a.k(i, j) = a.k(j, i) = naive_kernel(h, window.time_s(i) - window.time_s(j));
-  a.k.diagonal().array() += h.noise_variance;
+  for (int i = 0; i < n; ++i) a.k(i, i) += window.noise_variance(i);
   a.llt.compute(a.k);
   a.y.resize(n);
   for (int i = 0; i < n; ++i) a.y(i) = window.value(i) - window.window_mean();

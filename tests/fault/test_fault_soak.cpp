@@ -34,7 +34,7 @@ double factor_drift(const gp::SlidingWindowGp& gp) {
   const gp::QuasiPeriodicKernel& k = gp.kernel();
   Eigen::MatrixXd matrix(n, n);
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) matrix(i, j) = k.value(gp.time_s(i) - gp.time_s(j)) + (i == j ? k.noise_variance() : 0.0);
+    for (int j = 0; j < n; ++j) matrix(i, j) = k.value(gp.time_s(i) - gp.time_s(j)) + (i == j ? gp.noise_variance(i) : 0.0);
   const Eigen::LLT<Eigen::MatrixXd> fresh(matrix);
   const Eigen::MatrixXd l = fresh.matrixL();
   double diff = 0.0;

@@ -10,6 +10,7 @@ elseif(CMAKE_BUILD_TYPE STREQUAL "Debug" OR NEEDLE_SANITIZE)
   # -O0 makes an update ~40x slower (~1 ms): 10^5 updates keep the debug run near two minutes.
   set_tests_properties(test_sliding_window_drift PROPERTIES ENVIRONMENT "NEEDLE_GP_SLIDING_UPDATES=100000")
 endif()
+needle_add_gtest(test_sliding_window_bins SOURCES test_sliding_window_bins.cpp LIBS needle_firmware LABELS "unit")
 needle_add_gtest(test_gp_kernel SOURCES test_gp_kernel.cpp LIBS needle_firmware LABELS "unit")
 needle_add_gtest(test_motion_predictor SOURCES test_motion_predictor.cpp LIBS needle_firmware LABELS "unit")
 needle_add_gtest(test_breathing_phase_clock SOURCES test_breathing_phase_clock.cpp LIBS needle_firmware LABELS "unit")

@@ -6,6 +6,7 @@
 #include <limits>
 #include <cstdio>
 #include <memory>
+#include <vector>
 #include <random>
 
 #include "firmware/gp/motion_predictor.hpp"
@@ -112,25 +113,55 @@ TEST(MotionPredictor, RejectsInvalidSamplesAndConfigurations) {
 
 double breathing_mm(double t) { return -10.0 * std::pow(std::cos(M_PI * t / 4.1 + 0.3), 4); }
 
-TEST(MotionPredictor, WindowKeepsSpacedSamplesPlusTheNewestOne) {
+// The window policy, re-implemented here: a sample within min_spacing_s of the first sample of
+// the newest bin joins it (the entry is the mean of time, value and stamp), otherwise it opens a
+// new bin.
+TEST(MotionPredictor, WindowAveragesTheSamplesOfEachBin) {
   auto p = std::make_unique<MotionPredictor>();
   const MotionPredictorConfig config = test_config();
   ASSERT_TRUE(p->configure(config).ok());
   Coordinates c = Coordinates::Zero();
-  double t = 0.0;
+  std::vector<double> bin_t, bin_y;
+  int samples = 0;
   for (int i = 0; i < 1000; ++i) {
-    t = i / 60.0 + 0.001 * std::sin(7.0 * i);  // 60 Hz with jitter
-    if (i % 37 == 5) continue;                  // dropouts
+    const double t = i / 60.0 + 0.001 * std::sin(7.0 * i);  // 60 Hz with jitter
+    if (i % 37 == 5) continue;                               // dropouts
     c(2) = breathing_mm(t);
     ASSERT_EQ(p->add_coordinates(t, c), SampleVerdict::kAccepted);
+    ++samples;
+    if (bin_t.empty() || t - bin_t.front() >= config.min_spacing_s) {
+      bin_t.clear();
+      bin_y.clear();
+    }
+    bin_t.push_back(t);
+    bin_y.push_back(c(2));
     const SlidingWindowGp& gp = p->axis(2);
-    ASSERT_DOUBLE_EQ(gp.time_s(gp.size() - 1), t) << "the newest sample is always in the window";
-    for (int j = 1; j + 1 < gp.size(); ++j) ASSERT_GE(gp.time_s(j) - gp.time_s(j - 1), config.min_spacing_s);
+    const int newest = gp.size() - 1;
+    double mean_t = 0.0, mean_y = 0.0;
+    for (std::size_t j = 0; j < bin_t.size(); ++j) {
+      mean_t += bin_t[j] / bin_t.size();
+      mean_y += bin_y[j] / bin_y.size();
+    }
+    ASSERT_EQ(gp.count(newest), static_cast<int>(bin_t.size())) << "every sample lands in the newest bin";
+    ASSERT_NEAR(gp.time_s(newest), mean_t, 1e-12);
+    ASSERT_NEAR(gp.stamp_s(newest), mean_t, 1e-12);
+    ASSERT_NEAR(gp.value(newest), mean_y, 1e-12);
+    ASSERT_DOUBLE_EQ(gp.noise_variance(newest), config.axes[2].noise_variance / gp.count(newest));
+    for (int j = 1; j < gp.size(); ++j) ASSERT_GT(gp.time_s(j), gp.time_s(j - 1));
   }
   EXPECT_TRUE(p->ready());
-  EXPECT_EQ(p->window_size(), config.window_samples);
   const SlidingWindowGp& gp = p->axis(2);
-  EXPECT_GE(gp.time_s(gp.size() - 1) - gp.time_s(0), (config.window_samples - 1) * config.min_spacing_s);
+  EXPECT_EQ(gp.size(), config.window_samples);
+  int held = 0, pairs = 0;
+  for (int j = 0; j < gp.size(); ++j) {
+    held += gp.count(j);
+    pairs += gp.count(j) == 2 ? 1 : 0;
+  }
+  EXPECT_GT(pairs, gp.size() * 3 / 4) << "60 Hz into 30 ms bins: mostly two samples per bin";
+  EXPECT_LE(held, samples);
+  // First samples of consecutive bins are >= min_spacing_s apart, so the bins' mean times span at
+  // least (n - 2) spacings.
+  EXPECT_GE(gp.time_s(gp.size() - 1) - gp.time_s(0), (config.window_samples - 2) * config.min_spacing_s);
 }
 
 TEST(MotionPredictor, InnovationIsTheStandardisedOneStepResidual) {
@@ -217,8 +248,13 @@ TEST(MotionPredictor, PhaseClockKeepsMeanAndRateConsistentInTrackerTime) {
   EXPECT_NEAR(p->phase_clock().period_estimate_s(), true_period, 0.02);
   EXPECT_EQ(p->newest_sample_time_s(), t) << "tracker time, not phase time";
   const SlidingWindowGp& gp = p->axis(0);
-  EXPECT_NEAR(gp.time_s(gp.size() - 1), p->phase_clock().phase_time(t), 1e-9);
-  EXPECT_EQ(gp.stamp_s(gp.size() - 1), t) << "the window keeps each sample's tracker time too";
+  // The newest bin holds the last count samples: its stamp is their mean tracker time, its time
+  // the clock's phase time of that instant.
+  const int newest = gp.size() - 1;
+  double mean_stamp = 0.0;
+  for (int j = 0; j < gp.count(newest); ++j) mean_stamp += (60 * 30 - 1 - j) / 60.0 / gp.count(newest);
+  EXPECT_NEAR(gp.stamp_s(newest), mean_stamp, 1e-12) << "the window keeps each bin's tracker time too";
+  EXPECT_NEAR(gp.time_s(newest), p->phase_clock().phase_time(mean_stamp), 1e-6);
 
   auto a = std::make_unique<HorizonPrediction>();
   auto b = std::make_unique<HorizonPrediction>();

@@ -33,7 +33,7 @@ FactorError compare_with_fresh_factorisation(const SlidingWindowGp& gp) {
   Eigen::MatrixXd matrix(n, n);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)
-      matrix(i, j) = k.value(gp.time_s(i) - gp.time_s(j)) + (i == j ? k.noise_variance() : 0.0);
+      matrix(i, j) = k.value(gp.time_s(i) - gp.time_s(j)) + (i == j ? gp.noise_variance(i) : 0.0);
   const Eigen::LLT<Eigen::MatrixXd> fresh(matrix);
   const Eigen::MatrixXd l_fresh = fresh.matrixL();
   double max_diff = 0.0;
