@@ -1,6 +1,6 @@
 // gp_fit: fits the six GPs' hyperparameters on a tracking trace and writes the parameter file
 // the firmware configuration is loaded from (+ a human-readable summary <out>.txt).
-//   gp_fit --trace breathing.csv --out gp_params.json [--fit-s 60] [--spacing-ms 30]
+//   gp_fit --trace breathing.csv --out gp_params.json [--fit-s 60] [--spacing-ms 50]
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
   app.add_option("--trace", trace_path, "tracking trace (CSV: t_s,x_mm,y_mm,z_mm[,a_deg,b_deg,c_deg])")->required();
   app.add_option("--out", out_path, "parameter file to write (JSON, checksummed)")->required();
   app.add_option("--fit-s", options.fit_s, "fit on the first S seconds")->capture_default_str();
-  app.add_option("--spacing-ms", spacing_ms, "window spacing (decimation)")->capture_default_str();
+  app.add_option("--spacing-ms", spacing_ms, "window bin width (samples within it are averaged)")->capture_default_str();
   bool no_phase_clock = false;
   app.add_flag("--no-phase-clock", no_phase_clock, "fit on tracker time (no breathing phase clock; see firmware/gp/breathing_phase_clock.hpp)");
   app.add_option("--window", options.window_samples, "window samples n_D")->capture_default_str();

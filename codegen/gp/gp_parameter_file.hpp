@@ -1,7 +1,7 @@
 #pragma once
 // The GP parameter file the firmware configuration is loaded from: format "needle.gp_parameters",
 // version 1, through codegen/param_file (checksummed). Payload:
-//   {"kernel": "...sklearn convention...", "window_samples": 200, "min_spacing_s": 0.03,
+//   {"kernel": "...sklearn convention...", "window_samples": 200, "min_spacing_s": 0.05,
 //    "axes": [ {"name": "x_mm", "fitted": true, "signal_variance": .., "length_scale_s": ..,
 //               "periodic_length_scale": .., "period_s": .., "noise_variance": .., "lml": ..}, x6 ],
 //    "phase_clock": {"reference_period_s": 3.9, "reference_axis": "x_mm", "min_hysteresis": 0.3},
@@ -26,7 +26,7 @@ struct GpParameterSet {
   std::array<bool, kGpOutputs> fitted{};
   std::array<double, kGpOutputs> lml{};
   int window_samples = kGpWindow;
-  double min_spacing_s = 0.030;
+  double min_spacing_s = 0.050;
   gp::PhaseClockConfig phase_clock;  // reference_period_s = 0: disabled
   nlohmann::json source = nlohmann::json::object();
 };

@@ -15,7 +15,7 @@ namespace needle::codegen {
 
 struct TraceFitOptions {
   double fit_s = 60.0;
-  double min_spacing_s = 0.030;
+  double min_spacing_s = 0.050;
   int window_samples = kGpWindow;
   // Fit (and later predict) in breathing phase time (firmware/gp/breathing_phase_clock.hpp),
   // driven by the axis with the most motion, reference period = that axis's period guess.

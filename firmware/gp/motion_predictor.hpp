@@ -26,7 +26,7 @@ namespace needle::gp {
 struct MotionPredictorConfig {
   std::array<QuasiPeriodicHyperparameters, kGpOutputs> axes;  // x, y, z in mm; rx, ry, rz in deg
   int window_samples = kGpWindow;  // n_D
-  double min_spacing_s = 0.030;    // decimation: 200 samples then span >= 6 s, more than a breath
+  double min_spacing_s = 0.050;    // bin width: 200 bins then span >= 10 s, 2.5 breaths (sliding_window_gp.hpp)
   TrackedPose goal;                // p_goal in the tracker frame
   double max_offset_mm = 100.0;    // samples farther from p_goal are rejected
   double max_rotation_deg = 45.0;  // relative rotations larger than this are rejected

@@ -4,11 +4,12 @@
 // Window policy: samples are taken at their true time stamps. Each window entry is a bin: the
 // tracker samples that arrive within `min_spacing_s` of the bin's first sample are averaged into
 // it (time, value and stamp), and its noise variance is sn2 / count, which is exactly the
-// likelihood of the samples it holds when they are close in time (within 30 ms the breath moves
-// like a straight line to ~1 um). So n_D bins span n_D min_spacing_s or more (a breath), no
-// measurement is thrown away (at 60 Hz and 30 ms, two per bin: the noise of a bin is 1/sqrt(2)
-// of a sample's), and the newest bin always holds the freshest measurement. Updating the newest
-// bin pops its row of the factor (free) and appends the merged one.
+// likelihood of the samples it holds when they are close in time (the bin mean is the signal at
+// the mean time to ~2 um for three samples of a 10 mm breath, 25 mm/s^2 peak curvature). So n_D
+// bins span n_D min_spacing_s or more (breaths), no measurement is thrown away (at 60 Hz and
+// 50 ms, three per bin: a bin's noise sd is 1/sqrt(3) of a sample's), and the newest bin always
+// holds the freshest measurement. Updating the newest bin pops its row of the factor (free) and
+// appends the merged one.
 //
 // Per insert, O(n^2): kernel row, one forward substitution (it gives the new factor row and the
 // innovation at once), pop of the newest bin when the sample joins it, append, drop of the oldest sample

@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
   app.add_option("--out", loop.out_dir, "output folder")->capture_default_str();
   app.add_flag("--lockstep", lockstep, "lockstep: the simulator advances one period per SYNC (deterministic); "
                                        "default real time (clock_nanosleep, SCHED_FIFO + mlockall where permitted)");
-  app.add_option("--duration-s", loop.duration_s, "simulated duration (startup ~6 s, approach 9 s, insertion 11 s, hold)")
+  app.add_option("--duration-s", loop.duration_s, "simulated duration (startup ~10 s (GP window fill), approach 9 s, insertion 11 s, hold)")
       ->check(CLI::Range(0.1, 3600.0))
       ->capture_default_str();
   auto* seed_option = app.add_option("--seed", seed, "random seed of the scenario (noise, dropouts, breathing variation)");

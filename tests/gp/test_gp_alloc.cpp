@@ -24,7 +24,7 @@ TEST(GpAllocation, UpdateAndPredictDoNotAllocate) {
   std::size_t allocations = 0;
   {
     test::AllocationGuard guard;
-    for (int cycle = 0; cycle < 1500; ++cycle) {  // 7.5 s of 5 ms cycles, tracker at 67 Hz
+    for (int cycle = 0; cycle < 3200; ++cycle) {  // 16 s of 5 ms cycles, tracker at 67 Hz (window full at ~12 s)
       const double t = cycle * kSamplePeriod_s;
       if (cycle % 3 == 0) {
         s.t_s = t + 0.0007 * std::sin(cycle);

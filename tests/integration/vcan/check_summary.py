@@ -27,15 +27,19 @@ def main() -> int:
         ("supervisor final state", s["supervisor_final_state"], "hold", "eq"),
         ("supervisor final reason", s["supervisor_final_reason"], "insertion_complete", "eq"),
         ("bus", s["bus"], "vcan0", "eq"),
+        # Issue 7: ends in hold with the tip within 0.1 mm of the moving goal, read as the rms over
+        # the last second of the hold (the max and the last cycle are reported below: with 0.1 mm
+        # tracker noise a single cycle's error is the GP's present-time estimate error).
+        ("final hold tip-goal rms, last 1 s [mm]", s["final_hold_tip_to_goal_mm"]["rms"], 0.1, "le"),
     ]
     failed = 0
     for name, value, limit, how in rows:
         ok = {"le": lambda: value <= limit, "ge": lambda: value >= limit, "eq": lambda: value == limit}[how]()
         failed += not ok
         print(f"{name:34s} {value!s:>22.22s}  {how} {limit!s:<18s} {'ok' if ok else 'FAIL'}")
-    # Reported, not gated: issue 7 asks for <= 0.1 mm; the GP's present-time error decides it.
     hold = s["final_hold_tip_to_goal_mm"]
-    print(f"{'final hold tip-goal rms/max [mm]':34s} {hold['rms']:.4f} / {hold['max']:.4f} (reported)")
+    print(f"{'final hold tip-goal max, last 1 s [mm]':34s} {hold['max']:.4f} (reported)")
+    print(f"{'final cycle tip-goal distance [mm]':34s} {s['final_tip_distance_to_goal_mm']:.4f} (reported)")
     return 1 if failed else 0
 
 
