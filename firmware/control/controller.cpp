@@ -90,6 +90,8 @@ ConfigError Controller::configure(const ControllerConfig& config) {
   motion_blend_ = 0.0;
   retract_requested_ = false;
   have_measurement_ = false;
+  prediction_150ms_std_.setZero();
+  variance_age_cycles_ = kMaxVarianceAgeCycles;
   last_qdd_command_.setZero();
   applied_qdd_[0].setZero();
   applied_qdd_[1].setZero();
@@ -268,14 +270,26 @@ void Controller::step(double now_s, ControllerIo& io, StageClock* clock) {
   const bool have_prediction = predictor_.window_size() > 0;
   tel.prediction_valid = have_prediction;
   if (have_prediction) {
-    predictor_.predict_horizon(horizon_start_tracker_s, prediction_);
+    // Only the supervisor reads a variance (the 150 ms point's); each costs an O(n^2) solve per
+    // axis. A cycle that just inserted a tracker sample (the costliest cycle) carries the value of
+    // the cycle before, unless that is kMaxVarianceAgeCycles old: the variance before a sample is
+    // the larger one, so the carried value errs on the cautious side.
+    const bool fresh_variance = !tel.new_sample || variance_age_cycles_ >= kMaxVarianceAgeCycles;
+    predictor_.predict_horizon(horizon_start_tracker_s, prediction_,
+                               fresh_variance ? gp::variance_at(kHorizonSteps) : 0u);
+    if (fresh_variance) {
+      for (int i = 0; i < kGpOutputs; ++i) {
+        const double v = prediction_.latent_variance(i, kHorizonSteps);
+        prediction_150ms_std_(i) = std::isfinite(v) && v > 0.0 ? std::sqrt(v) : 0.0;
+      }
+      variance_age_cycles_ = 0;
+    } else {
+      ++variance_age_cycles_;
+    }
     // Telemetry scores the GP itself, before the smoother.
     tel.prediction_target_t_s = horizon_start_tracker_s + kHorizonSteps * kTs;
     tel.prediction_150ms = prediction_.mean.col(kHorizonSteps);
-    for (int i = 0; i < kGpOutputs; ++i) {
-      const double v = prediction_.latent_variance(i, kHorizonSteps);
-      tel.prediction_150ms_std(i) = std::isfinite(v) && v > 0.0 ? std::sqrt(v) : 0.0;
-    }
+    tel.prediction_150ms_std = prediction_150ms_std_;
     smoother_.apply(prediction_);
   } else {
     smoother_.reset();

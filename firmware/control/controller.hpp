@@ -113,6 +113,10 @@ class Controller {
   std::size_t previous_path_index_ = 0;
   std::uint64_t cycle_ = 0;
   std::uint32_t injected_cap_cycles_ = 0;
+  // Latent std of the 150 ms prediction and the cycles since it was computed (see step()).
+  static constexpr std::uint32_t kMaxVarianceAgeCycles = 2;
+  gp::Coordinates prediction_150ms_std_ = gp::Coordinates::Zero();
+  std::uint32_t variance_age_cycles_ = kMaxVarianceAgeCycles;
 };
 
 // The firmware's controller instance (static storage, ~1 MB: the GP windows).
