@@ -6,9 +6,13 @@
 // limit violated, the supervisor ends holding at the goal, and step() never allocates.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 
+#include "firmware/control/controller.hpp"
 #include "sim_host/runner/closed_loop.hpp"
 #include "tests/support/alloc_counter.hpp"
 
@@ -30,7 +34,29 @@ SetupOptions short_insertion() {
 struct Scored {
   nlohmann::json summary;
   std::size_t allocations = 0;
+  // A cycle that inserted a tracker sample reports the 150 ms std of the cycle before (controller.cpp):
+  // its ratio to a fresh evaluation, over those cycles.
+  long carried_checked = 0;
+  double carried_ratio_min = 1e9, carried_ratio_max = 0.0;
 };
+
+// Outside step(): the fresh 150 ms latent std of the position axes against what telemetry reports.
+void check_carried_variance(Scored& result) {
+  const control::Controller& c = control::controller_instance();
+  const control::Telemetry& tel = c.telemetry();
+  const gp::MotionPredictor& p = c.predictor();
+  if (!tel.prediction_valid || !tel.new_sample || !p.ready()) return;
+  const double rate = p.phase_clock().rate();
+  const double s_target = p.phase_time(tel.prediction_target_t_s);
+  gp::AxisPrediction fresh;
+  for (int i = 0; i < 3; ++i) {
+    p.axis(i).predict(s_target, kSamplePeriod_s * rate, 1, gp::variance_at(0), fresh);
+    const double ratio = tel.prediction_150ms_std(i) / std::sqrt(fresh.latent_variance(0));
+    result.carried_ratio_min = std::min(result.carried_ratio_min, ratio);
+    result.carried_ratio_max = std::max(result.carried_ratio_max, ratio);
+  }
+  ++result.carried_checked;
+}
 
 Scored run(bool reactive, const std::string& name) {
   RunSetup setup;
@@ -48,6 +74,7 @@ Scored run(bool reactive, const std::string& name) {
   loop.after_step = [&] {
     result.allocations += guard->count();
     guard.reset();
+    check_carried_variance(result);
   };
   result.summary = run_closed_loop(setup, loop);
   return result;
@@ -59,6 +86,11 @@ TEST(ClosedLoopDirect, PredictiveInsertionMeetsTheAccuracyFiguresAndBeatsTheReac
   const nlohmann::json& s = r.summary;
   SCOPED_TRACE(s.dump(1));
   EXPECT_EQ(r.allocations, 0u) << "step() allocated";
+  std::printf("carried 150 ms std / fresh, %ld sample cycles: %.4f .. %.4f\n", r.carried_checked, r.carried_ratio_min,
+              r.carried_ratio_max);
+  EXPECT_GT(r.carried_checked, 500) << "~12 s of 60 Hz samples after the window is full";
+  EXPECT_GE(r.carried_ratio_min, 0.95) << "the carried std must not understate the fresh one";
+  EXPECT_LE(r.carried_ratio_max, 1.5) << "nor be so cautious that the supervisor holds for nothing";
   EXPECT_GT(s["tip_error_vs_truth_mm"]["samples"].get<int>(), 1000) << "insertion never started";
   EXPECT_EQ(s["supervisor_final_state"], "hold");
   EXPECT_EQ(s["supervisor_final_reason"], "insertion_complete");
