@@ -1,5 +1,5 @@
 // GP predictor cycle, six axes, in one run against a naive baseline:
-//   sliding:  add one tracker sample (pop provisional / append / drop oldest by rank-1 update,
+//   sliding:  add one tracker sample (pop the newest bin it joins / append / drop oldest by rank-1 update,
 //             O(n^2)) + predict 31 points (mean, d mean/dt; latent variance at first and last).
 //   naive:    the same window re-factorised from scratch each sample (build K, Eigen LLT,
 //             solves) + the same predictions with a sin() and exp() per kernel entry.

@@ -1,4 +1,4 @@
-// Sliding-window factor after many updates (jitter, dropouts, gaps, provisional samples) against
+// Sliding-window factor after many updates (jitter, dropouts, gaps, samples merged into bins) against
 // a fresh Cholesky factorisation of the same window's matrix, to 1e-9 relative.
 // NEEDLE_GP_SLIDING_UPDATES sets the number of updates (default 10^6; the cross build under
 // qemu sets a shorter run).
