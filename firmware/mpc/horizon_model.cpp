@@ -36,4 +36,18 @@ void objective_gradient(const JointProblem& p, const HorizonInputs& u, HorizonRo
   for (int k = 0; k < kN; ++k) g(k) += 2.0 * generated::kInputWeight * (u(k) - p.input_reference(k));
 }
 
+void linear_term(const JointProblem& p, HorizonInputs& f) {
+  HorizonRows a;
+  for (int i = 0; i < kStateRows; ++i) a(i) = 2.0 * p.row_weight(i) * (p.free_response(i) - p.reference(i));
+  adjoint_rows(a, f);
+  for (int k = 0; k < kN; ++k) f(k) += 2.0 * generated::kInputWeight * (0.0 - p.input_reference(k));
+}
+
+double objective_value(const JointProblem& p, const HorizonInputs& u, const HorizonRows& rows) {
+  double v = p.constant;
+  for (int i = 0; i < kStateRows; ++i) v += p.row_weight(i) * (rows(i) - p.reference(i)) * (rows(i) - p.reference(i));
+  for (int k = 0; k < kN; ++k) v += generated::kInputWeight * (u(k) - p.input_reference(k)) * (u(k) - p.input_reference(k));
+  return v;
+}
+
 }  // namespace needle::mpc::detail

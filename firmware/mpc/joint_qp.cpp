@@ -18,6 +18,9 @@ constexpr int kMaxStalledSteps = 4;  // Newton steps without a new best value be
 
 
 double clamp(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
+// std::fmax(acc, v) for a non-NaN accumulator (a NaN v is ignored, as by fmax), inlined: libm's
+// fmax was a call per row and input.
+double max_of(double acc, double v) { return v > acc ? v : acc; }
 
 using detail::adjoint_rows;
 using detail::forced_rows;
@@ -71,14 +74,14 @@ double projected_gradient_norm(const HorizonInputs& u, const HorizonInputs& g, d
     double pg = g(k);
     if (u(k) >= a && pg < 0.0) pg = 0.0;   // at the upper bound, g <= 0 is optimal
     if (u(k) <= -a && pg > 0.0) pg = 0.0;  // at the lower bound, g >= 0 is optimal
-    worst = std::fmax(worst, std::fabs(pg));
+    worst = max_of(worst, std::fabs(pg));
   }
   return worst;
 }
 
 double max_row_violation(const HorizonRows& rows, const HorizonRows& limit) {
   double worst = 0.0;
-  for (int i = 0; i < kStateRows; ++i) worst = std::fmax(worst, std::fabs(rows(i)) - limit(i));
+  for (int i = 0; i < kStateRows; ++i) worst = max_of(worst, std::fabs(rows(i)) - limit(i));
   return worst;
 }
 
@@ -169,7 +172,7 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, c
   // Bounds that are (almost) active with the gradient pushing outwards stay fixed.
   double width = 0.0;
   for (int k = 0; k < kN; ++k)
-    width = std::fmax(width, std::fabs(pt.u(k) - clamp(pt.u(k) - pt.gradient(k) / gen::kHessianLipschitz, -a, a)));
+    width = max_of(width, std::fabs(pt.u(k) - clamp(pt.u(k) - pt.gradient(k) / gen::kHessianLipschitz, -a, a)));
   const double epsilon = std::fmin(0.01 * a, width);
   bool fixed[kN];
   for (int k = 0; k < kN; ++k)
@@ -488,8 +491,8 @@ JointProblem build_joint_problem(int joint, double q0_rad, double qd0_rad_per_s,
     const double u_brake = clamp(-2.0 * qd_brake / kTs, -p.input_limit, p.input_limit);
     q_brake += kTs * qd_brake + kHalfTs2 * u_brake;
     qd_brake += kTs * u_brake;
-    p.row_limit(2 * k) = std::fmax(q_max, std::fabs(q_brake));
-    p.row_limit(2 * k + 1) = std::fmax(qd_max, std::fabs(qd_brake));
+    p.row_limit(2 * k) = max_of(q_max, std::fabs(q_brake));
+    p.row_limit(2 * k + 1) = max_of(qd_max, std::fabs(qd_brake));
     p.softened = p.softened || std::fabs(q_brake) > q_max + gen::kPrimalTolerance ||
                  std::fabs(qd_brake) > qd_max + gen::kPrimalTolerance;
   }
@@ -500,10 +503,7 @@ double joint_objective(const JointProblem& p, const HorizonInputs& u) {
   HorizonRows rows;
   forced_rows(u, rows);
   rows += p.free_response;
-  double v = p.constant;
-  for (int i = 0; i < kStateRows; ++i) v += p.row_weight(i) * (rows(i) - p.reference(i)) * (rows(i) - p.reference(i));
-  for (int k = 0; k < kN; ++k) v += gen::kInputWeight * (u(k) - p.input_reference(k)) * (u(k) - p.input_reference(k));
-  return v;
+  return detail::objective_value(p, u, rows);
 }
 
 void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolution& out) {
@@ -514,24 +514,28 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
   HorizonRows rho_rows = Eigen::Map<const HorizonRows>(gen::kPenalty);
   // Gradient of V at U = 0 is the QP's linear term f; it scales the stationarity tolerance.
   HorizonInputs linear;  // f of 0.5 U'HU + f'U
-  objective_gradient(p, HorizonInputs::Zero(), pt.rows, linear);
+  detail::linear_term(p, linear);
   const double tolerance = gen::kStationarityTolerance * std::fmax(1.0, linear.cwiseAbs().maxCoeff());
   const Eigen::Map<const Eigen::Matrix<double, kN, kN, Eigen::RowMajor>> h_inverse(gen::kHessianInverse);
   const HorizonInputs unconstrained = -(h_inverse * linear);
   out.newton_iterations = 0;
   out.outer_iterations = 0;
 
-  // 1. The unconstrained optimum, if it meets every limit, is the exact solution.
+  // 1. The unconstrained optimum, if it meets every limit, is the exact solution. One evaluation
+  // of its rows and grad V serves the limit check, the stationarity residual, V(U) and the
+  // certificate (the same numbers the separate calls computed, bit for bit).
   if (unconstrained.cwiseAbs().maxCoeff() <= a) {
-    evaluate(p, rho_rows, y, unconstrained, pt);
-    if (max_row_violation(pt.rows, p.row_limit) <= 0.0) {
+    HorizonRows rows;
+    HorizonInputs gradient;
+    objective_gradient(p, unconstrained, rows, gradient);
+    if (max_row_violation(rows, p.row_limit) <= 0.0) {
       out.inputs = unconstrained;
       out.multipliers.setZero();
       out.primal_residual = 0.0;
-      out.stationarity_residual = projected_gradient_norm(pt.u, pt.gradient, a) / tolerance *
+      out.stationarity_residual = projected_gradient_norm(unconstrained, gradient, a) / tolerance *
                                   gen::kStationarityTolerance;
-      out.objective = joint_objective(p, unconstrained);
-      const QpCertificate certificate = certify_solution(p, out.inputs, out.multipliers);
+      out.objective = detail::objective_value(p, unconstrained, rows);
+      const QpCertificate certificate = certify_evaluated(p, out.inputs, out.multipliers, rows, gradient);
       out.suboptimality_bound = certificate.suboptimality_bound;
       if (certificate_accepts(certificate, out.objective)) {
         out.status = p.softened ? SolveStatus::kStateConstraintsSoftened : SolveStatus::kConverged;
@@ -579,7 +583,7 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
     primal = 0.0;
     for (int i = 0; i < kStateRows; ++i) {
       const double z = pt.rows(i) + y_old(i) / rho_rows(i);
-      primal = std::fmax(primal, std::fabs(pt.rows(i) - clamp(z, -p.row_limit(i), p.row_limit(i))));
+      primal = max_of(primal, std::fabs(pt.rows(i) - clamp(z, -p.row_limit(i), p.row_limit(i))));
     }
     // Multiplier update y <- rho (z - Pi(z)); the gradient at pt is then the Lagrangian's.
     y = (pt.excess.array() * rho_rows.array()).matrix();
@@ -606,9 +610,13 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
   out.multipliers = y;
   out.primal_residual = primal;
   out.stationarity_residual = stationarity / tolerance * gen::kStationarityTolerance;
-  out.objective = joint_objective(p, pt.u);
-  // Every returned solution carries its duality-gap certificate; "converged" requires it.
-  const QpCertificate certificate = certify_solution(p, out.inputs, out.multipliers);
+  // Every returned solution carries its duality-gap certificate; "converged" requires it. One
+  // evaluation of the rows and grad V at U gives V(U) and the certificate.
+  HorizonRows final_rows;
+  HorizonInputs final_gradient;
+  objective_gradient(p, out.inputs, final_rows, final_gradient);
+  out.objective = detail::objective_value(p, out.inputs, final_rows);
+  const QpCertificate certificate = certify_evaluated(p, out.inputs, out.multipliers, final_rows, final_gradient);
   out.suboptimality_bound = certificate.suboptimality_bound;
   converged = converged && certificate_accepts(certificate, out.objective);
   if (!converged)

@@ -25,6 +25,13 @@ struct QpCertificate {
 // The certificate of (U, y) for problem p.
 QpCertificate certify_solution(const JointProblem& p, const HorizonInputs& u, const HorizonRows& y);
 
+// The same certificate from an evaluation of U the caller already has: `rows` = s(U) and
+// `objective_gradient` = grad V(U) exactly as detail::objective_gradient(p, u, ...) returns them
+// (certify_solution is this after that call; the result is bit-identical). S'y is added here,
+// and skipped when y = 0 (it is then exactly zero).
+QpCertificate certify_evaluated(const JointProblem& p, const HorizonInputs& u, const HorizonRows& y,
+                                const HorizonRows& rows, const HorizonInputs& objective_gradient);
+
 // True when the certificate proves V(U) - V* <= eps_rel V* + eps_abs (generated tolerances) and
 // U meets rows and box within the primal tolerance.
 bool certificate_accepts(const QpCertificate& c, double objective);
