@@ -16,8 +16,8 @@ if(TARGET needle_runner AND NOT CMAKE_CROSSCOMPILING)
   add_executable(closed_loop_budget_driver closed_loop_budget_driver.cpp)
   target_compile_definitions(closed_loop_budget_driver PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(closed_loop_budget_driver PRIVATE needle_runner needle_warnings)
-  # Budget: measured worst step 3 929 254 instructions (2600 steps: start-up, approach, insertion
-  # start; Release, GCC 12, x86-64; mean 1 498 647) + 25 % margin. Issue 7 aims for <= 2e6: met
+  # Budget: measured worst step 3 875 536 instructions (2600 steps: start-up, approach, insertion
+  # start; Release, GCC 12, x86-64; mean 1 444 929) + 27 % margin. Issue 7 aims for <= 2e6: met
   # by the mean, not by the worst step, which is a GP sample update (6 x kernel row, forward
   # solve, rank-1 drop of the oldest bin, backward solve) plus the outlier gate's prediction plus
   # the horizon means (the 150 ms variance is carried from the cycle before in such a cycle).
