@@ -12,8 +12,8 @@
 // appends the merged one.
 //
 // Per insert, O(n^2): kernel row, one forward substitution (it gives the new factor row and the
-// innovation at once), pop of the newest bin when the sample joins it, append, drop of the oldest sample
-// when the window is over n_D (rank-1 update), then z = L^-1 (y - m) = u - m w from the
+// innovation at once), pop of the newest bin when the sample joins it, append, drop of the oldest
+// bin when the window is over n_D (rank-1 update), then z = L^-1 (y - m) = u - m w from the
 // vectors u = L^-1 y, w = L^-1 1 carried along in O(n), and alpha = L^-T z.
 // Mean: constant window mean m (as the oracles), subtracted before regression, added back.
 //
@@ -93,8 +93,8 @@ class SlidingWindowGp {
   int window_samples_ = kGpWindow;
   double min_spacing_s_ = 0.0;
   bool configured_ = false;
-  double newest_first_s_ = 0.0;  // time of its first sample
-  double newest_sample_s_ = 0.0; // time of its last sample (inputs must increase)
+  double newest_first_s_ = 0.0;   // time of the newest bin's first sample
+  double newest_sample_s_ = 0.0;  // time of its last sample (inputs must increase)
   double mean_ = 0.0;
   double times_s_[kCapacity];
   double values_[kCapacity];
