@@ -31,3 +31,8 @@ if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING AND CMAKE_BUILD_TYPE MATCHES "^(
   # instructions (mean 366 880) over the 900 stored steps (S3 near-limit approach, 36 Newton steps).
   needle_add_instruction_budget(mpc_step_instruction_budget DRIVER mpc_step_driver BUDGET 5350000)
 endif()
+
+# Not a test: prints what an a-priori iteration count with the state rows would cost
+# (firmware/mpc/README.md, "Why no a-priori count for the state rows").
+add_executable(mpc_certification_study mpc_certification_study.cpp)
+target_link_libraries(mpc_certification_study PRIVATE needle_mpc_test_oracle needle_warnings)
