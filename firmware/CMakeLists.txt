@@ -15,6 +15,8 @@ foreach(module robot gp mpc clik can control)
   endif()
 endforeach()
 
+add_subdirectory(target/timing)
+
 if(NEEDLE_BARE_METAL)
   add_subdirectory(target/cortex_m7)
 endif()

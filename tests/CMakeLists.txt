@@ -4,7 +4,7 @@
 #   alloc    : zero heap allocations around the firmware's hot functions
 #   vcan     : against a real kernel vcan0 (natively or inside User-Mode Linux)
 #   cross    : cross-built image checks (Cortex-M7 symbols, QEMU runs)
-#   timing   : instruction-count budgets (callgrind)
+#   timing   : instruction-count budgets (callgrind; on the Cortex-M7 QEMU's instruction counter)
 #   fault    : fault-injection scenarios
 #   fuzz     : bounded fuzzing runs
 # Run one group with `ctest --preset host-debug -L oracle`.

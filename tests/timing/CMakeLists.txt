@@ -1,0 +1,14 @@
+# The kernels' fixed timing workload (firmware/target/timing/kernel_timing.hpp) counted on the
+# host by callgrind; the Cortex-M7 counts of the same workload are gated in tests/cross
+# (cortex_m7_kernel_timing_qemu). Host, optimised, non-sanitizer builds with valgrind only.
+find_program(NEEDLE_VALGRIND valgrind)
+if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
+  add_executable(kernel_timing_driver kernel_timing_driver.cpp)
+  target_link_libraries(kernel_timing_driver PRIVATE needle_kernel_timing needle_warnings)
+  target_include_directories(kernel_timing_driver PRIVATE ${PROJECT_SOURCE_DIR})
+  # Budgets = measured worst region + 15 % (Release, GCC 12, x86-64), see firmware/target/timing.
+  needle_add_instruction_budget(kernel_timing_mpc_instructions DRIVER kernel_timing_driver
+    BUDGET 35930000 ARGS mpc)
+  needle_add_instruction_budget(kernel_timing_gp_instructions DRIVER kernel_timing_driver
+    BUDGET 4040000 ARGS gp)
+endif()
