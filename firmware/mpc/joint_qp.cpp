@@ -165,6 +165,69 @@ void apply_reflectors(const double (&reflector)[kN][kN], int n, int m, double* x
 
 HorizonInputs project_box(const HorizonInputs& u, double a) { return u.cwiseMax(-a).cwiseMin(a); }
 
+// Minimiser of phi(U + t d) over t in [0, t_max] (see projected_newton_step): the zero of the
+// piecewise-linear, non-decreasing slope, or t_max when the slope stays negative. The slope at a
+// point is evaluated directly (not accumulated along the walk): phi'(t) = slope0 + t curvature_v
+// + sum_i rho_i (excess_i(t) - excess_i(0)) sd_i.
+double exact_ray_minimiser(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y, const AlPoint& pt,
+                           const HorizonRows& sd, double slope0, double curvature_v, double t_max) {
+  double breakpoint[2 * kStateRows + 1];  // two per row and t_max
+  int n_break = 0;
+  for (int i = 0; i < kStateRows; ++i) {
+    if (sd(i) == 0.0) continue;
+    const double z = pt.rows(i) + y(i) / rho_rows(i);
+    const double m = p.row_limit(i);
+    const double t_low = (-m - z) / sd(i), t_high = (m - z) / sd(i);
+    if (t_low > 0.0 && t_low < t_max) breakpoint[n_break++] = t_low;
+    if (t_high > 0.0 && t_high < t_max) breakpoint[n_break++] = t_high;
+  }
+  // Insertion sort (at most 120 entries, usually a handful).
+  for (int b = 1; b < n_break; ++b) {
+    const double t = breakpoint[b];
+    int c = b - 1;
+    for (; c >= 0 && breakpoint[c] > t; --c) breakpoint[c + 1] = breakpoint[c];
+    breakpoint[c + 1] = t;
+  }
+  breakpoint[n_break++] = t_max;
+  auto slope = [&](double t) {
+    double v = slope0 + t * curvature_v;
+    for (int i = 0; i < kStateRows; ++i) {
+      if (sd(i) == 0.0) continue;
+      const double rho = rho_rows(i);
+      const double z = pt.rows(i) + y(i) / rho + t * sd(i);
+      const double excess = z - clamp(z, -p.row_limit(i), p.row_limit(i));
+      v += rho * (excess - pt.excess(i)) * sd(i);
+    }
+    return v;
+  };
+  // Find the first breakpoint with a positive slope by bisection over the sorted list (the slope
+  // is non-decreasing), then the zero on the linear piece before it.
+  if (!(slope(t_max) > 0.0)) return t_max;
+  int lo_b = -1, hi_b = n_break - 1;  // slope(breakpoint[lo_b]) <= 0 (lo_b = -1: t = 0), slope(hi_b) > 0
+  double v_lo = slope0, v_hi = slope(t_max);
+  while (hi_b - lo_b > 1) {
+    const int mid = (lo_b + hi_b) / 2;
+    const double v = slope(breakpoint[mid]);
+    if (v > 0.0) {
+      hi_b = mid;
+      v_hi = v;
+    } else {
+      lo_b = mid;
+      v_lo = v;
+    }
+  }
+  const double t_lo = lo_b < 0 ? 0.0 : breakpoint[lo_b], t_hi = breakpoint[hi_b];
+  // Linear on [t_lo, t_hi]: v_lo <= 0 < v_hi.
+  double t = t_lo - v_lo * (t_hi - t_lo) / (v_hi - v_lo);
+  t = clamp(t, t_lo, t_hi);
+  return t;
+}
+
+struct PenaltySums {
+  double a1[kN], a2[kN], v0[kN];
+};
+constexpr double kTs4 = kTs * kTs * kTs * kTs;
+
 // One projected Newton step on the augmented Lagrangian; false if no descent was possible.
 bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y, AlPoint& pt,
                            AlPoint& trial) {
@@ -177,6 +240,31 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, c
   bool fixed[kN];
   for (int k = 0; k < kN; ++k)
     fixed[k] = (pt.u(k) >= a - epsilon && pt.gradient(k) < 0.0) || (pt.u(k) <= -a + epsilon && pt.gradient(k) > 0.0);
+  // Stage sums of the penalised rows' penalties (the face Hessian below). Rows on (or within
+  // round-off of) their kink count as penalised: the exact ray search lands iterates on kinks,
+  // and leaving such a row out made the next Newton step overshoot it and stall at a zero step.
+  PenaltySums penalty_sums;
+  {
+    double r0 = 0.0, a1 = 0.0, a2 = 0.0, v0 = 0.0;
+    for (int k = kN - 1; k >= 0; --k) {
+      double rq = 0.0, rv = 0.0;
+      for (int q = 0; q < 2; ++q) {
+        const int i = 2 * k + q;
+        const double rho = rho_rows(i);
+        const double z = pt.rows(i) + y(i) / rho;
+        if (pt.excess(i) == 0.0 && std::fabs(z) < p.row_limit(i) * (1.0 - kKinkBand)) continue;
+        (q == 0 ? rq : rv) = rho;
+      }
+      // Values at k + 1 -> k: A2 += 2 A1 + R0 (shift by one stage) before A1 += R0.
+      a2 += 2.0 * a1 + r0 + 0.25 * rq;
+      a1 += r0 + 0.5 * rq;
+      r0 += rq;
+      v0 += rv;
+      penalty_sums.a1[k] = a1;
+      penalty_sums.a2[k] = a2;
+      penalty_sums.v0[k] = v0;
+    }
+  }
   HorizonInputs direction;
   double t_max = 1.0;
   // A free input sitting on its bound whose Newton step points outwards blocks the ray: fix it
@@ -193,20 +281,16 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, c
       for (int c = 0; c <= r; ++c) m[r][c] = gen::kHessian[free_index[r] * kN + free_index[c]];
       step[r] = -pt.gradient(free_index[r]);
     }
-    for (int i = 0; i < kStateRows; ++i) {
-      const double rho = rho_rows(i);
-      // Rows on (or within round-off of) their kink count as penalised: the exact ray search
-      // lands iterates on kinks, and leaving such a row out made the next Newton step overshoot
-      // it and stall at a zero step length.
-      const double z = pt.rows(i) + y(i) / rho;
-      if (pt.excess(i) == 0.0 && std::fabs(z) < p.row_limit(i) * (1.0 - kKinkBand)) continue;
-      double s_free[kN];
-      for (int r = 0; r < n_free; ++r) s_free[r] = row_entry(i, free_index[r]);
-      for (int r = 0; r < n_free; ++r) {
-        if (s_free[r] == 0.0) continue;
-        const double rs = rho * s_free[r];
-        for (int c = 0; c <= r; ++c) m[r][c] += rs * s_free[c];
-      }
+    // The penalised rows enter through stage sums (row structure of S: q_{k+1} has
+    // Ts^2 (k - j + 1/2), qd_{k+1} has Ts for inputs j <= k), so for inputs j <= l
+    //   sum_i rho_i s_ij s_il = Ts^2 V0(l) + Ts^4 (A2(l) + (l - j) A1(l)),
+    // V0(l) = sum_{k>=l} rho_qd_k, A1(l) = sum_{k>=l} rho_q_k (k - l + 1/2), A2 the same with the
+    // square: O(N^2) instead of one rank-one update per penalised row. All terms are non-negative.
+    for (int r = 0; r < n_free; ++r) {
+      const int l = free_index[r];
+      const double v0 = kTs * kTs * penalty_sums.v0[l];
+      const double a1 = kTs4 * penalty_sums.a1[l], a2 = kTs4 * penalty_sums.a2[l];
+      for (int c = 0; c <= r; ++c) m[r][c] += v0 + a2 + static_cast<double>(l - free_index[c]) * a1;
     }
     if (n_free > 0 && !cholesky_solve(m, n_free, step)) return false;
     direction.setZero();
@@ -247,28 +331,11 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, c
   if (!(slope0 < 0.0)) return false;
   double curvature_v = 2.0 * gen::kInputWeight * direction.squaredNorm();  // d'Hd of V alone
   for (int i = 0; i < kStateRows; ++i) curvature_v += 2.0 * p.row_weight(i) * sd(i) * sd(i);
-  auto slope = [&](double t) {
-    // phi'(t) = d'grad V(U) + t d'Hd + sum_i rho_i (excess_i(t) - excess_i(0)) sd_i + slope of
-    // the penalty at 0 (already inside slope0).
-    double v = slope0 + t * curvature_v;
-    for (int i = 0; i < kStateRows; ++i) {
-      if (sd(i) == 0.0) continue;
-      const double rho = rho_rows(i);
-      const double z = pt.rows(i) + y(i) / rho + t * sd(i);
-      const double excess = z - clamp(z, -p.row_limit(i), p.row_limit(i));
-      v += rho * (excess - pt.excess(i)) * sd(i);
-    }
-    return v;
-  };
-  double lo = 0.0, hi = t_max;
-  if (slope(hi) > 0.0) {
-    for (int it = 0; it < 60 && hi - lo > 1e-15 * t_max; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      (slope(mid) > 0.0 ? hi : lo) = mid;
-    }
-  } else {
-    lo = hi;
-  }
+  // phi'(t) = slope0 + t d'Hd + sum_i rho_i (excess_i(t) - excess_i(0)) sd_i is piecewise linear
+  // and non-decreasing; its pieces end where a row's z_i(t) = z_i + t sd_i meets -m_i or m_i (at
+  // most two breakpoints per row). The exact zero is found by walking the sorted breakpoints and
+  // solving the linear piece that changes sign (instead of a bisection of up to 60 evaluations).
+  double lo = exact_ray_minimiser(p, rho_rows, y, pt, sd, slope0, curvature_v, t_max);
   if (!(lo > 0.0)) return false;
   evaluate(p, rho_rows, y, project_box(pt.u + lo * direction, a), trial);
   // A step without strict decrease is a stall: hand over to the multiplier update and the polish.
@@ -347,17 +414,36 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
       for (int k = 0; k < c; ++k) t -= r_factor[k][c] * v[k];
       v[c] = t / r_factor[c][c];
     }
-    // Q' H_FF Q: Q' applied to every column, then to every row (H_FF is symmetric).
+    // Q' H_FF Q, one reflector P = I - 2 v v' at a time as the symmetric rank-2 update
+    // P M P = M - h w' - w h',  p = M h,  w = 2 p - 2 (h'p) h  (h: reflector j),
+    // on the lower triangle (rows >= j change, h is zero above j), mirrored at the end.
     double qhq[kN][kN];
     for (int r = 0; r < n_free; ++r)
-      for (int c = 0; c < n_free; ++c) qhq[r][c] = h_ff[r][c];
-    double column[kN];
-    for (int c = 0; c < n_free; ++c) {
-      for (int r = 0; r < n_free; ++r) column[r] = qhq[r][c];
-      apply_reflectors_transposed(reflector, n_free, n_rows, column);
-      for (int r = 0; r < n_free; ++r) qhq[r][c] = column[r];
+      for (int c = 0; c <= r; ++c) qhq[r][c] = h_ff[r][c];
+    for (int j = 0; j < n_rows; ++j) {
+      const double* h = reflector[j];
+      // p = M h from the lower triangle, row by row (contiguous): row r >= j gives its part of
+      // p_r (columns j..r) and M[r][c] h_r to p_c for c < r.
+      double w[kN];
+      for (int r = 0; r < n_free; ++r) w[r] = 0.0;
+      for (int r = j; r < n_free; ++r) {
+        const double hr = h[r];
+        double dot = qhq[r][r] * hr;
+        for (int c = j; c < r; ++c) dot += qhq[r][c] * h[c];
+        for (int c = 0; c < r; ++c) w[c] += qhq[r][c] * hr;
+        w[r] += dot;
+      }
+      double vp = 0.0;
+      for (int r = j; r < n_free; ++r) vp += h[r] * w[r];
+      for (int r = 0; r < n_free; ++r) w[r] = 2.0 * w[r] - (r >= j ? 2.0 * vp * h[r] : 0.0);
+      for (int r = j; r < n_free; ++r) {
+        const double vr = h[r], wr = w[r];
+        for (int c = 0; c < j; ++c) qhq[r][c] -= vr * w[c];
+        for (int c = j; c <= r; ++c) qhq[r][c] -= vr * w[c] + wr * h[c];
+      }
     }
-    for (int r = 0; r < n_free; ++r) apply_reflectors_transposed(reflector, n_free, n_rows, qhq[r]);
+    for (int r = 0; r < n_free; ++r)
+      for (int c = r + 1; c < n_free; ++c) qhq[r][c] = qhq[c][r];
     double q_rhs[kN];
     for (int r = 0; r < n_free; ++r) q_rhs[r] = rhs[r];
     apply_reflectors_transposed(reflector, n_free, n_rows, q_rhs);

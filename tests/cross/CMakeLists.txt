@@ -23,7 +23,7 @@ set_tests_properties(cortex_m7_symbol_check_detects_heap PROPERTIES LABELS "cros
 # instructions (arm-none-eabi-g++ 12, Release -O3, toolchains/cortex-m7.cmake): MPC step, GP cycle.
 add_test(NAME cortex_m7_kernel_timing_qemu
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_timing_qemu.sh $<TARGET_FILE:firmware_timing_image>
-          49210000 4930000)
+          25670000 4930000)
 set_tests_properties(cortex_m7_kernel_timing_qemu PROPERTIES LABELS "cross;timing" TIMEOUT 900)
 add_test(NAME cortex_m7_timing_image_symbols
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_image_symbols.sh
