@@ -11,4 +11,6 @@ if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING AND CMAKE_BUILD_TYPE MATCHES "^(
     BUDGET 21130000 ARGS mpc)
   needle_add_instruction_budget(kernel_timing_gp_instructions DRIVER kernel_timing_driver
     BUDGET 4040000 ARGS gp)
+  needle_add_instruction_budget(kernel_timing_controller_instructions DRIVER kernel_timing_driver
+    BUDGET 5114000 ARGS controller)
 endif()

@@ -45,10 +45,12 @@ extern "C" int image_main() {
   needle::semihosting::write("\n");
   if (!(per_tick > 0.0)) return 1;
 
-  needle::m7::InstructionMeter mpc_meter, gp_meter;
+  needle::m7::InstructionMeter mpc_meter, gp_meter, controller_meter;
   const needle::timing::KernelTimingResult mpc = needle::timing::run_mpc_timing(mpc_meter);
   report("mpc_step", mpc, mpc_meter, per_tick);
   const needle::timing::KernelTimingResult gp = needle::timing::run_gp_timing(gp_meter);
   report("gp_cycle", gp, gp_meter, per_tick);
-  return mpc.failures == 0 && gp.failures == 0 ? 0 : 1;
+  const needle::timing::KernelTimingResult controller = needle::timing::run_controller_timing(controller_meter);
+  report("controller_step", controller, controller_meter, per_tick);
+  return mpc.failures == 0 && gp.failures == 0 && controller.failures == 0 ? 0 : 1;
 }

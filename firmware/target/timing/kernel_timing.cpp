@@ -1,11 +1,15 @@
 #include "firmware/target/timing/kernel_timing.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 
+#include "firmware/control/controller.hpp"
 #include "firmware/gp/motion_predictor.hpp"
+#include "firmware/gp/pose_coordinates.hpp"
 #include "firmware/mpc/generated/mpc_constants.hpp"
 #include "firmware/mpc/tracking_mpc.hpp"
+#include "firmware/robot/kinematics.hpp"
 
 namespace needle::timing {
 namespace {
@@ -98,6 +102,115 @@ KernelTimingResult run_gp_timing(RegionMeter& meter) {
       if (!g_prediction.mean.allFinite() || !std::isfinite(g_prediction.latent_variance(0, kHorizonSteps)))
         ++result.failures;
     }
+  }
+  return result;
+}
+
+}  // namespace needle::timing
+
+namespace needle::timing {
+namespace {
+
+constexpr int kControllerWarmUpCycles = 2400;  // 12 s: 200 bins of 50 ms, then the blend-in
+constexpr int kControllerMeasuredCycles = 800;
+constexpr std::size_t kHoldPathSamples = 64;
+
+control::Controller g_controller;
+std::array<clik::PathSample, kHoldPathSamples> g_hold_path;
+
+// The plant follows the commanded accelerations exactly (the MPC's own model); the tracker sees
+// the goal pose plus a breathing displacement.
+class HoldIo final : public control::ControllerIo {
+ public:
+  HoldIo(const robot::JointVector& q0_rad, const gp::TrackedPose& goal) : q_rad_(q0_rad), goal_(goal) {}
+
+  void advance(double now_s, const robot::JointVector& qdd_rad_s2) {
+    q_rad_ += kTs_s * qd_rad_s_ + 0.5 * kTs_s * kTs_s * qdd_rad_s2;
+    qd_rad_s_ += kTs_s * qdd_rad_s2;
+    now_s_ = now_s;
+  }
+  bool read_joints(control::JointMeasurements& out) override {
+    out.q_rad = q_rad_;
+    out.qd_rad_s = qd_rad_s_;
+    out.torque_Nm.setZero();
+    out.complete = true;
+    out.drives_enabled = true;
+    return true;
+  }
+  bool next_tracker_sample(control::TrackerMeasurement& out) override {
+    if (next_sample_s_ > now_s_) return false;
+    const double phase = 2.0 * kPi * next_sample_s_ / kBreathPeriod_s;
+    const Eigen::Vector3d breathing_mm(1.0 * std::sin(phase + 0.5), 0.5 * std::sin(phase), 3.0 * std::sin(phase));
+    const Eigen::Vector3d noise_mm(uniform_noise(noise_), uniform_noise(noise_), uniform_noise(noise_));
+    out.t_s = next_sample_s_;
+    out.position_m = (goal_.position_mm + breathing_mm + 0.2 * noise_mm) * 1e-3;
+    out.rotation = gp::rotation_from_abc_deg(goal_.abc_deg);
+    out.valid = true;
+    next_sample_s_ += kTrackerPeriod_s;
+    return true;
+  }
+  control::BusHealth health() override { return control::BusHealth{}; }
+  void write(const control::TorqueCommand& command) override { enabled_ = command.enable; }
+  bool enabled() const { return enabled_; }
+
+ private:
+  robot::JointVector q_rad_;
+  robot::JointVector qd_rad_s_ = robot::JointVector::Zero();
+  gp::TrackedPose goal_;
+  double now_s_ = 0.0, next_sample_s_ = 0.0;
+  std::uint32_t noise_ = 777u;
+  bool enabled_ = false;
+};
+
+}  // namespace
+
+KernelTimingResult run_controller_timing(RegionMeter& meter) {
+  KernelTimingResult result;
+  robot::JointVector q0_rad;
+  q0_rad << 0.0, 0.6, 0.0, -1.3, 0.0, 1.2, 0.0;  // needle down in front of the robot, no singularity
+  const robot::Pose flange_to_tool{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 0.15)};
+  const robot::Pose tip = robot::tool_pose(q0_rad, flange_to_tool);
+  // The planned path holds the tip on the goal: approach, insertion and dwell all at q0.
+  for (clik::PathSample& s : g_hold_path) {
+    s.q_rad = q0_rad;
+    s.qd_rad_s.setZero();
+    s.qdd_rad_s2.setZero();
+    s.tool_position_m = tip.position_m;
+    s.tool_rotation = tip.rotation;
+    s.tool_velocity_m_s.setZero();
+    s.tool_angular_velocity_rad_s.setZero();
+  }
+  control::ControllerConfig config;
+  config.path = g_hold_path.data();
+  config.path_samples = g_hold_path.size();
+  config.insertion_start_index = 8;
+  config.insertion_end_index = 40;
+  config.clik.goal_position_m = tip.position_m;
+  config.clik.flange_to_tool = flange_to_tool;
+  for (int i = 0; i < kGpOutputs; ++i) {
+    const bool position = i < 3;
+    config.predictor.axes[static_cast<std::size_t>(i)] = gp::QuasiPeriodicHyperparameters{
+        position ? 10.0 : 0.05, 7.5, 2.0, kBreathPeriod_s, position ? 0.01 : 1e-4};
+  }
+  config.predictor.goal.position_mm = tip.position_m * 1e3;
+  config.predictor.goal.abc_deg = gp::abc_deg_from_rotation(tip.rotation);
+  config.tracker_latency_s = 0.0;
+  if (g_controller.configure(config) != control::ConfigError::kNone) {
+    result.failures = 1;
+    return result;
+  }
+  HoldIo io(q0_rad, config.predictor.goal);
+  for (int cycle = 0; cycle < kControllerWarmUpCycles + kControllerMeasuredCycles; ++cycle) {
+    const double now_s = cycle * kTs_s;
+    io.advance(now_s, g_controller.telemetry().qdd_command_rad_s2);
+    const bool measured = cycle >= kControllerWarmUpCycles;
+    if (measured) meter.begin();
+    g_controller.step(now_s, io);
+    if (!measured) continue;
+    meter.end();
+    ++result.regions;
+    const control::Telemetry& tel = g_controller.telemetry();
+    if (!io.enabled() || !tel.follow_prediction || tel.mpc_status != mpc::SolveStatus::kConverged) ++result.failures;
   }
   return result;
 }

@@ -11,6 +11,10 @@
 //  - GP: the motion predictor (six axes, 200 bins of 50 ms) fed a 60 Hz breathing pose; once the
 //    window is full, 400 control cycles of 5 ms, each one region: the sample update when a sample
 //    is due (one cycle in three or four), then the horizon prediction with the 150 ms variance.
+//  - Controller: the whole Controller::step() (read, GP, CLIK over the horizon, MPC, linearisation,
+//    supervisor) holding a needle pose while the target breathes (60 Hz tracker samples, 0.1 mm
+//    noise), the plant following the commanded accelerations exactly. After 12 s (the GP window
+//    full, the motion followed) 800 cycles are measured, each one region.
 namespace needle::timing {
 
 class RegionMeter {
@@ -24,10 +28,11 @@ class RegionMeter {
 
 struct KernelTimingResult {
   int regions = 0;
-  int failures = 0;  // MPC steps not converged / GP samples not accepted or predictions not finite
+  int failures = 0;  // MPC steps capped / GP samples rejected / controller cycles not following the motion
 };
 
 KernelTimingResult run_mpc_timing(RegionMeter& meter);
 KernelTimingResult run_gp_timing(RegionMeter& meter);
+KernelTimingResult run_controller_timing(RegionMeter& meter);
 
 }  // namespace needle::timing
