@@ -42,22 +42,29 @@ struct TorqueCommand {
   bool enable = false;  // false: drives disabled (brakes engage), torque ignored
 };
 
+// Interfaces without a public virtual destructor: nothing is ever deleted through them, and a
+// virtual one makes every implementation emit a deleting destructor that references operator
+// delete (and with it malloc/free on the bare-metal target, which the image symbol check rejects).
 class ControllerIo {
  public:
-  virtual ~ControllerIo() = default;
   // This cycle's joint states. False if nothing usable arrived (the controller then holds).
   virtual bool read_joints(JointMeasurements& out) = 0;
   // Takes the oldest tracker sample that arrived since the last call; false when none is left.
   virtual bool next_tracker_sample(TrackerMeasurement& out) = 0;
   virtual BusHealth health() = 0;
   virtual void write(const TorqueCommand& command) = 0;
+
+ protected:
+  ~ControllerIo() = default;
 };
 
 // Monotonic time source for the per-stage timing (host: steady clock; target: cycle counter).
 class StageClock {
  public:
-  virtual ~StageClock() = default;
   virtual std::int64_t now_ns() = 0;
+
+ protected:
+  ~StageClock() = default;
 };
 
 }  // namespace needle::control

@@ -1,13 +1,14 @@
 #pragma once
-// The firmware's two heavy kernels run on a fixed, self-contained workload, so that their cost can
-// be counted the same way on every target: on the host under callgrind
-// (tests/timing/kernel_timing_driver.cpp) and on the Cortex-M7 under QEMU's instruction counter
-// (firmware/target/cortex_m7/timing_main.cpp). Each measured region is framed by the caller's
-// RegionMeter; nothing here does I/O.
+// The firmware's two heavy kernels and its whole control step run on a fixed, self-contained
+// workload, so that their cost can be counted the same way on every target: on the host under
+// callgrind (tests/timing/kernel_timing_driver.cpp) and on the Cortex-M7 under QEMU's instruction
+// counter (firmware/target/cortex_m7/timing_main.cpp). Each measured region is framed by the
+// caller's RegionMeter; nothing here does I/O.
 //  - MPC: the 7 joints from rest, double-integrator plant, 400 control steps: first towards a
-//    reference 1 rad ahead (input bounds and velocity rows active), then towards a reference
-//    0.1 rad beyond each joint's position limit (braking onto the limit: position rows active,
-//    the costliest solves of the oracle's scenarios). One region per TrackingMpc::step().
+//    reference 1 rad ahead (input bounds active, then every velocity row while the joints cruise
+//    at their limits), then towards a reference 0.1 rad beyond each joint's position limit (from
+//    full speed the horizon sees the limit too late: softened QPs, the solver's costliest solves).
+//    One region per TrackingMpc::step().
 //  - GP: the motion predictor (six axes, 200 bins of 50 ms) fed a 60 Hz breathing pose; once the
 //    window is full, 400 control cycles of 5 ms, each one region: the sample update when a sample
 //    is due (one cycle in three or four), then the horizon prediction with the 150 ms variance.
