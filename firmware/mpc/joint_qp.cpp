@@ -414,61 +414,121 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
       for (int k = 0; k < c; ++k) t -= r_factor[k][c] * v[k];
       v[c] = t / r_factor[c][c];
     }
-    // Q' H_FF Q, one reflector P = I - 2 v v' at a time as the symmetric rank-2 update
-    // P M P = M - h w' - w h',  p = M h,  w = 2 p - 2 (h'p) h  (h: reflector j),
-    // on the lower triangle (rows >= j change, h is zero above j), mirrored at the end.
-    double qhq[kN][kN];
-    for (int r = 0; r < n_free; ++r)
-      for (int c = 0; c <= r; ++c) qhq[r][c] = h_ff[r][c];
-    for (int j = 0; j < n_rows; ++j) {
-      const double* h = reflector[j];
-      // p = M h from the lower triangle, row by row (contiguous): row r >= j gives its part of
-      // p_r (columns j..r) and M[r][c] h_r to p_c for c < r.
-      double w[kN];
-      for (int r = 0; r < n_free; ++r) w[r] = 0.0;
-      for (int r = j; r < n_free; ++r) {
-        const double hr = h[r];
-        double dot = qhq[r][r] * hr;
-        for (int c = j; c < r; ++c) dot += qhq[r][c] * h[c];
-        for (int c = 0; c < r; ++c) w[c] += qhq[r][c] * hr;
-        w[r] += dot;
-      }
-      double vp = 0.0;
-      for (int r = j; r < n_free; ++r) vp += h[r] * w[r];
-      for (int r = 0; r < n_free; ++r) w[r] = 2.0 * w[r] - (r >= j ? 2.0 * vp * h[r] : 0.0);
-      for (int r = j; r < n_free; ++r) {
-        const double vr = h[r], wr = w[r];
-        for (int c = 0; c < j; ++c) qhq[r][c] -= vr * w[c];
-        for (int c = j; c <= r; ++c) qhq[r][c] -= vr * w[c] + wr * h[c];
-      }
-    }
-    for (int r = 0; r < n_free; ++r)
-      for (int c = r + 1; c < n_free; ++c) qhq[r][c] = qhq[c][r];
-    double q_rhs[kN];
-    for (int r = 0; r < n_free; ++r) q_rhs[r] = rhs[r];
-    apply_reflectors_transposed(reflector, n_free, n_rows, q_rhs);
     const int n_null = n_free - n_rows;
-    if (n_null > 0) {
-      double (&reduced)[kN][kN] = qr;  // A is no longer needed: reuse its storage (stack on the M7)
-      double y2[kN];
-      for (int r = 0; r < n_null; ++r) {
-        for (int c = 0; c <= r; ++c) reduced[r][c] = qhq[n_rows + r][n_rows + c];
-        double t = q_rhs[n_rows + r];
-        for (int c = 0; c < n_rows; ++c) t -= qhq[n_rows + r][c] * v[c];
-        y2[r] = t;
+    if (n_null < n_rows) {
+      // Few free directions (e.g. cruising on the velocity limits): only the null-space basis
+      // Z = Q[:, m:] is formed, O(n^2 (n - m)), instead of all of Q'H_FF Q, O(m n^2). Same system:
+      //   Z'H_FF Z y2 = Z'(r - H_FF u_Y),  u_Y = Q (y1, 0);  R lambda = Q1'(r - H_FF u_F).
+      // Storage: rows 0..n_null-1 of work[] hold Z' (one basis vector per row), rows
+      // n_null..2 n_null-1 hold (H_FF Z)' (2 n_null < n_free <= N).
+      double work[kN][kN];
+      for (int b = 0; b < n_null; ++b) {
+        double* z = work[b];
+        for (int r = 0; r < n_free; ++r) z[r] = 0.0;
+        z[n_rows + b] = 1.0;
+        apply_reflectors(reflector, n_free, n_rows, z);
+        double* hz = work[n_null + b];
+        for (int r = 0; r < n_free; ++r) {
+          double t = 0.0;
+          for (int c = 0; c < n_free; ++c) t += h_ff[r][c] * z[c];
+          hz[r] = t;
+        }
       }
-      if (!cholesky_solve(reduced, n_null, y2)) return PolishOutcome::kRejected;
-      for (int r = 0; r < n_null; ++r) v[n_rows + r] = y2[r];
+      double residual[kN];  // r - H_FF u_Y
+      double u_y[kN];
+      for (int r = 0; r < n_free; ++r) u_y[r] = r < n_rows ? v[r] : 0.0;
+      apply_reflectors(reflector, n_free, n_rows, u_y);
+      for (int r = 0; r < n_free; ++r) {
+        double t = rhs[r];
+        for (int c = 0; c < n_free; ++c) t -= h_ff[r][c] * u_y[c];
+        residual[r] = t;
+      }
+      if (n_null > 0) {
+        double (&reduced)[kN][kN] = qr;  // A is no longer needed: reuse its storage (stack on the M7)
+        double y2[kN];
+        for (int b = 0; b < n_null; ++b) {
+          for (int c = 0; c <= b; ++c) {
+            double t = 0.0;
+            for (int r = 0; r < n_free; ++r) t += work[b][r] * work[n_null + c][r];
+            reduced[b][c] = t;
+          }
+          double t = 0.0;
+          for (int r = 0; r < n_free; ++r) t += work[b][r] * residual[r];
+          y2[b] = t;
+        }
+        if (!cholesky_solve(reduced, n_null, y2)) return PolishOutcome::kRejected;
+        for (int b = 0; b < n_null; ++b) v[n_rows + b] = y2[b];
+      }
+      for (int r = 0; r < n_free; ++r) u_free[r] = v[r];
+      apply_reflectors(reflector, n_free, n_rows, u_free);
+      double q_residual[kN];  // Q'(r - H_FF u_F)
+      for (int r = 0; r < n_free; ++r) {
+        double t = rhs[r];
+        for (int c = 0; c < n_free; ++c) t -= h_ff[r][c] * u_free[c];
+        q_residual[r] = t;
+      }
+      apply_reflectors_transposed(reflector, n_free, n_rows, q_residual);
+      for (int c = n_rows - 1; c >= 0; --c) {
+        double t = q_residual[c];
+        for (int k = c + 1; k < n_rows; ++k) t -= r_factor[c][k] * lambda[k];
+        lambda[c] = t / r_factor[c][c];
+      }
+    } else {
+      // Q' H_FF Q, one reflector P = I - 2 v v' at a time as the symmetric rank-2 update
+      // P M P = M - h w' - w h',  p = M h,  w = 2 p - 2 (h'p) h  (h: reflector j),
+      // on the lower triangle (rows >= j change, h is zero above j), mirrored at the end.
+      double qhq[kN][kN];
+      for (int r = 0; r < n_free; ++r)
+        for (int c = 0; c <= r; ++c) qhq[r][c] = h_ff[r][c];
+      for (int j = 0; j < n_rows; ++j) {
+        const double* h = reflector[j];
+        // p = M h from the lower triangle, row by row (contiguous): row r >= j gives its part of
+        // p_r (columns j..r) and M[r][c] h_r to p_c for c < r.
+        double w[kN];
+        for (int r = 0; r < n_free; ++r) w[r] = 0.0;
+        for (int r = j; r < n_free; ++r) {
+          const double hr = h[r];
+          double dot = qhq[r][r] * hr;
+          for (int c = j; c < r; ++c) dot += qhq[r][c] * h[c];
+          for (int c = 0; c < r; ++c) w[c] += qhq[r][c] * hr;
+          w[r] += dot;
+        }
+        double vp = 0.0;
+        for (int r = j; r < n_free; ++r) vp += h[r] * w[r];
+        for (int r = 0; r < n_free; ++r) w[r] = 2.0 * w[r] - (r >= j ? 2.0 * vp * h[r] : 0.0);
+        for (int r = j; r < n_free; ++r) {
+          const double vr = h[r], wr = w[r];
+          for (int c = 0; c < j; ++c) qhq[r][c] -= vr * w[c];
+          for (int c = j; c <= r; ++c) qhq[r][c] -= vr * w[c] + wr * h[c];
+        }
+      }
+      for (int r = 0; r < n_free; ++r)
+        for (int c = r + 1; c < n_free; ++c) qhq[r][c] = qhq[c][r];
+      double q_rhs[kN];
+      for (int r = 0; r < n_free; ++r) q_rhs[r] = rhs[r];
+      apply_reflectors_transposed(reflector, n_free, n_rows, q_rhs);
+      if (n_null > 0) {
+        double (&reduced)[kN][kN] = qr;  // A is no longer needed: reuse its storage (stack on the M7)
+        double y2[kN];
+        for (int r = 0; r < n_null; ++r) {
+          for (int c = 0; c <= r; ++c) reduced[r][c] = qhq[n_rows + r][n_rows + c];
+          double t = q_rhs[n_rows + r];
+          for (int c = 0; c < n_rows; ++c) t -= qhq[n_rows + r][c] * v[c];
+          y2[r] = t;
+        }
+        if (!cholesky_solve(reduced, n_null, y2)) return PolishOutcome::kRejected;
+        for (int r = 0; r < n_null; ++r) v[n_rows + r] = y2[r];
+      }
+      // R lambda = Q1'(r - H_FF u_F) = (Q'r)_1 - (Q'H_FF Q v)_1.
+      for (int c = n_rows - 1; c >= 0; --c) {
+        double t = q_rhs[c];
+        for (int k = 0; k < n_free; ++k) t -= qhq[c][k] * v[k];
+        for (int k = c + 1; k < n_rows; ++k) t -= r_factor[c][k] * lambda[k];
+        lambda[c] = t / r_factor[c][c];
+      }
+      for (int r = 0; r < n_free; ++r) u_free[r] = v[r];
+      apply_reflectors(reflector, n_free, n_rows, u_free);
     }
-    // R lambda = Q1'(r - H_FF u_F) = (Q'r)_1 - (Q'H_FF Q v)_1.
-    for (int c = n_rows - 1; c >= 0; --c) {
-      double t = q_rhs[c];
-      for (int k = 0; k < n_free; ++k) t -= qhq[c][k] * v[k];
-      for (int k = c + 1; k < n_rows; ++k) t -= r_factor[c][k] * lambda[k];
-      lambda[c] = t / r_factor[c][c];
-    }
-    for (int r = 0; r < n_free; ++r) u_free[r] = v[r];
-    apply_reflectors(reflector, n_free, n_rows, u_free);
   }
   // A free input outside the box: the active set misses a bound. Report the first bound met on
   // the segment from pt.u (inside the box) to this solution, as a primal active-set step would.

@@ -24,7 +24,7 @@ set_tests_properties(cortex_m7_symbol_check_detects_heap PROPERTIES LABELS "cros
 # whole controller step.
 add_test(NAME cortex_m7_kernel_timing_qemu
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_timing_qemu.sh $<TARGET_FILE:firmware_timing_image>
-          25670000 4930000 5944000)
+          22834000 4930000 5944000)
 set_tests_properties(cortex_m7_kernel_timing_qemu PROPERTIES LABELS "cross;timing" TIMEOUT 900)
 add_test(NAME cortex_m7_timing_image_symbols
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_image_symbols.sh

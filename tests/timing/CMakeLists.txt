@@ -8,7 +8,7 @@ if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING AND CMAKE_BUILD_TYPE MATCHES "^(
   target_include_directories(kernel_timing_driver PRIVATE ${PROJECT_SOURCE_DIR})
   # Budgets = measured worst region + 15 % (Release, GCC 12, x86-64), see firmware/target/timing.
   needle_add_instruction_budget(kernel_timing_mpc_instructions DRIVER kernel_timing_driver
-    BUDGET 21130000 ARGS mpc)
+    BUDGET 19096000 ARGS mpc)
   needle_add_instruction_budget(kernel_timing_gp_instructions DRIVER kernel_timing_driver
     BUDGET 4040000 ARGS gp)
   needle_add_instruction_budget(kernel_timing_controller_instructions DRIVER kernel_timing_driver
