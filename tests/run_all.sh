@@ -10,11 +10,27 @@
 #   cortex-m7    : bare-metal image: no heap/exception symbols, self-test under qemu-system-arm
 # host-debug (same suite at -O0 with Eigen's runtime malloc assertions live) is a developer
 # preset: `tests/run_all.sh host-debug`; CI leaves it out to stay well inside its time limit.
+# Every stage (dependencies, and configure / build / test of each preset) prints its wall time,
+# and a table of them closes the run, so the slow stage of a CI run is visible in its log.
 # usage: tests/run_all.sh [preset ...]     (default: all of the above)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-bash toolchains/install-deps.sh
+stage_times=()
+# timed <label> <command...>: runs the command, records and prints its wall time.
+timed() {
+  local label=$1
+  shift
+  local start
+  start=$(date +%s)
+  "$@"
+  local took=$(($(date +%s) - start))
+  stage_times+=("$(printf '%-26s %5d s' "$label" "$took")")
+  echo "=== $label: $took s"
+}
+
+run_start=$(date +%s)
+timed "install-deps" bash toolchains/install-deps.sh
 
 presets=("$@")
 if ((${#presets[@]} == 0)); then
@@ -22,16 +38,14 @@ if ((${#presets[@]} == 0)); then
 fi
 
 jobs=$(nproc)
-summary=()
 for preset in "${presets[@]}"; do
-  start=$(date +%s)
-  echo "=== $preset: configure and build"
-  cmake --preset "$preset" > /dev/null
-  cmake --build --preset "$preset" -j "$jobs"
+  echo "=== $preset: configure"
+  timed "$preset configure" cmake --preset "$preset" > /dev/null
+  echo "=== $preset: build"
+  timed "$preset build" cmake --build --preset "$preset" -j "$jobs"
   echo "=== $preset: test"
-  ctest --preset "$preset"
-  summary+=("$preset: passed in $(( $(date +%s) - start )) s")
+  timed "$preset test" ctest --preset "$preset"
 done
 
-echo "=== all tests passed"
-printf '  %s\n' "${summary[@]}"
+echo "=== all tests passed in $(($(date +%s) - run_start)) s"
+printf '  %s\n' "${stage_times[@]}"
