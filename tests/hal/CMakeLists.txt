@@ -17,9 +17,24 @@ if(NOT CMAKE_CROSSCOMPILING)
   function(needle_add_vcan_test name)
     cmake_parse_arguments(ARG "" "TIMEOUT" "COMMAND;LABELS" ${ARGN})
     add_test(NAME ${name} COMMAND bash ${NEEDLE_WITH_VCAN0} ${ARG_COMMAND})
+    # 77: NEEDLE_VCAN_MODE forced a path this machine does not have (with_vcan0.sh says why).
     set_tests_properties(${name} PROPERTIES LABELS "vcan;${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
-      RESOURCE_LOCK vcan0)
+      RESOURCE_LOCK vcan0 SKIP_RETURN_CODE 77)
   endfunction()
+
+  # One short test per way of getting vcan0 (native, Debian's UML, a UML built for this CPU):
+  # can-utils round trip inside that path; a path this machine lacks is a skip with its reason.
+  # uml-built skips unless a kernel is cached or NEEDLE_VCAN_MODE=uml-built (a build is ~7 CPU-min).
+  foreach(path native uml uml-built)
+    add_test(NAME test_vcan_path_${path}
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vcan/vcan_path_check.sh ${path} ${NEEDLE_WITH_VCAN0})
+    set_tests_properties(test_vcan_path_${path} PROPERTIES LABELS "vcan" TIMEOUT 2400
+      RESOURCE_LOCK vcan0 SKIP_RETURN_CODE 77)
+  endforeach()
+
+  # The lossless bus capture the vcan tests record with (candump drops frames inside UML).
+  add_executable(vcan_capture vcan/vcan_capture.cpp ${PROJECT_SOURCE_DIR}/sim_host/sim/candump_log.cpp)
+  target_link_libraries(vcan_capture PRIVATE needle_hal needle_warnings)
 
   add_executable(test_hal_socketcan_vcan test_hal_socketcan_vcan.cpp)
   target_link_libraries(test_hal_socketcan_vcan PRIVATE needle_hal GTest::gtest_main needle_warnings)
@@ -30,8 +45,8 @@ if(NOT CMAKE_CROSSCOMPILING)
     add_executable(test_hal_vcan_lockstep test_hal_vcan_lockstep.cpp)
     target_link_libraries(test_hal_vcan_lockstep PRIVATE needle_hal needle_test_dbc GTest::gtest_main needle_warnings)
     target_compile_definitions(test_hal_vcan_lockstep PRIVATE NEEDLE_DBC_PATH="${NEEDLE_DBC_FILE}"
-      NEEDLE_SIM_NODES="$<TARGET_FILE:needle_sim_nodes_main>")
-    add_dependencies(test_hal_vcan_lockstep needle_sim_nodes_main)
+      NEEDLE_SIM_NODES="$<TARGET_FILE:needle_sim_nodes_main>" NEEDLE_VCAN_CAPTURE="$<TARGET_FILE:vcan_capture>")
+    add_dependencies(test_hal_vcan_lockstep needle_sim_nodes_main vcan_capture)
     needle_add_vcan_test(test_hal_vcan_lockstep COMMAND $<TARGET_FILE:test_hal_vcan_lockstep>
       LABELS "integration" TIMEOUT 900)
     # An independent client: Debian's python3-can (/usr/bin/python3) drives joint A1.

@@ -1,8 +1,10 @@
 // Lockstep integration on a real vcan0 (through with_vcan0.sh: native or User-Mode Linux):
-// the simulated nodes run as their own process (needle_sim_nodes), candump records the bus,
+// the simulated nodes run as their own process (needle_sim_nodes), vcan_capture records the bus
+// (tests/hal/vcan/vcan_capture.cpp: lossless, or it says how many frames its socket dropped),
 // the RobotInterface does the full start-up and 2000 SYNC cycles (10 s simulated). Then: zero
-// lost, rejected or unexpected frames on either side; every frame of the capture is decoded by
-// the DBC and agrees with the codec; the exact bus load of the capture is reported.
+// lost, rejected or unexpected frames on either side, zero frames dropped by the capture; every
+// frame of the capture is decoded by the DBC and agrees with the codec; the exact bus load of the
+// capture is reported.
 #include <gtest/gtest.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -35,10 +37,11 @@ using can::cia402::DriveState;
 
 struct Child {
   pid_t pid = -1;
-  static Child spawn(const std::vector<std::string>& argv, const std::string& stdout_path) {
+  static Child spawn(const std::vector<std::string>& argv, const std::string& stdout_path, bool stderr_too = false) {
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_addopen(&actions, 1, stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (stderr_too) posix_spawn_file_actions_adddup2(&actions, 1, 2);
     std::vector<char*> args;
     for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
     args.push_back(nullptr);
@@ -57,16 +60,13 @@ struct Child {
   }
 };
 
-void wait_until_file_settles(const std::string& path, double max_s) {
-  long last = -1;
-  int stable = 0;
-  for (double waited = 0; waited < max_s && stable < 5; waited += 0.2) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    std::ifstream f(path, std::ios::ate | std::ios::binary);
-    const long size = f ? static_cast<long>(f.tellg()) : -1;
-    stable = size == last ? stable + 1 : 0;
-    last = size;
+// vcan_capture creates its output file once its socket is bound.
+bool wait_for_file(const std::string& path, double max_s) {
+  for (double waited = 0; waited < max_s; waited += 0.05) {
+    if (access(path.c_str(), F_OK) == 0) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
+  return false;
 }
 
 std::string read_file(const std::string& path) {
@@ -77,7 +77,7 @@ std::string read_file(const std::string& path) {
 }
 
 // The capture goes to a RAM file system: inside User-Mode Linux the host file system (hostfs)
-// is too slow for candump to keep pace with a lockstep run.
+// is slow.
 std::string temp_path(const char* name) {
   const char* dir = std::getenv("NEEDLE_VCAN_ARTIFACTS");
   const std::string base = dir ? dir : (access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp");
@@ -87,10 +87,12 @@ std::string temp_path(const char* name) {
 TEST(HalVcanLockstep, TwoThousandCyclesCleanAndEveryFrameDecodedByTheDbc) {
   const std::string capture = temp_path("candump.log");
   const std::string nodes_out = temp_path("nodes.txt");
-  // -r: an 8 MiB socket buffer (the whole run, should candump be descheduled for a while);
-  // -d: candump reports any frame its socket dropped (a non-log line: the parse below fails).
-  Child candump = Child::spawn({"candump", "-L", "-d", "-r", "8388608", "vcan0"}, capture);
-  ASSERT_GT(candump.pid, 0) << "candump (can-utils) not found";
+  const std::string capture_report = temp_path("capture.txt");
+  std::remove(capture.c_str());
+  // Its 64 MiB receive buffer holds the whole run, should it be descheduled for a while.
+  Child recorder = Child::spawn({NEEDLE_VCAN_CAPTURE, "vcan0", capture}, capture_report, /*stderr too*/ true);
+  ASSERT_GT(recorder.pid, 0);
+  ASSERT_TRUE(wait_for_file(capture, 30.0)) << "vcan_capture did not start: " << read_file(capture_report);
   Child nodes = Child::spawn({NEEDLE_SIM_NODES, "--interface", "vcan0", "--clock", "lockstep", "--idle-exit-s", "30"},
                              nodes_out);
   ASSERT_GT(nodes.pid, 0);
@@ -124,9 +126,12 @@ TEST(HalVcanLockstep, TwoThousandCyclesCleanAndEveryFrameDecodedByTheDbc) {
   ASSERT_EQ(robot.shut_down(now_s), HardwareReturn::kOk);
   const RobotHealth health = robot.health();
   EXPECT_EQ(nodes.stop(SIGTERM), 0);
-  // candump may lag behind a lockstep run: stop it only once the capture stopped growing.
-  wait_until_file_settles(capture, 120.0);
-  candump.stop(SIGINT);
+  // Every frame is in the recorder's socket queue by now; on SIGINT it reads them all, then exits.
+  const int recorder_exit = recorder.stop(SIGINT);
+  const std::string recorder_report = read_file(capture_report);
+  std::printf("%s", recorder_report.c_str());
+  EXPECT_EQ(recorder_exit, 0) << "the capture is not lossless: " << recorder_report;
+  EXPECT_NE(recorder_report.find(" 0 dropped"), std::string::npos) << recorder_report;
 
   // ---- master side ----
   EXPECT_EQ(health.master.rejects.total(), 0u);
@@ -207,6 +212,7 @@ TEST(HalVcanLockstep, TwoThousandCyclesCleanAndEveryFrameDecodedByTheDbc) {
   if (!HasFailure() && std::getenv("NEEDLE_KEEP_CAPTURE") == nullptr) {
     std::remove(capture.c_str());
     std::remove(nodes_out.c_str());
+    std::remove(capture_report.c_str());
   }
 }
 
