@@ -85,7 +85,8 @@ write_init() {  # write_init INIT MODULE_DIR(empty: CAN built in) CMD...
     echo '#!/bin/bash'
     echo 'export PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin'
     echo 'mount -t proc proc /proc; mount -t sysfs sysfs /sys'
-    echo 'mount -t tmpfs tmpfs /dev/shm 2>/dev/null || true'
+    # /dev is UML's own devtmpfs: a RAM /dev/shm for captures (hostfs is slow).
+    echo 'mkdir -p /dev/shm && mount -t tmpfs tmpfs /dev/shm 2>/dev/null || true'
     echo 'mount -t tmpfs tmpfs /run 2>/dev/null || true'
     if [[ -n $moddir ]]; then
       for m in net/can/can.ko net/can/can-raw.ko drivers/net/can/dev/can-dev.ko drivers/net/can/vcan.ko; do

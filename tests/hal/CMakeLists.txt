@@ -19,8 +19,15 @@ if(NOT CMAKE_CROSSCOMPILING)
     add_test(NAME ${name} COMMAND bash ${NEEDLE_WITH_VCAN0} ${ARG_COMMAND})
     # 77: NEEDLE_VCAN_MODE forced a path this machine does not have (with_vcan0.sh says why).
     set_tests_properties(${name} PROPERTIES LABELS "vcan;${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
-      RESOURCE_LOCK vcan0 SKIP_RETURN_CODE 77)
+      RESOURCE_LOCK vcan0 SKIP_RETURN_CODE 77 FIXTURES_REQUIRED vcan0)
   endfunction()
+
+  # Runs first (fixture vcan0): finds the path that gives vcan0 here and says which. Where Debian's
+  # UML panics (CPUs with AMX) this builds the UML kernel once (~7 CPU-minutes, cached), so the
+  # short timeouts of the tests below never cut a build.
+  add_test(NAME test_vcan_available COMMAND bash ${NEEDLE_WITH_VCAN0} true)
+  set_tests_properties(test_vcan_available PROPERTIES LABELS "vcan" TIMEOUT 3600
+    RESOURCE_LOCK vcan0 SKIP_RETURN_CODE 77 FIXTURES_SETUP vcan0)
 
   # One short test per way of getting vcan0 (native, Debian's UML, a UML built for this CPU):
   # can-utils round trip inside that path; a path this machine lacks is a skip with its reason.
@@ -29,12 +36,15 @@ if(NOT CMAKE_CROSSCOMPILING)
     add_test(NAME test_vcan_path_${path}
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vcan/vcan_path_check.sh ${path} ${NEEDLE_WITH_VCAN0})
     set_tests_properties(test_vcan_path_${path} PROPERTIES LABELS "vcan" TIMEOUT 2400
-      RESOURCE_LOCK vcan0 SKIP_RETURN_CODE 77)
+      RESOURCE_LOCK vcan0 SKIP_RETURN_CODE 77 FIXTURES_REQUIRED vcan0)
   endforeach()
 
   # The lossless bus capture the vcan tests record with (candump drops frames inside UML).
   add_executable(vcan_capture vcan/vcan_capture.cpp ${PROJECT_SOURCE_DIR}/sim_host/sim/candump_log.cpp)
   target_link_libraries(vcan_capture PRIVATE needle_hal needle_warnings)
+  needle_add_vcan_test(test_vcan_capture_counts_drops
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vcan/capture_counts_drops.sh $<TARGET_FILE:vcan_capture>
+    LABELS "integration" TIMEOUT 300)
 
   add_executable(test_hal_socketcan_vcan test_hal_socketcan_vcan.cpp)
   target_link_libraries(test_hal_socketcan_vcan PRIVATE needle_hal GTest::gtest_main needle_warnings)

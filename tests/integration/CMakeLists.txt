@@ -39,7 +39,8 @@ if(NOT CMAKE_CROSSCOMPILING AND TARGET needle_insertion AND NEEDLE_WITH_VCAN0)
   add_test(NAME test_closed_loop_vcan
     COMMAND bash ${NEEDLE_WITH_VCAN0} bash ${CMAKE_CURRENT_SOURCE_DIR}/vcan/closed_loop_vcan.sh
             $<TARGET_FILE:needle_insertion> ${CMAKE_CURRENT_BINARY_DIR}/closed_loop_vcan)
-  set_tests_properties(test_closed_loop_vcan PROPERTIES LABELS "vcan;integration" TIMEOUT 1200 RESOURCE_LOCK vcan0)
+  set_tests_properties(test_closed_loop_vcan PROPERTIES LABELS "vcan;integration" TIMEOUT 1200 RESOURCE_LOCK vcan0
+    SKIP_RETURN_CODE 77 FIXTURES_REQUIRED vcan0)
 endif()
 
 # The runner's real-time mode (clock_nanosleep at Ts, SCHED_FIFO/mlockall or a warning), 3 s.

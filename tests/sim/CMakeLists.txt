@@ -13,8 +13,10 @@ needle_add_gtest(test_sim_simulator_lockstep SOURCES test_sim_simulator_lockstep
 target_compile_definitions(test_sim_simulator_lockstep PRIVATE NEEDLE_DEFAULT_SCENARIO="${NEEDLE_DEFAULT_SCENARIO}")
 
 # lbr_sim on a real vcan0 (natively or inside User-Mode Linux), with can-utils as the master.
-if(NOT CMAKE_CROSSCOMPILING AND TARGET lbr_sim AND NEEDLE_WITH_VCAN0)
+if(NOT CMAKE_CROSSCOMPILING AND TARGET lbr_sim AND TARGET vcan_capture AND NEEDLE_WITH_VCAN0)
   add_test(NAME test_sim_lbr_sim_vcan
-    COMMAND bash ${NEEDLE_WITH_VCAN0} bash ${CMAKE_CURRENT_SOURCE_DIR}/vcan/lbr_sim_vcan_smoke.sh $<TARGET_FILE:lbr_sim>)
-  set_tests_properties(test_sim_lbr_sim_vcan PROPERTIES LABELS "vcan;integration" TIMEOUT 300 RESOURCE_LOCK vcan0)
+    COMMAND bash ${NEEDLE_WITH_VCAN0} bash ${CMAKE_CURRENT_SOURCE_DIR}/vcan/lbr_sim_vcan_smoke.sh $<TARGET_FILE:lbr_sim>
+            $<TARGET_FILE:vcan_capture>)
+  set_tests_properties(test_sim_lbr_sim_vcan PROPERTIES LABELS "vcan;integration" TIMEOUT 300 RESOURCE_LOCK vcan0
+    SKIP_RETURN_CODE 77 FIXTURES_REQUIRED vcan0)
 endif()

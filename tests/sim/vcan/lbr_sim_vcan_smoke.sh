@@ -1,17 +1,30 @@
 #!/usr/bin/env bash
-# lbr_sim_vcan_smoke.sh LBR_SIM: lbr_sim on a real vcan0 (run through with_vcan0.sh), lockstep.
-# can-utils play the master: canplayer sends NMT start + 200 SYNCs (5 ms apart, from a generated
-# candump-format file: one process, as UML is slow to fork) while candump -L records the bus.
+# lbr_sim_vcan_smoke.sh LBR_SIM VCAN_CAPTURE: lbr_sim on a real vcan0 (run through with_vcan0.sh),
+# lockstep. can-utils play the master: canplayer sends NMT start + 200 SYNCs (5 ms apart, from a
+# generated candump-format file: one process, as UML is slow to fork) while vcan_capture
+# (tests/hal/vcan/vcan_capture.cpp) records the bus losslessly, or fails saying what it dropped.
 # Checks: lbr_sim counted 200 SYNCs and ~60 tracker samples (1 s at 60 Hz, 3 % dropouts), its
 # own candump-format log (bus.log) holds the frames candump saw, and canplayer replays that log
 # onto vcan0 frame for frame, in order.
 set -u
 sim=$1
-out=$(mktemp -d)
+capture=$2
+out=$(mktemp -d /dev/shm/lbr_sim_vcan.XXXXXX 2>/dev/null || mktemp -d)
 fail() { echo "lbr_sim_vcan_smoke: $*" >&2; exit 1; }
 
-candump -L vcan0 > "$out/candump.log" &
-dump=$!
+# start_capture LOG: vcan_capture creates LOG once its socket is bound.
+start_capture() {
+  "$capture" vcan0 "$1" 2> "$1.report" &
+  dump=$!
+  for _ in $(seq 1 200); do [[ -e $1 ]] && return 0; sleep 0.05; done
+  fail "vcan_capture did not start: $(cat "$1.report")"
+}
+stop_capture() {  # stop_capture LOG: every frame read, none dropped
+  kill -INT "$dump"
+  wait "$dump" || fail "the capture of $1 is not lossless: $(cat "$1.report")"
+}
+
+start_capture "$out/candump.log"
 timeout 120 "$sim" --bus vcan0 --clock lockstep --log-dir "$out" --idle-exit-s 2 > "$out/sim.out" 2> "$out/sim.err" &
 simpid=$!
 sleep 1
@@ -23,8 +36,7 @@ sleep 1
 } > "$out/master.log"
 timeout 60 canplayer -I "$out/master.log" || fail "canplayer could not send the master's frames"
 wait "$simpid" || fail "lbr_sim failed: $(cat "$out/sim.err")"
-sleep 0.2
-kill "$dump" 2>/dev/null; wait "$dump" 2>/dev/null
+stop_capture "$out/candump.log"
 cat "$out/sim.out"
 
 grep -q "syncs=200 " "$out/sim.out" || fail "lbr_sim did not see 200 SYNCs"
@@ -41,12 +53,9 @@ cut -d' ' -f3 "$out/bus.log" > "$out/logged.txt"
 cmp -s "$out/seen.txt" "$out/logged_sorted.txt" || fail "bus.log differs from candump ($(wc -l < "$out/logged.txt") vs $(wc -l < "$out/seen.txt") lines)"
 
 # canplayer replays the log.
-candump -L vcan0 > "$out/replay.log" &
-dump=$!
-sleep 0.3
+start_capture "$out/replay.log"
 timeout 60 canplayer -I "$out/bus.log" || fail "canplayer refused bus.log"
-sleep 0.3
-kill "$dump" 2>/dev/null; wait "$dump" 2>/dev/null
+stop_capture "$out/replay.log"
 cut -d' ' -f3 "$out/replay.log" > "$out/replayed.txt"
 cmp -s "$out/replayed.txt" "$out/logged.txt" || fail "replay differs ($(wc -l < "$out/replayed.txt") vs $(wc -l < "$out/logged.txt") frames)"
 echo "lbr_sim_vcan_smoke: ok ($(wc -l < "$out/logged.txt") frames, $samples tracker samples)"
