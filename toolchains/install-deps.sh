@@ -1,7 +1,17 @@
 #!/usr/bin/env bash
 # Idempotent dependency set-up for a fresh Debian bookworm machine (run as root).
 # Installs only what is missing; safe to run any number of times.
+#   --uml-build  also what building User-Mode Linux for this CPU needs (linux-source-6.12, flex,
+#                bison, bc, libelf-dev; hal/socketcan/uml_kernel.sh). Not needed where Debian's UML
+#                boots; with_vcan0.sh installs them itself when that path is needed.
 set -euo pipefail
+uml_build=0
+for arg in "$@"; do
+  case $arg in
+    --uml-build) uml_build=1 ;;
+    *) echo "usage: install-deps.sh [--uml-build]" >&2; exit 2 ;;
+  esac
+done
 
 PACKAGES=(
   # host build
@@ -52,4 +62,8 @@ if ! command -v npm > /dev/null; then
   export DEBIAN_FRONTEND=noninteractive
   $SUDO apt-get update -q
   $SUDO apt-get install -y -q --no-install-recommends npm
+fi
+
+if ((uml_build)); then
+  bash "$(dirname "$0")/../hal/socketcan/uml_kernel.sh" deps
 fi

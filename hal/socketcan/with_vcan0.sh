@@ -137,6 +137,7 @@ run_uml() {
   done
   if [[ ! -e $work/booted ]]; then
     wait "$uml_pid" 2>/dev/null || true
+    kill -KILL -- "-$uml_pid" 2>/dev/null || true  # what a panicking UML may leave behind
     uml_pid=""
     why=$(boot_failure_reason "$limit")
     return 1
@@ -145,9 +146,10 @@ run_uml() {
   local boot_ms=$(((${EPOCHREALTIME/./} - t0_us) / 1000))
   info "using $name ($kernel): vcan0 up after $((boot_ms / 1000)).$(printf %03d $((boot_ms % 1000))) s"
   # Stream what CMD prints while it runs.
-  { tail -n +1 -f --pid="$uml_pid" "$work/console" | grep --line-buffered -v -E "$uml_noise" || true; } &
+  { tail -s 0.2 -n +1 -f --pid="$uml_pid" "$work/console" | grep --line-buffered -v -E "$uml_noise" || true; } &
   local tail_pid=$!
   wait "$uml_pid" 2>/dev/null || true
+  kill -KILL -- "-$uml_pid" 2>/dev/null || true
   uml_pid=""
   wait "$tail_pid" 2>/dev/null || true
   if [[ ! -s $work/rc ]]; then
