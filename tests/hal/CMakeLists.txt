@@ -39,6 +39,12 @@ if(NOT CMAKE_CROSSCOMPILING)
       RESOURCE_LOCK vcan0 SKIP_RETURN_CODE 77 FIXTURES_REQUIRED vcan0)
   endforeach()
 
+  # with_vcan0.sh's choice of path and exit codes, with stand-in kernels that panic or hang.
+  add_test(NAME test_vcan_with_vcan0_fallback
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vcan/with_vcan0_fallback_check.sh ${NEEDLE_WITH_VCAN0})
+  set_tests_properties(test_vcan_with_vcan0_fallback PROPERTIES LABELS "vcan;unit" TIMEOUT 300
+    RESOURCE_LOCK vcan0 FIXTURES_REQUIRED vcan0)
+
   # The lossless bus capture the vcan tests record with (candump drops frames inside UML).
   add_executable(vcan_capture vcan/vcan_capture.cpp ${PROJECT_SOURCE_DIR}/sim_host/sim/candump_log.cpp)
   target_link_libraries(vcan_capture PRIVATE needle_hal needle_warnings)
