@@ -17,7 +17,8 @@
 # Cache: $NEEDLE_UML_CACHE, else /var/cache/needle-uml if writable, else ~/.cache/needle-uml;
 # one folder per <XSTATE size>-<source version>, holding linux, .config and build.log.
 # A lock (flock) keeps two builds from running at once; the second waits and reuses the first.
-# NEEDLE_UML_SOURCE_PKG overrides the source package (default linux-source-6.12, else 6.1).
+# NEEDLE_UML_SOURCE_PKG overrides the source package (default linux-source-6.12, else 6.1);
+# NEEDLE_UML_JOBS (default nproc) and NEEDLE_UML_NICE (default 10) set make -j and its niceness.
 # Build time measured: ~7 CPU-minutes (README of hal/socketcan).
 set -euo pipefail
 
@@ -111,7 +112,7 @@ build_into() {
     for opt in CAN CAN_RAW CAN_DEV CAN_VCAN HOSTFS; do
       grep -q "^CONFIG_$opt=y" .config || { echo "CONFIG_$opt is not built in after olddefconfig" >&2; exit 1; }
     done
-    nice -n 10 make ARCH=um -j"${NEEDLE_UML_JOBS:-$(nproc)}" linux
+    nice -n "${NEEDLE_UML_NICE:-10}" make ARCH=um -j"${NEEDLE_UML_JOBS:-$(nproc)}" linux
   )
   cp "$src/linux" "$dir/linux.new"
   cp "$src/.config" "$dir/config"
