@@ -8,6 +8,8 @@
 #   - CMD's own exit code comes back; usage errors are 2.
 set -u
 wrapper=$1
+# This test sets the modes itself; the caller's choices would change what it checks.
+unset NEEDLE_VCAN_MODE NEEDLE_UML_BUILD NEEDLE_UML_KERNEL NEEDLE_UML_CACHE NEEDLE_UML_BOOT_TIMEOUT_S NEEDLE_VCAN_QUIET
 here=$(cd "$(dirname "$0")" && pwd)
 fail() { echo "with_vcan0_fallback_check: $*" >&2; exit 1; }
 tmp=$(mktemp -d)
