@@ -19,7 +19,7 @@
 # A lock (flock) keeps two builds from running at once; the second waits and reuses the first.
 # NEEDLE_UML_SOURCE_PKG overrides the source package (default linux-source-6.12, else 6.1);
 # NEEDLE_UML_JOBS (default nproc) and NEEDLE_UML_NICE (default 10) set make -j and its niceness.
-# Build time measured: ~7 CPU-minutes (README of hal/socketcan).
+# Build time measured: ~10 CPU-minutes (README of hal/socketcan).
 set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -143,7 +143,7 @@ build() {
   local dir=$root/$key
   rm -rf "$dir.build"
   mkdir -p "$dir.build"
-  say "building UML ($pkg $ver, HOST_FP_SIZE $xs bytes) into $dir: ~7 CPU-minutes, log $dir.build/build.log"
+  say "building UML ($pkg $ver, HOST_FP_SIZE $xs bytes) into $dir: ~10 CPU-minutes, log $dir.build/build.log"
   local t0=$SECONDS
   local rc=0
   set +e

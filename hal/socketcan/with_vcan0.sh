@@ -6,7 +6,7 @@
 #   uml        Debian's User-Mode Linux (package user-mode-linux) with the host filesystem as
 #              its root: insmods the CAN modules, raises vcan0 and runs CMD inside;
 #   uml-built  a UML built for this host's CPU by uml_kernel.sh (Debian's UML panics at boot on
-#              CPUs with a larger XSAVE area, e.g. AMX): built once per machine (~7 CPU-minutes)
+#              CPUs with a larger XSAVE area, e.g. AMX): built once per machine (~10 CPU-minutes)
 #              into a cache folder and reused.
 # Every UML boot is watched until vcan0 is up (the probe): a kernel that panics or hangs before
 # that is a path that failed, not a failure of CMD, and the next path is tried.
@@ -212,7 +212,7 @@ if [[ $mode == auto || $mode == uml-built ]]; then
     :
   elif [[ ${NEEDLE_UML_BUILD:-auto} == no ]]; then
     kernel=""
-    skip uml-built "no UML kernel built for this CPU yet, and NEEDLE_UML_BUILD=no forbids building one here (NEEDLE_VCAN_MODE=uml-built or hal/socketcan/uml_kernel.sh build builds it: ~7 CPU-minutes, once)"
+    skip uml-built "no UML kernel built for this CPU yet, and NEEDLE_UML_BUILD=no forbids building one here (NEEDLE_VCAN_MODE=uml-built or hal/socketcan/uml_kernel.sh build builds it: ~10 CPU-minutes, once)"
   elif ! kernel=$(bash "$here/uml_kernel.sh" build); then
     kernel=""
     skip uml-built "building the UML kernel failed (see above)"

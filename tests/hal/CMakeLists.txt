@@ -23,7 +23,7 @@ if(NOT CMAKE_CROSSCOMPILING)
   endfunction()
 
   # Runs first (fixture vcan0): finds the path that gives vcan0 here and says which. Where Debian's
-  # UML panics (CPUs with AMX) this builds the UML kernel once (~7 CPU-minutes, cached), so the
+  # UML panics (CPUs with AMX) this builds the UML kernel once (~10 CPU-minutes, cached), so the
   # short timeouts of the tests below never cut a build.
   add_test(NAME test_vcan_available COMMAND bash ${NEEDLE_WITH_VCAN0} true)
   set_tests_properties(test_vcan_available PROPERTIES LABELS "vcan" TIMEOUT 3600
@@ -31,7 +31,7 @@ if(NOT CMAKE_CROSSCOMPILING)
 
   # One short test per way of getting vcan0 (native, Debian's UML, a UML built for this CPU):
   # can-utils round trip inside that path; a path this machine lacks is a skip with its reason.
-  # uml-built skips unless a kernel is cached or NEEDLE_VCAN_MODE=uml-built (a build is ~7 CPU-min).
+  # uml-built skips unless a kernel is cached or NEEDLE_VCAN_MODE=uml-built (a build is ~10 CPU-min).
   foreach(path native uml uml-built)
     add_test(NAME test_vcan_path_${path}
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vcan/vcan_path_check.sh ${path} ${NEEDLE_WITH_VCAN0})

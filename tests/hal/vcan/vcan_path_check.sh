@@ -2,7 +2,7 @@
 # vcan_path_check.sh PATH WITH_VCAN0: the ctest of one way of getting vcan0 (PATH = native, uml or
 # uml-built, forced through NEEDLE_VCAN_MODE). Exits 77 (a skip, with_vcan0.sh prints why) when
 # this machine lacks that path. uml-built never builds here unless NEEDLE_VCAN_MODE=uml-built is
-# set by the caller: a build is ~7 CPU-minutes, and CI needs it only where Debian's UML panics
+# set by the caller: a build is ~10 CPU-minutes, and CI needs it only where Debian's UML panics
 # (then the vcan_available fixture, or any vcan test, has built it already).
 set -u
 path=$1
