@@ -80,14 +80,17 @@ apt_install() {
       DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${missing[@]}" >&2; }
 }
 
-# A built kernel for this XSTATE size, whatever the source version (the newest if several).
+# A built kernel for this XSTATE size, whatever the source version (the newest if several);
+# also one that root built into /var/cache/needle-uml when we are not root.
 cached_kernel() {
   local xs root k
   xs=$(host_xstate_size) || return 1
-  root=$(cache_root)
-  k=$(ls -d "$root/$xs"-*/linux 2>/dev/null | sort -V | tail -n 1 || true)
-  [[ -n $k && -x $k ]] || return 1
-  echo "$k"
+  for root in "$(cache_root)" /var/cache/needle-uml; do
+    k=$(ls -d "$root/$xs"-*/linux 2>/dev/null | sort -V | tail -n 1 || true)
+    if [[ -n $k && -x $k ]]; then echo "$k"; return 0; fi
+    [[ -z ${NEEDLE_UML_CACHE:-} ]] || return 1
+  done
+  return 1
 }
 
 # Unpacks the source, patches the constant, configures and builds into $1 (a fresh folder).

@@ -112,7 +112,7 @@ write_init() {  # write_init INIT MODULE_DIR(empty: CAN built in) CMD...
 }
 
 # UML's own chatter; what CMD printed is kept.
-uml_noise='^(Checking |Core dump limits|.*UML|Kernel panic|reboot: |System halted|Halt|.*random: |SELinux: |mmapper_init|Failed to initialize ubd)'
+uml_noise='(Failed to write utmp record)|^(Checking |Core dump limits|.*UML|Kernel panic|reboot: |System halted|Halt|.*random: |SELinux: |mmapper_init|Failed to initialize ubd)'
 
 # run_uml NAME KERNEL MODULE_DIR CMD...: sets uml_booted (1 once vcan0 was up; else the reason
 # is in $why) and returns CMD's code; 125 if UML ended before CMD's exit code came back.
