@@ -93,6 +93,8 @@ write_init() {  # write_init INIT MODULE_DIR(empty: CAN built in) CMD...
         echo "insmod $moddir/$m || { echo 'insmod $m failed' > $work/boot_error; halt -f; }"
       done
     fi
+    # UML's own limit (not the host's): lets tools ask for large receive buffers (candump -r).
+    echo 'echo 134217728 > /proc/sys/net/core/rmem_max 2>/dev/null || true'
     echo 'ip link set lo up'
     echo "ip link add dev vcan0 type vcan && ip link set dev vcan0 txqueuelen 1000 && ip link set up vcan0 ||"
     echo "  { echo 'ip link add vcan0 failed inside UML' > $work/boot_error; halt -f; }"

@@ -18,7 +18,8 @@ case $path in
   uml-built) ((in_uml == 1)) && [[ ! -e /proc/modules ]] || fail "expected a UML with CAN built in (no modules)" ;;
 esac
 
-candump -L -d vcan0 > "$out/seen.log" &
+# -r: 16 MiB receive buffer (the default one overflowed in UML: 6 of a 500-frame burst dropped).
+candump -L -d -r 16777216 vcan0 > "$out/seen.log" &
 dump=$!
 # candump is listening once it sees a frame of ours (id 7FF is not in the 500 below).
 for _ in $(seq 1 100); do
