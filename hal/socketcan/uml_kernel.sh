@@ -178,7 +178,7 @@ case ${1:-} in
   build) build ;;
   deps) apt_install "${BUILD_PACKAGES[@]}" "$(source_package)" ;;
   *)
-    echo "usage: uml_kernel.sh info|path|build|deps" >&2
+    echo "usage: uml_kernel.sh info|path|build|xstate|deps" >&2
     exit 2
     ;;
 esac
