@@ -66,7 +66,7 @@ bool parse_inputs(const std::string& json_text, ProblemInputs& out, std::string&
     error = "inputs are not a JSON object";
     return false;
   }
-  double n = 0, newton = 0, outer = 0;
+  double n = 0, newton = 0, outer = 0, braking = 0;
   std::array<double, kJoints> q_deg{}, qd_deg{};
   if (!read_number(j, "Ts_s", out.sample_period_s, error) || !read_number(j, "N", n, error) ||
       !read_number(j, "R", out.input_weight, error) ||
@@ -83,8 +83,14 @@ bool parse_inputs(const std::string& json_text, ProblemInputs& out, std::string&
       !read_number(j, "stationarity_tolerance", out.stationarity_tolerance, error) ||
       !read_number(j, "certified_relative_suboptimality", out.certified_relative_suboptimality, error) ||
       !read_number(j, "certified_absolute_suboptimality", out.certified_absolute_suboptimality, error) ||
-      !read_number(j, "fgm_suboptimality", out.fgm_suboptimality, error))
+      !read_number(j, "fgm_suboptimality", out.fgm_suboptimality, error) ||
+      !read_number(j, "braking_rows", braking, error))
     return false;
+  if (!(braking >= 1 && braking <= 16) || braking != std::floor(braking)) {
+    error = "braking_rows must be an integer in [1, 16]";
+    return false;
+  }
+  out.braking_rows = static_cast<int>(braking);
   for (const char* key : {"Q", "Qf"}) {
     if (!j.contains(key) || !j[key].is_array() || j[key].size() != 2 || !j[key][0].is_number() ||
         !j[key][1].is_number() || !std::isfinite(j[key][0].get<double>()) ||
@@ -121,6 +127,14 @@ bool parse_inputs(const std::string& json_text, ProblemInputs& out, std::string&
       error = "a margin leaves a non-positive limit";
       return false;
     }
+  }
+  // The invariance proof of the braking rows needs the first look-ahead c_0 >= Ts (an exact stop
+  // from v <= a Ts travels Ts v / 2 <= c_0 v).
+  double c_max = 0.0;
+  for (std::size_t k = 0; k < kJoints; ++k) c_max = std::max(c_max, out.qd_max_rad_per_s[k] / out.qdd_max_rad_per_s2[k]);
+  if (!(c_max / out.braking_rows >= out.sample_period_s)) {
+    error = "braking_rows too many: the first braking look-ahead is shorter than Ts";
+    return false;
   }
   if (!(out.q_weight >= 0 && out.qd_weight >= 0 && out.input_weight > 0 && out.q_terminal_weight >= 0 &&
         out.qd_terminal_weight >= 0)) {
@@ -183,6 +197,25 @@ CondensedConstants condense(const ProblemInputs& in) {
     const Eigen::VectorXd sq = c.gamma_q.row(k).transpose(), sv = c.gamma_v.row(k).transpose();
     c.penalty(2 * k) = in.penalty_conditioning / sq.dot(c.hessian_inverse * sq);
     c.penalty(2 * k + 1) = in.penalty_conditioning / sv.dot(c.hessian_inverse * sv);
+  }
+  // Terminal braking rows (firmware/mpc/README.md, "Terminal braking set").
+  const int nb = in.braking_rows;
+  double c_max = 0.0;
+  for (int j = 0; j < kJoints; ++j)
+    c_max = std::max(c_max, in.qd_max_rad_per_s[static_cast<std::size_t>(j)] / in.qdd_max_rad_per_s2[static_cast<std::size_t>(j)]);
+  c.braking_lookahead_s.resize(nb);
+  c.braking_offset_rad = Eigen::MatrixXd::Zero(kJoints, nb);
+  for (int e = 0; e < nb; ++e) c.braking_lookahead_s(e) = c_max * static_cast<double>(e + 1) / static_cast<double>(nb);
+  for (int j = 0; j < kJoints; ++j)
+    for (int e = 1; e < nb; ++e) {
+      const double a = in.qdd_max_rad_per_s2[static_cast<std::size_t>(j)];
+      c.braking_offset_rad(j, e) = c.braking_offset_rad(j, e - 1) +
+                                   (c.braking_lookahead_s(e) - c.braking_lookahead_s(e - 1)) * a * c.braking_lookahead_s(e - 1);
+    }
+  c.penalty.conservativeResize(2 * n + nb);
+  for (int e = 0; e < nb; ++e) {
+    const Eigen::VectorXd sb = (c.gamma_q.row(n - 1) + c.braking_lookahead_s(e) * c.gamma_v.row(n - 1)).transpose();
+    c.penalty(2 * n + e) = in.penalty_conditioning / sb.dot(c.hessian_inverse * sb);
   }
   const double sqrt_l = std::sqrt(c.lipschitz), sqrt_mu = std::sqrt(c.strong_convexity);
   c.fgm_momentum = (sqrt_l - sqrt_mu) / (sqrt_l + sqrt_mu);
@@ -259,7 +292,12 @@ std::string render_header(const ProblemInputs& in, const CondensedConstants& c, 
   emit_array(os, "kGammaV", c.gamma_v, "row-major N x N: qd_{k+1} depends on u_0..u_k");
   emit_array(os, "kHessian", c.hessian, "row-major N x N condensed Hessian H");
   emit_array(os, "kHessianInverse", c.hessian_inverse, "row-major N x N, H^-1 (unconstrained optimum)");
-  emit_array(os, "kPenalty", c.penalty.transpose(), "augmented-Lagrangian penalty per state row (q_1, qd_1, ...)");
+  os << "inline constexpr int kBrakingRows = " << c.braking_lookahead_s.size() << ";\n";
+  emit_array(os, "kBrakingLookahead_s", c.braking_lookahead_s.transpose(),
+             "terminal braking rows |q_N + c_e qd_N| <= q_max_j + d_je: c_e, the same for every joint");
+  emit_array(os, "kBrakingOffset_rad", c.braking_offset_rad, "row-major kJoints x kBrakingRows: d_je");
+  emit_array(os, "kPenalty", c.penalty.transpose(),
+             "augmented-Lagrangian penalty per state row (q_1, qd_1, ..., q_N, qd_N, braking rows)");
   os << "}  // namespace needle::mpc::generated\n";
   return os.str();
 }

@@ -28,10 +28,11 @@ struct ProblemInputs {
   double certified_relative_suboptimality = 0.0;  // run-time certificate target (qp_certificate.hpp)
   double certified_absolute_suboptimality = 0.0;
   double fgm_suboptimality = 0.0;                 // a-priori FGM target, absolute, in units of V
+  int braking_rows = 0;  // terminal braking rows |q_N + c_e qd_N| <= q_max + d_e (firmware/mpc/README.md)
 };
 
 // Bumped when the generator's arithmetic or output format changes (enters the inputs hash).
-inline constexpr const char* kGeneratorVersion = "needle_mpc_codegen 2";
+inline constexpr const char* kGeneratorVersion = "needle_mpc_codegen 3";
 
 // Parses and validates the JSON text; returns false with a message on bad input.
 bool parse_inputs(const std::string& json_text, ProblemInputs& out, std::string& error);
@@ -45,7 +46,13 @@ struct CondensedConstants {
   Eigen::VectorXd weight_q, weight_qd;  // N: weights of the predicted x_1..x_N (Q up to N-1, Qf at N)
   Eigen::MatrixXd hessian;          // H = 2 (Gq'Wq Gq + Gv'Wv Gv + R I)
   Eigen::MatrixXd hessian_inverse;
-  Eigen::VectorXd penalty;          // 2N, rows interleaved (q_1, qd_1, ..., q_N, qd_N)
+  Eigen::VectorXd penalty;          // 2N + K: rows interleaved (q_1, qd_1, ..., q_N, qd_N), then the K braking rows
+  // Terminal braking rows e = 0..K-1: |q_N + c_e qd_N| <= q_max_j + d_je. c_e = (e + 1) c_max / K
+  // (seconds, the same for every joint), c_max = max_j qd_max_j / a_j; d_je from continuity of the
+  // piecewise-linear braking bound phi_j(v) = max_e (c_e v - d_je) (its slope on the segment
+  // [a_j c_{e-1}, a_j c_e] is c_e >= v / a_j, which makes the terminal set invariant).
+  Eigen::VectorXd braking_lookahead_s;  // K
+  Eigen::MatrixXd braking_offset_rad;   // kJoints x K
   double lipschitz = 0.0;           // lambda_max(H)
   double strong_convexity = 0.0;    // lambda_min(H)
   // Fast-gradient certificate (Richter et al. 2012, derivation in certified_fgm_iterations):

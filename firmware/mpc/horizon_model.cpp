@@ -15,14 +15,21 @@ void forced_rows(const HorizonInputs& u, HorizonRows& rows) {
     rows(2 * k) = q;
     rows(2 * k + 1) = qd;
   }
+  for (int e = 0; e < kBrakingRows; ++e) rows(kStageRows + e) = q + generated::kBrakingLookahead_s[e] * qd;
 }
 
 void adjoint_rows(const HorizonRows& a, HorizonInputs& g) {
+  // The braking rows b_e = q_N + c_e qd_N fold into the last stage's weights.
+  double last_q = a(kStageRows - 2), last_qd = a(kStageRows - 1);
+  for (int e = 0; e < kBrakingRows; ++e) {
+    last_q += a(kStageRows + e);
+    last_qd += generated::kBrakingLookahead_s[e] * a(kStageRows + e);
+  }
   double sum_q = 0.0, moment_q = 0.0, sum_qd = 0.0;
   for (int i = kN - 1; i >= 0; --i) {
     moment_q += sum_q;  // sum_{k>i} a_q(k) (k - i)
-    sum_q += a(2 * i);
-    sum_qd += a(2 * i + 1);
+    sum_q += i == kN - 1 ? last_q : a(2 * i);
+    sum_qd += i == kN - 1 ? last_qd : a(2 * i + 1);
     g(i) = kTs * kTs * (moment_q + 0.5 * sum_q) + kTs * sum_qd;
   }
 }

@@ -26,10 +26,13 @@ using detail::adjoint_rows;
 using detail::forced_rows;
 using detail::objective_gradient;
 
-// Row i of S (q rows use Gamma_q, qd rows Gamma_v); only entries 0..k are non-zero.
+// Row i of S (q rows use Gamma_q, qd rows Gamma_v, braking rows Gamma_q + c_e Gamma_v of stage N);
+// only entries 0..row_stage(i) are non-zero.
 double row_entry(int row, int input) {
-  const int k = row / 2;
+  const int k = row_stage(row);
   if (input > k) return 0.0;
+  if (row >= kStageRows)
+    return gen::kGammaQ[k * kN + input] + gen::kBrakingLookahead_s[row - kStageRows] * gen::kGammaV[k * kN + input];
   return (row % 2 == 0) ? gen::kGammaQ[k * kN + input] : gen::kGammaV[k * kN + input];
 }
 
@@ -225,6 +228,7 @@ double exact_ray_minimiser(const JointProblem& p, const HorizonRows& rho_rows, c
 
 struct PenaltySums {
   double a1[kN], a2[kN], v0[kN];
+  double braking[kBrakingRows];  // rho of the penalised braking rows, 0 for the others
 };
 constexpr double kTs4 = kTs * kTs * kTs * kTs;
 
@@ -244,6 +248,14 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, c
   // round-off of) their kink count as penalised: the exact ray search lands iterates on kinks,
   // and leaving such a row out made the next Newton step overshoot it and stall at a zero step.
   PenaltySums penalty_sums;
+  bool any_braking = false;
+  for (int e = 0; e < kBrakingRows; ++e) {
+    const int i = kStageRows + e;
+    const double z = pt.rows(i) + y(i) / rho_rows(i);
+    const bool penalised = !(pt.excess(i) == 0.0 && std::fabs(z) < p.row_limit(i) * (1.0 - kKinkBand));
+    penalty_sums.braking[e] = penalised ? rho_rows(i) : 0.0;
+    any_braking = any_braking || penalised;
+  }
   {
     double r0 = 0.0, a1 = 0.0, a2 = 0.0, v0 = 0.0;
     for (int k = kN - 1; k >= 0; --k) {
@@ -291,6 +303,16 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, c
       const double v0 = kTs * kTs * penalty_sums.v0[l];
       const double a1 = kTs4 * penalty_sums.a1[l], a2 = kTs4 * penalty_sums.a2[l];
       for (int c = 0; c <= r; ++c) m[r][c] += v0 + a2 + static_cast<double>(l - free_index[c]) * a1;
+    }
+    // Penalised braking rows: one rank-one term rho_e b_e b_e' each (b_e depends on every input).
+    if (any_braking) {
+      for (int e = 0; e < kBrakingRows; ++e) {
+        if (penalty_sums.braking[e] == 0.0) continue;
+        double b[kN];
+        for (int r = 0; r < n_free; ++r) b[r] = row_entry(kStageRows + e, free_index[r]);
+        for (int r = 0; r < n_free; ++r)
+          for (int c = 0; c <= r; ++c) m[r][c] += penalty_sums.braking[e] * b[r] * b[c];
+      }
     }
     if (n_free > 0 && !cholesky_solve(m, n_free, step)) return false;
     direction.setZero();
@@ -375,7 +397,7 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
   const int first_free = n_free > 0 ? free_index[0] : kN;
   for (int i = 0; i < kStateRows; ++i) {
     if (pt.excess(i) == 0.0) continue;
-    if (i / 2 < first_free)
+    if (row_stage(i) < first_free)
       pinned_index[n_pinned++] = i;
     else
       row_index[n_rows++] = i;
@@ -561,31 +583,44 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
   lagrangian_gradient += objective_g;
   // A pinned row's multiplier only enters the bound conditions of the fixed inputs it depends on
   // (the rows are at a degenerate vertex): each gives a half-line for it; take the feasible value
-  // nearest zero. Exact for one pinned row, a greedy choice for several (the test below decides).
-  for (int c = 0; c < n_pinned; ++c) {
-    const int i = pinned_index[c];
-    const double sign = pt.excess(i) > 0.0 ? 1.0 : -1.0;
-    double lo = sign > 0.0 ? 0.0 : -INFINITY, hi = sign > 0.0 ? INFINITY : 0.0;
-    for (int k = 0; k <= i / 2; ++k) {
-      const double s_ik = row_entry(i, k);
-      if (s_ik == 0.0) continue;
-      // At the upper bound g_k + lambda s_ik <= 0, at the lower bound >= 0.
-      const double bound = -lagrangian_gradient(k) / s_ik;
-      const bool upper_side = (u(k) >= a) == (s_ik > 0.0);
-      if (upper_side)
-        hi = std::fmin(hi, bound);
-      else
-        lo = std::fmax(lo, bound);
+  // nearest zero. Pass 0 takes the rows in order, each against all its fixed inputs (exact for one
+  // pinned row); pass 1 (several pinned rows) goes from the last stage down, each row against the
+  // inputs no lower pinned row reaches, so that lower rows correct the earlier inputs (a triangular
+  // choice). The projected-gradient test decides.
+  const HorizonInputs base_gradient = lagrangian_gradient;
+  const HorizonRows base_y = y;
+  bool accepted = false;
+  for (int pass = 0; pass < 2 && !accepted; ++pass) {
+    if (pass == 1 && n_pinned < 2) break;
+    lagrangian_gradient = base_gradient;
+    y = base_y;
+    bool consistent = true;
+    for (int n = 0; n < n_pinned && consistent; ++n) {
+      const int c = pass == 0 ? n : n_pinned - 1 - n;
+      const int i = pinned_index[c];
+      const int k_first = (pass == 1 && c > 0) ? row_stage(pinned_index[c - 1]) + 1 : 0;
+      const double sign = pt.excess(i) > 0.0 ? 1.0 : -1.0;
+      double lo = sign > 0.0 ? 0.0 : -INFINITY, hi = sign > 0.0 ? INFINITY : 0.0;
+      for (int k = k_first; k <= row_stage(i); ++k) {
+        const double s_ik = row_entry(i, k);
+        if (s_ik == 0.0) continue;
+        // At the upper bound g_k + lambda s_ik <= 0, at the lower bound >= 0.
+        const double bound = -lagrangian_gradient(k) / s_ik;
+        const bool upper_side = (u(k) >= a) == (s_ik > 0.0);
+        if (upper_side)
+          hi = std::fmin(hi, bound);
+        else
+          lo = std::fmax(lo, bound);
+      }
+      // Complementarity: a pinned row strictly inside its limit must carry no multiplier.
+      consistent = lo <= hi && (std::fabs(rows(i)) >= p.row_limit(i) - gen::kPrimalTolerance || (lo <= 0.0 && 0.0 <= hi));
+      const double lambda_i = clamp(0.0, lo, hi);
+      y(i) = lambda_i;
+      for (int k = 0; k <= row_stage(i); ++k) lagrangian_gradient(k) += lambda_i * row_entry(i, k);
     }
-    if (!(lo <= hi)) return PolishOutcome::kRejected;
-    // Complementarity: a pinned row strictly inside its limit must carry no multiplier.
-    if (std::fabs(rows(i)) < p.row_limit(i) - gen::kPrimalTolerance && !(lo <= 0.0 && 0.0 <= hi))
-      return PolishOutcome::kRejected;
-    const double lambda_i = clamp(0.0, lo, hi);
-    y(i) = lambda_i;
-    for (int k = 0; k <= i / 2; ++k) lagrangian_gradient(k) += lambda_i * row_entry(i, k);
+    accepted = consistent && projected_gradient_norm(u, lagrangian_gradient, a) <= tolerance;
   }
-  if (projected_gradient_norm(u, lagrangian_gradient, a) > tolerance) return PolishOutcome::kRejected;
+  if (!accepted) return PolishOutcome::kRejected;
   evaluate(p, rho_rows, y, u, result);
   y_out = y;
   return PolishOutcome::kAccepted;
@@ -624,8 +659,14 @@ JointProblem build_joint_problem(int joint, double q0_rad, double qd0_rad_per_s,
   p.input_reference = u_ref;
   const double eq0 = q0_rad - q_ref(0), eqd0 = qd0_rad_per_s - qd_ref(0);
   p.constant = gen::kStageWeightQ * eq0 * eq0 + gen::kStageWeightQd * eqd0 * eqd0;
-  // Maximal braking to rest: if even this leaves a state limit, the limits are infeasible from x_0.
-  double q_brake = q0_rad, qd_brake = qd0_rad_per_s;
+  // The braking trajectory of the softening rule (README.md, "Softening"): moving towards the
+  // nearer position limit, full braking, and once the velocity is small the position is held
+  // (u = -2 qd / Ts reverses it); moving away from it (or q = 0), braking without reversal
+  // (u = -qd / Ts, an exact stop once |qd| <= a Ts). It has the smallest excursion towards the
+  // limit approached and ends at rest when the horizon allows.
+  // Position rows are widened to the trajectory's largest |q| so far (its way back after the stop
+  // is not forced on the QP).
+  double q_brake = q0_rad, qd_brake = qd0_rad_per_s, q_excursion = 0.0;
   for (int k = 0; k < kN; ++k) {
     p.free_response(2 * k) = q0_rad + (k + 1) * kTs * qd0_rad_per_s;
     p.free_response(2 * k + 1) = qd0_rad_per_s;
@@ -633,14 +674,27 @@ JointProblem build_joint_problem(int joint, double q0_rad, double qd0_rad_per_s,
     p.reference(2 * k + 1) = qd_ref(k + 1);
     p.row_weight(2 * k) = gen::kWeightQ[k];
     p.row_weight(2 * k + 1) = gen::kWeightQd[k];
-    // Holding the position (u = -2 qd / Ts, velocity reverses) gives the smallest excursion.
-    const double u_brake = clamp(-2.0 * qd_brake / kTs, -p.input_limit, p.input_limit);
+    const bool towards_nearer_limit = qd_brake * q_brake > 0.0;
+    const double u_brake = clamp((towards_nearer_limit ? -2.0 : -1.0) * qd_brake / kTs, -p.input_limit, p.input_limit);
     q_brake += kTs * qd_brake + kHalfTs2 * u_brake;
     qd_brake += kTs * u_brake;
-    p.row_limit(2 * k) = max_of(q_max, std::fabs(q_brake));
+    q_excursion = max_of(q_excursion, std::fabs(q_brake));
+    p.row_limit(2 * k) = max_of(q_max, q_excursion);
     p.row_limit(2 * k + 1) = max_of(qd_max, std::fabs(qd_brake));
     p.softened = p.softened || std::fabs(q_brake) > q_max + gen::kPrimalTolerance ||
                  std::fabs(qd_brake) > qd_max + gen::kPrimalTolerance;
+  }
+  // Terminal braking rows b_e = q_N + c_e qd_N: no cost, limit q_max + d_e (widened like the others).
+  for (int e = 0; e < kBrakingRows; ++e) {
+    const int i = kStageRows + e;
+    const double c = gen::kBrakingLookahead_s[e];
+    const double limit = q_max + gen::kBrakingOffset_rad[joint * kBrakingRows + e];
+    const double b_brake = q_brake + c * qd_brake;
+    p.free_response(i) = p.free_response(kStageRows - 2) + c * p.free_response(kStageRows - 1);
+    p.reference(i) = 0.0;
+    p.row_weight(i) = 0.0;
+    p.row_limit(i) = max_of(limit, std::fabs(b_brake));
+    p.softened = p.softened || std::fabs(b_brake) > limit + gen::kPrimalTolerance;
   }
   return p;
 }
@@ -774,8 +828,10 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
 void shift_into_warm_start(const JointSolution& s, JointWarmStart& warm) {
   warm.inputs.head(kN - 1) = s.inputs.tail(kN - 1);
   warm.inputs(kN - 1) = s.inputs(kN - 1);
-  warm.multipliers.head(kStateRows - 2) = s.multipliers.tail(kStateRows - 2);
-  warm.multipliers.tail(2) = s.multipliers.tail(2);
+  // Stage rows move one stage ahead (the last stage's repeated); the braking rows stay at N.
+  warm.multipliers.head(kStageRows - 2) = s.multipliers.segment(2, kStageRows - 2);
+  warm.multipliers.segment(kStageRows - 2, 2) = s.multipliers.segment(kStageRows - 2, 2);
+  warm.multipliers.tail(kBrakingRows) = s.multipliers.tail(kBrakingRows);
   warm.valid = s.status != SolveStatus::kInvalidInput;
 }
 

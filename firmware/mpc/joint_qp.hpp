@@ -1,9 +1,11 @@
 #pragma once
 // One joint's condensed tracking QP and its solver (the 7 joints decouple).
 //
-// Decision U = (u_0..u_{N-1}); predicted rows s = (q_1, qd_1, ..., q_N, qd_N) = s0 + S U.
+// Decision U = (u_0..u_{N-1}); predicted rows s = (q_1, qd_1, ..., q_N, qd_N, b_0..b_{K-1}) = s0 + S U
+// with the terminal braking rows b_e = q_N + c_e qd_N (c_e generated, the same for every joint).
 //   V(U) = sum_{k<N} |x_k - xr_k|_Q^2 + |u_k - ur_k|_R^2 + |x_N - xr_N|_Qf^2   (no factor 1/2)
-//   subject to |u_k| <= a (simple bounds), |s_i| <= m_i (general rows, k = 1..N).
+//   subject to |u_k| <= a (simple bounds), |s_i| <= m_i (general rows: k = 1..N, then the braking
+//   rows with m = q_max + d_e, which make x_N lie in a braking-invariant set, README.md).
 //
 // Solver (why not a pure fast-gradient method: the input box makes H (cond 1.9e4) unavoidable
 // in any first-order formulation; measured FGM + AL needed ~1e4 iterations per QP):
@@ -39,12 +41,14 @@
 namespace needle::mpc {
 
 inline constexpr int kHorizon = generated::kHorizon;
-inline constexpr int kStateRows = 2 * kHorizon;
+inline constexpr int kStageRows = 2 * kHorizon;                  // (q_k, qd_k), k = 1..N
+inline constexpr int kBrakingRows = generated::kBrakingRows;     // b_e = q_N + c_e qd_N
+inline constexpr int kStateRows = kStageRows + kBrakingRows;
 static_assert(kHorizon == needle::kHorizonSteps, "generated MPC constants do not match dimensions.hpp");
 static_assert(generated::kJoints == needle::kJoints, "generated MPC constants do not match dimensions.hpp");
 
 using HorizonInputs = Eigen::Matrix<double, kHorizon, 1>;
-using HorizonRows = Eigen::Matrix<double, kStateRows, 1>;       // interleaved (q_k, qd_k), k = 1..N
+using HorizonRows = Eigen::Matrix<double, kStateRows, 1>;       // interleaved (q_k, qd_k), k = 1..N, then b_e
 using HorizonPoints = Eigen::Matrix<double, kHorizon + 1, 1>;   // k = 0..N
 
 enum class SolveStatus : std::uint8_t {
@@ -84,6 +88,10 @@ struct JointSolution {
   int outer_iterations = 0;           // multiplier updates
   SolveStatus status = SolveStatus::kIterationCap;
 };
+
+// The stage k - 1 (0-based) a row belongs to: q_k, qd_k at k - 1, the braking rows at N - 1. A row
+// depends on the inputs u_0..u_stage only.
+constexpr int row_stage(int row) { return row < kStageRows ? row / 2 : kHorizon - 1; }
 
 // Builds joint j's problem; q_ref/qd_ref hold k = 0..N, u_ref k = 0..N-1.
 JointProblem build_joint_problem(int joint, double q0_rad, double qd0_rad_per_s, const HorizonPoints& q_ref,

@@ -1,15 +1,16 @@
-// Solve time of the tracking MPC per control step (all 7 joints, warm-started along the closed
-// loop), for the oracle's step and breathing scenarios (states from the plant, references from
-// the scenario formulas, the exact solver's closed-loop cost J_cl from the oracle file), with two
-// baselines in the same run:
+// Solve time of the tracking MPC per control step (all 7 joints: forming the QPs and solving),
+// measured on the oracle's three closed loops (step, breathing, near-limit; states from the plant
+// driven by the MPC, references from the scenario formulas). Per step, the warm start the
+// controller would have is copied and the step is timed kRepetitions times; the step's figure is
+// the minimum of those, and mean / p99 / max are taken over the 400 steps. Same-run baselines on
+// the same states, each warm-started from its own previous step:
 //  - "unconstrained": -H^-1 f per joint, clipped to the input box (a lower bound on any solver's
-//    work; ignores the state rows, so its closed loop is not admissible),
+//    work; ignores the state rows),
 //  - "fgm": the certified fast gradient method on the input box (firmware/mpc/fast_gradient.hpp)
-//    with the generated a-priori count per joint, warm-started from the shifted previous solution
-//    (ignores the state rows; what an a-priori-certified first-order solver costs here).
-// Reports mean / p99 / max per step and the closed-loop cost relative to the oracle's J_cl; the
-// label repeats the DAQP / qpOASES anchors measured on this machine (issue 4). The machine
-// drifts by up to 1.6x between runs: compare rows of one run.
+//    with the generated a-priori count per joint (ignores the state rows; what an
+//    a-priori-certified first-order solver costs here), minimum of kFgmRepetitions.
+// The label prints the exact solvers' figures of the issue-17 table as a dated reference (measured
+// in another run, not by this binary). The machine is shared: compare rows of one run.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -29,12 +30,21 @@ using namespace needle::mpc;
 using needle::kJoints;
 constexpr double kTs = 0.005;
 constexpr int kSteps = 400;
+constexpr int kRepetitions = 20;
+constexpr int kFgmRepetitions = 3;
 
 enum class Method { kMpc, kUnconstrained, kFgm };
 
-const char* anchor(const std::string& scenario) {
-  return scenario == "S1_step" ? "DAQP warm 23-38 us mean / 57-122 us p99; qpOASES 64-103 / 129-214"
-                               : "DAQP warm 19-23 us mean / 47-55 us p99";
+// The issue-17 table (same QPs, 7 joints x N = 30), microseconds per 7-joint step, mean / p99 / max.
+const char* reference(const std::string& scenario) {
+  if (scenario == "S1_step")
+    return "reference, not this run (issue 17 table, measured 2026-12-16 at d1a9663): DAQP 23.9 / 39.5 / 647, "
+           "qpOASES 65.4 / 107 / 2601, project then 16.0 / 38.3 / 378 us";
+  if (scenario == "S2_breathing")
+    return "reference, not this run (issue 17 table, measured 2026-12-16 at d1a9663): DAQP 13.1 / 13.5 / 13.5, "
+           "qpOASES 31.7 / 32.7 / 33.3, project then 6.3 / 6.3 / 6.3 us";
+  return "reference, not this run (issue 17 table, measured 2026-12-16 at d1a9663): DAQP 16.5 / 50.4 / 99, "
+         "qpOASES 41.2 / 136 / 468, project then 18.6 / 50.1 / 130 us";
 }
 
 // One control step of a baseline: input u_0 of each joint, the joints' horizons kept as warm start.
@@ -47,9 +57,8 @@ class Baseline {
         generated::kHessianInverse);
     for (int j = 0; j < kJoints; ++j) {
       const JointProblem p = build_joint_problem(j, x(j), x(kJoints + j), xr.col(j), xr.col(kJoints + j), ur.col(j));
-      HorizonRows rows;
       HorizonInputs f;
-      needle::mpc::detail::objective_gradient(p, HorizonInputs::Zero(), rows, f);
+      needle::mpc::detail::linear_term(p, f);
       HorizonInputs& w = warm_[static_cast<std::size_t>(j)];
       if (method_ == Method::kUnconstrained) {
         w = (-(h_inverse * f)).cwiseMax(-p.input_limit).cwiseMin(p.input_limit);
@@ -75,6 +84,10 @@ class Baseline {
   std::array<HorizonInputs, kJoints> warm_{};
 };
 
+double elapsed_us(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+}
+
 void closed_loop(benchmark::State& state, const char* scenario_name, Method method) {
   const needle::mpc::test::OracleData& data = needle::mpc::test::oracle();
   const needle::mpc::test::OracleScenario* sc = nullptr;
@@ -84,12 +97,13 @@ void closed_loop(benchmark::State& state, const char* scenario_name, Method meth
     state.SkipWithError("oracle scenario missing");
     return;
   }
-  std::vector<double> samples_us;
-  samples_us.reserve(static_cast<std::size_t>(kSteps) * static_cast<std::size_t>(state.max_iterations));
+  const int repetitions = method == Method::kFgm ? kFgmRepetitions : kRepetitions;
+  std::vector<double> step_us;
   double cost = 0.0;
   int worst_iterations = 0;
   for (auto _ : state) {
-    TrackingMpc mpc;
+    step_us.clear();
+    TrackingMpc mpc;  // drives the plant (its closed loop is the oracle's, test_mpc_closed_loop)
     Baseline baseline(method);
     JointState x = sc->x0;
     ReferenceStates xr;
@@ -97,49 +111,67 @@ void closed_loop(benchmark::State& state, const char* scenario_name, Method meth
     cost = 0.0;
     for (int k = 0; k < kSteps; ++k) {
       needle::mpc::test::scenario_reference(sc->name, sc->x0, k, xr, ur);
-      JointInput u;
-      const auto start = std::chrono::steady_clock::now();
-      if (method == Method::kMpc) {
-        const MpcStep out = mpc.step(x, xr, ur);
-        u = out.input;
-        worst_iterations = std::max(worst_iterations, out.max_newton_iterations);
-      } else {
-        u = baseline.step(x, xr, ur);
+      double best_us = INFINITY;
+      for (int r = 0; r < repetitions; ++r) {
+        if (method == Method::kMpc) {
+          TrackingMpc trial = mpc;  // the warm start of this step, copied outside the timed region
+          const auto start = std::chrono::steady_clock::now();
+          const MpcStep out = trial.step(x, xr, ur);
+          benchmark::DoNotOptimize(out);
+          best_us = std::min(best_us, elapsed_us(start));
+        } else {
+          Baseline trial = baseline;
+          const auto start = std::chrono::steady_clock::now();
+          const JointInput u = trial.step(x, xr, ur);
+          benchmark::DoNotOptimize(u);
+          best_us = std::min(best_us, elapsed_us(start));
+        }
       }
-      benchmark::DoNotOptimize(u);
-      const auto stop = std::chrono::steady_clock::now();
-      samples_us.push_back(std::chrono::duration<double, std::micro>(stop - start).count());
+      step_us.push_back(best_us);
+      if (method != Method::kMpc) baseline.step(x, xr, ur);  // advance the baseline's own warm start
+      const MpcStep out = mpc.step(x, xr, ur);
+      worst_iterations = std::max(worst_iterations, out.max_newton_iterations);
       for (int j = 0; j < kJoints; ++j) {
-        const double eq = x(j) - xr(0, j), eqd = x(kJoints + j) - xr(0, kJoints + j), eu = u(j) - ur(0, j);
+        const double eq = x(j) - xr(0, j), eqd = x(kJoints + j) - xr(0, kJoints + j), eu = out.input(j) - ur(0, j);
         cost += 1e6 * eq * eq + 2e-3 * eqd * eqd + 2e-3 * eu * eu;
-        x(j) += kTs * x(kJoints + j) + 0.5 * kTs * kTs * u(j);
-        x(kJoints + j) += kTs * u(j);
+        x(j) += kTs * x(kJoints + j) + 0.5 * kTs * kTs * out.input(j);
+        x(kJoints + j) += kTs * out.input(j);
       }
     }
   }
-  std::sort(samples_us.begin(), samples_us.end());
+  std::vector<double> sorted = step_us;
+  std::sort(sorted.begin(), sorted.end());
   double sum = 0.0;
-  for (double s : samples_us) sum += s;
-  state.counters["mean_us"] = sum / static_cast<double>(samples_us.size());
-  state.counters["p99_us"] = samples_us[static_cast<std::size_t>(0.99 * static_cast<double>(samples_us.size() - 1))];
-  state.counters["max_us"] = samples_us.back();
-  state.counters["Jcl_rel"] = (cost - sc->closed_loop_cost) / sc->closed_loop_cost;
-  if (method == Method::kMpc) state.counters["newton_max"] = worst_iterations;
-  state.SetLabel(anchor(sc->name));
+  for (double s : sorted) sum += s;
+  const std::size_t p99 = static_cast<std::size_t>(std::ceil(0.99 * static_cast<double>(sorted.size()))) - 1;
+  state.counters["mean_us"] = sum / static_cast<double>(sorted.size());
+  state.counters["p99_us"] = sorted[p99];
+  state.counters["max_us"] = sorted.back();
+  if (method == Method::kMpc) {
+    state.counters["Jcl_rel"] = (cost - sc->closed_loop_cost) / sc->closed_loop_cost;
+    state.counters["newton_max"] = worst_iterations;
+    state.SetLabel(reference(sc->name));
+  }
 }
 
-void BM_MpcStepScenario(benchmark::State& s) { closed_loop(s, "S1_step", Method::kMpc); }
-void BM_MpcBreathingScenario(benchmark::State& s) { closed_loop(s, "S2_breathing", Method::kMpc); }
-void BM_UnconstrainedStepScenario(benchmark::State& s) { closed_loop(s, "S1_step", Method::kUnconstrained); }
-void BM_UnconstrainedBreathingScenario(benchmark::State& s) { closed_loop(s, "S2_breathing", Method::kUnconstrained); }
-void BM_FgmStepScenario(benchmark::State& s) { closed_loop(s, "S1_step", Method::kFgm); }
-void BM_FgmBreathingScenario(benchmark::State& s) { closed_loop(s, "S2_breathing", Method::kFgm); }
-BENCHMARK(BM_MpcStepScenario)->Unit(benchmark::kMillisecond)->Iterations(20);
-BENCHMARK(BM_MpcBreathingScenario)->Unit(benchmark::kMillisecond)->Iterations(20);
-BENCHMARK(BM_UnconstrainedStepScenario)->Unit(benchmark::kMillisecond)->Iterations(20);
-BENCHMARK(BM_UnconstrainedBreathingScenario)->Unit(benchmark::kMillisecond)->Iterations(20);
-BENCHMARK(BM_FgmStepScenario)->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK(BM_FgmBreathingScenario)->Unit(benchmark::kMillisecond)->Iterations(2);
+void BM_MpcStep(benchmark::State& s) { closed_loop(s, "S1_step", Method::kMpc); }
+void BM_MpcBreathing(benchmark::State& s) { closed_loop(s, "S2_breathing", Method::kMpc); }
+void BM_MpcNearLimit(benchmark::State& s) { closed_loop(s, "S3_near_limit", Method::kMpc); }
+void BM_UnconstrainedStep(benchmark::State& s) { closed_loop(s, "S1_step", Method::kUnconstrained); }
+void BM_UnconstrainedBreathing(benchmark::State& s) { closed_loop(s, "S2_breathing", Method::kUnconstrained); }
+void BM_UnconstrainedNearLimit(benchmark::State& s) { closed_loop(s, "S3_near_limit", Method::kUnconstrained); }
+void BM_FgmStep(benchmark::State& s) { closed_loop(s, "S1_step", Method::kFgm); }
+void BM_FgmBreathing(benchmark::State& s) { closed_loop(s, "S2_breathing", Method::kFgm); }
+void BM_FgmNearLimit(benchmark::State& s) { closed_loop(s, "S3_near_limit", Method::kFgm); }
+BENCHMARK(BM_MpcStep)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_MpcBreathing)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_MpcNearLimit)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_UnconstrainedStep)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_UnconstrainedBreathing)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_UnconstrainedNearLimit)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_FgmStep)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_FgmBreathing)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_FgmNearLimit)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 

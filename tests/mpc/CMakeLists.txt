@@ -4,7 +4,7 @@ target_link_libraries(needle_mpc_test_oracle PUBLIC needle_firmware needle_test_
   PRIVATE needle_warnings)
 
 needle_add_gtest(test_mpc_oracle_steps SOURCES test_mpc_oracle_steps.cpp
-  LIBS needle_mpc_test_oracle LABELS "unit;oracle")
+  LIBS needle_mpc_test_oracle needle_mpc_test_reference LABELS "unit;oracle")
 needle_add_gtest(test_mpc_closed_loop SOURCES test_mpc_closed_loop.cpp
   LIBS needle_mpc_test_oracle LABELS "unit;oracle;alloc")
 
@@ -36,3 +36,6 @@ endif()
 # (firmware/mpc/README.md, "Why no a-priori count for the state rows").
 add_executable(mpc_certification_study mpc_certification_study.cpp)
 target_link_libraries(mpc_certification_study PRIVATE needle_mpc_test_oracle needle_warnings)
+
+needle_add_gtest(test_mpc_recursive_feasibility SOURCES test_mpc_recursive_feasibility.cpp
+  LIBS needle_mpc_test_oracle needle_mpc_test_reference LABELS "unit;oracle")

@@ -20,8 +20,9 @@ DenseQp build_dense_qp(const TrackingWeights& w, double q0, double qd0, const Ei
   qp.hessian = Eigen::MatrixXd::Zero(n, n);
   qp.linear = Eigen::VectorXd::Zero(n);
   qp.constant = 0.0;
-  qp.constraint_matrix = Eigen::MatrixXd::Zero(2 * n + 4 * n, n);
-  qp.constraint_bound = Eigen::VectorXd::Zero(2 * n + 4 * n);
+  const int nb = static_cast<int>(limits.braking_lookahead_s.size());
+  qp.constraint_matrix = Eigen::MatrixXd::Zero(2 * n + 4 * n + 2 * nb, n);
+  qp.constraint_bound = Eigen::VectorXd::Zero(2 * n + 4 * n + 2 * nb);
   for (int k = 0; k < n; ++k) {
     qp.constraint_matrix(2 * k, k) = 1.0;
     qp.constraint_matrix(2 * k + 1, k) = -1.0;
@@ -55,6 +56,14 @@ DenseQp build_dense_qp(const TrackingWeights& w, double q0, double qd0, const Ei
     qp.constraint_bound(row + 2) = limits.velocity_limit_rad_per_s(k) - free(1);
     qp.constraint_matrix.row(row + 3) = -sens.row(1);
     qp.constraint_bound(row + 3) = limits.velocity_limit_rad_per_s(k) + free(1);
+  }
+  for (int e = 0; e < nb; ++e) {  // free and sens are x_N's now
+    const double c = limits.braking_lookahead_s(e);
+    const int row = 6 * n + 2 * e;
+    qp.constraint_matrix.row(row) = sens.row(0) + c * sens.row(1);
+    qp.constraint_bound(row) = limits.braking_limit_rad(e) - (free(0) + c * free(1));
+    qp.constraint_matrix.row(row + 1) = -(sens.row(0) + c * sens.row(1));
+    qp.constraint_bound(row + 1) = limits.braking_limit_rad(e) + (free(0) + c * free(1));
   }
   add_state_cost(n, w.q_terminal, w.qd_terminal);
   // e'We with e = e0 + S U is U'S'WSU + 2 e0'WS U + e0'We0 = 0.5 U'HU + f'U + c as summed above.
@@ -201,13 +210,15 @@ JointLimits soften_for_braking(const TrackingWeights& w, double q0, double qd0, 
   JointLimits out = limits;
   softened = false;
   const double ts = w.sample_period_s;
-  double q = q0, qd = qd0;
+  double q = q0, qd = qd0, excursion = 0.0;
   for (int k = 0; k < w.horizon; ++k) {
-    const double u = std::clamp(-2.0 * qd / ts, -limits.input_limit, limits.input_limit);
+    const double gain = qd * q > 0.0 ? -2.0 : -1.0;  // towards the nearer limit: hold; else stop
+    const double u = std::clamp(gain * qd / ts, -limits.input_limit, limits.input_limit);
     q += ts * qd + 0.5 * ts * ts * u;
     qd += ts * u;
-    if (std::fabs(q) > out.position_limit_rad(k)) {
-      out.position_limit_rad(k) = std::fabs(q);
+    excursion = std::max(excursion, std::fabs(q));
+    if (excursion > out.position_limit_rad(k)) {
+      out.position_limit_rad(k) = excursion;
       softened = true;
     }
     if (std::fabs(qd) > out.velocity_limit_rad_per_s(k)) {
@@ -215,7 +226,26 @@ JointLimits soften_for_braking(const TrackingWeights& w, double q0, double qd0, 
       softened = true;
     }
   }
+  for (Eigen::Index e = 0; e < out.braking_lookahead_s.size(); ++e) {
+    const double b = std::fabs(q + out.braking_lookahead_s(e) * qd);
+    if (b > out.braking_limit_rad(e)) {
+      out.braking_limit_rad(e) = b;
+      softened = true;
+    }
+  }
   return out;
+}
+
+void add_braking_rows(int rows, double c_max, double q_max, double qdd_max, JointLimits& limits) {
+  limits.braking_lookahead_s.resize(rows);
+  limits.braking_limit_rad.resize(rows);
+  double offset = 0.0;
+  for (int e = 0; e < rows; ++e) {
+    const double c = c_max * (e + 1) / rows;
+    if (e > 0) offset += (c - limits.braking_lookahead_s(e - 1)) * qdd_max * limits.braking_lookahead_s(e - 1);
+    limits.braking_lookahead_s(e) = c;
+    limits.braking_limit_rad(e) = q_max + offset;
+  }
 }
 
 }  // namespace needle::mpc::test

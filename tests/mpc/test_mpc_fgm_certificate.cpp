@@ -47,7 +47,7 @@ TEST(MpcFgmCertificate, GeneratedCountsFollowTheStatedBound) {
   // L and mu themselves, from the Hessian of the independently built dense QP.
   const DenseQp qp = build_dense_qp(TrackingWeights{}, 0.0, 0.0, Eigen::VectorXd::Zero(kHorizon + 1),
                                     Eigen::VectorXd::Zero(kHorizon + 1), Eigen::VectorXd::Zero(kHorizon),
-                                    JointLimits{1.0, Eigen::VectorXd::Ones(kHorizon), Eigen::VectorXd::Ones(kHorizon)});
+                                    JointLimits{1.0, Eigen::VectorXd::Ones(kHorizon), Eigen::VectorXd::Ones(kHorizon), Eigen::VectorXd(), Eigen::VectorXd()});
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(qp.hessian);
   EXPECT_NEAR(eig.eigenvalues()(0), mu, 1e-9 * mu);
   EXPECT_NEAR(eig.eigenvalues()(kHorizon - 1), l, 1e-9 * l);
@@ -108,7 +108,7 @@ TEST(MpcFgmCertificate, WorstCaseInstanceNeedsCloseToTheBound) {
   // barely seen by the position weight), the direction on which the FGM contracts most slowly.
   const DenseQp qp = build_dense_qp(TrackingWeights{}, 0.0, 0.0, Eigen::VectorXd::Zero(kHorizon + 1),
                                     Eigen::VectorXd::Zero(kHorizon + 1), Eigen::VectorXd::Zero(kHorizon),
-                                    JointLimits{1.0, Eigen::VectorXd::Ones(kHorizon), Eigen::VectorXd::Ones(kHorizon)});
+                                    JointLimits{1.0, Eigen::VectorXd::Ones(kHorizon), Eigen::VectorXd::Ones(kHorizon), Eigen::VectorXd(), Eigen::VectorXd()});
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(qp.hessian);
   const Eigen::VectorXd slowest = eig.eigenvectors().col(0);
   int joint = 0;  // the joint with the largest certified count (largest box)

@@ -5,11 +5,16 @@
 // H is positive definite (lambda_min = 2R = 4e-3), so every QP has a unique minimiser; the
 // first input is compared at every step (none is exempt). Each solve stays within the iteration
 // caps and carries a certificate of the stated suboptimality that bounds its distance to the oracle.
+// The oracle's QP has no terminal braking rows (firmware/mpc/README.md): where its optimum ends
+// the horizon in a state that cannot brake in time, the firmware's QP is a different (smaller)
+// one; those steps are compared with the independent dense solver on the QP with the braking
+// rows instead, and must be few.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "firmware/mpc/tracking_mpc.hpp"
+#include "tests/mpc/dense_qp_reference.hpp"
 #include "tests/mpc/mpc_oracle_data.hpp"
 
 namespace needle::mpc::test {
@@ -19,13 +24,30 @@ namespace {
 // primal tolerance is 1e-10 rad, i.e. ~1e-14 in V there) a relative test is meaningless.
 constexpr double kObjectiveFloor = 1e-12;
 
+// Optimum of joint j's QP with the braking rows (no softening: the oracle's states admit it).
+double braking_optimum(const OracleData& data, const OracleStep& st, int j) {
+  double c_max = 0.0;
+  for (int i = 0; i < kJoints; ++i) c_max = std::fmax(c_max, data.qd_max(i) / data.qdd_max(i));
+  JointLimits limits;
+  limits.input_limit = data.qdd_max(j);
+  limits.position_limit_rad = Eigen::VectorXd::Constant(kHorizon, data.q_max(j));
+  limits.velocity_limit_rad_per_s = Eigen::VectorXd::Constant(kHorizon, data.qd_max(j));
+  add_braking_rows(kBrakingRows, c_max, data.q_max(j), data.qdd_max(j), limits);
+  const HorizonPoints q_ref = st.xr.col(j), qd_ref = st.xr.col(kJoints + j);
+  const HorizonInputs u_ref = st.ur.col(j);
+  const DenseQpSolution exact =
+      solve_dense_qp(build_dense_qp(TrackingWeights{}, st.x(j), st.x(kJoints + j), q_ref, qd_ref, u_ref, limits));
+  EXPECT_TRUE(exact.solved);
+  return exact.objective;
+}
+
 TEST(MpcOracleSteps, ObjectiveAndFirstInputMatchExactSolver) {
   const OracleData& data = oracle();
   ASSERT_EQ(data.scenarios.size(), 3u);
   for (const OracleScenario& sc : data.scenarios) {
     TrackingMpc mpc;
     double worst_rel = 0.0, worst_du = 0.0;
-    int worst_iterations = 0, converged = 0, worst_outer = 0;
+    int worst_iterations = 0, converged = 0, worst_outer = 0, braking_steps = 0;
     double worst_bound = 0.0;
     for (const OracleStep& st : sc.steps) {
       const MpcStep out = mpc.step(st.x, st.xr, st.ur);
@@ -35,7 +57,14 @@ TEST(MpcOracleSteps, ObjectiveAndFirstInputMatchExactSolver) {
         const JointSolution& sol = mpc.last_solution(j);
         const double v = simulated_objective(st.x(j), st.x(kJoints + j), st.xr.col(j), st.xr.col(kJoints + j),
                                              st.ur.col(j), sol.inputs);
-        const double v_star = st.objective(j);
+        double v_star = st.objective(j);
+        if (std::fabs(v - v_star) > 1e-6 * std::fabs(v_star) + kObjectiveFloor) {
+          // The braking rows cut the oracle's optimum off: its QP is a relaxation of ours.
+          const double v_braking = braking_optimum(data, st, j);
+          EXPECT_GE(v_braking, v_star * (1.0 - 1e-9)) << sc.name << " k=" << st.k << " joint " << j;
+          v_star = v_braking;
+          ++braking_steps;
+        }
         EXPECT_LE(std::fabs(v - v_star), 1e-6 * std::fabs(v_star) + kObjectiveFloor)
             << sc.name << " k=" << st.k << " joint " << j;
         EXPECT_NEAR(out.input(j), st.u0(j), 1e-4) << sc.name << " k=" << st.k << " joint " << j;
@@ -63,9 +92,12 @@ TEST(MpcOracleSteps, ObjectiveAndFirstInputMatchExactSolver) {
     RecordProperty(sc.name + "_worst_rel_objective", std::to_string(worst_rel));
     std::printf("%s: %zu steps x 7 joints, worst rel objective %.3e, worst |du0| %.3e rad/s^2, "
                 "worst Newton iterations %d (cap %d), worst outer %d (cap %d), worst certified bound %.2e "
-                "of its tolerance, %d steps with status converged\n",
+                "of its tolerance, %d steps with status converged, %d joint solves where the braking rows cut "
+                "the oracle's optimum off\n",
                 sc.name.c_str(), sc.steps.size(), worst_rel, worst_du, worst_iterations,
-                generated::kMaxNewtonIterations, worst_outer, generated::kMaxOuterIterations, worst_bound, converged);
+                generated::kMaxNewtonIterations, worst_outer, generated::kMaxOuterIterations, worst_bound, converged,
+                braking_steps);
+    EXPECT_LE(braking_steps, static_cast<int>(sc.steps.size()) / 20) << sc.name;  // few: the oracle's loops stay admissible
   }
 }
 

@@ -49,10 +49,9 @@ KernelTimingResult run_mpc_timing(RegionMeter& meter) {
     const mpc::MpcStep out = g_mpc.step(x, xr, ur);
     meter.end();
     ++result.regions;
-    // Softened solves (the joint cannot brake within its limit from x_0: finite horizon, no
-    // terminal set) are certified on the widened limits; a cap or invalid input is a failure.
-    if (out.status != mpc::SolveStatus::kConverged && out.status != mpc::SolveStatus::kStateConstraintsSoftened)
-      ++result.failures;
+    // From rest the terminal braking rows keep every QP admissible (firmware/mpc/README.md):
+    // a softened solve, a cap or invalid input is a failure.
+    if (out.status != mpc::SolveStatus::kConverged) ++result.failures;
     for (int j = 0; j < kJoints; ++j) {
       x(j) += kTs_s * x(kJoints + j) + 0.5 * kTs_s * kTs_s * out.input(j);
       x(kJoints + j) += kTs_s * out.input(j);
