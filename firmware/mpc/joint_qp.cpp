@@ -115,29 +115,33 @@ bool cholesky_solve(double (&m)[kN][kN], int n, double (&rhs)[kN]) {
   return true;
 }
 
-// Householder QR of the n x m matrix a (n >= m): reflector j (unit 2-norm, entries j..n-1) in
-// row j of `reflector`, R in r_factor. False if a column is (numerically) dependent.
-bool householder_qr(double (&a)[kN][kN], int n, int m, double (&reflector)[kN][kN], double (&r_factor)[kN][kN]) {
+// Householder QR of the n x m matrix A (n >= m), stored transposed (column c of A in row c of
+// `at`, so every loop below runs over contiguous memory): reflector j (unit 2-norm, entries
+// j..n-1) in row j of `reflector`, R in r_factor. False if a column is (numerically) dependent.
+bool householder_qr(double (&at)[kN][kN], int n, int m, double (&reflector)[kN][kN], double (&r_factor)[kN][kN]) {
   double first_norm = 0.0;
   for (int j = 0; j < m; ++j) {
+    const double* column = at[j];
     double norm2 = 0.0;
-    for (int r = j; r < n; ++r) norm2 += a[r][j] * a[r][j];
+    for (int r = j; r < n; ++r) norm2 += column[r] * column[r];
     const double norm = std::sqrt(norm2);
     if (j == 0) first_norm = norm;
     if (!(norm > 1e-13 * first_norm) || !(norm > 0.0)) return false;
-    const double alpha = a[j][j] > 0.0 ? -norm : norm;
+    const double alpha = column[j] > 0.0 ? -norm : norm;
+    double* v = reflector[j];
     double v_norm2 = 0.0;
     for (int r = j; r < n; ++r) {
-      reflector[j][r] = a[r][j] - (r == j ? alpha : 0.0);
-      v_norm2 += reflector[j][r] * reflector[j][r];
+      v[r] = column[r] - (r == j ? alpha : 0.0);
+      v_norm2 += v[r] * v[r];
     }
     const double scale = 1.0 / std::sqrt(v_norm2);
-    for (int r = j; r < n; ++r) reflector[j][r] *= scale;
+    for (int r = j; r < n; ++r) v[r] *= scale;
     for (int c = j + 1; c < m; ++c) {
+      double* other = at[c];
       double dot = 0.0;
-      for (int r = j; r < n; ++r) dot += reflector[j][r] * a[r][c];
-      for (int r = j; r < n; ++r) a[r][c] -= 2.0 * dot * reflector[j][r];
-      r_factor[j][c] = a[j][c];
+      for (int r = j; r < n; ++r) dot += v[r] * other[r];
+      for (int r = j; r < n; ++r) other[r] -= 2.0 * dot * v[r];
+      r_factor[j][c] = other[j];
     }
     r_factor[j][j] = alpha;
   }
@@ -379,12 +383,15 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, c
 enum class PolishOutcome : std::uint8_t { kAccepted, kDependent, kRejected };
 
 // One exact solve with the inputs marked in `fixed` held at their bounds and the rows with a
-// non-zero excess at pt as equalities.
+// non-zero excess at pt, except the `dropped` ones, as equalities. On rejection, blocking_input
+// names a missing bound or wrong_sign_row a row whose multiplier has the wrong sign (else -1).
 PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_rows, const HorizonInputs& linear,
-                                  const AlPoint& pt, const bool (&fixed)[kN], double tolerance, AlPoint& result,
-                                  HorizonRows& y_out, int& blocking_input, double& blocking_value) {
+                                  const AlPoint& pt, const bool (&fixed)[kN], const bool (&dropped)[kStateRows],
+                                  double tolerance, AlPoint& result, HorizonRows& y_out, int& blocking_input,
+                                  double& blocking_value, int& wrong_sign_row) {
   blocking_input = -1;
   blocking_value = 0.0;
+  wrong_sign_row = -1;
   const double a = p.input_limit;
   int free_index[kN], row_index[kStateRows];
   int n_free = 0, n_rows = 0;
@@ -396,7 +403,7 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
   int n_pinned = 0;
   const int first_free = n_free > 0 ? free_index[0] : kN;
   for (int i = 0; i < kStateRows; ++i) {
-    if (pt.excess(i) == 0.0) continue;
+    if (pt.excess(i) == 0.0 || dropped[i]) continue;
     if (row_stage(i) < first_free)
       pinned_index[n_pinned++] = i;
     else
@@ -422,12 +429,12 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
     for (int r = 0; r < n_free; ++r) u_free[r] = rhs[r];
     if (!cholesky_solve(h_ff, n_free, u_free)) return PolishOutcome::kRejected;
   } else {
-    // A' (n_free x n_rows) in qr[][]; its Householder vectors replace it column by column.
+    // A' (n_free x n_rows), transposed in qr[][] (row c = active row c over the free inputs).
     double qr[kN][kN], reflector[kN][kN], r_factor[kN][kN], target[kN];
     for (int c = 0; c < n_rows; ++c) {
       const int i = row_index[c];
       target[c] = (pt.excess(i) > 0.0 ? p.row_limit(i) : -p.row_limit(i)) - rows0(i);
-      for (int r = 0; r < n_free; ++r) qr[r][c] = row_entry(i, free_index[r]);
+      for (int r = 0; r < n_free; ++r) qr[c][r] = row_entry(i, free_index[r]);
     }
     if (!householder_qr(qr, n_free, n_rows, reflector, r_factor)) return PolishOutcome::kDependent;
     double v[kN];  // u_F in Q coordinates: v = (y1, y2), R' y1 = target
@@ -571,7 +578,10 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
   HorizonRows y = HorizonRows::Zero();
   for (int c = 0; c < n_rows; ++c) {
     const int i = row_index[c];
-    if (lambda[c] * (pt.excess(i) > 0.0 ? 1.0 : -1.0) < 0.0) return PolishOutcome::kRejected;  // wrong-sign multiplier
+    if (lambda[c] * (pt.excess(i) > 0.0 ? 1.0 : -1.0) < 0.0) {  // wrong-sign multiplier
+      wrong_sign_row = i;
+      return PolishOutcome::kRejected;
+    }
     y(i) = lambda[c];
   }
   // KKT test: feasibility of all rows, sign of the reduced gradient on the fixed bounds.
@@ -632,18 +642,30 @@ bool polish_active_set(const JointProblem& p, const HorizonRows& rho_rows, const
                        const AlPoint& pt, double tolerance, AlPoint& result, HorizonRows& y_out) {
   bool fixed[kN];
   for (int k = 0; k < kN; ++k) fixed[k] = std::fabs(pt.u(k)) >= p.input_limit;
-  // A missing bound (the iterate stalled just inside it) is added and the solve repeated: at most
-  // one attempt per input, each adding a bound.
+  bool dropped[kStateRows];
+  for (int i = 0; i < kStateRows; ++i) dropped[i] = false;
+  // A missing bound (the iterate stalled just inside it) is added and the solve repeated, and a
+  // row with a wrong-signed multiplier is dropped and the solve repeated (a dual active-set step;
+  // typical: the last velocity row, active in the shifted warm start, inactive at the optimum).
+  // At most kN attempts, of them at most kMaxRowDrops drops; the KKT test decides each attempt.
+  constexpr int kMaxRowDrops = 3;
+  int drops = 0;
   AlPoint base = pt;
   for (int attempt = 0; attempt < kN; ++attempt) {
-    int blocking = -1;
+    int blocking = -1, wrong_sign_row = -1;
     double blocking_value = 0.0;
-    const PolishOutcome outcome =
-        solve_on_active_set(p, rho_rows, linear, base, fixed, tolerance, result, y_out, blocking, blocking_value);
+    const PolishOutcome outcome = solve_on_active_set(p, rho_rows, linear, base, fixed, dropped, tolerance, result,
+                                                      y_out, blocking, blocking_value, wrong_sign_row);
     if (outcome == PolishOutcome::kAccepted) return true;
-    if (blocking < 0) return false;
-    fixed[blocking] = true;
-    base.u(blocking) = blocking_value;
+    if (blocking >= 0) {
+      fixed[blocking] = true;
+      base.u(blocking) = blocking_value;
+    } else if (wrong_sign_row >= 0 && drops < kMaxRowDrops) {
+      dropped[wrong_sign_row] = true;
+      ++drops;
+    } else {
+      return false;
+    }
   }
   return false;
 }
