@@ -9,8 +9,9 @@
 //  - "fgm": the certified fast gradient method on the input box (firmware/mpc/fast_gradient.hpp)
 //    with the generated a-priori count per joint (ignores the state rows; what an
 //    a-priori-certified first-order solver costs here), minimum of kFgmRepetitions.
-// The label prints the exact solvers' figures of the issue-17 table as a dated reference (measured
-// in another run, not by this binary). The machine is shared: compare rows of one run.
+// The label prints the exact solvers' figures measured elsewhere (DAQP, qpOASES, this project at
+// d1a9663) as a dated reference, not as figures of this binary. The machine is shared: compare
+// rows of one run.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -35,7 +36,7 @@ constexpr int kFgmRepetitions = 3;
 
 enum class Method { kMpc, kUnconstrained, kFgm };
 
-// The issue-17 table (same QPs, 7 joints x N = 30), microseconds per 7-joint step, mean / p99 / max.
+// Dated reference figures (same QPs, 7 joints x N = 30, other run), us per 7-joint step, mean / p99 / max.
 const char* reference(const std::string& scenario) {
   if (scenario == "S1_step")
     return "reference, not this run (issue 17 table, measured 2026-12-16 at d1a9663): DAQP 23.9 / 39.5 / 647, "
