@@ -670,6 +670,45 @@ bool polish_active_set(const JointProblem& p, const HorizonRows& rho_rows, const
   return false;
 }
 
+// x in joint j's terminal set X_f (README.md, "Terminal braking set").
+bool in_terminal_set(int joint, double q, double qd) {
+  const double q_max = gen::kPositionLimit_rad[joint];
+  if (!(std::fabs(q) <= q_max && std::fabs(qd) <= gen::kVelocityLimit_rad_per_s[joint])) return false;
+  for (int e = 0; e < kBrakingRows; ++e)
+    if (!(std::fabs(q + gen::kBrakingLookahead_s[e] * qd) <= q_max + gen::kBrakingOffset_rad[joint * kBrakingRows + e]))
+      return false;
+  return true;
+}
+
+// The softening rule (README.md, "Status semantics"): the braking trajectory from x_0 - moving
+// towards the nearer position limit, full braking, and once the velocity is small the position is
+// held (u = -2 qd / Ts reverses it); moving away from it (or q = 0), braking without reversal
+// (u = -qd / Ts, an exact stop once |qd| <= a Ts) - has the smallest excursion towards the limit
+// approached and ends at rest when the horizon allows. Each row limit is widened to it: position
+// rows to its largest |q| so far (its way back after the stop is not forced on the QP).
+void widen_for_braking(double q0_rad, double qd0_rad_per_s, JointProblem& p) {
+  const double q_max = p.row_limit(0), qd_max = p.row_limit(1);
+  double q_brake = q0_rad, qd_brake = qd0_rad_per_s, q_excursion = 0.0;
+  for (int k = 0; k < kN; ++k) {
+    const bool towards_nearer_limit = qd_brake * q_brake > 0.0;
+    const double u_brake = clamp((towards_nearer_limit ? -2.0 : -1.0) * qd_brake / kTs, -p.input_limit, p.input_limit);
+    q_brake += kTs * qd_brake + kHalfTs2 * u_brake;
+    qd_brake += kTs * u_brake;
+    q_excursion = max_of(q_excursion, std::fabs(q_brake));
+    p.row_limit(2 * k) = max_of(q_max, q_excursion);
+    p.row_limit(2 * k + 1) = max_of(qd_max, std::fabs(qd_brake));
+    p.softened = p.softened || std::fabs(q_brake) > q_max + gen::kPrimalTolerance ||
+                 std::fabs(qd_brake) > qd_max + gen::kPrimalTolerance;
+  }
+  for (int e = 0; e < kBrakingRows; ++e) {
+    const int i = kStageRows + e;
+    const double limit = p.row_limit(i);
+    const double b_brake = std::fabs(q_brake + gen::kBrakingLookahead_s[e] * qd_brake);
+    p.row_limit(i) = max_of(limit, b_brake);
+    p.softened = p.softened || b_brake > limit + gen::kPrimalTolerance;
+  }
+}
+
 }  // namespace
 
 JointProblem build_joint_problem(int joint, double q0_rad, double qd0_rad_per_s, const HorizonPoints& q_ref,
@@ -681,14 +720,6 @@ JointProblem build_joint_problem(int joint, double q0_rad, double qd0_rad_per_s,
   p.input_reference = u_ref;
   const double eq0 = q0_rad - q_ref(0), eqd0 = qd0_rad_per_s - qd_ref(0);
   p.constant = gen::kStageWeightQ * eq0 * eq0 + gen::kStageWeightQd * eqd0 * eqd0;
-  // The braking trajectory of the softening rule (README.md, "Softening"): moving towards the
-  // nearer position limit, full braking, and once the velocity is small the position is held
-  // (u = -2 qd / Ts reverses it); moving away from it (or q = 0), braking without reversal
-  // (u = -qd / Ts, an exact stop once |qd| <= a Ts). It has the smallest excursion towards the
-  // limit approached and ends at rest when the horizon allows.
-  // Position rows are widened to the trajectory's largest |q| so far (its way back after the stop
-  // is not forced on the QP).
-  double q_brake = q0_rad, qd_brake = qd0_rad_per_s, q_excursion = 0.0;
   for (int k = 0; k < kN; ++k) {
     p.free_response(2 * k) = q0_rad + (k + 1) * kTs * qd0_rad_per_s;
     p.free_response(2 * k + 1) = qd0_rad_per_s;
@@ -696,28 +727,21 @@ JointProblem build_joint_problem(int joint, double q0_rad, double qd0_rad_per_s,
     p.reference(2 * k + 1) = qd_ref(k + 1);
     p.row_weight(2 * k) = gen::kWeightQ[k];
     p.row_weight(2 * k + 1) = gen::kWeightQd[k];
-    const bool towards_nearer_limit = qd_brake * q_brake > 0.0;
-    const double u_brake = clamp((towards_nearer_limit ? -2.0 : -1.0) * qd_brake / kTs, -p.input_limit, p.input_limit);
-    q_brake += kTs * qd_brake + kHalfTs2 * u_brake;
-    qd_brake += kTs * u_brake;
-    q_excursion = max_of(q_excursion, std::fabs(q_brake));
-    p.row_limit(2 * k) = max_of(q_max, q_excursion);
-    p.row_limit(2 * k + 1) = max_of(qd_max, std::fabs(qd_brake));
-    p.softened = p.softened || std::fabs(q_brake) > q_max + gen::kPrimalTolerance ||
-                 std::fabs(qd_brake) > qd_max + gen::kPrimalTolerance;
+    p.row_limit(2 * k) = q_max;
+    p.row_limit(2 * k + 1) = qd_max;
   }
-  // Terminal braking rows b_e = q_N + c_e qd_N: no cost, limit q_max + d_e (widened like the others).
+  // Terminal braking rows b_e = q_N + c_e qd_N: no cost, limit q_max + d_e.
   for (int e = 0; e < kBrakingRows; ++e) {
     const int i = kStageRows + e;
     const double c = gen::kBrakingLookahead_s[e];
-    const double limit = q_max + gen::kBrakingOffset_rad[joint * kBrakingRows + e];
-    const double b_brake = q_brake + c * qd_brake;
     p.free_response(i) = p.free_response(kStageRows - 2) + c * p.free_response(kStageRows - 1);
     p.reference(i) = 0.0;
     p.row_weight(i) = 0.0;
-    p.row_limit(i) = max_of(limit, std::fabs(b_brake));
-    p.softened = p.softened || std::fabs(b_brake) > limit + gen::kPrimalTolerance;
+    p.row_limit(i) = q_max + gen::kBrakingOffset_rad[joint * kBrakingRows + e];
   }
+  // From a state in X_f the braking trajectory stays within every limit (README.md, "Status
+  // semantics"): nothing to widen, the simulation is skipped.
+  if (!in_terminal_set(joint, q0_rad, qd0_rad_per_s)) widen_for_braking(q0_rad, qd0_rad_per_s, p);
   return p;
 }
 
