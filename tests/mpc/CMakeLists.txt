@@ -40,3 +40,7 @@ target_link_libraries(mpc_certification_study PRIVATE needle_mpc_test_oracle nee
 
 needle_add_gtest(test_mpc_recursive_feasibility SOURCES test_mpc_recursive_feasibility.cpp
   LIBS needle_mpc_test_oracle needle_mpc_test_reference LABELS "unit;oracle")
+if(CMAKE_CROSSCOMPILING)
+  # 75 s under qemu-aarch64 with the host's case counts; a fifth keeps the cross check short.
+  target_compile_definitions(test_mpc_recursive_feasibility PRIVATE NEEDLE_MPC_FEASIBILITY_DIVISOR=5)
+endif()

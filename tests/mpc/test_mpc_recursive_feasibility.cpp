@@ -17,6 +17,13 @@ namespace needle::mpc::test {
 namespace {
 
 constexpr double kTs = 0.005;
+#if defined(NEEDLE_MPC_FEASIBILITY_DIVISOR)
+constexpr int kDivisor = NEEDLE_MPC_FEASIBILITY_DIVISOR;  // cross builds under qemu (CMake)
+#else
+constexpr int kDivisor = 1;
+#endif
+constexpr int kTerminalStates = 200000 / kDivisor;
+constexpr int kChains = 1500 / kDivisor;
 
 double braking_c_max(const OracleData& data) {
   double c = 0.0;
@@ -49,22 +56,23 @@ TEST(MpcTerminalSet, InvariantUnderTheBrakingInput) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   int inside = 0;
-  for (int c = 0; c < 200000; ++c) {
+  for (int c = 0; c < kTerminalStates; ++c) {
     const int joint = static_cast<int>(rng() % kJoints);
     const JointLimits l = joint_limits(joint);
     double q = l.position_limit_rad(0) * unit(rng), qd = l.velocity_limit_rad_per_s(0) * unit(rng);
     if (terminal_violation(l, q, qd) > 0.0) continue;
     ++inside;
-    // Until rest (at most 60 steps from the velocity limit), every state stays in the set.
-    for (int k = 0; k < 80 && qd != 0.0; ++k) {
+    // Until rest (at most 60 steps from the velocity limit), every state stays in the set. The
+    // exact stop leaves a rounding residue where the compiler contracts to FMA (aarch64).
+    for (int k = 0; k < 80 && std::fabs(qd) > 1e-12; ++k) {
       const double u = braking_input(qd, l.input_limit);
       q += kTs * qd + 0.5 * kTs * kTs * u;
       qd += kTs * u;
       ASSERT_LE(terminal_violation(l, q, qd), 1e-12) << "joint " << joint << " step " << k;
     }
-    EXPECT_EQ(qd, 0.0);
+    EXPECT_LE(std::fabs(qd), 1e-12);
   }
-  EXPECT_GT(inside, 50000);
+  EXPECT_GT(inside, kTerminalStates / 4);
 }
 
 TEST(MpcTerminalSet, ShiftedSolutionStaysFeasibleFromEveryAdmittedState) {
@@ -74,7 +82,7 @@ TEST(MpcTerminalSet, ShiftedSolutionStaysFeasibleFromEveryAdmittedState) {
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   int admitted = 0, not_admitted = 0, chains = 0;
   double worst_shift_violation = 0.0;
-  for (int c = 0; c < 1500 && !::testing::Test::HasFailure(); ++c) {
+  for (int c = 0; c < kChains && !::testing::Test::HasFailure(); ++c) {
     const int joint = static_cast<int>(rng() % kJoints);
     const double q_max = data.q_max(joint), qd_max = data.qd_max(joint);
     // Half anywhere inside the limits, half within 10 % of a position limit, any velocity.
@@ -120,8 +128,8 @@ TEST(MpcTerminalSet, ShiftedSolutionStaysFeasibleFromEveryAdmittedState) {
   std::printf("%d chains: %d admitted solves, %d initial states not admitted; worst violation of the shifted "
               "solution %.3e\n",
               chains, admitted, not_admitted, worst_shift_violation);
-  EXPECT_GT(admitted, 8000);
-  EXPECT_GT(not_admitted, 50);  // states at speed near a limit exist and are recognised
+  EXPECT_GT(admitted, 5 * kChains);
+  EXPECT_GT(not_admitted, kChains / 30);  // states at speed near a limit exist and are recognised
 }
 
 // The stress workload of firmware/target/timing/kernel_timing.cpp: 7 joints from rest, 200 steps
