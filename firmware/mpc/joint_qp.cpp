@@ -26,10 +26,13 @@ using detail::adjoint_rows;
 using detail::forced_rows;
 using detail::objective_gradient;
 
-// Row i of S (q rows use Gamma_q, qd rows Gamma_v); only entries 0..k are non-zero.
+// Row i of S (q rows use Gamma_q, qd rows Gamma_v, braking rows Gamma_q + c_e Gamma_v of stage N);
+// only entries 0..row_stage(i) are non-zero.
 double row_entry(int row, int input) {
-  const int k = row / 2;
+  const int k = row_stage(row);
   if (input > k) return 0.0;
+  if (row >= kStageRows)
+    return gen::kGammaQ[k * kN + input] + gen::kBrakingLookahead_s[row - kStageRows] * gen::kGammaV[k * kN + input];
   return (row % 2 == 0) ? gen::kGammaQ[k * kN + input] : gen::kGammaV[k * kN + input];
 }
 
@@ -112,29 +115,33 @@ bool cholesky_solve(double (&m)[kN][kN], int n, double (&rhs)[kN]) {
   return true;
 }
 
-// Householder QR of the n x m matrix a (n >= m): reflector j (unit 2-norm, entries j..n-1) in
-// row j of `reflector`, R in r_factor. False if a column is (numerically) dependent.
-bool householder_qr(double (&a)[kN][kN], int n, int m, double (&reflector)[kN][kN], double (&r_factor)[kN][kN]) {
+// Householder QR of the n x m matrix A (n >= m), stored transposed (column c of A in row c of
+// `at`, so every loop below runs over contiguous memory): reflector j (unit 2-norm, entries
+// j..n-1) in row j of `reflector`, R in r_factor. False if a column is (numerically) dependent.
+bool householder_qr(double (&at)[kN][kN], int n, int m, double (&reflector)[kN][kN], double (&r_factor)[kN][kN]) {
   double first_norm = 0.0;
   for (int j = 0; j < m; ++j) {
+    const double* column = at[j];
     double norm2 = 0.0;
-    for (int r = j; r < n; ++r) norm2 += a[r][j] * a[r][j];
+    for (int r = j; r < n; ++r) norm2 += column[r] * column[r];
     const double norm = std::sqrt(norm2);
     if (j == 0) first_norm = norm;
     if (!(norm > 1e-13 * first_norm) || !(norm > 0.0)) return false;
-    const double alpha = a[j][j] > 0.0 ? -norm : norm;
+    const double alpha = column[j] > 0.0 ? -norm : norm;
+    double* v = reflector[j];
     double v_norm2 = 0.0;
     for (int r = j; r < n; ++r) {
-      reflector[j][r] = a[r][j] - (r == j ? alpha : 0.0);
-      v_norm2 += reflector[j][r] * reflector[j][r];
+      v[r] = column[r] - (r == j ? alpha : 0.0);
+      v_norm2 += v[r] * v[r];
     }
     const double scale = 1.0 / std::sqrt(v_norm2);
-    for (int r = j; r < n; ++r) reflector[j][r] *= scale;
+    for (int r = j; r < n; ++r) v[r] *= scale;
     for (int c = j + 1; c < m; ++c) {
+      double* other = at[c];
       double dot = 0.0;
-      for (int r = j; r < n; ++r) dot += reflector[j][r] * a[r][c];
-      for (int r = j; r < n; ++r) a[r][c] -= 2.0 * dot * reflector[j][r];
-      r_factor[j][c] = a[j][c];
+      for (int r = j; r < n; ++r) dot += v[r] * other[r];
+      for (int r = j; r < n; ++r) other[r] -= 2.0 * dot * v[r];
+      r_factor[j][c] = other[j];
     }
     r_factor[j][j] = alpha;
   }
@@ -225,6 +232,7 @@ double exact_ray_minimiser(const JointProblem& p, const HorizonRows& rho_rows, c
 
 struct PenaltySums {
   double a1[kN], a2[kN], v0[kN];
+  double braking[kBrakingRows];  // rho of the penalised braking rows, 0 for the others
 };
 constexpr double kTs4 = kTs * kTs * kTs * kTs;
 
@@ -244,6 +252,14 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, c
   // round-off of) their kink count as penalised: the exact ray search lands iterates on kinks,
   // and leaving such a row out made the next Newton step overshoot it and stall at a zero step.
   PenaltySums penalty_sums;
+  bool any_braking = false;
+  for (int e = 0; e < kBrakingRows; ++e) {
+    const int i = kStageRows + e;
+    const double z = pt.rows(i) + y(i) / rho_rows(i);
+    const bool penalised = !(pt.excess(i) == 0.0 && std::fabs(z) < p.row_limit(i) * (1.0 - kKinkBand));
+    penalty_sums.braking[e] = penalised ? rho_rows(i) : 0.0;
+    any_braking = any_braking || penalised;
+  }
   {
     double r0 = 0.0, a1 = 0.0, a2 = 0.0, v0 = 0.0;
     for (int k = kN - 1; k >= 0; --k) {
@@ -291,6 +307,16 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, c
       const double v0 = kTs * kTs * penalty_sums.v0[l];
       const double a1 = kTs4 * penalty_sums.a1[l], a2 = kTs4 * penalty_sums.a2[l];
       for (int c = 0; c <= r; ++c) m[r][c] += v0 + a2 + static_cast<double>(l - free_index[c]) * a1;
+    }
+    // Penalised braking rows: one rank-one term rho_e b_e b_e' each (b_e depends on every input).
+    if (any_braking) {
+      for (int e = 0; e < kBrakingRows; ++e) {
+        if (penalty_sums.braking[e] == 0.0) continue;
+        double b[kN];
+        for (int r = 0; r < n_free; ++r) b[r] = row_entry(kStageRows + e, free_index[r]);
+        for (int r = 0; r < n_free; ++r)
+          for (int c = 0; c <= r; ++c) m[r][c] += penalty_sums.braking[e] * b[r] * b[c];
+      }
     }
     if (n_free > 0 && !cholesky_solve(m, n_free, step)) return false;
     direction.setZero();
@@ -357,12 +383,15 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, c
 enum class PolishOutcome : std::uint8_t { kAccepted, kDependent, kRejected };
 
 // One exact solve with the inputs marked in `fixed` held at their bounds and the rows with a
-// non-zero excess at pt as equalities.
+// non-zero excess at pt, except the `dropped` ones, as equalities. On rejection, blocking_input
+// names a missing bound or wrong_sign_row a row whose multiplier has the wrong sign (else -1).
 PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_rows, const HorizonInputs& linear,
-                                  const AlPoint& pt, const bool (&fixed)[kN], double tolerance, AlPoint& result,
-                                  HorizonRows& y_out, int& blocking_input, double& blocking_value) {
+                                  const AlPoint& pt, const bool (&fixed)[kN], const bool (&dropped)[kStateRows],
+                                  double tolerance, AlPoint& result, HorizonRows& y_out, int& blocking_input,
+                                  double& blocking_value, int& wrong_sign_row) {
   blocking_input = -1;
   blocking_value = 0.0;
+  wrong_sign_row = -1;
   const double a = p.input_limit;
   int free_index[kN], row_index[kStateRows];
   int n_free = 0, n_rows = 0;
@@ -374,8 +403,8 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
   int n_pinned = 0;
   const int first_free = n_free > 0 ? free_index[0] : kN;
   for (int i = 0; i < kStateRows; ++i) {
-    if (pt.excess(i) == 0.0) continue;
-    if (i / 2 < first_free)
+    if (pt.excess(i) == 0.0 || dropped[i]) continue;
+    if (row_stage(i) < first_free)
       pinned_index[n_pinned++] = i;
     else
       row_index[n_rows++] = i;
@@ -400,12 +429,12 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
     for (int r = 0; r < n_free; ++r) u_free[r] = rhs[r];
     if (!cholesky_solve(h_ff, n_free, u_free)) return PolishOutcome::kRejected;
   } else {
-    // A' (n_free x n_rows) in qr[][]; its Householder vectors replace it column by column.
+    // A' (n_free x n_rows), transposed in qr[][] (row c = active row c over the free inputs).
     double qr[kN][kN], reflector[kN][kN], r_factor[kN][kN], target[kN];
     for (int c = 0; c < n_rows; ++c) {
       const int i = row_index[c];
       target[c] = (pt.excess(i) > 0.0 ? p.row_limit(i) : -p.row_limit(i)) - rows0(i);
-      for (int r = 0; r < n_free; ++r) qr[r][c] = row_entry(i, free_index[r]);
+      for (int r = 0; r < n_free; ++r) qr[c][r] = row_entry(i, free_index[r]);
     }
     if (!householder_qr(qr, n_free, n_rows, reflector, r_factor)) return PolishOutcome::kDependent;
     double v[kN];  // u_F in Q coordinates: v = (y1, y2), R' y1 = target
@@ -549,7 +578,10 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
   HorizonRows y = HorizonRows::Zero();
   for (int c = 0; c < n_rows; ++c) {
     const int i = row_index[c];
-    if (lambda[c] * (pt.excess(i) > 0.0 ? 1.0 : -1.0) < 0.0) return PolishOutcome::kRejected;  // wrong-sign multiplier
+    if (lambda[c] * (pt.excess(i) > 0.0 ? 1.0 : -1.0) < 0.0) {  // wrong-sign multiplier
+      wrong_sign_row = i;
+      return PolishOutcome::kRejected;
+    }
     y(i) = lambda[c];
   }
   // KKT test: feasibility of all rows, sign of the reduced gradient on the fixed bounds.
@@ -561,31 +593,44 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
   lagrangian_gradient += objective_g;
   // A pinned row's multiplier only enters the bound conditions of the fixed inputs it depends on
   // (the rows are at a degenerate vertex): each gives a half-line for it; take the feasible value
-  // nearest zero. Exact for one pinned row, a greedy choice for several (the test below decides).
-  for (int c = 0; c < n_pinned; ++c) {
-    const int i = pinned_index[c];
-    const double sign = pt.excess(i) > 0.0 ? 1.0 : -1.0;
-    double lo = sign > 0.0 ? 0.0 : -INFINITY, hi = sign > 0.0 ? INFINITY : 0.0;
-    for (int k = 0; k <= i / 2; ++k) {
-      const double s_ik = row_entry(i, k);
-      if (s_ik == 0.0) continue;
-      // At the upper bound g_k + lambda s_ik <= 0, at the lower bound >= 0.
-      const double bound = -lagrangian_gradient(k) / s_ik;
-      const bool upper_side = (u(k) >= a) == (s_ik > 0.0);
-      if (upper_side)
-        hi = std::fmin(hi, bound);
-      else
-        lo = std::fmax(lo, bound);
+  // nearest zero. Pass 0 takes the rows in order, each against all its fixed inputs (exact for one
+  // pinned row); pass 1 (several pinned rows) goes from the last stage down, each row against the
+  // inputs no lower pinned row reaches, so that lower rows correct the earlier inputs (a triangular
+  // choice). The projected-gradient test decides.
+  const HorizonInputs base_gradient = lagrangian_gradient;
+  const HorizonRows base_y = y;
+  bool accepted = false;
+  for (int pass = 0; pass < 2 && !accepted; ++pass) {
+    if (pass == 1 && n_pinned < 2) break;
+    lagrangian_gradient = base_gradient;
+    y = base_y;
+    bool consistent = true;
+    for (int n = 0; n < n_pinned && consistent; ++n) {
+      const int c = pass == 0 ? n : n_pinned - 1 - n;
+      const int i = pinned_index[c];
+      const int k_first = (pass == 1 && c > 0) ? row_stage(pinned_index[c - 1]) + 1 : 0;
+      const double sign = pt.excess(i) > 0.0 ? 1.0 : -1.0;
+      double lo = sign > 0.0 ? 0.0 : -INFINITY, hi = sign > 0.0 ? INFINITY : 0.0;
+      for (int k = k_first; k <= row_stage(i); ++k) {
+        const double s_ik = row_entry(i, k);
+        if (s_ik == 0.0) continue;
+        // At the upper bound g_k + lambda s_ik <= 0, at the lower bound >= 0.
+        const double bound = -lagrangian_gradient(k) / s_ik;
+        const bool upper_side = (u(k) >= a) == (s_ik > 0.0);
+        if (upper_side)
+          hi = std::fmin(hi, bound);
+        else
+          lo = std::fmax(lo, bound);
+      }
+      // Complementarity: a pinned row strictly inside its limit must carry no multiplier.
+      consistent = lo <= hi && (std::fabs(rows(i)) >= p.row_limit(i) - gen::kPrimalTolerance || (lo <= 0.0 && 0.0 <= hi));
+      const double lambda_i = clamp(0.0, lo, hi);
+      y(i) = lambda_i;
+      for (int k = 0; k <= row_stage(i); ++k) lagrangian_gradient(k) += lambda_i * row_entry(i, k);
     }
-    if (!(lo <= hi)) return PolishOutcome::kRejected;
-    // Complementarity: a pinned row strictly inside its limit must carry no multiplier.
-    if (std::fabs(rows(i)) < p.row_limit(i) - gen::kPrimalTolerance && !(lo <= 0.0 && 0.0 <= hi))
-      return PolishOutcome::kRejected;
-    const double lambda_i = clamp(0.0, lo, hi);
-    y(i) = lambda_i;
-    for (int k = 0; k <= i / 2; ++k) lagrangian_gradient(k) += lambda_i * row_entry(i, k);
+    accepted = consistent && projected_gradient_norm(u, lagrangian_gradient, a) <= tolerance;
   }
-  if (projected_gradient_norm(u, lagrangian_gradient, a) > tolerance) return PolishOutcome::kRejected;
+  if (!accepted) return PolishOutcome::kRejected;
   evaluate(p, rho_rows, y, u, result);
   y_out = y;
   return PolishOutcome::kAccepted;
@@ -597,20 +642,71 @@ bool polish_active_set(const JointProblem& p, const HorizonRows& rho_rows, const
                        const AlPoint& pt, double tolerance, AlPoint& result, HorizonRows& y_out) {
   bool fixed[kN];
   for (int k = 0; k < kN; ++k) fixed[k] = std::fabs(pt.u(k)) >= p.input_limit;
-  // A missing bound (the iterate stalled just inside it) is added and the solve repeated: at most
-  // one attempt per input, each adding a bound.
+  bool dropped[kStateRows];
+  for (int i = 0; i < kStateRows; ++i) dropped[i] = false;
+  // A missing bound (the iterate stalled just inside it) is added and the solve repeated, and a
+  // row with a wrong-signed multiplier is dropped and the solve repeated (a dual active-set step;
+  // typical: the last velocity row, active in the shifted warm start, inactive at the optimum).
+  // At most kN attempts, of them at most kMaxRowDrops drops; the KKT test decides each attempt.
+  constexpr int kMaxRowDrops = 3;
+  int drops = 0;
   AlPoint base = pt;
   for (int attempt = 0; attempt < kN; ++attempt) {
-    int blocking = -1;
+    int blocking = -1, wrong_sign_row = -1;
     double blocking_value = 0.0;
-    const PolishOutcome outcome =
-        solve_on_active_set(p, rho_rows, linear, base, fixed, tolerance, result, y_out, blocking, blocking_value);
+    const PolishOutcome outcome = solve_on_active_set(p, rho_rows, linear, base, fixed, dropped, tolerance, result,
+                                                      y_out, blocking, blocking_value, wrong_sign_row);
     if (outcome == PolishOutcome::kAccepted) return true;
-    if (blocking < 0) return false;
-    fixed[blocking] = true;
-    base.u(blocking) = blocking_value;
+    if (blocking >= 0) {
+      fixed[blocking] = true;
+      base.u(blocking) = blocking_value;
+    } else if (wrong_sign_row >= 0 && drops < kMaxRowDrops) {
+      dropped[wrong_sign_row] = true;
+      ++drops;
+    } else {
+      return false;
+    }
   }
   return false;
+}
+
+// x in joint j's terminal set X_f (README.md, "Terminal braking set").
+bool in_terminal_set(int joint, double q, double qd) {
+  const double q_max = gen::kPositionLimit_rad[joint];
+  if (!(std::fabs(q) <= q_max && std::fabs(qd) <= gen::kVelocityLimit_rad_per_s[joint])) return false;
+  for (int e = 0; e < kBrakingRows; ++e)
+    if (!(std::fabs(q + gen::kBrakingLookahead_s[e] * qd) <= q_max + gen::kBrakingOffset_rad[joint * kBrakingRows + e]))
+      return false;
+  return true;
+}
+
+// The softening rule (README.md, "Status semantics"): the braking trajectory from x_0 - moving
+// towards the nearer position limit, full braking, and once the velocity is small the position is
+// held (u = -2 qd / Ts reverses it); moving away from it (or q = 0), braking without reversal
+// (u = -qd / Ts, an exact stop once |qd| <= a Ts) - has the smallest excursion towards the limit
+// approached and ends at rest when the horizon allows. Each row limit is widened to it: position
+// rows to its largest |q| so far (its way back after the stop is not forced on the QP).
+void widen_for_braking(double q0_rad, double qd0_rad_per_s, JointProblem& p) {
+  const double q_max = p.row_limit(0), qd_max = p.row_limit(1);
+  double q_brake = q0_rad, qd_brake = qd0_rad_per_s, q_excursion = 0.0;
+  for (int k = 0; k < kN; ++k) {
+    const bool towards_nearer_limit = qd_brake * q_brake > 0.0;
+    const double u_brake = clamp((towards_nearer_limit ? -2.0 : -1.0) * qd_brake / kTs, -p.input_limit, p.input_limit);
+    q_brake += kTs * qd_brake + kHalfTs2 * u_brake;
+    qd_brake += kTs * u_brake;
+    q_excursion = max_of(q_excursion, std::fabs(q_brake));
+    p.row_limit(2 * k) = max_of(q_max, q_excursion);
+    p.row_limit(2 * k + 1) = max_of(qd_max, std::fabs(qd_brake));
+    p.softened = p.softened || std::fabs(q_brake) > q_max + gen::kPrimalTolerance ||
+                 std::fabs(qd_brake) > qd_max + gen::kPrimalTolerance;
+  }
+  for (int e = 0; e < kBrakingRows; ++e) {
+    const int i = kStageRows + e;
+    const double limit = p.row_limit(i);
+    const double b_brake = std::fabs(q_brake + gen::kBrakingLookahead_s[e] * qd_brake);
+    p.row_limit(i) = max_of(limit, b_brake);
+    p.softened = p.softened || b_brake > limit + gen::kPrimalTolerance;
+  }
 }
 
 }  // namespace
@@ -624,8 +720,6 @@ JointProblem build_joint_problem(int joint, double q0_rad, double qd0_rad_per_s,
   p.input_reference = u_ref;
   const double eq0 = q0_rad - q_ref(0), eqd0 = qd0_rad_per_s - qd_ref(0);
   p.constant = gen::kStageWeightQ * eq0 * eq0 + gen::kStageWeightQd * eqd0 * eqd0;
-  // Maximal braking to rest: if even this leaves a state limit, the limits are infeasible from x_0.
-  double q_brake = q0_rad, qd_brake = qd0_rad_per_s;
   for (int k = 0; k < kN; ++k) {
     p.free_response(2 * k) = q0_rad + (k + 1) * kTs * qd0_rad_per_s;
     p.free_response(2 * k + 1) = qd0_rad_per_s;
@@ -633,15 +727,21 @@ JointProblem build_joint_problem(int joint, double q0_rad, double qd0_rad_per_s,
     p.reference(2 * k + 1) = qd_ref(k + 1);
     p.row_weight(2 * k) = gen::kWeightQ[k];
     p.row_weight(2 * k + 1) = gen::kWeightQd[k];
-    // Holding the position (u = -2 qd / Ts, velocity reverses) gives the smallest excursion.
-    const double u_brake = clamp(-2.0 * qd_brake / kTs, -p.input_limit, p.input_limit);
-    q_brake += kTs * qd_brake + kHalfTs2 * u_brake;
-    qd_brake += kTs * u_brake;
-    p.row_limit(2 * k) = max_of(q_max, std::fabs(q_brake));
-    p.row_limit(2 * k + 1) = max_of(qd_max, std::fabs(qd_brake));
-    p.softened = p.softened || std::fabs(q_brake) > q_max + gen::kPrimalTolerance ||
-                 std::fabs(qd_brake) > qd_max + gen::kPrimalTolerance;
+    p.row_limit(2 * k) = q_max;
+    p.row_limit(2 * k + 1) = qd_max;
   }
+  // Terminal braking rows b_e = q_N + c_e qd_N: no cost, limit q_max + d_e.
+  for (int e = 0; e < kBrakingRows; ++e) {
+    const int i = kStageRows + e;
+    const double c = gen::kBrakingLookahead_s[e];
+    p.free_response(i) = p.free_response(kStageRows - 2) + c * p.free_response(kStageRows - 1);
+    p.reference(i) = 0.0;
+    p.row_weight(i) = 0.0;
+    p.row_limit(i) = q_max + gen::kBrakingOffset_rad[joint * kBrakingRows + e];
+  }
+  // From a state in X_f the braking trajectory stays within every limit (README.md, "Status
+  // semantics"): nothing to widen, the simulation is skipped.
+  if (!in_terminal_set(joint, q0_rad, qd0_rad_per_s)) widen_for_braking(q0_rad, qd0_rad_per_s, p);
   return p;
 }
 
@@ -774,8 +874,10 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
 void shift_into_warm_start(const JointSolution& s, JointWarmStart& warm) {
   warm.inputs.head(kN - 1) = s.inputs.tail(kN - 1);
   warm.inputs(kN - 1) = s.inputs(kN - 1);
-  warm.multipliers.head(kStateRows - 2) = s.multipliers.tail(kStateRows - 2);
-  warm.multipliers.tail(2) = s.multipliers.tail(2);
+  // Stage rows move one stage ahead (the last stage's repeated); the braking rows stay at N.
+  warm.multipliers.head(kStageRows - 2) = s.multipliers.segment(2, kStageRows - 2);
+  warm.multipliers.segment(kStageRows - 2, 2) = s.multipliers.segment(kStageRows - 2, 2);
+  warm.multipliers.tail(kBrakingRows) = s.multipliers.tail(kBrakingRows);
   warm.valid = s.status != SolveStatus::kInvalidInput;
 }
 

@@ -4,7 +4,7 @@ target_link_libraries(needle_mpc_test_oracle PUBLIC needle_firmware needle_test_
   PRIVATE needle_warnings)
 
 needle_add_gtest(test_mpc_oracle_steps SOURCES test_mpc_oracle_steps.cpp
-  LIBS needle_mpc_test_oracle LABELS "unit;oracle")
+  LIBS needle_mpc_test_oracle needle_mpc_test_reference LABELS "unit;oracle")
 needle_add_gtest(test_mpc_closed_loop SOURCES test_mpc_closed_loop.cpp
   LIBS needle_mpc_test_oracle LABELS "unit;oracle;alloc")
 
@@ -27,12 +27,20 @@ find_program(NEEDLE_VALGRIND valgrind)
 if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
   add_executable(mpc_step_driver ${PROJECT_SOURCE_DIR}/tests/timing/mpc_step_driver.cpp)
   target_link_libraries(mpc_step_driver PRIVATE needle_mpc_test_oracle needle_warnings)
-  # Budget = measured worst step + 15 % (Release, GCC 12, glibc 2.36, x86-64): worst 4 651 018
-  # instructions (mean 366 880) over the 900 stored steps (S3 near-limit approach, 36 Newton steps).
-  needle_add_instruction_budget(mpc_step_instruction_budget DRIVER mpc_step_driver BUDGET 5350000)
+  # Budget = measured worst step + 15 % (Release, GCC 12, glibc 2.36, x86-64): worst 4 628 700
+  # instructions (mean 201 757) over the 900 stored steps (S3 near-limit approach, the cold step),
+  # with the terminal braking rows (before them: 4 499 979 / 209 006).
+  needle_add_instruction_budget(mpc_step_instruction_budget DRIVER mpc_step_driver BUDGET 5323000)
 endif()
 
 # Not a test: prints what an a-priori iteration count with the state rows would cost
 # (firmware/mpc/README.md, "Why no a-priori count for the state rows").
 add_executable(mpc_certification_study mpc_certification_study.cpp)
 target_link_libraries(mpc_certification_study PRIVATE needle_mpc_test_oracle needle_warnings)
+
+needle_add_gtest(test_mpc_recursive_feasibility SOURCES test_mpc_recursive_feasibility.cpp
+  LIBS needle_mpc_test_oracle needle_mpc_test_reference LABELS "unit;oracle")
+if(CMAKE_CROSSCOMPILING)
+  # 75 s under qemu-aarch64 with the host's case counts; a fifth keeps the cross check short.
+  target_compile_definitions(test_mpc_recursive_feasibility PRIVATE NEEDLE_MPC_FEASIBILITY_DIVISOR=5)
+endif()
