@@ -1,6 +1,7 @@
 #include "firmware/control/controller.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "firmware/clik/target_motion.hpp"
 #include "firmware/control/predicted_motion.hpp"
@@ -21,6 +22,24 @@ class NullClock final : public StageClock {
 };
 
 bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
+
+// Largest |v_i|; NaN if any element is NaN (Eigen's maxCoeff may skip it).
+template <typename Vector>
+double max_abs(const Vector& v) {
+  double m = 0.0;
+  for (int i = 0; i < v.size(); ++i) {
+    const double a = std::fabs(v(i));
+    if (!(a <= m)) m = a;
+  }
+  return m;
+}
+
+// Latent std from a variance: NaN for a non-finite or clearly negative variance (untrusted,
+// never "certain"); round-off just below zero counts as zero.
+double std_from_variance(double v) {
+  if (!std::isfinite(v) || v < -1e-12) return std::numeric_limits<double>::quiet_NaN();
+  return v > 0.0 ? std::sqrt(v) : 0.0;
+}
 
 }  // namespace
 
@@ -102,6 +121,7 @@ ConfigError Controller::configure(const ControllerConfig& config) {
   have_sample_ = false;
   last_measurement_.setZero();
   injected_cap_cycles_ = 0;
+  deadline_missed_ = false;
   have_clock_offset_ = false;
   clock_offset_s_ = 0.0;
   have_previous_reference_ = false;
@@ -153,8 +173,8 @@ void Controller::read_tracker(double now_s, ControllerIo& io) {
     last_measurement_ = gp::relative_coordinates(config_.predictor.goal, gp::TrackedPose{g.position_mm, g.abc_deg});
     have_sample_ = true;
     if (predictor_.has_innovation()) {
-      const double m = predictor_.last_innovation().cwiseAbs().maxCoeff();
-      if (m > tel.max_abs_innovation) tel.max_abs_innovation = m;
+      const double m = max_abs(predictor_.last_innovation());
+      if (!(m <= tel.max_abs_innovation)) tel.max_abs_innovation = m;  // NaN is kept, not masked
     }
     // A sample stamped t arrives at or after t + latency: the largest (t + latency - arrival)
     // seen is the tracker clock's offset against ours (0 when both count SYNC time).
@@ -163,6 +183,18 @@ void Controller::read_tracker(double now_s, ControllerIo& io) {
     have_clock_offset_ = true;
   }
   tracking_age_ = tel.tracker_accepted > 0 ? 0 : tracking_age_ + 1;
+}
+
+void Controller::drive_supervision_inputs(const JointMeasurements& m, SupervisorInputs& in) {
+  using can::cia402::DriveState;
+  in.drive_fault = false;
+  in.drive_quick_stop = false;
+  if (!m.drive_states_known) return;
+  for (int j = 0; j < kJoints; ++j) {
+    const DriveState s = m.drive_state[j];
+    in.drive_fault = in.drive_fault || s == DriveState::kFault || s == DriveState::kFaultReactionActive;
+    in.drive_quick_stop = in.drive_quick_stop || s == DriveState::kQuickStopActive;
+  }
 }
 
 void Controller::fallback_reference(const robot::JointVector& q_rad) {
@@ -216,17 +248,22 @@ void Controller::step(double now_s, ControllerIo& io, StageClock* clock) {
 
   // The state the plan starts from: measured, or (feedback missing) the last one propagated.
   robot::JointVector q = m.q_rad, qd = m.qd_rad_s;
+  tel.following_error_rad_s = 0.0;
   if (joints_ok) {
-    missing_feedback_ = 0;
-    // Disturbance observer: measured acceleration over the last period against the one the
-    // linearisation was asked for over that period.
+    // Measured acceleration over the last period against the one the linearisation was asked
+    // for over that period (plus the disturbance estimate): drives the disturbance observer,
+    // and times Ts it is the following error a braked or seized joint shows at once.
     const int lag = config_.actuation_delay_cycles;
-    if (config_.disturbance_observer_gain > 0.0 && have_measurement_ && m.drives_enabled && applied_valid_[lag]) {
+    if (have_measurement_ && missing_feedback_ == 0 && m.drives_enabled && applied_valid_[lag]) {
       const robot::JointVector measured = (qd - last_qd_rad_s_) / kTs;
       const robot::JointVector innovation = measured - applied_qdd_[lag] - disturbance_;
-      disturbance_ += config_.disturbance_observer_gain * innovation;
-      disturbance_ = disturbance_.cwiseMax(-config_.max_disturbance_rad_s2).cwiseMin(config_.max_disturbance_rad_s2);
+      tel.following_error_rad_s = kTs * max_abs(innovation);
+      if (config_.disturbance_observer_gain > 0.0) {
+        disturbance_ += config_.disturbance_observer_gain * innovation;
+        disturbance_ = disturbance_.cwiseMax(-config_.max_disturbance_rad_s2).cwiseMin(config_.max_disturbance_rad_s2);
+      }
     }
+    missing_feedback_ = 0;
   } else if (have_measurement_) {
     ++missing_feedback_;
     const robot::JointVector a = applied_qdd_[0];
@@ -279,8 +316,7 @@ void Controller::step(double now_s, ControllerIo& io, StageClock* clock) {
                                fresh_variance ? gp::variance_at(kHorizonSteps) : 0u);
     if (fresh_variance) {
       for (int i = 0; i < kGpOutputs; ++i) {
-        const double v = prediction_.latent_variance(i, kHorizonSteps);
-        prediction_150ms_std_(i) = std::isfinite(v) && v > 0.0 ? std::sqrt(v) : 0.0;
+        prediction_150ms_std_(i) = std_from_variance(prediction_.latent_variance(i, kHorizonSteps));
       }
       variance_age_cycles_ = 0;
     } else {
@@ -394,7 +430,7 @@ void Controller::step(double now_s, ControllerIo& io, StageClock* clock) {
   // A gated outlier is evidence against the prediction too: it counts as a suspect sample.
   in.new_tracker_sample = (tel.new_sample && predictor_.has_innovation()) || tel.tracker_outliers > 0;
   in.innovation = tel.max_abs_innovation;
-  in.prediction_std_mm = have_prediction ? tel.prediction_150ms_std.head<3>().maxCoeff() : 0.0;
+  in.prediction_std_mm = have_prediction ? max_abs(tel.prediction_150ms_std.head<3>()) : 0.0;
   in.tracking_age_cycles = tracking_age_;
   in.approach_done = progress_.index() >= config_.insertion_start_index;
   in.insertion_done = progress_.index() >= config_.insertion_end_index;
@@ -412,6 +448,10 @@ void Controller::step(double now_s, ControllerIo& io, StageClock* clock) {
   in.rogue_sender = health.rogue_sender;
   in.joint_limit_violated = tel.joint_position_limit || tel.joint_velocity_limit;
   in.non_finite_data = non_finite_measurement || !tau.allFinite() || !u.allFinite();
+  drive_supervision_inputs(m, in);
+  in.following_error_rad_s = tel.following_error_rad_s;
+  in.deadline_missed = deadline_missed_;
+  deadline_missed_ = false;
   const SupervisorOutputs out = supervisor_.step(in);
   if (out.mode == Mode::kRetract || out.mode == Mode::kHold) retract_requested_ = false;
 

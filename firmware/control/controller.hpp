@@ -57,6 +57,8 @@ class Controller {
   // reported to the supervisor as having hit their iteration cap. The input is kept (a capped
   // solve returns its best input-feasible iterate), so only the supervision is exercised.
   void inject_mpc_iteration_cap(std::uint32_t cycles) { injected_cap_cycles_ = cycles; }
+  // The host's timer: the cycle before this step() finished after its deadline (real time).
+  void report_deadline_miss() { deadline_missed_ = true; }
 
   const Telemetry& telemetry() const { return telemetry_; }
   const Supervisor& supervisor() const { return supervisor_; }
@@ -68,6 +70,7 @@ class Controller {
  private:
   void read_tracker(double now_s, ControllerIo& io);
   void fallback_reference(const robot::JointVector& q_rad);
+  static void drive_supervision_inputs(const JointMeasurements& m, SupervisorInputs& in);
 
   ControllerConfig config_{};
   const robot::DynamicsParameters* model_ = nullptr;
@@ -113,6 +116,7 @@ class Controller {
   std::size_t previous_path_index_ = 0;
   std::uint64_t cycle_ = 0;
   std::uint32_t injected_cap_cycles_ = 0;
+  bool deadline_missed_ = false;
   // Latent std of the 150 ms prediction and the cycles since it was computed (see step()).
   static constexpr std::uint32_t kMaxVarianceAgeCycles = 2;
   gp::Coordinates prediction_150ms_std_ = gp::Coordinates::Zero();

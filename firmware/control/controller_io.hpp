@@ -6,6 +6,8 @@
 #include <Eigen/Core>
 #include <cstdint>
 
+#include "firmware/can/cia402.hpp"
+#include "firmware/common/dimensions.hpp"
 #include "firmware/robot/types.hpp"
 
 namespace needle::control {
@@ -17,6 +19,10 @@ struct JointMeasurements {
   robot::JointVector torque_Nm = robot::JointVector::Zero();  // joint torque sensors
   bool complete = false;        // every drive's feedback of this cycle arrived and passed its checks
   bool drives_enabled = false;  // every drive in Operation enabled (following torque commands)
+  // Each drive's last validated statusword state (CiA 402), when the host reads it; hosts that
+  // report only drives_enabled leave drive_states_known false.
+  bool drive_states_known = false;
+  can::cia402::DriveState drive_state[kJoints] = {};
 };
 
 // One tracker sample: the target's pose in the robot base frame (the tracker is registered to it).

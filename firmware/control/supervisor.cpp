@@ -36,6 +36,11 @@ const char* reason_name(Reason reason) {
     case Reason::kNonFiniteData: return "non_finite_data";
     case Reason::kRogueSender: return "rogue_sender";
     case Reason::kReferenceUnreachable: return "reference_unreachable";
+    case Reason::kDriveFault: return "drive_fault";
+    case Reason::kDriveQuickStop: return "drive_quick_stop";
+    case Reason::kDriveDisabled: return "drive_disabled";
+    case Reason::kFollowingError: return "following_error";
+    case Reason::kDeadlineMiss: return "deadline_miss";
   }
   return "unknown";
 }
@@ -57,6 +62,7 @@ void Supervisor::enter(Mode mode, Reason reason) {
   mode_ = mode;
   hold_cycles_ = 0;
   trusted_cycles_ = 0;
+  last_cause_ = reason;
   if (mode == Mode::kHold || mode == Mode::kFaultStop) {
     hold_reason_ = reason;
   } else {
@@ -70,7 +76,15 @@ Reason Supervisor::fault_reason(const SupervisorInputs& in) const {
   if (in.rogue_sender) return Reason::kRogueSender;
   if (in.heartbeat_lost) return Reason::kHeartbeatLost;
   if (in.drive_emergency) return Reason::kDriveEmergency;
+  if (in.drive_fault) return Reason::kDriveFault;
   if (in.joint_limit_violated) return Reason::kJointLimit;
+  if (deadline_misses_in_row_ >= config_.deadline_miss_stop_cycles) return Reason::kDeadlineMiss;
+  // After start-up every drive must follow its command every cycle.
+  if (mode_ != Mode::kStartup) {
+    if (in.drive_quick_stop) return Reason::kDriveQuickStop;
+    if (!in.drives_enabled) return Reason::kDriveDisabled;
+    if (!(in.following_error_rad_s <= config_.max_following_error_rad_s)) return Reason::kFollowingError;  // NaN too
+  }
   return Reason::kNone;
 }
 
@@ -79,7 +93,8 @@ Reason Supervisor::fault_reason(const SupervisorInputs& in) const {
 Reason Supervisor::distrust_reason(const SupervisorInputs& in) {
   if (in.new_tracker_sample) {
     const double magnitude = in.innovation < 0.0 ? -in.innovation : in.innovation;
-    innovation_strikes_ = magnitude > config_.innovation_threshold ? innovation_strikes_ + 1 : 0;
+    // NaN or Inf is no evidence of trust: a strike, never a reset.
+    innovation_strikes_ = magnitude <= config_.innovation_threshold ? 0 : innovation_strikes_ + 1;
   }
   mpc_cap_strikes_ = in.mpc_iteration_cap ? mpc_cap_strikes_ + 1 : 0;
 
@@ -89,6 +104,7 @@ Reason Supervisor::distrust_reason(const SupervisorInputs& in) {
   if (in.reference_failed || !(in.reference_error_mm <= config_.max_reference_error_mm)) return Reason::kReferenceUnreachable;
   if (in.mpc_infeasible) return Reason::kMpcInfeasible;
   if (mpc_cap_strikes_ >= config_.mpc_cap_strikes) return Reason::kMpcIterationCap;
+  if (deadline_misses_in_row_ >= config_.deadline_miss_hold_cycles) return Reason::kDeadlineMiss;
   return Reason::kNone;
 }
 
@@ -100,6 +116,7 @@ bool Supervisor::trust_restored(const SupervisorInputs& in) {
 
 SupervisorOutputs Supervisor::step(const SupervisorInputs& in) {
   ++cycle_;
+  deadline_misses_in_row_ = in.deadline_missed ? deadline_misses_in_row_ + 1 : 0;
   const Reason fault = fault_reason(in);
   if (fault != Reason::kNone && mode_ != Mode::kFaultStop) enter(Mode::kFaultStop, fault);
 
@@ -131,14 +148,16 @@ SupervisorOutputs Supervisor::step(const SupervisorInputs& in) {
       if (in.retract_requested && hold_reason_ != Reason::kRetractDone) {
         enter(Mode::kRetract, Reason::kRetractRequested);
       } else if (!planned_hold) {
-        if (distrust != Reason::kNone && distrust != hold_reason_) {
-          hold_reason_ = distrust;  // same mode, new cause: logged as a transition
-          log_.push(Transition{cycle_, Mode::kHold, Mode::kHold, distrust});
-        }
         // The path is fixed for the intervention: a part of it that CLIK could not follow
         // will not become reachable by waiting (and holding, the window no longer looks
         // ahead at it), so that hold never resumes by itself: retract after max_hold_cycles.
         const bool resumable = hold_reason_ != Reason::kReferenceUnreachable;
+        if (distrust != Reason::kNone && distrust != last_cause_) {
+          // Same mode, new cause: logged as a transition; a latched cause is kept.
+          if (resumable) hold_reason_ = distrust;
+          last_cause_ = distrust;
+          log_.push(Transition{cycle_, Mode::kHold, Mode::kHold, distrust});
+        }
         if (resumable && distrust == Reason::kNone && trust_restored(in)) {
           enter(resume_mode_, Reason::kTrustRestored);
         } else if (hold_cycles_ > config_.max_hold_cycles && resume_mode_ == Mode::kInsertion) {

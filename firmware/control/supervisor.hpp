@@ -8,7 +8,12 @@
 //                        reference unreachable), resumes
 //   hold (reference unreachable) does not resume by itself (the path does not change)
 //   hold too long, or retract requested --> retract --back at entry--> hold (retracted)
-//   any mode --fault (heartbeat, EMCY, bus off, rogue sender, joint limit, non-finite data)--> fault stop
+//   insertion <--> hold (deadline missed in a row), resumes; more misses in a row --> fault stop
+//   any mode --fault (heartbeat, EMCY, bus off, rogue sender, joint limit, non-finite data,
+//              a drive in Fault)--> fault stop
+//   after start-up --drive left Operation enabled / quick stop / following error--> fault stop
+// A hold keeps the cause that set it while that cause cannot resume (reference unreachable):
+// a later cause is logged but does not replace it.
 #include <cstdint>
 
 namespace needle::control {
@@ -36,6 +41,12 @@ enum class Reason : std::uint8_t {
   kMpcInfeasible,         // state constraints had to be softened beyond tolerance
   kRogueSender,           // a second sender on a drive's or the tracker's identifier (spoofing)
   kReferenceUnreachable,  // CLIK could not make a joint reference within limits for the path
+  kDriveFault,            // a drive's statusword says Fault or Fault reaction active
+  kDriveQuickStop,        // a drive's statusword says Quick stop active
+  kDriveDisabled,         // a drive left Operation enabled after start-up (no fault, no quick stop)
+  kFollowingError,        // measured joint motion differs from the commanded one (brake, seizure)
+  kDeadlineMiss,          // the loop missed its deadline several cycles in a row
+  kLast = kDeadlineMiss,
 };
 
 const char* mode_name(Mode mode);
@@ -55,6 +66,15 @@ struct SupervisorConfig {
   // limits or the reach stop it): nominally micrometres; beyond this the path cannot be followed.
   double max_reference_error_mm = 5.0;
   std::uint32_t max_hold_cycles = 2000;      // 10 s in an unplanned hold: retract
+  // Largest |measured - expected| joint velocity after one cycle, expected from the last
+  // measurement (of the cycle before) and the acceleration commanded for that cycle
+  // (firmware/control/controller.cpp). Measured (tests/fault/README.md): fault-free insertion
+  // < 0.01 rad/s; 1 % frame loss up to 0.14 rad/s (a lost command: the drive keeps the last
+  // torque). A gross deviation only: a joint braked or seized while moving faster than this,
+  // or running away; a drive that leaves Operation enabled is caught by its statusword.
+  double max_following_error_rad_s = 0.25;
+  std::uint32_t deadline_miss_hold_cycles = 3;   // misses in a row: hold (the plan is late)
+  std::uint32_t deadline_miss_stop_cycles = 10;  // misses in a row: fault stop (50 ms late)
 };
 
 // What the supervisor is told every cycle (already validated by the loop).
@@ -79,6 +99,12 @@ struct SupervisorInputs {
   bool rogue_sender = false;  // spoofing detected on the bus: no frame can be trusted any more
   bool joint_limit_violated = false;
   bool non_finite_data = false;
+  // Drive supervision from every drive's statusword of this cycle (drives_enabled above: every
+  // drive in Operation enabled).
+  bool drive_fault = false;       // some drive in Fault or Fault reaction active
+  bool drive_quick_stop = false;  // some drive in Quick stop active
+  double following_error_rad_s = 0.0;  // NaN: motion not known, counts as too large
+  bool deadline_missed = false;   // the previous cycle finished after its deadline
 };
 
 // What the loop does this cycle.
@@ -131,10 +157,12 @@ class Supervisor {
   Mode mode_ = Mode::kStartup;
   Mode resume_mode_ = Mode::kInsertion;  // where an unplanned hold returns to
   Reason hold_reason_ = Reason::kNone;
+  Reason last_cause_ = Reason::kNone;  // the last cause logged (a latched hold keeps hold_reason_)
   std::uint32_t innovation_strikes_ = 0;
   std::uint32_t mpc_cap_strikes_ = 0;
   std::uint32_t trusted_cycles_ = 0;
   std::uint32_t hold_cycles_ = 0;
+  std::uint32_t deadline_misses_in_row_ = 0;
   std::uint64_t cycle_ = 0;
   TransitionLog log_;
 };

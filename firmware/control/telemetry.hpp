@@ -62,6 +62,8 @@ struct Telemetry {
   bool joint_position_limit = false;
   bool joint_velocity_limit = false;
   std::uint32_t missing_feedback_cycles = 0;
+  // Largest |measured - expected| joint velocity this cycle (0 when not actuated last cycle).
+  double following_error_rad_s = 0.0;
 
   // The composed Cartesian reference for the measurement time, and the tip's error against it.
   Eigen::Vector3d reference_position_m = Eigen::Vector3d::Zero();

@@ -267,6 +267,8 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
     }
     m.complete = state.complete;
     m.drives_enabled = health.drives_enabled;
+    m.drive_states_known = true;
+    for (int j = 0; j < kJoints; ++j) m.drive_state[j] = health.drive_state[static_cast<std::size_t>(j)];
     io.set_joints(m, fresh);
     can::TrackerSample s;
     while (robot.next_tracker_sample(s)) {
@@ -302,6 +304,7 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
     for (int j = 0; j < kJoints; ++j) jc.torque_Nm[static_cast<std::size_t>(j)] = cmd.torque_Nm(j);
     robot.write(jc);
     const bool miss = timer && timer->overrun();
+    if (miss) controller.report_deadline_miss();
     const control::Telemetry& tel = controller.telemetry();
     recorder.record(tel, sim_time_s, CycleTiming{compute_us, lateness_us, miss});
     if (options.on_cycle) options.on_cycle(tel, CycleContext{sim_time_s, &simulator.tracker(), bh});

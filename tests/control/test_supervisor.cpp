@@ -216,10 +216,112 @@ TEST(Supervisor, UnreachableReferenceHoldsUntilRetract) {
   }
 }
 
+// Drive supervision every cycle: a drive that faults, quick-stops or leaves Operation enabled
+// after start-up stops the system in the same cycle, with its own reason (no EMCY needed).
+TEST(Supervisor, DriveStateLostAfterStartupStopsInTheSameCycle) {
+  struct Case { void (*apply)(SupervisorInputs&); Reason reason; };
+  const Case cases[] = {
+      {[](SupervisorInputs& in) { in.drive_fault = true; in.drives_enabled = false; }, Reason::kDriveFault},
+      {[](SupervisorInputs& in) { in.drive_quick_stop = true; in.drives_enabled = false; }, Reason::kDriveQuickStop},
+      {[](SupervisorInputs& in) { in.drives_enabled = false; }, Reason::kDriveDisabled},
+  };
+  for (const Case& c : cases) {
+    Supervisor s = in_insertion();
+    SupervisorInputs in = ready_inputs();
+    c.apply(in);
+    const SupervisorOutputs out = s.step(in);
+    EXPECT_EQ(out.mode, Mode::kFaultStop) << reason_name(c.reason);
+    EXPECT_FALSE(out.drives_enabled);
+    EXPECT_EQ(s.hold_reason(), c.reason) << reason_name(s.hold_reason());
+  }
+  // Before start-up is done the drives are not enabled yet: no fault, unless one is in Fault.
+  Supervisor s;
+  SupervisorInputs in;
+  in.gp_window_filled = true;
+  EXPECT_EQ(s.step(in).mode, Mode::kStartup);
+  in.drive_fault = true;
+  EXPECT_EQ(s.step(in).mode, Mode::kFaultStop);
+  EXPECT_EQ(s.hold_reason(), Reason::kDriveFault);
+}
+
+TEST(Supervisor, FollowingErrorStopsInTheSameCycleNaNToo) {
+  const SupervisorConfig config;
+  for (const double e : {config.max_following_error_rad_s * 1.01, std::numeric_limits<double>::quiet_NaN()}) {
+    Supervisor s = in_insertion(config);
+    SupervisorInputs in = ready_inputs();
+    in.following_error_rad_s = config.max_following_error_rad_s * 0.99;
+    EXPECT_EQ(s.step(in).mode, Mode::kInsertion);
+    in.following_error_rad_s = e;
+    EXPECT_EQ(s.step(in).mode, Mode::kFaultStop);
+    EXPECT_EQ(s.hold_reason(), Reason::kFollowingError);
+  }
+}
+
+// A NaN innovation is no evidence of trust: it counts as a strike and never resets the count.
+TEST(Supervisor, NonFiniteInnovationCountsAsAStrike) {
+  const SupervisorConfig config;
+  for (const double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    Supervisor s = in_insertion(config);
+    SupervisorInputs in = ready_inputs();
+    in.new_tracker_sample = true;
+    SupervisorOutputs out;
+    for (std::uint32_t k = 0; k < config.innovation_strikes; ++k) {
+      // Alternate a large innovation with the bad one: both are strikes.
+      in.innovation = (k % 2 == 0) ? config.innovation_threshold * 2.0 : bad;
+      out = s.step(in);
+    }
+    EXPECT_EQ(out.mode, Mode::kHold);
+    EXPECT_EQ(s.hold_reason(), Reason::kPredictionUntrusted);
+  }
+}
+
+// The unreachable-reference hold keeps its cause: a later, resumable cause (tracking stale)
+// neither replaces it nor lets it resume when that cause clears.
+TEST(Supervisor, LatchedUnreachableHoldIsNotOverwrittenByALaterReason) {
+  const SupervisorConfig config;
+  Supervisor s = in_insertion(config);
+  SupervisorInputs in = ready_inputs();
+  in.reference_failed = true;
+  EXPECT_EQ(s.step(in).mode, Mode::kHold);
+  in = ready_inputs();
+  in.tracking_age_cycles = config.tracking_stale_cycles + 1;
+  for (int k = 0; k < 10; ++k) s.step(in);
+  EXPECT_EQ(s.hold_reason(), Reason::kReferenceUnreachable);
+  in = ready_inputs();
+  for (std::uint32_t k = 0; k + 20 < config.max_hold_cycles; ++k) {
+    ASSERT_EQ(s.step(in).mode, Mode::kHold) << "resumed toward an unreachable path at cycle " << k;
+  }
+}
+
+// Deadline misses: k in a row hold (resumable once the loop keeps time again), more stop.
+TEST(Supervisor, ConsecutiveDeadlineMissesHoldThenStop) {
+  const SupervisorConfig config;
+  Supervisor s = in_insertion(config);
+  SupervisorInputs in = ready_inputs();
+  in.deadline_missed = true;
+  for (std::uint32_t k = 1; k < config.deadline_miss_hold_cycles; ++k) EXPECT_EQ(s.step(in).mode, Mode::kInsertion);
+  EXPECT_EQ(s.step(in).mode, Mode::kHold);
+  EXPECT_EQ(s.hold_reason(), Reason::kDeadlineMiss);
+  in.deadline_missed = false;  // keeps time again: resumes after resume_cycles
+  SupervisorOutputs out;
+  for (std::uint32_t k = 0; k <= config.resume_cycles; ++k) out = s.step(in);
+  EXPECT_EQ(out.mode, Mode::kInsertion);
+  // A miss between misses breaks the row: isolated misses never hold.
+  for (int k = 0; k < 100; ++k) {
+    in.deadline_missed = k % 2 == 0;
+    ASSERT_EQ(s.step(in).mode, Mode::kInsertion);
+  }
+  in.deadline_missed = true;
+  std::uint32_t k = 0;
+  while (s.mode() != Mode::kFaultStop && k < 1000) { s.step(in); ++k; }
+  EXPECT_EQ(k, config.deadline_miss_stop_cycles);
+  EXPECT_EQ(s.hold_reason(), Reason::kDeadlineMiss);
+}
+
 TEST(Supervisor, EveryModeAndReasonHasAName) {
   for (int m = 0; m <= static_cast<int>(Mode::kFaultStop); ++m)
     EXPECT_STRNE(mode_name(static_cast<Mode>(m)), "unknown");
-  for (int r = 0; r <= static_cast<int>(Reason::kReferenceUnreachable); ++r)
+  for (int r = 0; r <= static_cast<int>(Reason::kLast); ++r)
     EXPECT_STRNE(reason_name(static_cast<Reason>(r)), "unknown");
 }
 

@@ -150,6 +150,30 @@ TEST(FaultBus, DriveEmcyStopsAtOnce) {
   expect_safe_stop(o, Reason::kDriveEmergency, 2);
 }
 
+// The drive faults (and brakes) but its EMCY is lost: the statusword of the next feedback says
+// Fault, and that alone must stop the loop (before, the insertion ran on to its end with the
+// arm braked: tip vs truth 71.6 mm).
+TEST(FaultBus, DriveFaultWithItsEmcyLostStopsWithinACycle) {
+  FaultCase c;
+  c.name = "drive A2 fault, its EMCY lost";
+  c.expected = "fault stop (drive_fault, from the statusword) <= 2 cycles";
+  c.modify = [](runner::RunSetup& s) {
+    sim::FrameFault lost = rule(sim::FaultAction::kDrop, 1.0, 0x082, 0x7FF);
+    lost.start_s = 0.0;
+    s.scenario.frame_faults.push_back(lost);
+    sim::TimedFault f;
+    f.kind = sim::TimedFault::Kind::kDriveFault;
+    f.at_s = kFaultOnset_s;
+    f.node = 2;
+    f.emcy_code = 0x2310;
+    s.scenario.timed_faults.push_back(f);
+  };
+  const FaultOutcome o = run_fault_case(c);
+  add_table_row(c, o);
+  expect_safe_stop(o, Reason::kDriveFault, 2);
+  EXPECT_LE(o.max_tip_error_mm_until_stop, 1.0);
+}
+
 TEST(FaultBus, BusOffOfTheNodesStopsSafelyAndTheBusRecovers) {
   FaultCase c;
   c.name = "bus-off (nodes' controller) 0.5 s, then restart";
