@@ -111,6 +111,7 @@ inline constexpr std::uint16_t kProtocolError = 0x8200;     // E2E counter/CRC f
 inline constexpr std::uint16_t kFollowingError = 0x8611;
 inline constexpr std::uint16_t kPositionLimit = 0xFF01;     // manufacturer specific: software limit
 inline constexpr std::uint16_t kCommandTimeout = 0xFF02;    // manufacturer specific: no fresh command
+inline constexpr std::uint16_t kSyncTimeout = 0xFF03;       // manufacturer specific: no SYNC in time
 }  // namespace emcy
 
 }  // namespace needle::can::cia301

@@ -78,9 +78,11 @@ void CanOpenMaster::handle(const ReceivedFrame& rx) {
       const CodecStatus s = can::decode(rx.frame, m);
       if (s != CodecStatus::kOk) { counters_.rejects.count(s); return; }
       NodeHealth& h = health_of(m.node);
-      ++h.emcy_count;
       h.last_emcy_code = m.error_code;
       h.last_error_register = m.error_register;
+      // "No error" (error reset) is no emergency: counted apart.
+      if (m.error_code == can::cia301::emcy::kNoError) ++h.emcy_reset_count;
+      else ++h.emcy_count;
       return;
     }
     case MessageKind::kSdoResponse: {
@@ -322,6 +324,17 @@ bool CanOpenMaster::all_drives_in(DriveState state) const {
 bool CanOpenMaster::send_commands(const JointCommand& command) {
   if (sync_counter_ == 0) return false;
   const bool torque_mode = config_.mode == can::cia402::ModeOfOperation::kCyclicSynchronousTorque;
+  // A value a drive must not get (non-finite, beyond its limit) is never sent, but every drive
+  // still gets its RPDO: all of them "quick stop" from now on (the drives brake themselves and
+  // stay there until request_enable() again), so the arm stops as one and the drives' command
+  // watchdogs keep seeing a live master.
+  bool values_ok = true;
+  for (int j = 0; j < kJoints; ++j) {
+    const auto i = static_cast<std::size_t>(j);
+    const double value = torque_mode ? command.torque_Nm[i] : command.position_rad[i];
+    if (!std::isfinite(value) || (torque_mode && !(std::fabs(value) <= config_.max_torque_Nm[i]))) values_ok = false;
+  }
+  if (!values_ok) target_ = DriveState::kQuickStopActive;
   std::array<can::CanFrame, kJoints> frames;
   for (int j = 0; j < kJoints; ++j) {
     const auto i = static_cast<std::size_t>(j);
@@ -330,25 +343,31 @@ bool CanOpenMaster::send_commands(const JointCommand& command) {
     const bool state_known = fb.status_fresh || (fb.status_counter != 0 && fb.status_missing_cycles <= kMaxStatusMissingCycles);
     const DriveState state = state_known ? fb.state : DriveState::kUnknown;
     const bool resetting = fault_reset_cycles_ > 0 && fault_reset_phase_;
-    const std::uint16_t controlword = can::cia402::controlword_toward(state, target_, resetting);
-    const bool enabled = state == DriveState::kOperationEnabled && target_ == DriveState::kOperationEnabled;
+    const std::uint16_t controlword = values_ok ? can::cia402::controlword_toward(state, target_, resetting)
+                                                : can::cia402::cw::kCmdQuickStop;
+    const bool enabled = values_ok && state == DriveState::kOperationEnabled && target_ == DriveState::kOperationEnabled;
     const std::uint8_t node = can::node_of_joint(j);
     CodecStatus s;
     if (torque_mode) {
       const double torque = enabled ? command.torque_Nm[i] : 0.0;
-      if (!(std::fabs(torque) <= config_.max_torque_Nm[i])) return false;  // also refuses NaN
       s = can::encode(can::DriveTorqueCommand{node, controlword, torque, sync_counter_}, frames[i]);
     } else {
       const double position = enabled ? command.position_rad[i] : fb.position_rad;
       s = can::encode(can::DrivePositionCommand{node, controlword, position, sync_counter_}, frames[i]);
     }
-    if (s != CodecStatus::kOk) return false;
+    if (s != CodecStatus::kOk) {  // beyond the protocol's range: quick stop, zero torque
+      values_ok = false;
+      target_ = DriveState::kQuickStopActive;
+      s = torque_mode ? can::encode(can::DriveTorqueCommand{node, can::cia402::cw::kCmdQuickStop, 0.0, sync_counter_}, frames[i])
+                      : can::encode(can::DrivePositionCommand{node, can::cia402::cw::kCmdQuickStop, fb.position_rad, sync_counter_}, frames[i]);
+      if (s != CodecStatus::kOk) return false;
+    }
   }
   fault_reset_phase_ = !fault_reset_phase_;
   if (fault_reset_cycles_ > 0) --fault_reset_cycles_;
   bool all_sent = true;
   for (const can::CanFrame& f : frames) all_sent = send(f) && all_sent;
-  return all_sent;
+  return all_sent && values_ok;
 }
 
 bool CanOpenMaster::pop_tracker_sample(can::TrackerSample& sample) {

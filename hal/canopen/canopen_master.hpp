@@ -58,7 +58,8 @@ struct NodeHealth {
   can::cia301::NmtState state = can::cia301::NmtState::kBootUp;
   double last_heartbeat_s = 0.0;  // master clock (cycle time) of the last heartbeat
   std::uint32_t unexpected_boots = 0;
-  std::uint32_t emcy_count = 0;
+  std::uint32_t emcy_count = 0;        // EMCYs with an error code (emergencies)
+  std::uint32_t emcy_reset_count = 0;  // "no error" EMCYs (error reset)
   std::uint16_t last_emcy_code = 0;
   std::uint8_t last_error_register = 0;
 };
@@ -107,7 +108,8 @@ class CanOpenMaster {
   bool await_feedback(std::int64_t timeout_us);
   // RPDOs answering the current SYNC. Controlwords walk each drive toward the wanted state;
   // the command values are used only by drives in Operation enabled (others get 0 / their own
-  // position). Refuses to send non-finite or out-of-limit values: returns false, sends nothing.
+  // position). A non-finite or out-of-limit value is never sent: every drive gets "quick stop"
+  // with zero torque instead (latched until set_drive_target()), and it returns false.
   bool send_commands(const JointCommand& command);
   // Handles every frame that arrives within timeout_us (0: only those waiting).
   void pump(std::int64_t timeout_us);

@@ -136,6 +136,7 @@ void CanOpenNode::on_time(double now_s) {
     send_emcy(can::cia301::emcy::kHeartbeatError, static_cast<std::uint8_t>((consumer_heartbeat_ >> 16) & 0x7F));
     on_master_heartbeat_lost(now_s);
   }
+  if (nmt_ == NmtState::kOperational) on_clock(now_s);
 }
 
 void CanOpenNode::handle_sdo(const can::SdoRequest& request) {

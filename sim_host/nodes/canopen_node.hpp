@@ -31,7 +31,8 @@ class CanOpenNode {
   void power_on(double now_s);
   // Offers a received frame; returns true if this node consumed it.
   bool on_frame(const can::CanFrame& frame, double now_s);
-  // Heartbeat production and consumption; call at least once per period.
+  // Heartbeat production and consumption, and the node's own watchdogs (on_clock); call at
+  // least once per period, with or without SYNC.
   void on_time(double now_s);
 
   std::uint8_t node() const { return node_; }
@@ -47,6 +48,8 @@ class CanOpenNode {
   virtual void on_reset_communication() {}
   virtual void on_reset_application() {}
   virtual void on_master_heartbeat_lost(double /*now_s*/) {}
+  // The node's own clock, every on_time() in operational (watchdogs that must not wait for SYNC).
+  virtual void on_clock(double /*now_s*/) {}
   virtual std::uint32_t device_type() const = 0;
   virtual std::uint8_t error_register() const { return 0; }
 

@@ -162,7 +162,7 @@ std::uint32_t DriveNode::write_object(std::uint16_t index, std::uint8_t sub, std
   return CanOpenNode::write_object(index, sub, value, size);
 }
 
-bool DriveNode::on_process_data(const can::CanFrame& frame, double /*now_s*/) {
+bool DriveNode::on_process_data(const can::CanFrame& frame, double now_s) {
   const bool torque_frame = can::classify(frame.id).kind == can::MessageKind::kDriveTorqueCommand;
   const PdoState& pdo = pdos_[torque_frame ? 0 : 1];
   if (!pdo_active(pdo)) {
@@ -202,6 +202,7 @@ bool DriveNode::on_process_data(const can::CanFrame& frame, double /*now_s*/) {
     counters_.rejects.sequence_gaps += static_cast<std::uint32_t>(distance > 0 ? distance - 1 : 0);
   }
   accept_command(controlword, target, counter);
+  last_command_s_ = now_s;
   return true;
 }
 
@@ -218,6 +219,32 @@ void DriveNode::fault(std::uint16_t emcy_code, std::uint8_t detail) {
   machine_.raise_fault();
   faulted_ = true;
   send_emcy(emcy_code, detail);
+  actuate();  // the command torque goes at once, not at the next SYNC
+}
+
+void DriveNode::on_clock(double now_s) {
+  if (machine_.follows_command()) {
+    if (now_s - last_sync_s_ > parameters_.sync_timeout_s) {
+      fault(can::cia301::emcy::kSyncTimeout, 0);
+    } else if (commanded_once_ && now_s - last_command_s_ > parameters_.command_timeout_s) {
+      fault(can::cia301::emcy::kCommandTimeout, 0);
+    }
+  }
+  // Without SYNC, quick stop and fault reaction still progress, one step per period.
+  if (machine_.braking() && now_s - last_step_s_ >= parameters_.period_s - 1e-9) {
+    last_step_s_ = now_s;
+    step_state_machine();
+  }
+}
+
+void DriveNode::step_state_machine() {
+  // Quick stop / fault reaction: braked by the motor until at rest, the holding brake engaging
+  // after at most kMaxBrakingCycles (a damping torque alone never stops a joint that gravity
+  // pulls: the arm would sink for ever).
+  braking_cycles_ = machine_.braking() ? braking_cycles_ + 1 : 0;
+  machine_.step(std::fabs(plant_.read(joint_).velocity_rad_s) < parameters_.at_rest_rad_s ||
+                braking_cycles_ > kMaxBrakingCycles);
+  actuate();
 }
 
 void DriveNode::on_master_heartbeat_lost(double /*now_s*/) {
@@ -246,7 +273,8 @@ void DriveNode::actuate() {
   plant_.apply_torque(joint_, machine_.brake_applied() ? 0.0 : torque);
 }
 
-void DriveNode::on_sync(std::uint8_t counter, double /*now_s*/) {
+void DriveNode::on_sync(std::uint8_t counter, double now_s) {
+  last_sync_s_ = now_s;
   const bool expecting = pdo_active(pdos_[mode_ == ModeOfOperation::kCyclicSynchronousPosition ? 1 : 0]);
   if (have_command_) {
     missed_in_row_ = 0;
@@ -262,13 +290,8 @@ void DriveNode::on_sync(std::uint8_t counter, double /*now_s*/) {
       fault(can::cia301::emcy::kCommandTimeout, static_cast<std::uint8_t>(missed_in_row_));
     }
   }
-  // Quick stop / fault reaction: braked by the motor until at rest, the holding brake engaging
-  // after at most kMaxBrakingCycles (a damping torque alone never stops a joint that gravity
-  // pulls: the arm would sink for ever).
-  braking_cycles_ = machine_.braking() ? braking_cycles_ + 1 : 0;
-  machine_.step(std::fabs(plant_.read(joint_).velocity_rad_s) < parameters_.at_rest_rad_s ||
-                braking_cycles_ > kMaxBrakingCycles);
-  actuate();
+  last_step_s_ = now_s;
+  step_state_machine();
 
   // Feedback sampled at this SYNC.
   const JointMeasurement m = plant_.read(joint_);

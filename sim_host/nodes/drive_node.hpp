@@ -8,6 +8,13 @@
 //      into the state machine, torque or position target into the plant for [t_k, t_k+1);
 //   2. samples the plant and sends TPDO1 and TPDO2 with counter k.
 // A command missing for more than kMaxMissedCommands periods in Operation enabled is a fault.
+//
+// Watchdogs on the drive's own clock (on_time, called with or without SYNC): in Operation
+// enabled, no SYNC or no accepted command for more than sync_timeout_s / command_timeout_s
+// (controller dead, SYNC lost while the master sends a disable) and the master's heartbeat
+// lost are faults; a fault takes the command torque off at once, and quick stop and fault
+// reaction brake on this clock too (one step per period without SYNC), so the holding brake
+// engages after at most kMaxBrakingCycles periods whether SYNCs come or not.
 #include <cstdint>
 
 #include "firmware/can/cia402.hpp"
@@ -24,6 +31,11 @@ struct DriveParameters {
   double position_kd_Nm_s_rad = 60.0;
   double brake_kd_Nm_s_rad = 50.0;       // quick stop / fault reaction damping
   double at_rest_rad_s = 1e-3;
+  double period_s = 0.005;            // the SYNC period the drive expects (0x1006)
+  // 10 periods without SYNC / without an accepted command in Operation enabled: fault. Long
+  // enough for a loaded real-time host's jitter, short against the 150 ms heartbeat timeout.
+  double sync_timeout_s = 0.050;
+  double command_timeout_s = 0.050;
 };
 
 inline constexpr int kMaxMissedCommands = 3;
@@ -50,6 +62,7 @@ class DriveNode final : public CanOpenNode {
   void on_reset_communication() override;
   void on_reset_application() override;
   void on_master_heartbeat_lost(double now_s) override;
+  void on_clock(double now_s) override;
   std::uint32_t device_type() const override { return can::cia402::kDeviceTypeServoDrive; }
   std::uint8_t error_register() const override;
 
@@ -67,6 +80,7 @@ class DriveNode final : public CanOpenNode {
   void fault(std::uint16_t emcy_code, std::uint8_t detail);
   void accept_command(std::uint16_t controlword, double target, std::uint8_t counter);
   void actuate();
+  void step_state_machine();
 
   int joint_;
   DrivePlant& plant_;
@@ -86,6 +100,10 @@ class DriveNode final : public CanOpenNode {
   int braking_cycles_ = 0;
   double applied_torque_Nm_ = 0.0;
   bool faulted_ = false;
+  // The drive's own clock: last SYNC, last accepted command, last state-machine step.
+  double last_sync_s_ = 0.0;
+  double last_command_s_ = 0.0;
+  double last_step_s_ = 0.0;
 };
 
 }  // namespace needle::sim

@@ -4,6 +4,8 @@ needle_add_gtest(test_hal_in_process_bus SOURCES test_hal_in_process_bus.cpp
   LIBS needle_hal LABELS "unit")
 needle_add_gtest(test_hal_master_lockstep SOURCES test_hal_master_lockstep.cpp
   LIBS needle_hal needle_sim_nodes LABELS "unit" TIMEOUT 300)
+needle_add_gtest(test_hal_drive_watchdog SOURCES test_hal_drive_watchdog.cpp
+  LIBS needle_hal needle_sim_nodes LABELS "unit" TIMEOUT 120)
 
 add_library(needle_test_dbc STATIC dbc_parser.cpp)
 target_include_directories(needle_test_dbc PUBLIC ${PROJECT_SOURCE_DIR})

@@ -212,9 +212,11 @@ TEST(HalFaultInjection, OverLimitTorqueNeverActsAndSilentMasterFaultsTheDrive) {
   rig.bus.set_hook(nullptr);
   for (int k = 0; k < 10; ++k) rig.cycle();
   EXPECT_EQ(rig.state.drive_state[1], DriveState::kFault) << "no automatic fault reset";
+  const std::uint32_t emergencies = rig.robot.health().emcy_count[1];
   rig.robot.acknowledge_faults();
   ASSERT_EQ(rig.robot.run_until_drives(DriveState::kOperationEnabled, rig.now_s), HardwareReturn::kOk);
   EXPECT_EQ(rig.robot.health().last_emcy_code[1], can::cia301::emcy::kNoError) << "error reset EMCY";
+  EXPECT_EQ(rig.robot.health().emcy_count[1], emergencies) << "a \"no error\" EMCY is no emergency";
   rig.nodes.stop();
   EXPECT_EQ(rig.nodes.host().drive(6).counters().rejects.of(can::CodecStatus::kOutOfRange) +
                 rig.nodes.host().drive(6).counters().rejects.stale,

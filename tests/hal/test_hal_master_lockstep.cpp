@@ -152,12 +152,24 @@ TEST(HalMasterLockstep, RefusesNonFiniteAndOverLimitCommands) {
   JointState state;
   JointCommand command;
   ASSERT_EQ(robot.read(now_s += 0.005, state), HardwareReturn::kOk);
-  const std::uint64_t sent_before = port.counters().tx_frames;
-  command.torque_Nm[6] = 41.0;  // A7 limit 40 Nm
-  EXPECT_EQ(robot.write(command), HardwareReturn::kError);
-  command.torque_Nm[6] = std::nan("");
-  EXPECT_EQ(robot.write(command), HardwareReturn::kError);
-  EXPECT_EQ(port.counters().tx_frames, sent_before) << "nothing of a refused command goes out";
+  // One refused value must not silence the other six drives (their command watchdogs would
+  // fault them one by one): all seven RPDOs go out, each "quick stop" with zero torque.
+  for (const double bad : {41.0 /* A7 limit 40 Nm */, std::nan("")}) {
+    command.torque_Nm[1] = 10.0;
+    command.torque_Nm[6] = bad;
+    const std::uint64_t sent_before = port.counters().tx_frames;
+    EXPECT_EQ(robot.write(command), HardwareReturn::kError);
+    EXPECT_EQ(port.counters().tx_frames, sent_before + kJoints) << "every drive gets its RPDO";
+    ASSERT_EQ(robot.read(now_s += 0.005, state), HardwareReturn::kOk);
+  }
+  for (int k = 0; k < 3; ++k) {
+    ASSERT_EQ(robot.read(now_s += 0.005, state), HardwareReturn::kOk);
+    robot.write(JointCommand{});
+  }
+  for (int j = 0; j < kJoints; ++j) {
+    const DriveState s = state.drive_state[static_cast<std::size_t>(j)];
+    EXPECT_TRUE(s == DriveState::kQuickStopActive || s == DriveState::kSwitchOnDisabled) << can::cia402::to_string(s);
+  }
 }
 
 }  // namespace
