@@ -41,6 +41,9 @@ struct BusHealth {
   // content (can::RejectCounters::conflicting, drives' TPDOs or the tracker's frames).
   bool rogue_sender = false;
   std::uint64_t frames_lost = 0; // cumulative: missing feedback, decode rejects, receive overflow
+  // The last command was not sent whole (port refused a frame, or a value was refused and the
+  // drives were sent "quick stop" instead).
+  bool command_not_sent = false;
 };
 
 struct TorqueCommand {

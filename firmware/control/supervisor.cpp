@@ -41,6 +41,7 @@ const char* reason_name(Reason reason) {
     case Reason::kDriveDisabled: return "drive_disabled";
     case Reason::kFollowingError: return "following_error";
     case Reason::kDeadlineMiss: return "deadline_miss";
+    case Reason::kCommandNotSent: return "command_not_sent";
   }
   return "unknown";
 }
@@ -77,6 +78,7 @@ Reason Supervisor::fault_reason(const SupervisorInputs& in) const {
   if (in.heartbeat_lost) return Reason::kHeartbeatLost;
   if (in.drive_emergency) return Reason::kDriveEmergency;
   if (in.drive_fault) return Reason::kDriveFault;
+  if (in.command_not_sent) return Reason::kCommandNotSent;
   if (in.joint_limit_violated) return Reason::kJointLimit;
   if (deadline_misses_in_row_ >= config_.deadline_miss_stop_cycles) return Reason::kDeadlineMiss;
   // After start-up every drive must follow its command every cycle.

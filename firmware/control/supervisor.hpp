@@ -46,7 +46,8 @@ enum class Reason : std::uint8_t {
   kDriveDisabled,         // a drive left Operation enabled after start-up (no fault, no quick stop)
   kFollowingError,        // measured joint motion differs from the commanded one (brake, seizure)
   kDeadlineMiss,          // the loop missed its deadline several cycles in a row
-  kLast = kDeadlineMiss,
+  kCommandNotSent,        // the last command did not reach the bus whole
+  kLast = kCommandNotSent,
 };
 
 const char* mode_name(Mode mode);
@@ -105,6 +106,7 @@ struct SupervisorInputs {
   bool drive_quick_stop = false;  // some drive in Quick stop active
   double following_error_rad_s = 0.0;  // NaN: motion not known, counts as too large
   bool deadline_missed = false;   // the previous cycle finished after its deadline
+  bool command_not_sent = false;  // the previous cycle's command did not go out whole
 };
 
 // What the loop does this cycle.

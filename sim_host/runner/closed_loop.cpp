@@ -245,6 +245,7 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
   bool have_stamp = false;
   double stamp_s = 0.0;
   std::uint32_t emcy_seen = 0;
+  bool command_not_sent = false;  // the last robot.write() failed: the supervisor stops
   double err_ref_max_mm = 0.0;
   hal::RobotHealth health;
   bool enabled_requested = true;
@@ -284,10 +285,11 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
     bh.heartbeat_lost = !health.all_nodes_alive;
     bh.rogue_sender = health.master.rejects.conflicting > 0 || health.tracker.rejects.conflicting > 0;
     std::uint32_t emcy = 0;
-    for (int j = 0; j < kJoints; ++j) emcy += health.emcy_count[static_cast<std::size_t>(j)];
+    for (int n = 0; n <= kJoints; ++n) emcy += health.emcy_count[static_cast<std::size_t>(n)];  // drives and the tracker
     bh.drive_emergency = emcy > emcy_seen;
     emcy_seen = emcy;
     bh.frames_lost = frames_lost(health);
+    bh.command_not_sent = command_not_sent;
     io.set_health(bh);
 
     if (options.before_step) options.before_step();
@@ -302,7 +304,7 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
     }
     hal::JointCommand jc;
     for (int j = 0; j < kJoints; ++j) jc.torque_Nm[static_cast<std::size_t>(j)] = cmd.torque_Nm(j);
-    robot.write(jc);
+    command_not_sent = robot.write(jc) != hal::HardwareReturn::kOk;
     const bool miss = timer && timer->overrun();
     if (miss) controller.report_deadline_miss();
     const control::Telemetry& tel = controller.telemetry();

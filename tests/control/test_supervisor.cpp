@@ -224,6 +224,7 @@ TEST(Supervisor, DriveStateLostAfterStartupStopsInTheSameCycle) {
       {[](SupervisorInputs& in) { in.drive_fault = true; in.drives_enabled = false; }, Reason::kDriveFault},
       {[](SupervisorInputs& in) { in.drive_quick_stop = true; in.drives_enabled = false; }, Reason::kDriveQuickStop},
       {[](SupervisorInputs& in) { in.drives_enabled = false; }, Reason::kDriveDisabled},
+      {[](SupervisorInputs& in) { in.command_not_sent = true; }, Reason::kCommandNotSent},
   };
   for (const Case& c : cases) {
     Supervisor s = in_insertion();
