@@ -1,5 +1,6 @@
 #include "codegen/param_file/param_file.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -57,8 +58,36 @@ void write_param_file(const std::string& path, const std::string& format, int ve
   if (!out) throw ParamFileError(path + ": write failed");
 }
 
+void check_size_and_nesting(const std::string& text, const std::string& source) {
+  if (text.size() > kMaxParamFileBytes) {
+    throw ParamFileError(source + ": " + std::to_string(text.size()) + " bytes, more than a parameter file may have (" +
+                         std::to_string(kMaxParamFileBytes) + ")");
+  }
+  // Depth of {} and [] outside strings, before parsing: the JSON library recurses per level.
+  int depth = 0;
+  bool in_string = false, escaped = false;
+  for (const char c : text) {
+    if (in_string) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') in_string = false;
+      continue;
+    }
+    if (c == '"') in_string = true;
+    else if (c == '{' || c == '[') {
+      if (++depth > kMaxParamFileNesting) {
+        throw ParamFileError(source + ": nested deeper than " + std::to_string(kMaxParamFileNesting) +
+                             " levels: not a parameter file");
+      }
+    } else if (c == '}' || c == ']') {
+      --depth;
+    }
+  }
+}
+
 ParamDocument parse_param_document(const std::string& text, const std::string& source, const std::string& expected_format,
                                    int min_version, int max_version) {
+  check_size_and_nesting(text, source);
   nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
   if (doc.is_discarded()) throw ParamFileError(source + ": not valid JSON (truncated or corrupted file?)");
   if (!doc.is_object()) throw ParamFileError(source + ": top level must be a JSON object");
@@ -71,12 +100,18 @@ ParamDocument parse_param_document(const std::string& text, const std::string& s
   if (out.format != expected_format) {
     throw ParamFileError(source + ": format '" + out.format + "', expected '" + expected_format + "'");
   }
-  if (!doc["version"].is_number_integer()) throw ParamFileError(source + ": 'version' must be an integer");
-  out.version = doc["version"].get<int>();
-  if (out.version < min_version || out.version > max_version) {
-    throw ParamFileError(source + ": version " + std::to_string(out.version) + " not supported (this build reads " +
+  const nlohmann::json& version = doc["version"];
+  if (!version.is_number_integer()) throw ParamFileError(source + ": 'version' must be an integer");
+  // Read at 64 bits and range-checked there: get<int> would read 4294967297 as 1.
+  const bool in_range = version.is_number_unsigned()
+                            ? version.get<std::uint64_t>() <= static_cast<std::uint64_t>(max_version) &&
+                                  version.get<std::uint64_t>() >= static_cast<std::uint64_t>(std::max(min_version, 0))
+                            : version.get<std::int64_t>() >= min_version && version.get<std::int64_t>() <= max_version;
+  if (!in_range) {
+    throw ParamFileError(source + ": version " + version.dump() + " not supported (this build reads " +
                          std::to_string(min_version) + ".." + std::to_string(max_version) + ")");
   }
+  out.version = static_cast<int>(version.get<std::int64_t>());
   const nlohmann::json& checksum = doc["checksum"];
   if (!checksum.is_object() || !checksum.contains("algorithm") || !checksum.contains("value") ||
       !checksum["algorithm"].is_string() || !checksum["value"].is_string()) {
@@ -97,8 +132,14 @@ ParamDocument parse_param_document(const std::string& text, const std::string& s
 
 ParamDocument read_param_file(const std::string& path, const std::string& expected_format, int min_version,
                               int max_version) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw ParamFileError(path + ": cannot open parameter file");
+  const std::streamoff bytes = in.tellg();
+  if (bytes > static_cast<std::streamoff>(kMaxParamFileBytes)) {
+    throw ParamFileError(path + ": " + std::to_string(bytes) + " bytes, more than a parameter file may have (" +
+                         std::to_string(kMaxParamFileBytes) + ")");
+  }
+  in.seekg(0);
   std::ostringstream text;
   text << in.rdbuf();
   return parse_param_document(text.str(), path, expected_format, min_version, max_version);

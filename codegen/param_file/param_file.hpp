@@ -28,6 +28,12 @@ struct ParamDocument {
   nlohmann::json payload;
 };
 
+// Limits checked before parsing (the JSON library recurses per nesting level, so a deeply nested
+// file would exhaust the stack): the largest planned path file is a few MB, the deepest
+// payload 4 levels.
+inline constexpr std::size_t kMaxParamFileBytes = 64u << 20;
+inline constexpr int kMaxParamFileNesting = 32;
+
 std::uint32_t crc32(std::string_view bytes);
 std::string canonical_payload(const nlohmann::json& payload);
 
@@ -36,7 +42,8 @@ nlohmann::json make_param_document(const std::string& format, int version, const
 void write_param_file(const std::string& path, const std::string& format, int version, const nlohmann::json& payload);
 
 // Parses and verifies. The format must equal expected_format and the version lie in
-// [min_version, max_version]. Errors name the file.
+// [min_version, max_version] (read at 64 bits). Size and nesting limits are checked first.
+// Errors name the file.
 ParamDocument parse_param_document(const std::string& text, const std::string& source, const std::string& expected_format,
                                    int min_version, int max_version);
 ParamDocument read_param_file(const std::string& path, const std::string& expected_format, int min_version,

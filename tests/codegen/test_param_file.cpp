@@ -69,6 +69,42 @@ TEST(ParamFile, RejectsBrokenFilesWithAClearMessage) {
   EXPECT_THROW(make_param_document("needle.test", 1, nlohmann::json::array()), ParamFileError);
 }
 
+// The version is read at 64 bits: 2^32 + 1 is not version 1.
+TEST(ParamFile, RefusesAVersionBeyondThirtyTwoBits) {
+  for (const char* v : {"4294967297", "18446744073709551615", "-4294967295"}) {
+    nlohmann::json doc = make_param_document("needle.test", 1, kPayload);
+    std::string text = doc.dump();
+    text.replace(text.find("\"version\":1"), 11, std::string("\"version\":") + v);
+    EXPECT_NE(error_of(text).find("not supported"), std::string::npos) << v << ": " << error_of(text);
+  }
+}
+
+// A deeply nested file is refused before the (recursive) JSON library sees it: a clear error,
+// no stack overflow. 200 kB nested 100 000 deep, inside the payload and at the top level.
+TEST(ParamFile, RefusesDeepNestingAndOversizeBeforeParsing) {
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  const std::string in_payload = "{\"format\":\"needle.test\",\"version\":1,\"payload\":{\"a\":" + deep +
+                                 "},\"checksum\":{\"algorithm\":\"crc32\",\"value\":\"00000000\"}}";
+  EXPECT_NE(error_of(in_payload).find("nested deeper than"), std::string::npos) << error_of(in_payload);
+  EXPECT_NE(error_of(deep).find("nested deeper than"), std::string::npos);
+  // Brackets inside strings are text, not nesting.
+  nlohmann::json payload = kPayload;
+  payload["note"] = std::string(1000, '[');
+  EXPECT_EQ(error_of(make_param_document("needle.test", 1, payload).dump()), "");
+  const std::string path = ::testing::TempDir() + "needle_param_file_big.json";
+  {
+    std::ofstream out(path);
+    out << "{\"pad\":\"" << std::string(kMaxParamFileBytes, 'x') << "\"}";
+  }
+  try {
+    read_param_file(path, "needle.test", 1, 2);
+    ADD_FAILURE() << "an oversize file was read";
+  } catch (const ParamFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than a parameter file may have"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+}
+
 TEST(ParamFile, PayloadReaderChecksTypesAndRanges) {
   const PayloadReader r(kPayload, "payload");
   EXPECT_EQ(r.integer("window_samples", 2, 200), 200);
