@@ -14,10 +14,10 @@ int main(int argc, char** argv) {
   double spacing_ms = options.fit.min_spacing_s * 1e3;
   CLI::App app{"Causal evaluation of the GP predictor against last-value hold and linear extrapolation"};
   app.add_option("--trace", trace_path, "tracking trace (CSV)")->required();
-  app.add_option("--horizon-ms", options.horizon_ms, "prediction horizon H")->required();
+  app.add_option("--horizon-ms", options.horizon_ms, "prediction horizon H")->required()->check(CLI::Range(1.0, 10000.0));
   app.add_option("--params", params_path, "GP parameter file (default: fit on the first --fit-s seconds)");
   app.add_option("--fit-s", options.fit.fit_s, "seconds fitted when no --params; scoring starts after")->capture_default_str();
-  app.add_option("--spacing-ms", spacing_ms, "window bin width when fitting")->capture_default_str();
+  app.add_option("--spacing-ms", spacing_ms, "window bin width when fitting")->capture_default_str()->check(CLI::Range(5.0, 10000.0));
   bool no_phase_clock = false;
   app.add_flag("--no-phase-clock", no_phase_clock, "fit on tracker time (no breathing phase clock; see firmware/gp/breathing_phase_clock.hpp)");
   app.add_option("--truth", truth_path, "noise-free trace of the same motion: score against it");

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "codegen/gp/trace_fit.hpp"
+#include "firmware/common/dimensions.hpp"
 
 int main(int argc, char** argv) {
   using namespace needle::codegen;
@@ -17,11 +18,13 @@ int main(int argc, char** argv) {
   CLI::App app{"Fit the GP hyperparameters (log marginal likelihood, L-BFGS-B, analytic gradients)"};
   app.add_option("--trace", trace_path, "tracking trace (CSV: t_s,x_mm,y_mm,z_mm[,a_deg,b_deg,c_deg])")->required();
   app.add_option("--out", out_path, "parameter file to write (JSON, checksummed)")->required();
-  app.add_option("--fit-s", options.fit_s, "fit on the first S seconds")->capture_default_str();
-  app.add_option("--spacing-ms", spacing_ms, "window bin width (samples within it are averaged)")->capture_default_str();
+  app.add_option("--fit-s", options.fit_s, "fit on the first S seconds")->capture_default_str()->check(CLI::Range(1.0, 1e5));
+  // Same minima as the parameter file reader (codegen/gp/gp_parameter_file.cpp): one control period.
+  app.add_option("--spacing-ms", spacing_ms, "window bin width (samples within it are averaged)")
+      ->capture_default_str()->check(CLI::Range(5.0, 10000.0));
   bool no_phase_clock = false;
   app.add_flag("--no-phase-clock", no_phase_clock, "fit on tracker time (no breathing phase clock; see firmware/gp/breathing_phase_clock.hpp)");
-  app.add_option("--window", options.window_samples, "window samples n_D")->capture_default_str();
+  app.add_option("--window", options.window_samples, "window samples n_D")->capture_default_str()->check(CLI::Range(20, needle::kGpWindow));
   app.add_option("--starts", options.fit.starts, "optimiser start designs (1..6)")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   options.phase_clock = !no_phase_clock;

@@ -10,6 +10,38 @@ namespace {
 constexpr const char* kAxisNames[kGpOutputs] = {"x_mm", "y_mm", "z_mm", "rx_deg", "ry_deg", "rz_deg"};
 constexpr const char* kKernel =
     "c*exp(-tau^2/(2 l^2))*exp(-2 sin^2(pi tau/p)/lp^2) + sn2*delta (scikit-learn ConstantKernel*RBF*ExpSineSquared+White)";
+// Plausibility limits across fields: what the supervisor needs to still see a 5 mm marker swap
+// and a 15 mm cough (firmware/control/supervisor.hpp: a sample is suspect when its standardised
+// innovation exceeds 4). The innovation is standardised by sqrt(noise + latent variance): a
+// swap of 5 mm stays above 4 sigma only while the noise std is below 5 / 4 = 1.25 mm; with the
+// latent part and a factor 2.5 of margin the noise std may be at most 0.5 mm (the tracker's is
+// 0.1 mm: fitted noise variances are ~0.01 mm^2). A noise above the signal variance explains
+// every motion as noise. The window must hold enough samples at a spacing of at least one
+// control period to span one breathing period (3..60 breaths per minute).
+constexpr double kMaxNoiseVariance = 0.25;    // mm^2 (position axes) and deg^2 (rotation axes)
+constexpr int kMinWindowSamples = 20;
+constexpr double kMinSpacing_s = 0.005;
+constexpr double kMinPeriod_s = 1.0, kMaxPeriod_s = 20.0;
+
+void check_plausible(const PayloadReader& axis, const gp::QuasiPeriodicHyperparameters& h, double window_span_s) {
+  auto fail = [&](const std::string& what) { throw ParamFileError(axis.path() + ": " + what); };
+  if (h.noise_variance > h.signal_variance) {
+    fail("noise_variance " + std::to_string(h.noise_variance) + " above signal_variance " +
+         std::to_string(h.signal_variance) + ": the GP would explain the motion as noise");
+  }
+  if (h.noise_variance > kMaxNoiseVariance) {
+    fail("noise_variance " + std::to_string(h.noise_variance) + " above " + std::to_string(kMaxNoiseVariance) +
+         ": a 5 mm marker swap would no longer stand out of the noise");
+  }
+  if (h.period_s < kMinPeriod_s || h.period_s > kMaxPeriod_s) {
+    fail("period_s " + std::to_string(h.period_s) + " outside the breathing range [" + std::to_string(kMinPeriod_s) +
+         ", " + std::to_string(kMaxPeriod_s) + "] s");
+  }
+  if (window_span_s < h.period_s) {
+    fail("window (window_samples x min_spacing_s = " + std::to_string(window_span_s) +
+         " s) shorter than one period_s " + std::to_string(h.period_s));
+  }
+}
 }  // namespace
 
 const char* gp_axis_name(int axis) { return axis >= 0 && axis < kGpOutputs ? kAxisNames[axis] : "?"; }
@@ -43,8 +75,9 @@ nlohmann::json to_payload(const GpParameterSet& set) {
 GpParameterSet from_payload(const nlohmann::json& payload) {
   const PayloadReader r(payload, "payload");
   GpParameterSet set;
-  set.window_samples = r.integer("window_samples", 2, kGpWindow);
-  set.min_spacing_s = r.number("min_spacing_s", 0.0, 10.0);
+  set.window_samples = r.integer("window_samples", kMinWindowSamples, kGpWindow);
+  set.min_spacing_s = r.number("min_spacing_s", kMinSpacing_s, 10.0);
+  const double window_span_s = set.window_samples * set.min_spacing_s;
   for (int i = 0; i < kGpOutputs; ++i) {
     const PayloadReader a = r.element("axes", static_cast<std::size_t>(i), kGpOutputs);
     if (a.text("name") != kAxisNames[i]) {
@@ -58,6 +91,7 @@ GpParameterSet from_payload(const nlohmann::json& payload) {
     h.noise_variance = a.number("noise_variance", 1e-12, 1e8);
     const gp::HyperparameterError e = gp::validate(h);
     if (e != gp::HyperparameterError::kNone) throw ParamFileError(a.path() + ": " + gp::describe(e));
+    check_plausible(a, h, window_span_s);
     set.fitted[static_cast<std::size_t>(i)] = a.boolean("fitted");
     set.lml[static_cast<std::size_t>(i)] = a.has("lml") ? a.number("lml", -1e300, 1e300) : 0.0;
   }

@@ -64,6 +64,10 @@ std::string validate_intervention(const Intervention& in) {
     return "dwell times must be finite and >= 0";
   if (!robot::check_position(robot::lbr_med7_limits(), in.home_q_rad).ok()) return "home_q is outside the joint limits";
   if (!robot::is_valid_pose(in.flange_to_tip, 1e-6)) return "flange_to_tip is not a rigid transform";
+  // The needle cannot go deeper than it is long: the flange would enter the patient.
+  if (in.insertion_depth_m >= in.flange_to_tip.position_m.norm())
+    return "insertion_depth_m must be shorter than the tool's flange-to-tip length (" +
+           std::to_string(in.flange_to_tip.position_m.norm()) + " m)";
   if (in.needle_roll_rad && !std::isfinite(*in.needle_roll_rad)) return "needle_roll is not finite";
   return {};
 }

@@ -29,13 +29,20 @@ std::vector<std::string> split_fields(const std::string& line) {
   return fields;
 }
 
+// A field as shown in an error message: at most 40 characters (a broken line can be megabytes).
+std::string shown(const std::string& text) {
+  constexpr std::size_t kShown = 40;
+  if (text.size() <= kShown) return text;
+  return text.substr(0, kShown) + "... (" + std::to_string(text.size()) + " bytes)";
+}
+
 double parse_number(const std::string& text, const std::string& source, int line, const std::string& column) {
   double value = 0.0;
   const char* begin = text.data();
   const char* end = text.data() + text.size();
   const auto result = std::from_chars(begin, end, value);
   if (text.empty() || result.ec != std::errc() || result.ptr != end) {
-    throw TraceError(source, line, "column " + column + ": '" + text + "' is not a number");
+    throw TraceError(source, line, "column " + column + ": '" + shown(text) + "' is not a number");
   }
   if (!std::isfinite(value)) throw TraceError(source, line, "column " + column + ": value is not finite");
   return value;
@@ -80,8 +87,8 @@ Trace parse_trace(std::istream& in, const std::string& source_name) {
         if (name == "t_s") column = kTimeColumn;
         for (int a = 0; a < 6; ++a)
           if (name == kAxisNames[a]) column = a;
-        if (column < 0) throw TraceError(source_name, line, "bad header: unknown column '" + name + "' (expected t_s,x_mm,y_mm,z_mm[,a_deg,b_deg,c_deg])");
-        if (seen[column]) throw TraceError(source_name, line, "bad header: column '" + name + "' twice");
+        if (column < 0) throw TraceError(source_name, line, "bad header: unknown column '" + shown(name) + "' (expected t_s,x_mm,y_mm,z_mm[,a_deg,b_deg,c_deg])");
+        if (seen[column]) throw TraceError(source_name, line, "bad header: column '" + shown(name) + "' twice");
         seen[column] = true;
         column_of_field.push_back(column);
       }

@@ -32,6 +32,9 @@ void print_result(const char* label, const nlohmann::json& s) {
 
 }  // namespace
 
+// Exit code of a run that never left start-up (1: error before or during the run).
+constexpr int kExitNeverLeftStartup = 3;
+
 int main(int argc, char** argv) {
   CLI::App app{
       "needle_insertion: GP-predictive MPC needle insertion on the simulated KUKA LBR Med 7 R800.\n"
@@ -129,6 +132,14 @@ int main(int argc, char** argv) {
       if (display && reactive_only) needle::display::add_display_summary(*display, out, reactive);
 #endif
       loop.out_dir = out;
+    }
+    // A run that never left start-up measured nothing: its tip errors of 0 are no result.
+    for (const nlohmann::json* run : {&predictive, &reactive}) {
+      if (!run->is_null() && (*run)["supervisor_final_state"].get<std::string>() == "startup") {
+        std::fprintf(stderr, "needle_insertion: error: the run never left start-up (drives not enabled or GP window not "
+                             "filled within --duration-s): no insertion, no tip error measured\n");
+        return kExitNeverLeftStartup;
+      }
     }
     if (!predictive.is_null()) print_result("predictive", predictive);
     if (!reactive.is_null()) print_result("reactive", reactive);

@@ -144,6 +144,9 @@ TEST(PathPlanner, RefusesInvalidInput) {
   in = clik::test::default_intervention();
   in.insertion_speed_m_s = -0.001;
   expect_refusal(in, PlanError::kInvalidInput, "negative speed");
+  in = clik::test::default_intervention();
+  in.insertion_depth_m = in.flange_to_tip.position_m.norm() + 0.01;  // deeper than the needle is long
+  expect_refusal(in, PlanError::kInvalidInput, "depth beyond the tool");
 }
 
 TEST(PathPlanner, InverseKinematicsReachesThePose) {

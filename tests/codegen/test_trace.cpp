@@ -69,6 +69,17 @@ TEST(TraceReader, RejectsMalformedInputWithItsLineNumber) {
   EXPECT_EQ(error_line(""), 0 + 0) << "empty input has no line";
 }
 
+// A broken field is quoted, not copied whole into the message (a line can be megabytes).
+TEST(TraceReader, ErrorMessagesQuoteABadFieldTruncated) {
+  std::string message;
+  const std::string huge(1 << 20, '7');
+  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm\n0,1,2,3\n1,1," + huge + "x,3\n", &message), 3);
+  EXPECT_LT(message.size(), 300u) << message.substr(0, 300);
+  EXPECT_NE(message.find("bytes)"), std::string::npos) << message.substr(0, 300);
+  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm," + huge + "\n", &message), 1);
+  EXPECT_LT(message.size(), 300u);
+}
+
 TEST(TraceReader, WriterRoundTripsExactly) {
   Trace t;
   t.has_angles = true;

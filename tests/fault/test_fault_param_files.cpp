@@ -75,7 +75,10 @@ TEST(FaultParamFiles, GoodFileStartsTheRun) {
   const fs::path f = work_dir() / "gp_good.json";
   write_text(f, good_gp_file());
   const RunResult r = run_insertion("--gp-params " + f.string());
-  EXPECT_EQ(r.exit_code, 0) << r.output;
+  // 1 s is shorter than the GP window takes to fill: the run starts and never leaves start-up,
+  // which the runner reports as an error of its own (exit 3, no "0.0000 mm" result).
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("never left start-up"), std::string::npos) << r.output;
   EXPECT_TRUE(r.run_started);
 }
 
@@ -120,6 +123,54 @@ TEST(FaultParamFiles, OutOfRangeGpValueWithAValidChecksumIsRefused) {
   write_text(f, rewritten.dump(2));
   const RunResult r = run_insertion("--gp-params " + f.string());
   expect_refused(r, f.string(), "axes[2]");
+}
+
+// Plausible fields, implausible together (checksum valid): each would blind the supervision
+// (a noise variance of 1e8 against a signal of 0.01 let a 15 mm cough and a 5 mm marker swap
+// pass without a hold) or starve the GP (2 samples, spacing 0).
+TEST(FaultParamFiles, ImplausibleGpCombinationsAreRefused) {
+  struct Case { const char* name; void (*edit)(nlohmann::json&); const char* problem; };
+  const Case cases[] = {
+      {"noise_over_signal", [](nlohmann::json& p) { p["axes"][0]["noise_variance"] = 1e8; p["axes"][0]["signal_variance"] = 0.01; },
+       "above signal_variance"},
+      {"noise_too_large", [](nlohmann::json& p) { p["axes"][1]["noise_variance"] = 0.9; }, "marker swap"},
+      {"window_2_spacing_0", [](nlohmann::json& p) { p["window_samples"] = 2; p["min_spacing_s"] = 0.0; }, "window_samples"},
+      {"spacing_0", [](nlohmann::json& p) { p["min_spacing_s"] = 0.0; }, "min_spacing_s"},
+      {"period_too_long", [](nlohmann::json& p) { p["axes"][2]["period_s"] = 500.0; }, "breathing range"},
+      {"window_shorter_than_period", [](nlohmann::json& p) { p["window_samples"] = 40; p["min_spacing_s"] = 0.01; }, "shorter than one period"},
+  };
+  for (const Case& c : cases) {
+    nlohmann::json doc = nlohmann::json::parse(good_gp_file());
+    c.edit(doc["payload"]);
+    const nlohmann::json rewritten = codegen::make_param_document(doc["format"].get<std::string>(), 1, doc["payload"]);
+    const fs::path f = work_dir() / (std::string("gp_") + c.name + ".json");
+    write_text(f, rewritten.dump(2));
+    SCOPED_TRACE(c.name);
+    expect_refused(run_insertion("--gp-params " + f.string()), f.string(), c.problem);
+  }
+}
+
+TEST(FaultParamFiles, VersionBeyondThirtyTwoBitsIsRefused) {
+  std::string text = good_gp_file();
+  const std::size_t at = text.find("\"version\": 1");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 12, "\"version\": 4294967297");
+  const fs::path f = work_dir() / "gp_version_2p32.json";
+  write_text(f, text);
+  expect_refused(run_insertion("--gp-params " + f.string()), f.string(), "version 4294967297 not supported");
+}
+
+TEST(FaultParamFiles, DeeplyNestedFileIsRefusedWithoutACrash) {
+  // 200 kB nested 100 000 deep (before: SIGSEGV in the recursive dump()).
+  nlohmann::json doc = nlohmann::json::parse(good_gp_file());
+  std::string text = doc.dump();
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  text.replace(text.find("\"source\":"), 9, "\"deep\":" + deep + ",\"source\":");
+  const fs::path f = work_dir() / "gp_deep.json";
+  write_text(f, text);
+  const RunResult r = run_insertion("--gp-params " + f.string());
+  expect_refused(r, f.string(), "nested deeper than");
+  EXPECT_NE(r.exit_code, -1) << "killed by a signal";
 }
 
 TEST(FaultParamFiles, OutOfRangeInterventionFileIsRefused) {
