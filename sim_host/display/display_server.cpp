@@ -1,6 +1,8 @@
 #include "sim_host/display/display_server.hpp"
 
 #include <httplib.h>
+#include <pthread.h>
+#include <sched.h>
 
 #include <chrono>
 #include <fstream>
@@ -33,7 +35,21 @@ void harden(httplib::Response& res) {
                  "default-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' data:; form-action 'none'");
 }
 
+// The display runs beside a SCHED_FIFO control loop and must never compete with it: its
+// threads (and the HTTP workers they create, which inherit the policy) run at normal priority.
+void run_at_normal_priority() {
+  sched_param p{};
+  p.sched_priority = 0;
+  pthread_setschedparam(pthread_self(), SCHED_OTHER, &p);
+}
+
 }  // namespace
+
+bool runs_at_normal_priority() {
+  int policy = -1;
+  sched_param p{};
+  return pthread_getschedparam(pthread_self(), &policy, &p) == 0 && policy == SCHED_OTHER;
+}
 
 DisplayServer::DisplayServer(const DisplayOptions& options)
     : options_(options),
@@ -47,19 +63,30 @@ DisplayServer::DisplayServer(const DisplayOptions& options)
   uplot_css_ = read_file(options_.www_dir + "/uPlot.min.css");
   config_event_ = "retry: 1000\nevent: config\ndata: " + options_.page_config.dump() + "\n\n";
 
-  // One worker per event stream plus a few for the page's files, so a full set of streams
-  // never starves a page load (httplib queues connections beyond its workers).
-  const std::size_t workers = static_cast<std::size_t>(options_.max_stream_clients) + 4;
+  // One worker per event stream plus kPageWorkers for the page's files, so a full set of
+  // streams never starves a page load (httplib queues connections beyond its workers). A
+  // connection that sends nothing (half-open), sends junk or reads slowly holds a page worker
+  // for at most the read / write timeout, an idle keep-alive for kKeepAlive_s.
+  const std::size_t workers = static_cast<std::size_t>(options_.max_stream_clients) + kPageWorkers;
   server_->new_task_queue = [workers] { return new httplib::ThreadPool(workers); };
+  server_->set_read_timeout(0, kReadTimeout_us);
   server_->set_write_timeout(2, 0);  // a client that stops reading is cut off after 2 s
-  server_->set_keep_alive_max_count(100);
+  server_->set_keep_alive_timeout(kKeepAlive_s);
+  server_->set_keep_alive_max_count(20);
+  server_->set_payload_max_length(4096);  // GET only: no request body is ever needed
   set_up_routes();
   port_ = options_.port == 0 ? server_->bind_to_any_port(options_.address)
                              : (server_->bind_to_port(options_.address, options_.port) ? options_.port : -1);
   if (port_ <= 0)
     throw std::runtime_error("display: cannot listen on " + options_.address + ":" + std::to_string(options_.port));
-  server_thread_ = std::thread([this] { server_->listen_after_bind(); });
-  display_thread_ = std::thread([this] { display_loop(); });
+  server_thread_ = std::thread([this] {
+    run_at_normal_priority();  // before the worker pool is created: the workers inherit it
+    server_->listen_after_bind();
+  });
+  display_thread_ = std::thread([this] {
+    run_at_normal_priority();
+    display_loop();
+  });
 }
 
 DisplayServer::~DisplayServer() {

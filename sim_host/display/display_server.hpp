@@ -29,13 +29,22 @@ struct DisplayOptions {
   std::string www_dir;          // index.html, display.js, uPlot.iife.min.js, uPlot.min.css
   double frame_rate_hz = 25.0;  // frames per wall-clock second (also sent at once on a transition)
   double tracker_rate_hz = 60.0;
-  int max_stream_clients = 4;   // further event streams are refused (503)
+  int max_stream_clients = 16;  // viewers; further event streams are refused (503)
   nlohmann::json page_config;   // sent to every client first (thresholds, limits, plan)
 };
+
+// True when the calling thread runs under SCHED_OTHER (the display's threads always do).
+bool runs_at_normal_priority();
 
 class DisplayServer {
  public:
   static constexpr std::size_t kRingCapacity = 1024;  // 5 s of 5 ms cycles
+  // Workers for the page's files beside one per viewer. A bad client (half-open, junk, slow)
+  // holds one for at most the read timeout per read: 32 workers and 0.5 s serve a page within
+  // about a second while ~50 such connections are open.
+  static constexpr std::size_t kPageWorkers = 32;
+  static constexpr int kReadTimeout_us = 500000;
+  static constexpr int kKeepAlive_s = 1;
   using Ring = SpscRing<DisplaySample, kRingCapacity>;
 
   // Throws std::runtime_error when the page files are missing or the address cannot be bound.

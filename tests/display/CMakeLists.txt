@@ -6,6 +6,8 @@ endif()
 needle_add_gtest(test_display_ring SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_spsc_ring.cpp LIBS needle_display LABELS "unit;alloc")
 needle_add_gtest(test_display_server SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_display_server.cpp LIBS needle_display PkgConfig::CPP_HTTPLIB
   LABELS "unit" TIMEOUT 120)
+needle_add_gtest(test_display_flood SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_display_flood.cpp LIBS needle_display PkgConfig::CPP_HTTPLIB
+  LABELS "unit" TIMEOUT 120)
 
 # The controller's worst step() with the display on and a client attached vs off (< 1 %), over
 # 8 s of the closed loop (window fill and approach: 1600 steps, each run under callgrind twice).
