@@ -65,7 +65,11 @@ void CanOpenMaster::handle(const ReceivedFrame& rx) {
       can::HeartbeatMessage m;
       const CodecStatus s = can::decode(rx.frame, m);
       if (s != CodecStatus::kOk) { counters_.rejects.count(s); return; }
-      if (m.node == can::kMasterNode) { ++counters_.unexpected; return; }  // a second master
+      if (m.node == can::kMasterNode) {  // a second master
+        ++counters_.unexpected;
+        ++counters_.foreign_commands;
+        return;
+      }
       NodeHealth& h = health_of(m.node);
       if (m.state == NmtState::kBootUp && h.heard && h.state != NmtState::kBootUp) ++h.unexpected_boots;
       h.heard = true;
@@ -115,7 +119,10 @@ void CanOpenMaster::handle(const ReceivedFrame& rx) {
       return;
     }
     case MessageKind::kUnknown: counters_.rejects.count(CodecStatus::kUnknownId); return;
-    default: ++counters_.unexpected; return;  // NMT, SYNC, RPDO, SDO requests: another master
+    default:  // NMT, SYNC, RPDO, SDO requests: the master's own identifiers, from another sender
+      ++counters_.unexpected;
+      ++counters_.foreign_commands;
+      return;
   }
 }
 

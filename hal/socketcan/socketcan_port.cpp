@@ -51,6 +51,15 @@ std::vector<CanIdFilter> needle_master_filters() {
   }
   filters.push_back({cia301::kTpdo3Base + kTrackerNode, 0x7FF});
   filters.push_back({cia301::kTpdo4Base + kTrackerNode, 0x7FF});
+  // The master's own identifiers too (SYNC, NMT, RPDO1/2, SDO requests, its heartbeat): the
+  // socket does not return its own frames, so whatever arrives there has another sender.
+  filters.push_back({cia301::kSyncCobId, 0x7FF});
+  filters.push_back({cia301::kNmtCobId, 0x7FF});
+  for (std::uint32_t base : {cia301::kRpdo1Base, cia301::kRpdo2Base, cia301::kSdoRxBase}) {
+    filters.push_back({base, 0x7F8});
+    filters.push_back({base + kTrackerNode, 0x7FF});
+  }
+  filters.push_back({cia301::kHeartbeatBase + kMasterNode, 0x7FF});
   return filters;
 }
 

@@ -31,7 +31,8 @@ struct SocketCanOptions {
 };
 
 // Receive filters for everything on the needle bus that the master must see (feedback, tracker,
-// EMCY, SDO responses, heartbeats); excludes its own SYNC/NMT/RPDO/SDO requests.
+// EMCY, SDO responses, heartbeats) and its own identifiers (SYNC, NMT, RPDOs, SDO requests,
+// its heartbeat), on which only another sender's frames can arrive.
 std::vector<CanIdFilter> needle_master_filters();
 
 // What the last error frame said (linux/can/error.h classes).

@@ -193,10 +193,18 @@ bool DriveNode::on_process_data(const can::CanFrame& frame, double now_s) {
     counters_.rejects.count(status);
     return true;
   }
-  if (counter != last_sync_ || have_command_) {  // answers an older SYNC, or a second one this period
+  if (have_command_ && counter == last_command_counter_ && frame != accepted_frame_) {
+    // A second, different command for this SYNC: another sender on the master's identifier.
+    // No command of this period can be trusted: fault (torque off, brake).
+    ++counters_.rejects.conflicting;
+    fault(can::cia301::emcy::kProtocolError, kSecondSenderDetail);
+    return true;
+  }
+  if (counter != last_sync_ || have_command_) {  // answers an older SYNC, or a repeat this period
     ++counters_.rejects.stale;
     return true;
   }
+  accepted_frame_ = frame;
   if (commanded_once_ && counter != can::cia301::next_sync_counter(last_command_counter_)) {
     const int distance = (counter - last_command_counter_ + can::cia301::kSyncCounterOverflow) % can::cia301::kSyncCounterOverflow;
     counters_.rejects.sequence_gaps += static_cast<std::uint32_t>(distance > 0 ? distance - 1 : 0);

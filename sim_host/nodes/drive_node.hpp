@@ -39,6 +39,8 @@ struct DriveParameters {
 };
 
 inline constexpr int kMaxMissedCommands = 3;
+// EMCY detail byte of a protocol error: a second, different command for one SYNC.
+inline constexpr std::uint8_t kSecondSenderDetail = 0x02;
 // Quick stop and fault reaction brake with the motor for at most this many periods (100 ms),
 // then the holding brake engages whatever the speed.
 inline constexpr int kMaxBrakingCycles = 20;
@@ -93,6 +95,7 @@ class DriveNode final : public CanOpenNode {
   std::uint8_t last_sync_ = 0;          // counter of the last SYNC (0: none yet)
   bool have_command_ = false;           // a fresh command for the current period was accepted
   std::uint8_t last_command_counter_ = 0;
+  can::CanFrame accepted_frame_{};      // this period's command, as received
   std::uint16_t command_controlword_ = 0;
   double command_target_ = 0.0;         // Nm (CST) or rad (CSP)
   bool commanded_once_ = false;

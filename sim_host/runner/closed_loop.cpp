@@ -283,7 +283,8 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
     control::BusHealth bh;
     bh.bus_off = health.bus_state == hal::BusState::kBusOff;
     bh.heartbeat_lost = !health.all_nodes_alive;
-    bh.rogue_sender = health.master.rejects.conflicting > 0 || health.tracker.rejects.conflicting > 0;
+    bh.rogue_sender = health.master.rejects.conflicting > 0 || health.tracker.rejects.conflicting > 0 ||
+                      health.master.foreign_commands > 0;
     std::uint32_t emcy = 0;
     for (int n = 0; n <= kJoints; ++n) emcy += health.emcy_count[static_cast<std::size_t>(n)];  // drives and the tracker
     bh.drive_emergency = emcy > emcy_seen;

@@ -153,6 +153,32 @@ TEST(HalFaultInjection, MalformedAndUnknownFramesAtTheMaster) {
   EXPECT_EQ(h.master.rejects.of(can::CodecStatus::kWrongLength), 1u);
   EXPECT_EQ(h.master.rejects.of(can::CodecStatus::kUnknownId), 1u);
   EXPECT_EQ(h.master.unexpected, 1u);
+  EXPECT_EQ(h.master.foreign_commands, 1u) << "a SYNC the master did not send";
+}
+
+// A second sender on a drive's command identifier: after the master's RPDO of this SYNC, one
+// with the same (valid) counter and CRC but another torque. The drive cannot tell which is the
+// master's, so it trusts neither: fault, torque off, EMCY. The master sees the foreign RPDO on
+// its own identifier.
+TEST(HalFaultInjection, SecondCommandSenderFaultsTheDriveAndTheMasterSeesIt) {
+  Rig rig;
+  rig.enable();
+  CanPort& intruder = rig.bus.open_port();
+  rig.robot.read(rig.now_s, rig.state);
+  rig.robot.write(rig.command);  // the master's RPDO for this SYNC (0 Nm)
+  rig.robot.master().pump(20000);
+  can::CanFrame rogue;
+  ASSERT_EQ(can::encode(can::DriveTorqueCommand{3, 0x000F, 5.0, rig.state.sync_counter}, rogue), can::CodecStatus::kOk);
+  intruder.send(rogue);
+  rig.robot.master().pump(20000);
+  rig.now_s += 0.005;
+  for (int k = 0; k < 3; ++k) rig.cycle();
+  EXPECT_EQ(rig.state.drive_state[2], DriveState::kFault);
+  EXPECT_EQ(rig.robot.health().last_emcy_code[2], can::cia301::emcy::kProtocolError);
+  EXPECT_EQ(rig.robot.health().master.foreign_commands, 1u);
+  rig.nodes.stop();
+  EXPECT_EQ(rig.nodes.host().drive(2).counters().rejects.conflicting, 1u);
+  EXPECT_NE(rig.nodes.host().drive(2).applied_torque_Nm(), 5.0) << "the rogue's torque never acted";
 }
 
 TEST(HalFaultInjection, DriveRefusesBadCommandsAndCountsGaps) {
