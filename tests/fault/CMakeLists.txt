@@ -26,6 +26,12 @@ needle_add_fault_test(test_fault_tracker)
 needle_add_fault_test(test_fault_bus)
 needle_add_fault_test(test_fault_controller)
 needle_add_fault_test(test_fault_soak)  # 120 s simulated; NEEDLE_SOAK_S=3600 for the full hour
+# Randomised campaign: 50 runs in CI; the 500-run version carries the label "long", which the
+# host-release test preset excludes (run it with `ctest --test-dir build/host-release -L long`).
+needle_add_fault_test(test_fault_campaign)
+add_test(NAME test_fault_campaign_long COMMAND test_fault_campaign)
+set_tests_properties(test_fault_campaign_long PROPERTIES LABELS "fault;host;long" TIMEOUT 7200
+  ENVIRONMENT "NEEDLE_CAMPAIGN_RUNS=500")
 
 # The runner refusing broken parameter files at start-up (runs the needle_insertion binary; not
 # under qemu, where a test cannot start a second target binary).
@@ -37,4 +43,16 @@ if(TARGET needle_insertion AND NOT CMAKE_CROSSCOMPILING)
   add_dependencies(test_fault_param_files needle_insertion)
   add_test(NAME test_fault_param_files COMMAND test_fault_param_files)
   set_tests_properties(test_fault_param_files PROPERTIES LABELS "fault" TIMEOUT 300)
+endif()
+
+# Command-line checks of the GP tools: out-of-range arguments are refused by the argument
+# parser (the message names the range), before any file is read.
+if(TARGET gp_fit AND TARGET gp_eval AND NOT CMAKE_CROSSCOMPILING)
+  foreach(args "--window;0" "--window;100000" "--spacing-ms;-10")
+    string(REPLACE ";" "_" name "${args}")
+    add_test(NAME gp_fit_refuses${name} COMMAND gp_fit --trace /nonexistent.csv --out /nonexistent/p.json ${args})
+    set_tests_properties(gp_fit_refuses${name} PROPERTIES LABELS "fault" PASS_REGULAR_EXPRESSION "not in range")
+  endforeach()
+  add_test(NAME gp_eval_refuses_horizon_0 COMMAND gp_eval --trace /nonexistent.csv --horizon-ms 0)
+  set_tests_properties(gp_eval_refuses_horizon_0 PROPERTIES LABELS "fault" PASS_REGULAR_EXPRESSION "not in range")
 endif()
