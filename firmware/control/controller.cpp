@@ -447,6 +447,7 @@ void Controller::step(double now_s, ControllerIo& io, StageClock* clock) {
   in.bus_off = health.bus_off;
   in.rogue_sender = health.rogue_sender;
   in.command_not_sent = health.command_not_sent;
+  in.tip_error_mm = tel.reference_valid && state_known ? tel.tip_error_vs_reference_m * 1e3 : 0.0;
   in.joint_limit_violated = tel.joint_position_limit || tel.joint_velocity_limit;
   in.non_finite_data = non_finite_measurement || !tau.allFinite() || !u.allFinite();
   drive_supervision_inputs(m, in);

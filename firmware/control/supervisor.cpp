@@ -42,6 +42,7 @@ const char* reason_name(Reason reason) {
     case Reason::kFollowingError: return "following_error";
     case Reason::kDeadlineMiss: return "deadline_miss";
     case Reason::kCommandNotSent: return "command_not_sent";
+    case Reason::kTipErrorTooLarge: return "tip_error_too_large";
   }
   return "unknown";
 }
@@ -104,6 +105,7 @@ Reason Supervisor::distrust_reason(const SupervisorInputs& in) {
   if (innovation_strikes_ >= config_.innovation_strikes) return Reason::kPredictionUntrusted;
   if (!(in.prediction_std_mm <= config_.max_prediction_std_mm)) return Reason::kPredictionUncertain;  // NaN too
   if (in.reference_failed || !(in.reference_error_mm <= config_.max_reference_error_mm)) return Reason::kReferenceUnreachable;
+  if (mode_ == Mode::kInsertion && !(in.tip_error_mm <= config_.max_tip_error_mm)) return Reason::kTipErrorTooLarge;
   if (in.mpc_infeasible) return Reason::kMpcInfeasible;
   if (mpc_cap_strikes_ >= config_.mpc_cap_strikes) return Reason::kMpcIterationCap;
   if (deadline_misses_in_row_ >= config_.deadline_miss_hold_cycles) return Reason::kDeadlineMiss;
@@ -153,7 +155,7 @@ SupervisorOutputs Supervisor::step(const SupervisorInputs& in) {
         // The path is fixed for the intervention: a part of it that CLIK could not follow
         // will not become reachable by waiting (and holding, the window no longer looks
         // ahead at it), so that hold never resumes by itself: retract after max_hold_cycles.
-        const bool resumable = hold_reason_ != Reason::kReferenceUnreachable;
+        const bool resumable = hold_reason_ != Reason::kReferenceUnreachable && hold_reason_ != Reason::kTipErrorTooLarge;
         if (distrust != Reason::kNone && distrust != last_cause_) {
           // Same mode, new cause: logged as a transition; a latched cause is kept.
           if (resumable) hold_reason_ = distrust;

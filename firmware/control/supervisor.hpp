@@ -47,7 +47,8 @@ enum class Reason : std::uint8_t {
   kFollowingError,        // measured joint motion differs from the commanded one (brake, seizure)
   kDeadlineMiss,          // the loop missed its deadline several cycles in a row
   kCommandNotSent,        // the last command did not reach the bus whole
-  kLast = kCommandNotSent,
+  kTipErrorTooLarge,      // in insertion, the measured tip left its reference by more than allowed
+  kLast = kTipErrorTooLarge,
 };
 
 const char* mode_name(Mode mode);
@@ -74,6 +75,10 @@ struct SupervisorConfig {
   // torque). A gross deviation only: a joint braked or seized while moving faster than this,
   // or running away; a drive that leaves Operation enabled is caught by its statusword.
   double max_following_error_rad_s = 0.25;
+  // Measured tip against its composed reference during the insertion (nominally ~0.1 mm):
+  // beyond this the insertion is no longer within its accuracy; the hold latches (waiting does
+  // not undo a deviation in tissue) and retracts after max_hold_cycles.
+  double max_tip_error_mm = 1.0;
   std::uint32_t deadline_miss_hold_cycles = 3;   // misses in a row: hold (the plan is late)
   std::uint32_t deadline_miss_stop_cycles = 10;  // misses in a row: fault stop (50 ms late)
 };
@@ -107,6 +112,7 @@ struct SupervisorInputs {
   double following_error_rad_s = 0.0;  // NaN: motion not known, counts as too large
   bool deadline_missed = false;   // the previous cycle finished after its deadline
   bool command_not_sent = false;  // the previous cycle's command did not go out whole
+  double tip_error_mm = 0.0;      // measured tip vs its reference (NaN: unknown, too large)
 };
 
 // What the loop does this cycle.

@@ -276,9 +276,15 @@ void DriveNode::actuate() {
   const bool limited = std::fabs(torque) > max_torque;
   torque = std::clamp(torque, -max_torque, max_torque);
   machine_.set_internal_limit_active(limited);
+  // Fault reaction: the holding brake engages at once (safe brake control with the torque
+  // off); braking with the motor alone lets gravity pull the arm down for up to
+  // kMaxBrakingCycles (measured in tests/fault/test_fault_campaign.cpp: 14..31 mm of tip motion
+  // after a drive fault). Quick stop (the master's request) brakes with the motor.
+  const bool brake = machine_.brake_applied() || machine_.state() == DriveState::kFaultReactionActive;
+  if (brake) torque = 0.0;
   applied_torque_Nm_ = torque;
-  plant_.set_brake(joint_, machine_.brake_applied());
-  plant_.apply_torque(joint_, machine_.brake_applied() ? 0.0 : torque);
+  plant_.set_brake(joint_, brake);
+  plant_.apply_torque(joint_, torque);
 }
 
 void DriveNode::on_sync(std::uint8_t counter, double now_s) {

@@ -12,9 +12,9 @@
 // Watchdogs on the drive's own clock (on_time, called with or without SYNC): in Operation
 // enabled, no SYNC or no accepted command for more than sync_timeout_s / command_timeout_s
 // (controller dead, SYNC lost while the master sends a disable) and the master's heartbeat
-// lost are faults; a fault takes the command torque off at once, and quick stop and fault
-// reaction brake on this clock too (one step per period without SYNC), so the holding brake
-// engages after at most kMaxBrakingCycles periods whether SYNCs come or not.
+// lost are faults; a fault takes the torque off and engages the holding brake at once, and
+// quick stop and fault reaction progress on this clock too (one step per period without
+// SYNC), so the holding brake engages after at most kMaxBrakingCycles periods either way.
 #include <cstdint>
 
 #include "firmware/can/cia402.hpp"
@@ -41,8 +41,8 @@ struct DriveParameters {
 inline constexpr int kMaxMissedCommands = 3;
 // EMCY detail byte of a protocol error: a second, different command for one SYNC.
 inline constexpr std::uint8_t kSecondSenderDetail = 0x02;
-// Quick stop and fault reaction brake with the motor for at most this many periods (100 ms),
-// then the holding brake engages whatever the speed.
+// Quick stop brakes with the motor for at most this many periods (100 ms), then the holding
+// brake engages whatever the speed; the fault reaction engages the holding brake at once.
 inline constexpr int kMaxBrakingCycles = 20;
 
 class DriveNode final : public CanOpenNode {

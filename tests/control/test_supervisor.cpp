@@ -319,6 +319,29 @@ TEST(Supervisor, ConsecutiveDeadlineMissesHoldThenStop) {
   EXPECT_EQ(s.hold_reason(), Reason::kDeadlineMiss);
 }
 
+// A tip that leaves its reference by more than 1 mm in the insertion latches a hold (never
+// resumes by itself, retracts after the hold limit); outside the insertion it is no cause.
+TEST(Supervisor, TipErrorInTheInsertionLatchesAHold) {
+  const SupervisorConfig config;
+  for (const double e : {config.max_tip_error_mm * 1.01, std::numeric_limits<double>::quiet_NaN()}) {
+    Supervisor s = in_insertion(config);
+    SupervisorInputs in = ready_inputs();
+    in.tip_error_mm = config.max_tip_error_mm * 0.99;
+    EXPECT_EQ(s.step(in).mode, Mode::kInsertion);
+    in.tip_error_mm = e;
+    EXPECT_EQ(s.step(in).mode, Mode::kHold);
+    EXPECT_EQ(s.hold_reason(), Reason::kTipErrorTooLarge);
+    in.tip_error_mm = 0.0;
+    for (std::uint32_t k = 0; k < config.max_hold_cycles; ++k) ASSERT_EQ(s.step(in).mode, Mode::kHold) << k;
+    EXPECT_EQ(s.step(in).mode, Mode::kRetract);
+  }
+  Supervisor s;
+  SupervisorInputs in = ready_inputs();
+  in.tip_error_mm = 5.0;  // approach: the tip is not in tissue yet
+  s.step(in);
+  EXPECT_EQ(s.step(in).mode, Mode::kApproach);
+}
+
 TEST(Supervisor, EveryModeAndReasonHasAName) {
   for (int m = 0; m <= static_cast<int>(Mode::kFaultStop); ++m)
     EXPECT_STRNE(mode_name(static_cast<Mode>(m)), "unknown");

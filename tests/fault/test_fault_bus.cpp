@@ -59,8 +59,12 @@ void expect_bounded_degradation(const FaultOutcome& o, double bound_mm) {
   EXPECT_EQ(o.stop_cycles_drives_enabled, 0u);
   if (o.final_state() == "fault_stop") {
     EXPECT_TRUE(o.final_reason() == "heartbeat_lost" || o.final_reason() == "drive_emergency") << o.final_reason();
+  } else if (o.final_reason() == "insertion_complete") {
+    // Green only within the accuracy: the supervisor holds once the tip leaves its reference
+    // by more than 1 mm (tip_error_too_large), so no run completes beyond it.
+    EXPECT_LE(o.max_tip_error_mm(), 1.0);
   } else {
-    EXPECT_EQ(o.final_reason(), "insertion_complete");
+    EXPECT_EQ(o.final_reason(), "tip_error_too_large");
   }
   EXPECT_LE(o.max_tip_error_mm_until_stop, bound_mm);
 }
@@ -71,7 +75,7 @@ TEST(FaultBus, OnePercentFrameLossDegradesBoundedly) {
   const FaultOutcome o = frame_loss(0.01, c);
   add_table_row(c, o, std::to_string(o.summary["missing_feedback"].get<int>()) + " feedback frames missing");
   expect_bounded_degradation(o, 3.0);
-  EXPECT_EQ(o.final_state(), "hold");
+  EXPECT_EQ(o.final_state(), "hold");  // complete within 1 mm, or held (tip error)
 }
 
 TEST(FaultBus, FivePercentFrameLossStopsSafelyOrDegradesBoundedly) {
