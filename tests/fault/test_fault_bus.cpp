@@ -71,7 +71,7 @@ void expect_bounded_degradation(const FaultOutcome& o, double bound_mm) {
 
 TEST(FaultBus, OnePercentFrameLossDegradesBoundedly) {
   FaultCase c;
-  c.expected = "ride through, tip vs truth <= 3 mm";
+  c.expected = "complete with tip vs truth <= 1 mm, or hold (tip_error_too_large); <= 3 mm until then";
   const FaultOutcome o = frame_loss(0.01, c);
   add_table_row(c, o, std::to_string(o.summary["missing_feedback"].get<int>()) + " feedback frames missing");
   expect_bounded_degradation(o, 3.0);

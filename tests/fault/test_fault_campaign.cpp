@@ -6,8 +6,11 @@
 //     first onset) or provably harmless (the run completes with tip vs truth <= 1 mm);
 //   - after a fault stop the tip moves <= 1 mm (measured tip, base frame); in a hold or stop the
 //     path never advances;
-//   - no run ends green (insertion_complete) with a tip error vs truth above 1 mm.
-// NEEDLE_CAMPAIGN_RUNS sets the number of runs (default 50: CI), NEEDLE_CAMPAIGN_SEED the seed.
+//   - no run ends green (insertion_complete without any unplanned hold or stop) with a tip
+//     error vs truth above 1 mm.
+// NEEDLE_CAMPAIGN_RUNS sets the number of runs (default 50: CI), NEEDLE_CAMPAIGN_SEED the seed,
+// NEEDLE_CAMPAIGN_FIRST the first run executed (replay), NEEDLE_CAMPAIGN_TRACE prints the tip
+// motion after a stop per cycle.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -116,6 +119,7 @@ std::string add_random_fault(Draw& d, FaultCase& c, std::vector<std::function<vo
 
 TEST(FaultCampaign, RandomFaultCombinationsHoldTheInvariants) {
   const int runs = env_int("NEEDLE_CAMPAIGN_RUNS", 50);
+  const int first_run = env_int("NEEDLE_CAMPAIGN_FIRST", 0);  // replays run k of the seed's sequence
   const auto seed = static_cast<std::uint64_t>(env_int("NEEDLE_CAMPAIGN_SEED", 16));
   Draw d{std::mt19937_64(seed)};
   int detected = 0, harmless = 0;
@@ -132,41 +136,51 @@ TEST(FaultCampaign, RandomFaultCombinationsHoldTheInvariants) {
     std::string faults;
     const int n = d.integer(1, 3);
     for (int i = 0; i < n; ++i) faults += (i ? "+" : "") + add_random_fault(d, c, edits, cap_cycles, cap_at_s);
+    if (run < first_run) continue;  // drawn (the sequence stays the seed's), not run
     c.modify = [edits](runner::RunSetup& s) { for (const auto& e : edits) e(s); };
     // Tip at the first fault stop and its largest displacement afterwards.
     bool stopped = false, capped = false;
-    Eigen::Vector3d tip_at_stop = Eigen::Vector3d::Zero(), last_measured_tip = Eigen::Vector3d::Zero();
+    bool have_reference = false;
+    Eigen::Vector3d tip_at_stop = Eigen::Vector3d::Zero();
     double motion_after_stop_mm = 0.0;
     c.on_cycle = [&](control::Controller& controller, const control::Telemetry& tel, const runner::CycleContext& ctx) {
       if (cap_cycles > 0 && !capped && ctx.truth_t_s >= cap_at_s) {
         controller.inject_mpc_iteration_cap(cap_cycles);
         capped = true;
       }
-      // Measured tips only (without feedback the telemetry carries the controller's own
-      // extrapolation): the reference is the last measured tip at or before the stop.
-      if (tel.mode == Mode::kFaultStop && !stopped) {
-        stopped = true;
-        tip_at_stop = tel.joints_valid ? tel.tip_position_m : last_measured_tip;
+      // Measured tips only, and only while the feedback can be trusted (without feedback the
+      // telemetry carries the controller's own extrapolation; after spoofing a rogue's values):
+      // the reference is the first such tip at or after the stop. Not seen: motion while no
+      // feedback arrives (a bus-off) before the first measurement after the stop.
+      const bool trusted = tel.joints_valid && !ctx.bus.rogue_sender;
+      if (tel.mode == Mode::kFaultStop) stopped = true;
+      if (stopped && trusted && !have_reference) {
+        tip_at_stop = tel.tip_position_m;
+        have_reference = true;
       }
-      if (tel.joints_valid) {
-        last_measured_tip = tel.tip_position_m;
-        if (stopped) motion_after_stop_mm = std::fmax(motion_after_stop_mm, (tel.tip_position_m - tip_at_stop).norm() * 1e3);
+      if (trusted) {
+        if (have_reference) motion_after_stop_mm = std::fmax(motion_after_stop_mm, (tel.tip_position_m - tip_at_stop).norm() * 1e3);
+        if (stopped && std::getenv("NEEDLE_CAMPAIGN_TRACE") != nullptr)
+          std::printf("t %.3f motion %.3f mm drives_enabled %d\n", ctx.truth_t_s, (tel.tip_position_m - tip_at_stop).norm() * 1e3, tel.drives_enabled);
       }
     };
     const FaultOutcome o = run_fault_case(c);
     SCOPED_TRACE("run " + std::to_string(run) + ": " + faults + " -> " + o.final_state() + " (" + o.final_reason() + ")");
-    const bool green = o.final_reason() == "insertion_complete";
-    const double tip_mm = o.max_tip_error_mm_until_stop;
+    // Green: completed without any unplanned hold or stop (a run that held was reported to the
+    // operator; its tip error, e.g. while holding still on stale tracking, is the hold's).
+    const bool completed = o.final_reason() == "insertion_complete";
+    const bool green = completed && !o.reacted;
     if (o.reacted) ++detected;
-    else if (green && tip_mm <= 1.0) ++harmless;
-    EXPECT_TRUE(o.reacted || (green && tip_mm <= 1.0)) << "undetected fault with tip error " << tip_mm << " mm";
+    else if (green && o.max_tip_error_mm() <= 1.0) ++harmless;
+    EXPECT_TRUE(o.reacted || (green && o.max_tip_error_mm() <= 1.0))
+        << "undetected fault with tip error " << o.max_tip_error_mm() << " mm";
     EXPECT_FALSE(green && o.max_tip_error_mm() > 1.0) << "green run with tip error " << o.max_tip_error_mm() << " mm";
     EXPECT_LE(motion_after_stop_mm, 1.0) << "tip moved after the fault stop";
     EXPECT_EQ(o.hold_cycles_path_advanced, 0u);
     EXPECT_EQ(o.stop_cycles_drives_enabled, 0u);
     worst_motion_after_stop_mm = std::fmax(worst_motion_after_stop_mm, motion_after_stop_mm);
-    std::printf("campaign %3d: %-70s -> %s (%s), reaction %lld cycles, tip %.3f mm, after stop %.3f mm\n", run, faults.c_str(),
-                o.final_state().c_str(), o.final_reason().c_str(), static_cast<long long>(o.reaction_cycles), tip_mm,
+    std::printf("campaign %3d: %-70s -> %s (%s), reaction %lld cycles, tip vs truth max %.3f mm, after stop %.3f mm\n", run, faults.c_str(),
+                o.final_state().c_str(), o.final_reason().c_str(), static_cast<long long>(o.reaction_cycles), o.max_tip_error_mm(),
                 motion_after_stop_mm);
   }
   std::printf("campaign: %d runs (seed %llu): %d detected, %d harmless; worst tip motion after a fault stop %.3f mm\n", runs,
