@@ -5,6 +5,7 @@
 
 #include "firmware/clik/target_motion.hpp"
 #include "firmware/control/predicted_motion.hpp"
+#include "firmware/control/untrusted_values.hpp"
 #include "firmware/robot/dynamics.hpp"
 #include "firmware/robot/kinematics.hpp"
 #include "firmware/robot/rotation.hpp"
@@ -22,24 +23,6 @@ class NullClock final : public StageClock {
 };
 
 bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
-
-// Largest |v_i|; NaN if any element is NaN (Eigen's maxCoeff may skip it).
-template <typename Vector>
-double max_abs(const Vector& v) {
-  double m = 0.0;
-  for (int i = 0; i < v.size(); ++i) {
-    const double a = std::fabs(v(i));
-    if (!(a <= m)) m = a;
-  }
-  return m;
-}
-
-// Latent std from a variance: NaN for a non-finite or clearly negative variance (untrusted,
-// never "certain"); round-off just below zero counts as zero.
-double std_from_variance(double v) {
-  if (!std::isfinite(v) || v < -1e-12) return std::numeric_limits<double>::quiet_NaN();
-  return v > 0.0 ? std::sqrt(v) : 0.0;
-}
 
 }  // namespace
 
@@ -174,7 +157,8 @@ void Controller::read_tracker(double now_s, ControllerIo& io) {
     have_sample_ = true;
     if (predictor_.has_innovation()) {
       const double m = max_abs(predictor_.last_innovation());
-      if (!(m <= tel.max_abs_innovation)) tel.max_abs_innovation = m;  // NaN is kept, not masked
+      // A NaN is kept, not masked, and not replaced by a later sample's finite value.
+      if (!std::isnan(tel.max_abs_innovation) && !(m <= tel.max_abs_innovation)) tel.max_abs_innovation = m;
     }
     // A sample stamped t arrives at or after t + latency: the largest (t + latency - arrival)
     // seen is the tracker clock's offset against ours (0 when both count SYNC time).

@@ -1,9 +1,13 @@
 // Supervisor state machine: transitions, reaction times in cycles, latching, log.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 
 #include "firmware/control/supervisor.hpp"
+#include "firmware/control/untrusted_values.hpp"
+
+#include <Eigen/Core>
 
 namespace needle::control {
 namespace {
@@ -340,6 +344,30 @@ TEST(Supervisor, TipErrorInTheInsertionLatchesAHold) {
   in.tip_error_mm = 5.0;  // approach: the tip is not in tissue yet
   s.step(in);
   EXPECT_EQ(s.step(in).mode, Mode::kApproach);
+}
+
+// The supervisor's inputs are reduced without masking: a NaN, Inf or negative latent variance
+// gives a NaN std (the supervisor's "uncertain" guard fires), never 0 ("certain"); a NaN
+// element is the maximum (before: a non-finite variance became std 0).
+TEST(SupervisorInputs, NonFiniteVarianceAndElementsStayUntrusted) {
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(std::isnan(std_from_variance(nan)));
+  EXPECT_TRUE(std::isnan(std_from_variance(inf)));
+  EXPECT_TRUE(std::isnan(std_from_variance(-1.0)));
+  EXPECT_EQ(std_from_variance(-1e-15), 0.0);
+  EXPECT_DOUBLE_EQ(std_from_variance(4.0), 2.0);
+  Eigen::Vector3d v(0.1, nan, 0.2);
+  EXPECT_TRUE(std::isnan(max_abs(v)));
+  v << nan, 0.1, 0.2;
+  EXPECT_TRUE(std::isnan(max_abs(v)));
+  v << -3.0, 1.0, 2.0;
+  EXPECT_EQ(max_abs(v), 3.0);
+  // And the supervisor holds on it.
+  Supervisor s = in_insertion();
+  SupervisorInputs in = ready_inputs();
+  in.prediction_std_mm = std_from_variance(nan);
+  EXPECT_EQ(s.step(in).mode, Mode::kHold);
+  EXPECT_EQ(s.hold_reason(), Reason::kPredictionUncertain);
 }
 
 TEST(Supervisor, EveryModeAndReasonHasAName) {
