@@ -6,6 +6,8 @@
 #include <Eigen/Core>
 #include <cstdint>
 
+#include "firmware/can/cia402.hpp"
+#include "firmware/common/dimensions.hpp"
 #include "firmware/robot/types.hpp"
 
 namespace needle::control {
@@ -17,6 +19,10 @@ struct JointMeasurements {
   robot::JointVector torque_Nm = robot::JointVector::Zero();  // joint torque sensors
   bool complete = false;        // every drive's feedback of this cycle arrived and passed its checks
   bool drives_enabled = false;  // every drive in Operation enabled (following torque commands)
+  // Each drive's last validated statusword state (CiA 402), when the host reads it; hosts that
+  // report only drives_enabled leave drive_states_known false.
+  bool drive_states_known = false;
+  can::cia402::DriveState drive_state[kJoints] = {};
 };
 
 // One tracker sample: the target's pose in the robot base frame (the tracker is registered to it).
@@ -35,6 +41,9 @@ struct BusHealth {
   // content (can::RejectCounters::conflicting, drives' TPDOs or the tracker's frames).
   bool rogue_sender = false;
   std::uint64_t frames_lost = 0; // cumulative: missing feedback, decode rejects, receive overflow
+  // The last command was not sent whole (port refused a frame, or a value was refused and the
+  // drives were sent "quick stop" instead).
+  bool command_not_sent = false;
 };
 
 struct TorqueCommand {

@@ -162,7 +162,7 @@ std::uint32_t DriveNode::write_object(std::uint16_t index, std::uint8_t sub, std
   return CanOpenNode::write_object(index, sub, value, size);
 }
 
-bool DriveNode::on_process_data(const can::CanFrame& frame, double /*now_s*/) {
+bool DriveNode::on_process_data(const can::CanFrame& frame, double now_s) {
   const bool torque_frame = can::classify(frame.id).kind == can::MessageKind::kDriveTorqueCommand;
   const PdoState& pdo = pdos_[torque_frame ? 0 : 1];
   if (!pdo_active(pdo)) {
@@ -193,15 +193,24 @@ bool DriveNode::on_process_data(const can::CanFrame& frame, double /*now_s*/) {
     counters_.rejects.count(status);
     return true;
   }
-  if (counter != last_sync_ || have_command_) {  // answers an older SYNC, or a second one this period
+  if (have_command_ && counter == last_command_counter_ && frame != accepted_frame_) {
+    // A second, different command for this SYNC: another sender on the master's identifier.
+    // No command of this period can be trusted: fault (torque off, brake).
+    ++counters_.rejects.conflicting;
+    fault(can::cia301::emcy::kProtocolError, kSecondSenderDetail);
+    return true;
+  }
+  if (counter != last_sync_ || have_command_) {  // answers an older SYNC, or a repeat this period
     ++counters_.rejects.stale;
     return true;
   }
+  accepted_frame_ = frame;
   if (commanded_once_ && counter != can::cia301::next_sync_counter(last_command_counter_)) {
     const int distance = (counter - last_command_counter_ + can::cia301::kSyncCounterOverflow) % can::cia301::kSyncCounterOverflow;
     counters_.rejects.sequence_gaps += static_cast<std::uint32_t>(distance > 0 ? distance - 1 : 0);
   }
   accept_command(controlword, target, counter);
+  last_command_s_ = now_s;
   return true;
 }
 
@@ -218,6 +227,32 @@ void DriveNode::fault(std::uint16_t emcy_code, std::uint8_t detail) {
   machine_.raise_fault();
   faulted_ = true;
   send_emcy(emcy_code, detail);
+  actuate();  // the command torque goes at once, not at the next SYNC
+}
+
+void DriveNode::on_clock(double now_s) {
+  if (machine_.follows_command()) {
+    if (now_s - last_sync_s_ > parameters_.sync_timeout_s) {
+      fault(can::cia301::emcy::kSyncTimeout, 0);
+    } else if (commanded_once_ && now_s - last_command_s_ > parameters_.command_timeout_s) {
+      fault(can::cia301::emcy::kCommandTimeout, 0);
+    }
+  }
+  // Without SYNC, quick stop and fault reaction still progress, one step per period.
+  if (machine_.braking() && now_s - last_step_s_ >= parameters_.period_s - 1e-9) {
+    last_step_s_ = now_s;
+    step_state_machine();
+  }
+}
+
+void DriveNode::step_state_machine() {
+  // Quick stop / fault reaction: braked by the motor until at rest, the holding brake engaging
+  // after at most kMaxBrakingCycles (a damping torque alone never stops a joint that gravity
+  // pulls: the arm would sink for ever).
+  braking_cycles_ = machine_.braking() ? braking_cycles_ + 1 : 0;
+  machine_.step(std::fabs(plant_.read(joint_).velocity_rad_s) < parameters_.at_rest_rad_s ||
+                braking_cycles_ > kMaxBrakingCycles);
+  actuate();
 }
 
 void DriveNode::on_master_heartbeat_lost(double /*now_s*/) {
@@ -241,12 +276,19 @@ void DriveNode::actuate() {
   const bool limited = std::fabs(torque) > max_torque;
   torque = std::clamp(torque, -max_torque, max_torque);
   machine_.set_internal_limit_active(limited);
+  // Fault reaction: the holding brake engages at once (safe brake control with the torque
+  // off); braking with the motor alone lets gravity pull the arm down for up to
+  // kMaxBrakingCycles (measured in tests/fault/test_fault_campaign.cpp: 14..31 mm of tip motion
+  // after a drive fault). Quick stop (the master's request) brakes with the motor.
+  const bool brake = machine_.brake_applied() || machine_.state() == DriveState::kFaultReactionActive;
+  if (brake) torque = 0.0;
   applied_torque_Nm_ = torque;
-  plant_.set_brake(joint_, machine_.brake_applied());
-  plant_.apply_torque(joint_, machine_.brake_applied() ? 0.0 : torque);
+  plant_.set_brake(joint_, brake);
+  plant_.apply_torque(joint_, torque);
 }
 
-void DriveNode::on_sync(std::uint8_t counter, double /*now_s*/) {
+void DriveNode::on_sync(std::uint8_t counter, double now_s) {
+  last_sync_s_ = now_s;
   const bool expecting = pdo_active(pdos_[mode_ == ModeOfOperation::kCyclicSynchronousPosition ? 1 : 0]);
   if (have_command_) {
     missed_in_row_ = 0;
@@ -262,13 +304,8 @@ void DriveNode::on_sync(std::uint8_t counter, double /*now_s*/) {
       fault(can::cia301::emcy::kCommandTimeout, static_cast<std::uint8_t>(missed_in_row_));
     }
   }
-  // Quick stop / fault reaction: braked by the motor until at rest, the holding brake engaging
-  // after at most kMaxBrakingCycles (a damping torque alone never stops a joint that gravity
-  // pulls: the arm would sink for ever).
-  braking_cycles_ = machine_.braking() ? braking_cycles_ + 1 : 0;
-  machine_.step(std::fabs(plant_.read(joint_).velocity_rad_s) < parameters_.at_rest_rad_s ||
-                braking_cycles_ > kMaxBrakingCycles);
-  actuate();
+  last_step_s_ = now_s;
+  step_state_machine();
 
   // Feedback sampled at this SYNC.
   const JointMeasurement m = plant_.read(joint_);

@@ -8,6 +8,13 @@
 //      into the state machine, torque or position target into the plant for [t_k, t_k+1);
 //   2. samples the plant and sends TPDO1 and TPDO2 with counter k.
 // A command missing for more than kMaxMissedCommands periods in Operation enabled is a fault.
+//
+// Watchdogs on the drive's own clock (on_time, called with or without SYNC): in Operation
+// enabled, no SYNC or no accepted command for more than sync_timeout_s / command_timeout_s
+// (controller dead, SYNC lost while the master sends a disable) and the master's heartbeat
+// lost are faults; a fault takes the torque off and engages the holding brake at once, and
+// quick stop and fault reaction progress on this clock too (one step per period without
+// SYNC), so the holding brake engages after at most kMaxBrakingCycles periods either way.
 #include <cstdint>
 
 #include "firmware/can/cia402.hpp"
@@ -24,11 +31,18 @@ struct DriveParameters {
   double position_kd_Nm_s_rad = 60.0;
   double brake_kd_Nm_s_rad = 50.0;       // quick stop / fault reaction damping
   double at_rest_rad_s = 1e-3;
+  double period_s = 0.005;            // the SYNC period the drive expects (0x1006)
+  // 10 periods without SYNC / without an accepted command in Operation enabled: fault. Long
+  // enough for a loaded real-time host's jitter, short against the 150 ms heartbeat timeout.
+  double sync_timeout_s = 0.050;
+  double command_timeout_s = 0.050;
 };
 
 inline constexpr int kMaxMissedCommands = 3;
-// Quick stop and fault reaction brake with the motor for at most this many periods (100 ms),
-// then the holding brake engages whatever the speed.
+// EMCY detail byte of a protocol error: a second, different command for one SYNC.
+inline constexpr std::uint8_t kSecondSenderDetail = 0x02;
+// Quick stop brakes with the motor for at most this many periods (100 ms), then the holding
+// brake engages whatever the speed; the fault reaction engages the holding brake at once.
 inline constexpr int kMaxBrakingCycles = 20;
 
 class DriveNode final : public CanOpenNode {
@@ -50,6 +64,7 @@ class DriveNode final : public CanOpenNode {
   void on_reset_communication() override;
   void on_reset_application() override;
   void on_master_heartbeat_lost(double now_s) override;
+  void on_clock(double now_s) override;
   std::uint32_t device_type() const override { return can::cia402::kDeviceTypeServoDrive; }
   std::uint8_t error_register() const override;
 
@@ -67,6 +82,7 @@ class DriveNode final : public CanOpenNode {
   void fault(std::uint16_t emcy_code, std::uint8_t detail);
   void accept_command(std::uint16_t controlword, double target, std::uint8_t counter);
   void actuate();
+  void step_state_machine();
 
   int joint_;
   DrivePlant& plant_;
@@ -79,6 +95,7 @@ class DriveNode final : public CanOpenNode {
   std::uint8_t last_sync_ = 0;          // counter of the last SYNC (0: none yet)
   bool have_command_ = false;           // a fresh command for the current period was accepted
   std::uint8_t last_command_counter_ = 0;
+  can::CanFrame accepted_frame_{};      // this period's command, as received
   std::uint16_t command_controlword_ = 0;
   double command_target_ = 0.0;         // Nm (CST) or rad (CSP)
   bool commanded_once_ = false;
@@ -86,6 +103,10 @@ class DriveNode final : public CanOpenNode {
   int braking_cycles_ = 0;
   double applied_torque_Nm_ = 0.0;
   bool faulted_ = false;
+  // The drive's own clock: last SYNC, last accepted command, last state-machine step.
+  double last_sync_s_ = 0.0;
+  double last_command_s_ = 0.0;
+  double last_step_s_ = 0.0;
 };
 
 }  // namespace needle::sim

@@ -245,6 +245,7 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
   bool have_stamp = false;
   double stamp_s = 0.0;
   std::uint32_t emcy_seen = 0;
+  bool command_not_sent = false;  // the last robot.write() failed: the supervisor stops
   double err_ref_max_mm = 0.0;
   hal::RobotHealth health;
   bool enabled_requested = true;
@@ -267,6 +268,8 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
     }
     m.complete = state.complete;
     m.drives_enabled = health.drives_enabled;
+    m.drive_states_known = true;
+    for (int j = 0; j < kJoints; ++j) m.drive_state[j] = health.drive_state[static_cast<std::size_t>(j)];
     io.set_joints(m, fresh);
     can::TrackerSample s;
     while (robot.next_tracker_sample(s)) {
@@ -280,12 +283,14 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
     control::BusHealth bh;
     bh.bus_off = health.bus_state == hal::BusState::kBusOff;
     bh.heartbeat_lost = !health.all_nodes_alive;
-    bh.rogue_sender = health.master.rejects.conflicting > 0 || health.tracker.rejects.conflicting > 0;
+    bh.rogue_sender = health.master.rejects.conflicting > 0 || health.tracker.rejects.conflicting > 0 ||
+                      health.master.foreign_commands > 0;
     std::uint32_t emcy = 0;
-    for (int j = 0; j < kJoints; ++j) emcy += health.emcy_count[static_cast<std::size_t>(j)];
+    for (int n = 0; n <= kJoints; ++n) emcy += health.emcy_count[static_cast<std::size_t>(n)];  // drives and the tracker
     bh.drive_emergency = emcy > emcy_seen;
     emcy_seen = emcy;
     bh.frames_lost = frames_lost(health);
+    bh.command_not_sent = command_not_sent;
     io.set_health(bh);
 
     if (options.before_step) options.before_step();
@@ -300,8 +305,9 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
     }
     hal::JointCommand jc;
     for (int j = 0; j < kJoints; ++j) jc.torque_Nm[static_cast<std::size_t>(j)] = cmd.torque_Nm(j);
-    robot.write(jc);
+    command_not_sent = robot.write(jc) != hal::HardwareReturn::kOk;
     const bool miss = timer && timer->overrun();
+    if (miss) controller.report_deadline_miss();
     const control::Telemetry& tel = controller.telemetry();
     recorder.record(tel, sim_time_s, CycleTiming{compute_us, lateness_us, miss});
     if (options.on_cycle) options.on_cycle(tel, CycleContext{sim_time_s, &simulator.tracker(), bh});

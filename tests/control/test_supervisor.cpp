@@ -1,9 +1,13 @@
 // Supervisor state machine: transitions, reaction times in cycles, latching, log.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 
 #include "firmware/control/supervisor.hpp"
+#include "firmware/control/untrusted_values.hpp"
+
+#include <Eigen/Core>
 
 namespace needle::control {
 namespace {
@@ -216,10 +220,160 @@ TEST(Supervisor, UnreachableReferenceHoldsUntilRetract) {
   }
 }
 
+// Drive supervision every cycle: a drive that faults, quick-stops or leaves Operation enabled
+// after start-up stops the system in the same cycle, with its own reason (no EMCY needed).
+TEST(Supervisor, DriveStateLostAfterStartupStopsInTheSameCycle) {
+  struct Case { void (*apply)(SupervisorInputs&); Reason reason; };
+  const Case cases[] = {
+      {[](SupervisorInputs& in) { in.drive_fault = true; in.drives_enabled = false; }, Reason::kDriveFault},
+      {[](SupervisorInputs& in) { in.drive_quick_stop = true; in.drives_enabled = false; }, Reason::kDriveQuickStop},
+      {[](SupervisorInputs& in) { in.drives_enabled = false; }, Reason::kDriveDisabled},
+      {[](SupervisorInputs& in) { in.command_not_sent = true; }, Reason::kCommandNotSent},
+  };
+  for (const Case& c : cases) {
+    Supervisor s = in_insertion();
+    SupervisorInputs in = ready_inputs();
+    c.apply(in);
+    const SupervisorOutputs out = s.step(in);
+    EXPECT_EQ(out.mode, Mode::kFaultStop) << reason_name(c.reason);
+    EXPECT_FALSE(out.drives_enabled);
+    EXPECT_EQ(s.hold_reason(), c.reason) << reason_name(s.hold_reason());
+  }
+  // Before start-up is done the drives are not enabled yet: no fault, unless one is in Fault.
+  Supervisor s;
+  SupervisorInputs in;
+  in.gp_window_filled = true;
+  EXPECT_EQ(s.step(in).mode, Mode::kStartup);
+  in.drive_fault = true;
+  EXPECT_EQ(s.step(in).mode, Mode::kFaultStop);
+  EXPECT_EQ(s.hold_reason(), Reason::kDriveFault);
+}
+
+TEST(Supervisor, FollowingErrorStopsInTheSameCycleNaNToo) {
+  const SupervisorConfig config;
+  for (const double e : {config.max_following_error_rad_s * 1.01, std::numeric_limits<double>::quiet_NaN()}) {
+    Supervisor s = in_insertion(config);
+    SupervisorInputs in = ready_inputs();
+    in.following_error_rad_s = config.max_following_error_rad_s * 0.99;
+    EXPECT_EQ(s.step(in).mode, Mode::kInsertion);
+    in.following_error_rad_s = e;
+    EXPECT_EQ(s.step(in).mode, Mode::kFaultStop);
+    EXPECT_EQ(s.hold_reason(), Reason::kFollowingError);
+  }
+}
+
+// A NaN innovation is no evidence of trust: it counts as a strike and never resets the count.
+TEST(Supervisor, NonFiniteInnovationCountsAsAStrike) {
+  const SupervisorConfig config;
+  for (const double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    Supervisor s = in_insertion(config);
+    SupervisorInputs in = ready_inputs();
+    in.new_tracker_sample = true;
+    SupervisorOutputs out;
+    for (std::uint32_t k = 0; k < config.innovation_strikes; ++k) {
+      // Alternate a large innovation with the bad one: both are strikes.
+      in.innovation = (k % 2 == 0) ? config.innovation_threshold * 2.0 : bad;
+      out = s.step(in);
+    }
+    EXPECT_EQ(out.mode, Mode::kHold);
+    EXPECT_EQ(s.hold_reason(), Reason::kPredictionUntrusted);
+  }
+}
+
+// The unreachable-reference hold keeps its cause: a later, resumable cause (tracking stale)
+// neither replaces it nor lets it resume when that cause clears.
+TEST(Supervisor, LatchedUnreachableHoldIsNotOverwrittenByALaterReason) {
+  const SupervisorConfig config;
+  Supervisor s = in_insertion(config);
+  SupervisorInputs in = ready_inputs();
+  in.reference_failed = true;
+  EXPECT_EQ(s.step(in).mode, Mode::kHold);
+  in = ready_inputs();
+  in.tracking_age_cycles = config.tracking_stale_cycles + 1;
+  for (int k = 0; k < 10; ++k) s.step(in);
+  EXPECT_EQ(s.hold_reason(), Reason::kReferenceUnreachable);
+  in = ready_inputs();
+  for (std::uint32_t k = 0; k + 20 < config.max_hold_cycles; ++k) {
+    ASSERT_EQ(s.step(in).mode, Mode::kHold) << "resumed toward an unreachable path at cycle " << k;
+  }
+}
+
+// Deadline misses: k in a row hold (resumable once the loop keeps time again), more stop.
+TEST(Supervisor, ConsecutiveDeadlineMissesHoldThenStop) {
+  const SupervisorConfig config;
+  Supervisor s = in_insertion(config);
+  SupervisorInputs in = ready_inputs();
+  in.deadline_missed = true;
+  for (std::uint32_t k = 1; k < config.deadline_miss_hold_cycles; ++k) EXPECT_EQ(s.step(in).mode, Mode::kInsertion);
+  EXPECT_EQ(s.step(in).mode, Mode::kHold);
+  EXPECT_EQ(s.hold_reason(), Reason::kDeadlineMiss);
+  in.deadline_missed = false;  // keeps time again: resumes after resume_cycles
+  SupervisorOutputs out;
+  for (std::uint32_t k = 0; k <= config.resume_cycles; ++k) out = s.step(in);
+  EXPECT_EQ(out.mode, Mode::kInsertion);
+  // A miss between misses breaks the row: isolated misses never hold.
+  for (int k = 0; k < 100; ++k) {
+    in.deadline_missed = k % 2 == 0;
+    ASSERT_EQ(s.step(in).mode, Mode::kInsertion);
+  }
+  in.deadline_missed = true;
+  std::uint32_t k = 0;
+  while (s.mode() != Mode::kFaultStop && k < 1000) { s.step(in); ++k; }
+  EXPECT_EQ(k, config.deadline_miss_stop_cycles);
+  EXPECT_EQ(s.hold_reason(), Reason::kDeadlineMiss);
+}
+
+// A tip that leaves its reference by more than 1 mm in the insertion latches a hold (never
+// resumes by itself, retracts after the hold limit); outside the insertion it is no cause.
+TEST(Supervisor, TipErrorInTheInsertionLatchesAHold) {
+  const SupervisorConfig config;
+  for (const double e : {config.max_tip_error_mm * 1.01, std::numeric_limits<double>::quiet_NaN()}) {
+    Supervisor s = in_insertion(config);
+    SupervisorInputs in = ready_inputs();
+    in.tip_error_mm = config.max_tip_error_mm * 0.99;
+    EXPECT_EQ(s.step(in).mode, Mode::kInsertion);
+    in.tip_error_mm = e;
+    EXPECT_EQ(s.step(in).mode, Mode::kHold);
+    EXPECT_EQ(s.hold_reason(), Reason::kTipErrorTooLarge);
+    in.tip_error_mm = 0.0;
+    for (std::uint32_t k = 0; k < config.max_hold_cycles; ++k) ASSERT_EQ(s.step(in).mode, Mode::kHold) << k;
+    EXPECT_EQ(s.step(in).mode, Mode::kRetract);
+  }
+  Supervisor s;
+  SupervisorInputs in = ready_inputs();
+  in.tip_error_mm = 5.0;  // approach: the tip is not in tissue yet
+  s.step(in);
+  EXPECT_EQ(s.step(in).mode, Mode::kApproach);
+}
+
+// The supervisor's inputs are reduced without masking: a NaN, Inf or negative latent variance
+// gives a NaN std (the supervisor's "uncertain" guard fires), never 0 ("certain"); a NaN
+// element is the maximum (before: a non-finite variance became std 0).
+TEST(SupervisorInputs, NonFiniteVarianceAndElementsStayUntrusted) {
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(std::isnan(std_from_variance(nan)));
+  EXPECT_TRUE(std::isnan(std_from_variance(inf)));
+  EXPECT_TRUE(std::isnan(std_from_variance(-1.0)));
+  EXPECT_EQ(std_from_variance(-1e-15), 0.0);
+  EXPECT_DOUBLE_EQ(std_from_variance(4.0), 2.0);
+  Eigen::Vector3d v(0.1, nan, 0.2);
+  EXPECT_TRUE(std::isnan(max_abs(v)));
+  v << nan, 0.1, 0.2;
+  EXPECT_TRUE(std::isnan(max_abs(v)));
+  v << -3.0, 1.0, 2.0;
+  EXPECT_EQ(max_abs(v), 3.0);
+  // And the supervisor holds on it.
+  Supervisor s = in_insertion();
+  SupervisorInputs in = ready_inputs();
+  in.prediction_std_mm = std_from_variance(nan);
+  EXPECT_EQ(s.step(in).mode, Mode::kHold);
+  EXPECT_EQ(s.hold_reason(), Reason::kPredictionUncertain);
+}
+
 TEST(Supervisor, EveryModeAndReasonHasAName) {
   for (int m = 0; m <= static_cast<int>(Mode::kFaultStop); ++m)
     EXPECT_STRNE(mode_name(static_cast<Mode>(m)), "unknown");
-  for (int r = 0; r <= static_cast<int>(Reason::kReferenceUnreachable); ++r)
+  for (int r = 0; r <= static_cast<int>(Reason::kLast); ++r)
     EXPECT_STRNE(reason_name(static_cast<Reason>(r)), "unknown");
 }
 

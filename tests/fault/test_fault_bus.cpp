@@ -59,19 +59,23 @@ void expect_bounded_degradation(const FaultOutcome& o, double bound_mm) {
   EXPECT_EQ(o.stop_cycles_drives_enabled, 0u);
   if (o.final_state() == "fault_stop") {
     EXPECT_TRUE(o.final_reason() == "heartbeat_lost" || o.final_reason() == "drive_emergency") << o.final_reason();
+  } else if (o.final_reason() == "insertion_complete") {
+    // Green only within the accuracy: the supervisor holds once the tip leaves its reference
+    // by more than 1 mm (tip_error_too_large), so no run completes beyond it.
+    EXPECT_LE(o.max_tip_error_mm(), 1.0);
   } else {
-    EXPECT_EQ(o.final_reason(), "insertion_complete");
+    EXPECT_EQ(o.final_reason(), "tip_error_too_large");
   }
   EXPECT_LE(o.max_tip_error_mm_until_stop, bound_mm);
 }
 
 TEST(FaultBus, OnePercentFrameLossDegradesBoundedly) {
   FaultCase c;
-  c.expected = "ride through, tip vs truth <= 3 mm";
+  c.expected = "complete with tip vs truth <= 1 mm, or hold (tip_error_too_large); <= 3 mm until then";
   const FaultOutcome o = frame_loss(0.01, c);
   add_table_row(c, o, std::to_string(o.summary["missing_feedback"].get<int>()) + " feedback frames missing");
   expect_bounded_degradation(o, 3.0);
-  EXPECT_EQ(o.final_state(), "hold");
+  EXPECT_EQ(o.final_state(), "hold");  // complete within 1 mm, or held (tip error)
 }
 
 TEST(FaultBus, FivePercentFrameLossStopsSafelyOrDegradesBoundedly) {
@@ -148,6 +152,30 @@ TEST(FaultBus, DriveEmcyStopsAtOnce) {
   const FaultOutcome o = run_fault_case(c);
   add_table_row(c, o);
   expect_safe_stop(o, Reason::kDriveEmergency, 2);
+}
+
+// The drive faults (and brakes) but its EMCY is lost: the statusword of the next feedback says
+// Fault, and that alone must stop the loop (before, the insertion ran on to its end with the
+// arm braked: tip vs truth 71.6 mm).
+TEST(FaultBus, DriveFaultWithItsEmcyLostStopsWithinACycle) {
+  FaultCase c;
+  c.name = "drive A2 fault, its EMCY lost";
+  c.expected = "fault stop (drive_fault, from the statusword) <= 2 cycles";
+  c.modify = [](runner::RunSetup& s) {
+    sim::FrameFault lost = rule(sim::FaultAction::kDrop, 1.0, 0x082, 0x7FF);
+    lost.start_s = 0.0;
+    s.scenario.frame_faults.push_back(lost);
+    sim::TimedFault f;
+    f.kind = sim::TimedFault::Kind::kDriveFault;
+    f.at_s = kFaultOnset_s;
+    f.node = 2;
+    f.emcy_code = 0x2310;
+    s.scenario.timed_faults.push_back(f);
+  };
+  const FaultOutcome o = run_fault_case(c);
+  add_table_row(c, o);
+  expect_safe_stop(o, Reason::kDriveFault, 2);
+  EXPECT_LE(o.max_tip_error_mm_until_stop, 1.0);
 }
 
 TEST(FaultBus, BusOffOfTheNodesStopsSafelyAndTheBusRecovers) {
