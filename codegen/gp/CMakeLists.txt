@@ -15,7 +15,7 @@ file(CREATE_LINK ${NEEDLE_LBFGSPP_HEADER_DIR}/LBFGSpp ${lbfgspp_include}/LBFGSpp
 
 find_package(nlohmann_json 3 REQUIRED)
 add_library(needle_gp_fit STATIC
-  window_likelihood.cpp hyperparameter_fit.cpp gp_parameter_file.cpp trace_fit.cpp gp_evaluation.cpp)
+  window_likelihood.cpp hyperparameter_fit.cpp gp_parameter_file.cpp trace_fit.cpp baseline_predictors.cpp gp_evaluation.cpp)
 target_include_directories(needle_gp_fit PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(needle_gp_fit SYSTEM PRIVATE ${lbfgspp_include})
 target_link_libraries(needle_gp_fit PUBLIC needle_firmware needle_trace needle_param_file nlohmann_json::nlohmann_json

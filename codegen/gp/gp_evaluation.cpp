@@ -5,17 +5,18 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
 
+#include "codegen/gp/baseline_predictors.hpp"
 #include "firmware/gp/motion_predictor.hpp"
 
 namespace needle::codegen {
 namespace {
 
-constexpr int kMinK = 2;
-constexpr int kMaxK = 10;
 using Row = std::array<double, 6>;
 
 double wrap_deg(double a) {
@@ -84,36 +85,51 @@ struct Accumulator {
     }
     ++count;
   }
-  PredictorScore score(int axes) const {
+  PredictorScore score(const std::string& name, int axes) const {
     PredictorScore s;
+    s.name = name;
+    double position = 0.0;
     for (int a = 0; a < axes; ++a) {
       const auto i = static_cast<std::size_t>(a);
       s.axes.push_back({count > 0 ? std::sqrt(sum_squares[i] / static_cast<double>(count)) : 0.0, max[i], count});
+      if (a < 3) position += sum_squares[i];
     }
+    s.rmse_3d = count > 0 ? std::sqrt(position / static_cast<double>(count)) : 0.0;
     return s;
   }
 };
 
-// Least-squares line through the last k samples, evaluated at t_target.
-gp::Coordinates linear_extrapolation(const Trace& trace, const std::vector<gp::Coordinates>& c, std::size_t last, int k,
-                                     double t_target) {
-  const std::size_t first = last + 1 - static_cast<std::size_t>(k);
-  double t_mean = 0.0;
-  gp::Coordinates y_mean = gp::Coordinates::Zero();
-  for (std::size_t i = first; i <= last; ++i) {
-    t_mean += trace.t_s[i];
-    y_mean += c[i];
+bool all_finite(const gp::Coordinates& c, int axes) { return c.head(axes).allFinite(); }
+
+PredictorState predictor_state(const EvalResult& r, const EvalOptions& options, const gp::MotionPredictor& predictor) {
+  PredictorState s;
+  const gp::BreathingPhaseClock& clock = predictor.phase_clock();
+  s.phase_clock_enabled = clock.enabled();
+  s.reference_period_s = r.parameters.phase_clock.reference_period_s;
+  s.final_period_estimate_s = clock.period_estimate_s();
+  s.accepted_intervals = clock.accepted_intervals();
+  s.ignored_intervals = clock.ignored_intervals();
+  if (!s.phase_clock_enabled) {
+    if (options.parameters) s.phase_clock_note = "off: the parameter file has no phase clock";
+    else if (!options.fit.phase_clock) s.phase_clock_note = "off: --no-phase-clock";
+    else s.phase_clock_note = "off: no period found in the fit interval";
   }
-  t_mean /= k;
-  y_mean /= k;
-  double stt = 0.0;
-  gp::Coordinates sty = gp::Coordinates::Zero();
-  for (std::size_t i = first; i <= last; ++i) {
-    const double dt = trace.t_s[i] - t_mean;
-    stt += dt * dt;
-    sty += dt * (c[i] - y_mean);
+  if (r.fit) {
+    for (int a = 0; a < kGpOutputs; ++a) {
+      if (!r.parameters.fitted[static_cast<std::size_t>(a)]) continue;
+      for (const std::string& w : r.fit->axes[static_cast<std::size_t>(a)].warnings)
+        s.fit_warnings.push_back(std::string(gp_axis_name(a)) + ": " + w);
+    }
   }
-  return y_mean + (sty / stt) * (t_target - t_mean);
+  return s;
+}
+
+gp::Coordinates row_coordinates(const gp::TrackedPose& reference, const Row& row, bool angles) {
+  gp::TrackedPose pose;
+  for (int a = 0; a < 3; ++a) pose.position_mm(a) = row[static_cast<std::size_t>(a)];
+  if (angles)
+    for (int a = 0; a < 3; ++a) pose.abc_deg(a) = row[static_cast<std::size_t>(3 + a)];
+  return gp::relative_coordinates(reference, pose);
 }
 
 }  // namespace
@@ -133,12 +149,14 @@ EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& o
   const gp::TrackedPose reference = trace_pose(trace, 0);
   if (options.parameters) {
     result.parameters = *options.parameters;
-    result.score_begin_s = trace.t_s.front();
+  } else if (options.fitted) {
+    result.fit = *options.fitted;
+    result.parameters = result.fit->parameters;
   } else {
     result.fit = fit_trace(trace, options.fit);
     result.parameters = result.fit->parameters;
-    result.score_begin_s = trace.t_s.front() + options.fit.fit_s;
   }
+  result.score_begin_s = trace.t_s.front() + options.fit.fit_s;
   gp::MotionPredictorConfig config = predictor_config(result.parameters, reference);
   config.max_offset_mm = 1e4;
   config.max_rotation_deg = 90.0;
@@ -150,8 +168,18 @@ EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& o
   const std::vector<gp::Coordinates> coordinates = trace_coordinates(trace, reference);
   const Reference scoring(truth != nullptr ? *truth : trace);
   const double h_s = options.horizon_ms * 1e-3;
-  Accumulator gp_acc, hold_acc;
-  std::array<Accumulator, kMaxK + 1> linear_acc;
+
+  BaselineOptions baseline_options;
+  baseline_options.horizon_s = h_s;
+  baseline_options.fit_end_s = result.score_begin_s;
+  baseline_options.select_begin_s = trace.t_s.front() + std::min(20.0, options.fit.fit_s / 3.0);
+  baseline_options.axes = axes;
+  baseline_options.hold_and_linear_only = !options.baselines;
+  const std::vector<BaselinePrediction> baselines = baseline_predictions(trace.t_s, coordinates, baseline_options);
+
+  Accumulator gp_acc;
+  std::vector<Accumulator> baseline_acc(baselines.size());
+  std::array<long, 6> inside_band{};
   double cycle_us = 0.0;
   long cycles = 0;
   for (std::size_t i = 0; i < trace.size(); ++i) {
@@ -163,31 +191,49 @@ EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& o
     if (!predictor->ready()) continue;
     cycle_us += std::chrono::duration<double, std::micro>(stop - start).count();
     ++cycles;
-    if (t < result.score_begin_s || i + 1 < static_cast<std::size_t>(kMaxK)) continue;
+    if (t < result.score_begin_s) continue;
     const std::optional<Row> target = scoring.at(t + h_s);
     if (!target) continue;
+    bool every_baseline = true;
+    for (const BaselinePrediction& b : baselines) every_baseline = every_baseline && all_finite(b.prediction[i], axes);
+    if (!every_baseline) continue;  // the same samples for every predictor
     gp_acc.add(to_row(reference, horizon->mean.col(0), trace.has_angles), *target, axes);
-    hold_acc.add(to_row(reference, coordinates[i], trace.has_angles), *target, axes);
-    for (int k = kMinK; k <= kMaxK; ++k) {
-      linear_acc[static_cast<std::size_t>(k)].add(
-          to_row(reference, linear_extrapolation(trace, coordinates, i, k, t + h_s), trace.has_angles), *target, axes);
+    for (std::size_t b = 0; b < baselines.size(); ++b)
+      baseline_acc[b].add(to_row(reference, baselines[b].prediction[i], trace.has_angles), *target, axes);
+    // The band in the predictor's own coordinates, measurement noise included.
+    const gp::Coordinates target_c = row_coordinates(reference, *target, trace.has_angles);
+    std::vector<double> errors, sds;
+    for (int a = 0; a < axes; ++a) {
+      const double e = horizon->mean(a, 0) - target_c(a);
+      const double sd = std::sqrt(horizon->latent_variance(a, 0) + predictor->axis(a).kernel().noise_variance());
+      if (std::abs(e) <= 2.0 * sd) ++inside_band[static_cast<std::size_t>(a)];
+      errors.push_back(e);
+      sds.push_back(sd);
     }
+    result.gp_errors.push_back(std::move(errors));
+    result.gp_sd.push_back(std::move(sds));
   }
   if (gp_acc.count == 0) throw std::invalid_argument("no sample could be scored (trace shorter than fit + horizon?)");
-  result.gp = gp_acc.score(axes);
-  result.hold = hold_acc.score(axes);
-  double best = 1e300;
-  for (int k = kMinK; k <= kMaxK; ++k) {
-    PredictorScore s = linear_acc[static_cast<std::size_t>(k)].score(axes);
-    s.k = k;
-    double position_rmse = 0.0;  // k chosen on the position axes (mm)
-    for (int a = 0; a < 3; ++a) position_rmse += s.axes[static_cast<std::size_t>(a)].rmse / 3.0;
-    if (position_rmse < best) {
-      best = position_rmse;
-      result.linear = s;
+  result.gp = gp_acc.score("gp", axes);
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t b = 0; b < baselines.size(); ++b) {
+    PredictorScore s = baseline_acc[b].score(baselines[b].name, axes);
+    s.choice = baselines[b].choice;
+    s.k = baselines[b].k;
+    if (s.name == "hold") result.hold = s;
+    if (s.name == "linear") result.linear = s;
+    if (s.rmse_3d < best) {
+      best = s.rmse_3d;
+      result.best_baseline = s.name;
     }
-    result.linear_by_k.push_back(s);
+    result.baselines.push_back(std::move(s));
   }
+  result.gp_to_best_baseline = best > 0.0 ? result.gp.rmse_3d / best : 0.0;
+  for (int a = 0; a < axes; ++a) {
+    result.band_2sigma_fraction.push_back(static_cast<double>(inside_band[static_cast<std::size_t>(a)]) /
+                                          static_cast<double>(gp_acc.count));
+  }
+  result.state = predictor_state(result, options, *predictor);
   result.gp_cycle_us_mean = cycles > 0 ? cycle_us / static_cast<double>(cycles) : 0.0;
   return result;
 }
@@ -196,34 +242,184 @@ nlohmann::json to_json(const EvalResult& r) {
   auto scores = [&](const PredictorScore& s) {
     nlohmann::json j = nlohmann::json::object();
     for (std::size_t a = 0; a < s.axes.size(); ++a) j[r.axis_names[a]] = {{"rmse", s.axes[a].rmse}, {"max", s.axes[a].max}};
+    j["rmse_3d"] = s.rmse_3d;
+    if (!s.choice.empty()) j["choice"] = s.choice;
+    if (s.name == "linear") j["k"] = s.k;
     return j;
   };
-  nlohmann::json linear = scores(r.linear);
-  linear["k"] = r.linear.k;
+  nlohmann::json predictors = {{"gp", scores(r.gp)}};
+  for (const PredictorScore& s : r.baselines) predictors[s.name] = scores(s);
+  nlohmann::json band = nlohmann::json::object();
+  for (std::size_t a = 0; a < r.band_2sigma_fraction.size(); ++a) band[r.axis_names[a]] = r.band_2sigma_fraction[a];
+  const PredictorState& st = r.state;
+  nlohmann::json state = {{"phase_clock", st.phase_clock_enabled},
+                          {"reference_period_s", st.reference_period_s},
+                          {"final_period_estimate_s", st.final_period_estimate_s},
+                          {"accepted_intervals", st.accepted_intervals},
+                          {"ignored_intervals", st.ignored_intervals},
+                          {"fit_warnings", st.fit_warnings}};
+  if (!st.phase_clock_note.empty()) state["phase_clock_note"] = st.phase_clock_note;
   return {{"horizon_ms", r.horizon_ms},
-          {"predictors", {{"gp", scores(r.gp)}, {"hold", scores(r.hold)}, {"linear", linear}}},
+          {"scored_samples", r.gp.axes.empty() ? 0L : r.gp.axes[0].count},
+          {"predictors", predictors},
+          {"best_baseline", r.best_baseline},
+          {"gp_to_best_baseline", r.gp_to_best_baseline},
+          {"band_2sigma_fraction", band},
+          {"predictor_state", state},
           {"gp_cycle_us_mean", r.gp_cycle_us_mean}};
 }
 
 std::string to_table(const EvalResult& r) {
   std::ostringstream out;
   char line[256];
-  std::snprintf(line, sizeof line, "%.0f ms ahead, scored against the %s from t = %.1f s, %ld samples\n", r.horizon_ms,
-                r.against_truth ? "noise-free truth" : "measurements", r.score_begin_s, r.gp.axes.empty() ? 0L : r.gp.axes[0].count);
+  std::snprintf(line, sizeof line, "%.0f ms ahead, scored against the %s from t = %.1f s, %ld samples (same for every predictor)\n",
+                r.horizon_ms, r.against_truth ? "noise-free truth" : "measurements", r.score_begin_s,
+                r.gp.axes.empty() ? 0L : r.gp.axes[0].count);
   out << line;
-  std::snprintf(line, sizeof line, "%-7s %12s %12s %12s %12s %12s %12s %8s\n", "axis", "gp rmse", "gp max", "hold rmse",
-                "hold max", "linear rmse", "linear max", "gp/lin");
+  std::snprintf(line, sizeof line, "%-8s", "rmse");
   out << line;
-  for (std::size_t a = 0; a < r.axis_names.size(); ++a) {
-    std::snprintf(line, sizeof line, "%-7s %12.4f %12.4f %12.4f %12.4f %12.4f %12.4f %8.3f\n", r.axis_names[a].c_str(),
-                  r.gp.axes[a].rmse, r.gp.axes[a].max, r.hold.axes[a].rmse, r.hold.axes[a].max, r.linear.axes[a].rmse,
-                  r.linear.axes[a].max, r.gp.axes[a].rmse / r.linear.axes[a].rmse);
+  for (const std::string& name : r.axis_names) {
+    std::snprintf(line, sizeof line, " %9s", name.c_str());
     out << line;
   }
-  std::snprintf(line, sizeof line, "linear extrapolation: best k = %d (of 2..10); GP cycle (add + 31-point horizon, 6 axes): %.1f us mean\n",
-                r.linear.k, r.gp_cycle_us_mean);
+  out << "        3d  tuning (fit interval)\n";
+  std::vector<const PredictorScore*> rows{&r.gp};
+  for (const PredictorScore& s : r.baselines) rows.push_back(&s);
+  for (const PredictorScore* s : rows) {
+    std::snprintf(line, sizeof line, "%-8s", s->name.c_str());
+    out << line;
+    for (const AxisScore& a : s->axes) {
+      std::snprintf(line, sizeof line, " %9.4f", a.rmse);
+      out << line;
+    }
+    std::snprintf(line, sizeof line, " %9.4f  %s\n", s->rmse_3d, s->choice.c_str());
+    out << line;
+  }
+  out << "gp band: errors inside +-2 sd (noise included):";
+  for (std::size_t a = 0; a < r.band_2sigma_fraction.size(); ++a) {
+    std::snprintf(line, sizeof line, " %s %.1f %%", r.axis_names[a].c_str(), 100.0 * r.band_2sigma_fraction[a]);
+    out << line;
+  }
+  out << '\n';
+  std::snprintf(line, sizeof line, "gp / best baseline (%s): %.3f; phase clock %s", r.best_baseline.c_str(), r.gp_to_best_baseline,
+                r.state.phase_clock_enabled ? "on" : r.state.phase_clock_note.c_str());
+  out << line;
+  if (r.state.phase_clock_enabled) {
+    std::snprintf(line, sizeof line, " (reference %.3f s, last estimate %.3f s, %u intervals accepted, %u ignored)",
+                  r.state.reference_period_s, r.state.final_period_estimate_s, r.state.accepted_intervals, r.state.ignored_intervals);
+    out << line;
+  }
+  std::snprintf(line, sizeof line, "; GP cycle (add + 31-point horizon, 6 axes): %.1f us mean\n", r.gp_cycle_us_mean);
   out << line;
   return out.str();
+}
+
+namespace {
+
+// Mean and worst of one predictor's rmse_3d (or ratio) over the entries at one horizon.
+struct Summary {
+  double sum = 0.0, worst = 0.0;
+  int count = 0;
+  void add(double v) {
+    sum += v;
+    worst = std::max(worst, v);
+    ++count;
+  }
+  double mean() const { return count > 0 ? sum / count : 0.0; }
+};
+
+}  // namespace
+
+std::string batch_table(const std::vector<BatchEntry>& entries) {
+  std::ostringstream out;
+  if (entries.empty()) return "no traces\n";
+  char line[512];
+  const std::vector<EvalResult>& first = entries.front().by_horizon;
+  for (std::size_t h = 0; h < first.size(); ++h) {
+    std::snprintf(line, sizeof line, "\n3D RMSE (mm), %.0f ms ahead, same scored samples for every predictor\n", first[h].horizon_ms);
+    out << line;
+    std::snprintf(line, sizeof line, "%-36s", "trace");
+    out << line;
+    std::vector<std::string> names{"gp"};
+    for (const PredictorScore& s : first[h].baselines) names.push_back(s.name);
+    for (const std::string& n : names) {
+      std::snprintf(line, sizeof line, " %8s", n.c_str());
+      out << line;
+    }
+    out << "  gp/best  clock\n";
+    std::vector<Summary> summaries(names.size());
+    Summary ratio;
+    for (const BatchEntry& e : entries) {
+      const EvalResult& r = e.by_horizon[h];
+      std::snprintf(line, sizeof line, "%-36.36s %8.4f", e.trace.c_str(), r.gp.rmse_3d);
+      out << line;
+      summaries[0].add(r.gp.rmse_3d);
+      for (std::size_t b = 0; b < r.baselines.size() && b + 1 < names.size(); ++b) {
+        std::snprintf(line, sizeof line, " %8.4f", r.baselines[b].rmse_3d);
+        out << line;
+        summaries[b + 1].add(r.baselines[b].rmse_3d);
+      }
+      ratio.add(r.gp_to_best_baseline);
+      std::snprintf(line, sizeof line, "  %7.3f  %s\n", r.gp_to_best_baseline, r.state.phase_clock_enabled ? "on" : "OFF (no period)");
+      out << line;
+    }
+    for (const bool worst : {false, true}) {
+      std::snprintf(line, sizeof line, "%-36s", worst ? "worst" : "mean");
+      out << line;
+      for (const Summary& s : summaries) {
+        std::snprintf(line, sizeof line, " %8.4f", worst ? s.worst : s.mean());
+        out << line;
+      }
+      std::snprintf(line, sizeof line, "  %7.3f\n", worst ? ratio.worst : ratio.mean());
+      out << line;
+    }
+    double best_mean = 1e300;
+    std::string best_name;
+    for (std::size_t b = 1; b < names.size(); ++b) {
+      if (summaries[b].mean() < best_mean) {
+        best_mean = summaries[b].mean();
+        best_name = names[b];
+      }
+    }
+    std::snprintf(line, sizeof line, "mean gp / mean of the best baseline (%s): %.3f; worst per-trace gp / best baseline: %.3f\n",
+                  best_name.c_str(), summaries[0].mean() / best_mean, ratio.worst);
+    out << line;
+  }
+  return out.str();
+}
+
+nlohmann::json batch_json(const std::vector<BatchEntry>& entries) {
+  nlohmann::json traces = nlohmann::json::array();
+  for (const BatchEntry& e : entries) {
+    nlohmann::json horizons = nlohmann::json::array();
+    for (const EvalResult& r : e.by_horizon) horizons.push_back(to_json(r));
+    traces.push_back({{"trace", e.trace}, {"horizons", horizons}});
+  }
+  nlohmann::json summary = nlohmann::json::array();
+  if (!entries.empty()) {
+    for (std::size_t h = 0; h < entries.front().by_horizon.size(); ++h) {
+      std::map<std::string, Summary> per;
+      Summary ratio;
+      for (const BatchEntry& e : entries) {
+        const EvalResult& r = e.by_horizon[h];
+        per["gp"].add(r.gp.rmse_3d);
+        for (const PredictorScore& s : r.baselines) per[s.name].add(s.rmse_3d);
+        ratio.add(r.gp_to_best_baseline);
+      }
+      nlohmann::json p = nlohmann::json::object();
+      double best_mean = 1e300;
+      for (const auto& [name, s] : per) {
+        p[name] = {{"mean_rmse_3d", s.mean()}, {"worst_rmse_3d", s.worst}};
+        if (name != "gp") best_mean = std::min(best_mean, s.mean());
+      }
+      summary.push_back({{"horizon_ms", entries.front().by_horizon[h].horizon_ms},
+                         {"predictors", p},
+                         {"gp_mean_to_best_baseline_mean", per["gp"].mean() / best_mean},
+                         {"gp_to_best_baseline_worst", ratio.worst},
+                         {"gp_to_best_baseline_mean", ratio.mean()}});
+    }
+  }
+  return {{"traces", traces}, {"summary", summary}};
 }
 
 }  // namespace needle::codegen

@@ -1,0 +1,136 @@
+// The controller's predictor against the simple predictors on the 18 real breathing traces of
+// tests/data/real_traces (10 Hz external markers; fit on the first 60 s, score the rest), both
+// at 150 and 300 ms, through gp_eval's engine (codegen/gp/gp_evaluation.hpp).
+//  - The harness: every baseline is present and scored on the same samples; the held value's
+//    mean 3D RMSE matches the reference measured with another implementation
+//    (tests/data/real_traces/README.md: 0.715 mm at 150 ms), and the autoregression's lies
+//    within 5 % of its 0.376 mm (its order grid differs slightly).
+//  - The predictor's state is reported (phase clock on/off with the reason), the band coverage
+//    is a fraction per axis, position-only traces carry no rotation axes.
+//  - Regression gate on the predictor: mean(gp) / mean(best baseline) and the worst per-trace
+//    ratio at most the values measured at this commit + 3 % (firmware/gp/README.md has the table).
+//    This is NOT yet the target of gp <= 0.90 x the best baseline (see firmware/gp/README.md).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "codegen/gp/gp_evaluation.hpp"
+
+#ifndef NEEDLE_REAL_TRACES_DIR
+#error "NEEDLE_REAL_TRACES_DIR must name tests/data/real_traces"
+#endif
+
+namespace needle::codegen {
+namespace {
+
+struct HorizonSummary {
+  std::map<std::string, double> mean_rmse_3d;
+  double worst_ratio = 0.0;
+  int traces = 0;
+};
+
+class RealTraceComparison : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    std::vector<std::string> paths;
+    for (const auto& f : std::filesystem::directory_iterator(NEEDLE_REAL_TRACES_DIR))
+      if (f.path().extension() == ".csv") paths.push_back(f.path().string());
+    std::sort(paths.begin(), paths.end());
+    for (const std::string& p : paths) {
+      const Trace trace = read_trace(p);
+      EvalOptions options;
+      options.fit.fit_s = 60.0;
+      BatchEntry entry;
+      entry.trace = std::filesystem::path(p).filename().string();
+      for (double h : {150.0, 300.0}) {
+        options.horizon_ms = h;
+        entry.by_horizon.push_back(evaluate(trace, nullptr, options));
+        options.fitted = entry.by_horizon.back().fit;
+      }
+      entries_->push_back(std::move(entry));
+    }
+    std::printf("%s", batch_table(*entries_).c_str());
+  }
+  static HorizonSummary summary(std::size_t h) {
+    HorizonSummary s;
+    for (const BatchEntry& e : *entries_) {
+      const EvalResult& r = e.by_horizon[h];
+      s.mean_rmse_3d["gp"] += r.gp.rmse_3d;
+      for (const PredictorScore& b : r.baselines) s.mean_rmse_3d[b.name] += b.rmse_3d;
+      s.worst_ratio = std::max(s.worst_ratio, r.gp_to_best_baseline);
+      ++s.traces;
+    }
+    for (auto& [name, v] : s.mean_rmse_3d) v /= s.traces;
+    return s;
+  }
+  static double best_baseline_mean(const HorizonSummary& s) {
+    double best = 1e300;
+    for (const auto& [name, v] : s.mean_rmse_3d)
+      if (name != "gp") best = std::min(best, v);
+    return best;
+  }
+  static inline std::vector<BatchEntry>* entries_ = new std::vector<BatchEntry>();
+};
+
+TEST_F(RealTraceComparison, EighteenTracesEveryBaselineSameSamples) {
+  ASSERT_EQ(entries_->size(), 18u);
+  for (const BatchEntry& e : *entries_) {
+    for (const EvalResult& r : e.by_horizon) {
+      ASSERT_EQ(r.axis_names.size(), 3u) << e.trace << ": position-only trace";
+      std::vector<std::string> names;
+      for (const PredictorScore& b : r.baselines) names.push_back(b.name);
+      EXPECT_EQ(names, (std::vector<std::string>{"hold", "linear", "kalman", "ar", "ar_xyz"})) << e.trace;
+      const long count = r.gp.axes[0].count;
+      EXPECT_GT(count, 100) << e.trace;
+      for (const PredictorScore& b : r.baselines) {
+        ASSERT_EQ(b.axes.size(), 3u);
+        for (const AxisScore& a : b.axes) {
+          EXPECT_EQ(a.count, count) << e.trace << " " << b.name;
+          EXPECT_TRUE(std::isfinite(a.rmse) && a.rmse > 0.0) << e.trace << " " << b.name;
+        }
+        EXPECT_FALSE(b.name != "hold" && b.choice.empty()) << e.trace << " " << b.name << ": tuning not recorded";
+      }
+      ASSERT_EQ(r.band_2sigma_fraction.size(), 3u);
+      for (double f : r.band_2sigma_fraction) EXPECT_TRUE(f >= 0.0 && f <= 1.0) << e.trace;
+      EXPECT_TRUE(r.state.phase_clock_enabled || !r.state.phase_clock_note.empty()) << e.trace << ": clock off without a reason";
+      const nlohmann::json j = to_json(r);
+      EXPECT_TRUE(j["predictors"]["ar"].contains("rmse_3d"));
+      EXPECT_TRUE(j["predictors"]["gp"]["z_mm"].contains("rmse"));
+      EXPECT_FALSE(j["predictors"]["gp"].contains("a_deg")) << "absent axes are skipped";
+      EXPECT_TRUE(j["predictor_state"].contains("phase_clock"));
+    }
+  }
+}
+
+TEST_F(RealTraceComparison, BaselinesReproduceTheReferenceMeasurement) {
+  const HorizonSummary s150 = summary(0);
+  EXPECT_NEAR(s150.mean_rmse_3d.at("hold"), 0.715, 0.004);
+  EXPECT_NEAR(s150.mean_rmse_3d.at("ar"), 0.376, 0.05 * 0.376);
+  EXPECT_NEAR(s150.mean_rmse_3d.at("ar_xyz"), 0.375, 0.05 * 0.375);
+  const HorizonSummary s300 = summary(1);
+  EXPECT_NEAR(s300.mean_rmse_3d.at("hold"), 1.374, 0.008);
+  EXPECT_NEAR(s300.mean_rmse_3d.at("ar"), 0.755, 0.05 * 0.755);
+  // Tuned on the fit interval, never better than the hindsight figures (0.442 and 0.415 at 150 ms).
+  EXPECT_GT(s150.mean_rmse_3d.at("linear"), 0.442 - 0.005);
+}
+
+TEST_F(RealTraceComparison, PredictorNoWorseThanMeasured) {
+  // Measured at this commit (firmware/gp/README.md): {mean ratio, worst per-trace ratio}.
+  const double measured[2][2] = {{1.239, 1.570}, {1.249, 1.755}};
+  for (std::size_t h = 0; h < 2; ++h) {
+    const HorizonSummary s = summary(h);
+    const double mean_ratio = s.mean_rmse_3d.at("gp") / best_baseline_mean(s);
+    std::printf("%s ms: mean gp / mean best baseline %.3f, worst trace %.3f\n", h == 0 ? "150" : "300", mean_ratio, s.worst_ratio);
+    EXPECT_LE(mean_ratio, 1.03 * measured[h][0]);
+    EXPECT_LE(s.worst_ratio, 1.03 * measured[h][1]);
+  }
+}
+
+}  // namespace
+}  // namespace needle::codegen
