@@ -53,15 +53,22 @@ void write_json(const std::string& path, const nlohmann::json& j) {
   if (!out) throw std::runtime_error(path + ": write failed");
 }
 
-// Per scored sample: horizon, axis, error, predicted sd (for reliability plots).
+// Per scored sample: horizon, time, axis, gp error, its predicted sd (reliability plots), each baseline's error.
 void write_band_csv(const std::string& path, const std::vector<BatchEntry>& entries) {
   std::ofstream out(path);
-  out << "trace,horizon_ms,axis,error,sd\n";
+  out << "trace,horizon_ms,t_s,axis,error,sd";
+  if (!entries.empty() && !entries.front().by_horizon.empty())
+    for (const PredictorScore& b : entries.front().by_horizon.front().baselines) out << ",error_" << b.name;
+  out << '\n';
   for (const BatchEntry& e : entries)
     for (const EvalResult& r : e.by_horizon)
       for (std::size_t i = 0; i < r.gp_errors.size(); ++i)
-        for (std::size_t a = 0; a < r.gp_errors[i].size(); ++a)
-          out << e.trace << ',' << r.horizon_ms << ',' << r.axis_names[a] << ',' << r.gp_errors[i][a] << ',' << r.gp_sd[i][a] << '\n';
+        for (std::size_t a = 0; a < r.gp_errors[i].size(); ++a) {
+          out << e.trace << ',' << r.horizon_ms << ',' << r.scored_t_s[i] << ',' << r.axis_names[a] << ',' << r.gp_errors[i][a]
+              << ',' << r.gp_sd[i][a];
+          for (std::size_t b = 0; b < r.baselines.size(); ++b) out << ',' << r.baseline_errors[i][b * r.gp_errors[i].size() + a];
+          out << '\n';
+        }
   if (!out) throw std::runtime_error(path + ": write failed");
 }
 

@@ -210,6 +210,11 @@ EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& o
       errors.push_back(e);
       sds.push_back(sd);
     }
+    std::vector<double> others;
+    for (const BaselinePrediction& b : baselines)
+      for (int a = 0; a < axes; ++a) others.push_back(b.prediction[i](a) - target_c(a));
+    result.baseline_errors.push_back(std::move(others));
+    result.scored_t_s.push_back(t);
     result.gp_errors.push_back(std::move(errors));
     result.gp_sd.push_back(std::move(sds));
   }

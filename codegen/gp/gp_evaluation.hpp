@@ -69,6 +69,8 @@ struct EvalResult {
   GpParameterSet parameters;
   // Per scored sample (for reliability plots): gp error and predicted sd (noise included), per column.
   std::vector<std::vector<double>> gp_errors, gp_sd;
+  std::vector<double> scored_t_s;                        // time of each scored sample
+  std::vector<std::vector<double>> baseline_errors;      // [sample][baseline * axes + axis], same coordinates
 };
 
 // Throws std::invalid_argument on unusable input (too short, truth without the trace's columns).
