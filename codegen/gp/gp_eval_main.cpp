@@ -21,7 +21,7 @@ void print_fit(const EvalResult& result, double fit_s) {
     std::printf("fitted on %.0f s, in breathing phase time (reference period %.4f s, driven by %s):\n", fit_s,
                 clock.reference_period_s, gp_axis_name(clock.reference_axis));
   } else {
-    std::printf("fitted on %.0f s (phase clock off: %s):\n", fit_s, result.state.phase_clock_note.c_str());
+    std::printf("fitted on %.0f s (phase clock %s):\n", fit_s, result.state.phase_clock_note.c_str());
   }
   for (int a = 0; a < needle::kGpOutputs; ++a) {
     if (!result.parameters.fitted[static_cast<std::size_t>(a)]) continue;

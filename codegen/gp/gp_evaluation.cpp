@@ -132,9 +132,8 @@ gp::Coordinates row_coordinates(const gp::TrackedPose& reference, const Row& row
   return gp::relative_coordinates(reference, pose);
 }
 
-}  // namespace
-
-EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& options) {
+// The header fields of a result and the parameters (given, reused or fitted now).
+EvalResult prepare_result(const Trace& trace, const Trace* truth, const EvalOptions& options) {
   if (trace.size() < 100) throw std::invalid_argument("trace too short to evaluate");
   if (truth != nullptr && truth->has_angles != trace.has_angles) {
     throw std::invalid_argument("truth trace must have the same columns as the trace");
@@ -143,10 +142,7 @@ EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& o
   EvalResult result;
   result.horizon_ms = options.horizon_ms;
   result.against_truth = truth != nullptr;
-  const int axes = trace.axis_count();
-  for (int a = 0; a < axes; ++a) result.axis_names.emplace_back(Trace::axis_name(a));
-
-  const gp::TrackedPose reference = trace_pose(trace, 0);
+  for (int a = 0; a < trace.axis_count(); ++a) result.axis_names.emplace_back(Trace::axis_name(a));
   if (options.parameters) {
     result.parameters = *options.parameters;
   } else if (options.fitted) {
@@ -157,12 +153,25 @@ EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& o
     result.parameters = result.fit->parameters;
   }
   result.score_begin_s = trace.t_s.front() + options.fit.fit_s;
-  gp::MotionPredictorConfig config = predictor_config(result.parameters, reference);
+  return result;
+}
+
+std::unique_ptr<gp::MotionPredictor> make_predictor(const GpParameterSet& parameters, const gp::TrackedPose& reference) {
+  gp::MotionPredictorConfig config = predictor_config(parameters, reference);
   config.max_offset_mm = 1e4;
   config.max_rotation_deg = 90.0;
   auto predictor = std::make_unique<gp::MotionPredictor>();
-  const gp::PredictorConfigResult configured = predictor->configure(config);
-  if (!configured.ok()) throw std::invalid_argument("GP parameters rejected by the firmware predictor");
+  if (!predictor->configure(config).ok()) throw std::invalid_argument("GP parameters rejected by the firmware predictor");
+  return predictor;
+}
+
+}  // namespace
+
+EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& options) {
+  EvalResult result = prepare_result(trace, truth, options);
+  const int axes = trace.axis_count();
+  const gp::TrackedPose reference = trace_pose(trace, 0);
+  const std::unique_ptr<gp::MotionPredictor> predictor = make_predictor(result.parameters, reference);
   auto horizon = std::make_unique<gp::HorizonPrediction>();
 
   const std::vector<gp::Coordinates> coordinates = trace_coordinates(trace, reference);
