@@ -37,9 +37,11 @@ void NodeHost::handle(const can::CanFrame& frame) {
   const bool sync = frame.id == can::cia301::kSyncCobId;
   if (sync) {
     ++counters_.syncs;
-    const double before = now_s_;
     now_s_ = config_.clock == ClockMode::kLockstep ? now_s_ + config_.period_s : wall_s() - wall_origin_s_;
-    plant_.advance(now_s_ - before);
+    // The plant has its own time: node time also moves on every poll in real time, so the
+    // interval since the last frame seen would cover only a fraction of the wall time.
+    plant_.advance(now_s_ - plant_time_s_);
+    plant_time_s_ = now_s_;
   } else if (config_.clock == ClockMode::kRealTime) {
     now_s_ = wall_s() - wall_origin_s_;
   }

@@ -2,7 +2,8 @@
 // Hosts the simulated bus nodes (seven drives, the tracker) on one CAN port and keeps their
 // clock. Lockstep: node time advances by exactly one period per SYNC, and the plant with it,
 // so a run is deterministic however slow the machine (User-Mode Linux). Real time: node time
-// is the wall clock, and the plant advances by the time elapsed between SYNCs.
+// is the wall clock, and each SYNC advances the plant to the node time of that SYNC (the plant
+// keeps its own time, so it covers the wall time whatever else moved the node clock).
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -41,6 +42,8 @@ class NodeHost {
   bool run_once(std::int64_t timeout_us);
 
   double now_s() const { return now_s_; }
+  // Time the plant has been advanced to (the node time of the last SYNC).
+  double plant_time_s() const { return plant_time_s_; }
   const HostCounters& counters() const { return counters_; }
   DriveNode& drive(int joint) { return *drives_[static_cast<std::size_t>(joint)]; }
   TrackerNode& tracker() { return *tracker_; }
@@ -55,6 +58,7 @@ class NodeHost {
   std::array<std::unique_ptr<DriveNode>, kJoints> drives_;
   std::unique_ptr<TrackerNode> tracker_;
   double now_s_ = 0.0;
+  double plant_time_s_ = 0.0;
   double wall_origin_s_ = 0.0;
   HostCounters counters_;
 };

@@ -18,3 +18,7 @@ if(NOT CMAKE_CROSSCOMPILING AND TARGET lbr_sim AND NEEDLE_WITH_VCAN0)
     COMMAND bash ${NEEDLE_WITH_VCAN0} bash ${CMAKE_CURRENT_SOURCE_DIR}/vcan/lbr_sim_vcan_smoke.sh $<TARGET_FILE:lbr_sim>)
   set_tests_properties(test_sim_lbr_sim_vcan PROPERTIES LABELS "vcan;integration" TIMEOUT 300 RESOURCE_LOCK vcan0)
 endif()
+
+# Real-time node clock: 10 s of SYNCs cover 10 +- 0.1 s of plant time (wall clock; host only).
+needle_add_gtest(test_sim_node_host_real_time SOURCES test_sim_node_host_real_time.cpp
+  LIBS needle_sim_nodes needle_hal LABELS "unit;host" TIMEOUT 120)
