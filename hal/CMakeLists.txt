@@ -4,7 +4,11 @@ add_library(needle_hal STATIC
   port/in_process_bus.cpp
   canopen/drive_configuration.cpp
   canopen/canopen_master.cpp
-  robot/robot_interface.cpp)
+  robot/robot_interface.cpp
+  robot/buffered_io.cpp
+  robot/control_cycle.cpp
+  robot/can_controller_io.cpp
+  robot/real_time.cpp)
 target_include_directories(needle_hal PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(needle_hal PUBLIC needle_firmware PRIVATE needle_warnings)
 find_package(Threads REQUIRED)

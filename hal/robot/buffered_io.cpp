@@ -1,6 +1,6 @@
-#include "sim_host/runner/buffered_io.hpp"
+#include "hal/robot/buffered_io.hpp"
 
-namespace needle::runner {
+namespace needle::hal {
 
 bool BufferedIo::push_tracker_sample(const control::TrackerMeasurement& sample) {
   if (size_ == kTrackerCapacity) {
@@ -25,4 +25,4 @@ bool BufferedIo::next_tracker_sample(control::TrackerMeasurement& out) {
   return true;
 }
 
-}  // namespace needle::runner
+}  // namespace needle::hal

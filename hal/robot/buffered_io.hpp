@@ -1,12 +1,12 @@
 #pragma once
-// The controller's I/O port on the host, ros2_control style: the runner does the bus I/O
-// (RobotInterface::read/write, or the direct simulator connection) outside step(); step() only
-// reads and writes these buffers (no system call, no allocation inside it).
+// The controller's I/O buffers, ros2_control style: the cycle's I/O (hal/robot/can_controller_io
+// over CAN, or a direct simulator connection) happens outside step(); step() only reads and
+// writes these buffers (no system call, no allocation inside it).
 #include <array>
 
 #include "firmware/control/controller_io.hpp"
 
-namespace needle::runner {
+namespace needle::hal {
 
 class BufferedIo final : public control::ControllerIo {
  public:
@@ -45,4 +45,4 @@ class BufferedIo final : public control::ControllerIo {
   bool written_ = false;
 };
 
-}  // namespace needle::runner
+}  // namespace needle::hal

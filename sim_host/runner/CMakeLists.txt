@@ -5,7 +5,7 @@ if(NOT TARGET needle_sim OR NOT TARGET needle_gp_fit OR NOT TARGET needle_path_f
   return()
 endif()
 add_library(needle_runner STATIC
-  buffered_io.cpp
+  direct_plant_io.cpp
   run_setup.cpp
   run_recorder.cpp
   closed_loop.cpp)

@@ -1,9 +1,5 @@
 #include "sim_host/runner/closed_loop.hpp"
 
-#include <sched.h>
-#include <sys/mman.h>
-#include <time.h>
-
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -19,7 +15,10 @@
 #include "firmware/control/controller.hpp"
 #include "hal/port/in_process_bus.hpp"
 #include "hal/robot/robot_interface.hpp"
-#include "sim_host/runner/buffered_io.hpp"
+#include "hal/robot/can_controller_io.hpp"
+#include "hal/robot/control_cycle.hpp"
+#include "hal/robot/real_time.hpp"
+#include "sim_host/runner/direct_plant_io.hpp"
 #include "sim_host/runner/run_recorder.hpp"
 #include "sim_host/sim/simulator.hpp"
 #ifdef NEEDLE_HAVE_SOCKETCAN
@@ -31,51 +30,9 @@ namespace {
 
 constexpr double kTs = kSamplePeriod_s;
 
-std::int64_t monotonic_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
-}
-
-class MonotonicClock final : public control::StageClock {
- public:
-  std::int64_t now_ns() override { return monotonic_ns(); }
-};
-
-control::TrackerMeasurement measurement_from(const std::array<double, 3>& p, const std::array<double, 4>& q_wxyz,
-                                             double t_s, bool valid) {
-  control::TrackerMeasurement m;
-  m.t_s = t_s;
-  m.position_m = Eigen::Vector3d(p[0], p[1], p[2]);
-  m.rotation = Eigen::Quaterniond(q_wxyz[0], q_wxyz[1], q_wxyz[2], q_wxyz[3]).normalized().toRotationMatrix();
-  m.valid = valid;
-  return m;
-}
-
-// Periodic wake-ups at absolute times (real-time mode).
-class PeriodicTimer {
- public:
-  explicit PeriodicTimer(double period_s) : period_ns_(static_cast<std::int64_t>(std::llround(period_s * 1e9))) {
-    next_ns_ = monotonic_ns() + period_ns_;
-  }
-  // Sleeps until the next deadline; returns the lateness of the wake-up [us].
-  double wait() {
-    timespec ts{};
-    ts.tv_sec = static_cast<time_t>(next_ns_ / 1000000000LL);
-    ts.tv_nsec = static_cast<long>(next_ns_ % 1000000000LL);
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-    }
-    const double late_us = static_cast<double>(monotonic_ns() - next_ns_) * 1e-3;
-    next_ns_ += period_ns_;
-    return late_us;
-  }
-  // True when the next deadline has already passed (this cycle overran).
-  bool overrun() const { return monotonic_ns() > next_ns_; }
-
- private:
-  std::int64_t period_ns_;
-  std::int64_t next_ns_;
-};
+using hal::monotonic_ns;
+using hal::MonotonicClock;
+using hal::PeriodicTimer;
 
 void progress_line(const LoopOptions& options, const control::Telemetry& tel, double err_ref_max_mm) {
   std::fprintf(stderr, "\r[%s] t = %6.2f s  %-10s  path %5zu  |tip-ref| %.4f mm (max so far %.4f)  mpc it %2d   ",
@@ -121,42 +78,14 @@ nlohmann::json run_direct(RunSetup& setup, const LoopOptions& options, control::
   sim::TargetTrackerSource tracker(sim::scenario_motion(scenario), scenario.goal, scenario.tracker);
   RunRecorder recorder(options.out_dir, setup.path.samples, setup.path.goal_position_m, tracker);
   if (!options.write_run_csv) recorder.disable_csv();
-  BufferedIo io;
+  DirectPlantIo io(plant, tracker, kTs, scenario.tracker.rate_hz);
   MonotonicClock clock;
-  const double tracker_period_s = 1.0 / scenario.tracker.rate_hz;
-  std::uint64_t next_sample = 0;
+  const hal::CycleHooks hooks{options.before_step, options.after_step};
   const auto cycles = static_cast<std::uint64_t>(std::llround(options.duration_s / kTs));
   double err_ref_max_mm = 0.0;
   for (std::uint64_t k = 0; k < cycles; ++k) {
     const double now_s = static_cast<double>(k) * kTs;
-    // Samples stamped t reach the controller at the first cycle at or after t + latency.
-    while (static_cast<double>(next_sample) * tracker_period_s + tracker.latency_s() <= now_s + 1e-9) {
-      const double t = static_cast<double>(next_sample) * tracker_period_s;
-      const sim::TrackerPose pose = tracker.pose(t);
-      if (!pose.lost) io.push_tracker_sample(measurement_from(pose.position_m, pose.quaternion_wxyz, t, pose.valid));
-      ++next_sample;
-    }
-    control::JointMeasurements m;
-    for (int j = 0; j < kJoints; ++j) {
-      const sim::JointMeasurement jm = plant.read(j);
-      m.q_rad(j) = jm.position_rad;
-      m.qd_rad_s(j) = jm.velocity_rad_s;
-      m.torque_Nm(j) = jm.torque_Nm;
-    }
-    m.complete = true;
-    m.drives_enabled = true;  // direct connection: brakes released, torque follows the command
-    io.set_joints(m, true);
-    if (options.before_step) options.before_step();
-    const std::int64_t t0 = monotonic_ns();
-    controller.step(now_s, io, &clock);
-    const double compute_us = static_cast<double>(monotonic_ns() - t0) * 1e-3;
-    if (options.after_step) options.after_step();
-    const control::TorqueCommand& cmd = io.command();
-    for (int j = 0; j < kJoints; ++j) {
-      plant.set_brake(j, !cmd.enable);
-      plant.apply_torque(j, cmd.enable ? cmd.torque_Nm(j) : 0.0);
-    }
-    plant.advance(kTs);
+    const double compute_us = hal::run_control_cycle(io, controller, now_s, &clock, hooks).compute_us;
     const control::Telemetry& tel = controller.telemetry();
     recorder.record(tel, now_s, CycleTiming{compute_us, 0.0, false});
     if (options.on_cycle) options.on_cycle(tel, CycleContext{now_s, &tracker, control::BusHealth{}});
@@ -175,11 +104,6 @@ nlohmann::json run_direct(RunSetup& setup, const LoopOptions& options, control::
 }
 
 // ---- over CAN ----------------------------------------------------------------------------
-std::uint64_t frames_lost(const hal::RobotHealth& h) {
-  return h.master.missing_feedback + h.master.rejects.total() + h.master.tracker_overflow + h.master.tx_failures +
-         h.port.rx_dropped + h.port.tx_would_block + h.port.tx_no_buffers + h.port.tx_errors + h.tracker.incomplete;
-}
-
 nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Controller& controller) {
   std::unique_ptr<hal::InProcessBus> bus;
   hal::CanPort* sim_port = nullptr;
@@ -236,71 +160,24 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
 
   RunRecorder recorder(options.out_dir, setup.path.samples, setup.path.goal_position_m, simulator.tracker());
   if (!options.write_run_csv) recorder.disable_csv();
-  BufferedIo io;
+  hal::CanControllerIo io(robot);
+  io.set_enable_requested(true);
   MonotonicClock clock;
+  const hal::CycleHooks hooks{options.before_step, options.after_step};
   std::unique_ptr<PeriodicTimer> timer;
   if (!options.lockstep) timer = std::make_unique<PeriodicTimer>(kTs);
   const auto cycles = static_cast<std::uint64_t>(std::llround(options.duration_s / kTs));
-  std::uint32_t last_stamp_us = 0;
-  bool have_stamp = false;
-  double stamp_s = 0.0;
-  std::uint32_t emcy_seen = 0;
   double err_ref_max_mm = 0.0;
-  hal::RobotHealth health;
-  bool enabled_requested = true;
   const std::int64_t wall_origin_ns = monotonic_ns();
   for (std::uint64_t k = 0; k < cycles; ++k) {
     double lateness_us = 0.0;
     if (timer) lateness_us = timer->wait();
     const double now_s = options.lockstep ? static_cast<double>(k + 1) * kTs
                                           : static_cast<double>(monotonic_ns() - wall_origin_ns) * 1e-9;
-    hal::JointState state;
-    const bool fresh = robot.read(now_s, state) == hal::HardwareReturn::kOk;
-    const double sim_time_s = simulator.now_s();  // node time of this SYNC (written before its feedback)
-    health = robot.health();
-    control::JointMeasurements m;
-    for (int j = 0; j < kJoints; ++j) {
-      const auto i = static_cast<std::size_t>(j);
-      m.q_rad(j) = state.position_rad[i];
-      m.qd_rad_s(j) = state.velocity_rad_s[i];
-      m.torque_Nm(j) = state.torque_Nm[i];
-    }
-    m.complete = state.complete;
-    m.drives_enabled = health.drives_enabled;
-    io.set_joints(m, fresh);
-    can::TrackerSample s;
-    while (robot.next_tracker_sample(s)) {
-      // Unwrap the 32-bit microsecond stamp.
-      if (!have_stamp) stamp_s = s.timestamp_us * 1e-6;
-      else stamp_s += static_cast<double>(static_cast<std::uint32_t>(s.timestamp_us - last_stamp_us)) * 1e-6;
-      have_stamp = true;
-      last_stamp_us = s.timestamp_us;
-      io.push_tracker_sample(measurement_from(s.position_m, s.quaternion_wxyz, stamp_s, s.pose_valid));
-    }
-    control::BusHealth bh;
-    bh.bus_off = health.bus_state == hal::BusState::kBusOff;
-    bh.heartbeat_lost = !health.all_nodes_alive;
-    bh.rogue_sender = health.master.rejects.conflicting > 0 || health.tracker.rejects.conflicting > 0;
-    std::uint32_t emcy = 0;
-    for (int j = 0; j < kJoints; ++j) emcy += health.emcy_count[static_cast<std::size_t>(j)];
-    bh.drive_emergency = emcy > emcy_seen;
-    emcy_seen = emcy;
-    bh.frames_lost = frames_lost(health);
-    io.set_health(bh);
-
-    if (options.before_step) options.before_step();
-    const std::int64_t t0 = monotonic_ns();
-    controller.step(now_s, io, &clock);
-    const double compute_us = static_cast<double>(monotonic_ns() - t0) * 1e-3;
-    if (options.after_step) options.after_step();
-    const control::TorqueCommand& cmd = io.command();
-    if (cmd.enable != enabled_requested) {
-      robot.request_enable(cmd.enable);
-      enabled_requested = cmd.enable;
-    }
-    hal::JointCommand jc;
-    for (int j = 0; j < kJoints; ++j) jc.torque_Nm[static_cast<std::size_t>(j)] = cmd.torque_Nm(j);
-    robot.write(jc);
+    const double compute_us = hal::run_control_cycle(io, controller, now_s, &clock, hooks).compute_us;
+    // Node time of this SYNC (lockstep: written before its feedback, unchanged until the next SYNC).
+    const double sim_time_s = simulator.now_s();
+    const control::BusHealth& bh = io.bus_health();
     const bool miss = timer && timer->overrun();
     const control::Telemetry& tel = controller.telemetry();
     recorder.record(tel, sim_time_s, CycleTiming{compute_us, lateness_us, miss});
@@ -311,11 +188,11 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
   if (options.progress) std::fprintf(stderr, "\n");
   double now_s = static_cast<double>(cycles + 1) * kTs;
   robot.shut_down(now_s);
-  health = robot.health();
+  const hal::RobotHealth health = robot.health();
   write_transitions(options.out_dir, controller.supervisor());
   return recorder.summary({{"bus", bus_name(options.bus)},
                            {"lockstep", options.lockstep},
-                           {"frames_lost", frames_lost(health)},
+                           {"frames_lost", hal::frames_lost(health)},
                            {"missing_feedback", health.master.missing_feedback},
                            {"tracker_samples_received", health.tracker.samples},
                            {"tracker_assembler", {{"incomplete", health.tracker.incomplete},
@@ -346,16 +223,7 @@ const char* bus_name(Bus bus) {
   return "unknown";
 }
 
-std::string enter_real_time_scheduling(int priority) {
-  std::string warnings;
-  sched_param sp{};
-  sp.sched_priority = priority;
-  if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
-    warnings += std::string("SCHED_FIFO not permitted (") + std::strerror(errno) + "): running with normal priority. ";
-  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
-    warnings += std::string("mlockall not permitted (") + std::strerror(errno) + "): pages may fault. ";
-  return warnings;
-}
+std::string enter_real_time_scheduling(int priority) { return hal::enter_real_time_scheduling(priority); }
 
 nlohmann::json run_closed_loop(RunSetup& setup, const LoopOptions& options) {
   std::filesystem::create_directories(options.out_dir);
