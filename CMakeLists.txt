@@ -56,6 +56,7 @@ add_subdirectory(firmware)
 if(NOT NEEDLE_BARE_METAL)
   add_subdirectory(hal)
   add_subdirectory(codegen)
+  add_subdirectory(hal/app)  # the product process: needs codegen's file readers
   add_subdirectory(sim_host)
 endif()
 

@@ -2,6 +2,7 @@
 add_library(needle_hal STATIC
   port/can_port.cpp
   port/in_process_bus.cpp
+  port/candump_log.cpp
   canopen/drive_configuration.cpp
   canopen/canopen_master.cpp
   robot/robot_interface.cpp

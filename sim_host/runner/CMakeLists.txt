@@ -8,6 +8,7 @@ add_library(needle_runner STATIC
   direct_plant_io.cpp
   run_setup.cpp
   run_recorder.cpp
+  truth_log.cpp
   closed_loop.cpp)
 target_include_directories(needle_runner PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(needle_runner PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -22,4 +23,10 @@ if(NOT CMAKE_CROSSCOMPILING)
     target_compile_definitions(needle_insertion PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     target_link_libraries(needle_insertion PRIVATE needle_runner CLI11::CLI11 needle_warnings)
   endif()
+endif()
+
+# Scorer of the two-process main job (needle_controller + lbr_sim), from their logs.
+if(NOT CMAKE_CROSSCOMPILING AND CLI11_FOUND AND TARGET needle_app)
+  add_executable(score_run score_run_main.cpp)
+  target_link_libraries(score_run PRIVATE needle_runner needle_app CLI11::CLI11 needle_warnings)
 endif()

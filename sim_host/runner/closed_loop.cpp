@@ -76,7 +76,8 @@ nlohmann::json run_direct(RunSetup& setup, const LoopOptions& options, control::
   for (int j = 0; j < kJoints; ++j) initial.q_rad(j) = scenario.initial_q_deg[static_cast<std::size_t>(j)] * robot::kPi / 180.0;
   plant.set_state(initial);
   sim::TargetTrackerSource tracker(sim::scenario_motion(scenario), scenario.goal, scenario.tracker);
-  RunRecorder recorder(options.out_dir, setup.path.samples, setup.path.goal_position_m, tracker);
+  const SourceTruth target_truth(tracker);
+  RunRecorder recorder(options.out_dir, setup.path.samples, setup.path.goal_position_m, target_truth);
   if (!options.write_run_csv) recorder.disable_csv();
   DirectPlantIo io(plant, tracker, kTs, scenario.tracker.rate_hz);
   MonotonicClock clock;
@@ -158,7 +159,8 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
   if (robot.start_up() != hal::HardwareReturn::kOk) throw std::runtime_error("CANopen start-up failed on " + std::string(bus_name(options.bus)));
   robot.request_enable(true);
 
-  RunRecorder recorder(options.out_dir, setup.path.samples, setup.path.goal_position_m, simulator.tracker());
+  const SourceTruth target_truth(simulator.tracker());
+  RunRecorder recorder(options.out_dir, setup.path.samples, setup.path.goal_position_m, target_truth);
   if (!options.write_run_csv) recorder.disable_csv();
   hal::CanControllerIo io(robot);
   io.set_enable_requested(true);

@@ -30,7 +30,7 @@ nlohmann::json RunRecorder::Stat::json() const {
 }
 
 RunRecorder::RunRecorder(const std::string& out_dir, const std::vector<clik::PathSample>& path,
-                         const Eigen::Vector3d& goal_position_m, const sim::TargetTrackerSource& truth)
+                         const Eigen::Vector3d& goal_position_m, const TargetTruth& truth)
     : csv_(out_dir + "/run.csv"), path_(path), goal_position_m_(goal_position_m), truth_(truth) {
   if (!csv_) throw std::runtime_error("cannot write " + out_dir + "/run.csv");
   csv_ << "# needle_insertion run: one row per control cycle; positions in the robot base frame\n";

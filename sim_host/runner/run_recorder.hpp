@@ -17,6 +17,25 @@
 
 namespace needle::runner {
 
+// The target's noise-free pose (simulation truth): the simulator's tracker source in-process,
+// or the truth log lbr_sim writes (sim_host/runner/truth_log.hpp) when scoring two processes.
+class TargetTruth {
+ public:
+  virtual ~TargetTruth() = default;
+  virtual robot::Pose truth_pose(double t_s) const = 0;
+  virtual const robot::Pose& goal() const = 0;
+};
+
+class SourceTruth final : public TargetTruth {
+ public:
+  explicit SourceTruth(const sim::TargetTrackerSource& source) : source_(source) {}
+  robot::Pose truth_pose(double t_s) const override { return source_.truth_pose(t_s); }
+  const robot::Pose& goal() const override { return source_.goal(); }
+
+ private:
+  const sim::TargetTrackerSource& source_;
+};
+
 struct CycleTiming {
   double compute_us = 0.0;   // step() only
   double lateness_us = 0.0;  // wake-up after the cycle's deadline (real time; 0 in lockstep)
@@ -27,7 +46,7 @@ class RunRecorder {
  public:
   // Opens out_dir/run.csv. `path` and `truth` must outlive the recorder.
   RunRecorder(const std::string& out_dir, const std::vector<clik::PathSample>& path,
-              const Eigen::Vector3d& goal_position_m, const sim::TargetTrackerSource& truth);
+              const Eigen::Vector3d& goal_position_m, const TargetTruth& truth);
 
   // truth_t_s: the simulator's time of this cycle's measurement (tracker clock).
   void record(const control::Telemetry& telemetry, double truth_t_s, const CycleTiming& timing);
@@ -58,7 +77,7 @@ class RunRecorder {
   std::ofstream csv_;
   const std::vector<clik::PathSample>& path_;
   Eigen::Vector3d goal_position_m_;
-  const sim::TargetTrackerSource& truth_;
+  const TargetTruth& truth_;
   std::deque<PendingPrediction> pending_;
   bool scoring_ = false;
   bool csv_enabled_ = true;

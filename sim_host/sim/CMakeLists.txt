@@ -6,7 +6,6 @@ add_library(needle_sim STATIC
   tracker_faults.cpp
   scenario.cpp
   fault_injecting_port.cpp
-  candump_log.cpp
   joint_state_csv.cpp
   simulator.cpp)
 target_include_directories(needle_sim PUBLIC ${PROJECT_SOURCE_DIR})
@@ -21,6 +20,6 @@ if(NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
   if(CLI11_FOUND)
     add_executable(lbr_sim lbr_sim_main.cpp)
     target_compile_definitions(lbr_sim PRIVATE NEEDLE_DEFAULT_SCENARIO="${NEEDLE_DEFAULT_SCENARIO}")
-    target_link_libraries(lbr_sim PRIVATE needle_sim CLI11::CLI11 needle_warnings)
+    target_link_libraries(lbr_sim PRIVATE needle_sim needle_runner CLI11::CLI11 needle_warnings)
   endif()
 endif()

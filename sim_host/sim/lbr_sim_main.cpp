@@ -4,14 +4,22 @@
 // Lockstep (default): one period per SYNC, deterministic; realtime: node time = wall clock.
 // Accepts --interface as a synonym of --bus, so it can stand in for needle_sim_nodes.
 // Exits after --idle-exit-s without frames, after --max-sim-s of node time, or on SIGINT/SIGTERM.
+// --log-dir also gets the truth a scorer needs (target_truth.csv, truth_meta.json:
+// sim_host/runner/truth_log.hpp) and drive_events.csv: every change of a drive's CiA 402 state
+// with the node time (and the wall time), whether its power stage follows the command and
+// whether its holding brake is applied (heartbeat-loss tests read the reaction from it).
 #include <CLI/CLI.hpp>
 
 #include <csignal>
 #include <cstdio>
+#include <chrono>
 #include <exception>
+#include <fstream>
+#include <memory>
 #include <string>
 
 #include "hal/socketcan/socketcan_port.hpp"
+#include "sim_host/runner/truth_log.hpp"
 #include "sim_host/sim/simulator.hpp"
 
 #ifndef NEEDLE_DEFAULT_SCENARIO
@@ -21,6 +29,33 @@
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
+
+// Writes a row whenever a drive's state, power stage or brake changes.
+class DriveEventLog {
+ public:
+  explicit DriveEventLog(const std::string& path) : out_(path) {
+    if (!out_) throw std::runtime_error(path + ": cannot write");
+    out_ << "t_s,wall_s,joint,state,follows_command,braking,brake_applied\n";
+    out_.precision(9);
+  }
+  void poll(needle::sim::Simulator& sim) {
+    const double wall_s = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    for (int j = 0; j < needle::kJoints; ++j) {
+      const auto& m = sim.host().drive(j).state_machine();
+      const int code = static_cast<int>(m.state()) * 4 + (m.follows_command() ? 2 : 0) + (m.brake_applied() ? 1 : 0);
+      if (code == last_[static_cast<std::size_t>(j)]) continue;
+      last_[static_cast<std::size_t>(j)] = code;
+      out_ << sim.now_s() << ',' << std::fixed << wall_s << std::defaultfloat << ',' << j + 1 << ','
+           << needle::can::cia402::to_string(m.state()) << ',' << m.follows_command() << ',' << m.braking() << ','
+           << m.brake_applied() << '\n';
+    }
+  }
+  void flush() { out_.flush(); }
+
+ private:
+  std::ofstream out_;
+  std::array<int, needle::kJoints> last_{-1, -1, -1, -1, -1, -1, -1};
+};
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -72,12 +107,19 @@ int main(int argc, char** argv) {
     simulator.power_on();
     std::fprintf(stderr, "lbr_sim: %s on %s, %s clock, truth %s, seed %llu\n", scenario_path.c_str(), bus.c_str(),
                  clock.c_str(), simulator.plant().parameters().name, static_cast<unsigned long long>(scenario.seed));
+    std::unique_ptr<DriveEventLog> events;
+    if (!log_dir.empty()) events = std::make_unique<DriveEventLog>(log_dir + "/drive_events.csv");
     double idle_s = 0.0;
-    const std::int64_t wait_us = 20000;
+    // Real time: short waits, so the drives' heartbeat consumers are checked every few ms.
+    const std::int64_t wait_us = clock == "lockstep" ? 20000 : 2000;
     while (!g_stop && idle_s < idle_exit_s && (max_sim_s <= 0.0 || simulator.now_s() < max_sim_s)) {
       idle_s = simulator.run_once(wait_us) ? 0.0 : idle_s + wait_us * 1e-6;
+      if (events) events->poll(simulator);
     }
     simulator.finish();
+    if (events) events->flush();
+    if (!log_dir.empty())
+      runner::write_truth_log(log_dir, simulator.tracker(), simulator.now_s() + 1.0, scenario_path, scenario.seed);
     const auto& c = simulator.host().counters();
     std::uint64_t rejected = 0, missed = 0;
     for (int j = 0; j < kJoints; ++j) {

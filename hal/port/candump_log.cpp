@@ -1,11 +1,11 @@
-#include "sim_host/sim/candump_log.hpp"
+#include "hal/port/candump_log.hpp"
 
 #include <cinttypes>
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
 
-namespace needle::sim {
+namespace needle::hal {
 
 std::string format_candump_line(std::int64_t timestamp_us, const std::string& interface, const can::CanFrame& frame) {
   const std::int64_t seconds = timestamp_us >= 0 ? timestamp_us / 1000000 : -((-timestamp_us + 999999) / 1000000);
@@ -93,4 +93,4 @@ bool CandumpLogPort::receive(hal::ReceivedFrame& out) {
   return true;
 }
 
-}  // namespace needle::sim
+}  // namespace needle::hal
