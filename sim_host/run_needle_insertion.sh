@@ -1,16 +1,18 @@
 #!/usr/bin/env bash
 # The main job: one command on a fresh Debian machine.
 #   1. installs what is missing (toolchains/install-deps.sh; needs root or passwordless sudo),
-#   2. builds the host-release preset (needle_insertion and the simulator),
-#   3. runs needle_insertion on vcan0 (native vcan0 if the kernel has one, else inside
-#      User-Mode Linux via hal/socketcan/with_vcan0.sh; lockstep there, UML schedules poorly),
-#      predictive run then the reactive baseline (OUT/reactive/),
-#   4. plots (sim_host/runner/plot_run.py): PNGs in OUT.
+#   2. builds the host-release preset (lbr_sim, needle_controller, gp_fit, plan_path, score_run),
+#   3. plans the path (plan_path, 10 cm at 10 mm/s) -> OUT/path.json,
+#   4. on vcan0 (native vcan0 if the kernel has one, else inside User-Mode Linux via
+#      hal/socketcan/with_vcan0.sh), two processes: the simulator lbr_sim and the product
+#      needle_controller: record the tracker, gp_fit, the predictive insertion, the reactive
+#      baseline (sim_host/runner/main_job_vcan.sh); lockstep by default,
+#   5. scores both runs from the two processes' logs (score_run) and plots (plot_run.py).
 #
-# usage: sim_host/run_needle_insertion.sh [OUT_DIR] [needle_insertion options...]
-#   e.g. sim_host/run_needle_insertion.sh out --duration-s 30 --seed 2
-#        NEEDLE_BUS=inproc sim_host/run_needle_insertion.sh      (no vcan0 at all)
-#        NEEDLE_SKIP_DEPS=1 ...                                   (skip the package check)
+# usage: sim_host/run_needle_insertion.sh [OUT_DIR]
+#   NEEDLE_CLOCK=realtime ...      the simulator and the controller on the wall clock
+#   NEEDLE_BUS=inproc ...          no vcan0 at all: the in-process runner needle_insertion instead
+#   NEEDLE_SKIP_DEPS=1 ...         skip the package check
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=${1:-out}
@@ -18,6 +20,8 @@ out=${1:-out}
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
 bus=${NEEDLE_BUS:-vcan0}
+clock=${NEEDLE_CLOCK:-lockstep}
+start_s=$SECONDS
 
 if [[ -z ${NEEDLE_SKIP_DEPS:-} ]]; then
   echo "== dependencies"
@@ -31,18 +35,37 @@ cmake --preset host-release > "$out/configure.log" 2>&1 || { cat "$out/configure
 build_dir=$(sed -n 's/.*"binaryDir": *"\${sourceDir}\/\([^"]*\)".*/\1/p' CMakePresets.json | head -1)
 build_dir=${build_dir:-build/host-release}
 [[ $build_dir == *'${presetName}'* ]] && build_dir=${build_dir//'${presetName}'/host-release}
-cmake --build "$root/$build_dir" --target needle_insertion -j2
-runner="$root/$build_dir/sim_host/runner/needle_insertion"
+bin="$root/$build_dir"
+py=/usr/bin/python3; [[ -x $py ]] || py=python3  # Debian's python has python3-matplotlib (a pyenv shim may not)
 
-echo "== run on $bus (writes $out)"
-if [[ $bus == vcan0 ]]; then
-  # The plots are made outside UML (matplotlib is slow there): --no-plots inside, then plot.
-  bash "$root/hal/socketcan/with_vcan0.sh" "$runner" --bus vcan0 --lockstep --out "$out" --no-plots "$@"
-else
-  "$runner" --bus "$bus" --lockstep --out "$out" --no-plots "$@"
+if [[ $bus != vcan0 ]]; then
+  cmake --build "$bin" --target needle_insertion -j2
+  echo "== in-process run on $bus (writes $out)"
+  "$bin/sim_host/runner/needle_insertion" --bus "$bus" --lockstep --out "$out" --no-plots "$@"
+  "$py" "$root/sim_host/runner/plot_run.py" "$out"
+  exit 0
 fi
 
-echo "== plots"
-py=/usr/bin/python3; [[ -x $py ]] || py=python3  # Debian's python has python3-matplotlib (a pyenv shim may not)
+cmake --build "$bin" --target lbr_sim needle_controller gp_fit plan_path score_run -j2
+run_start_s=$SECONDS
+echo "== plan the path"
+"$py" - "$root/codegen/path/default_intervention.json" "$out/intervention.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+d["insertion_speed_m_s"] = 0.01  # 10 cm in 10 s
+json.dump(d, open(sys.argv[2], "w"), indent=2)
+PY
+"$bin/codegen/path/plan_path" -i "$out/intervention.json" -o "$out/path.json" > "$out/plan_path.log"
+tail -1 "$out/plan_path.log"
+
+echo "== two processes on vcan0 ($clock)"
+bash "$root/hal/socketcan/with_vcan0.sh" bash "$root/sim_host/runner/main_job_vcan.sh" "$bin" "$out" "$clock"
+
+echo "== score and plot"
+"$bin/sim_host/runner/score_run" --controller-log "$out/runs/reactive/controller" --sim-log "$out/runs/reactive/sim" \
+  --path "$out/path.json" --out "$out/reactive"
+"$bin/sim_host/runner/score_run" --controller-log "$out/runs/predictive/controller" --sim-log "$out/runs/predictive/sim" \
+  --path "$out/path.json" --out "$out" --baseline "$out/reactive"
 "$py" "$root/sim_host/runner/plot_run.py" "$out"
-echo "== done: $out/summary.json, $out/run.csv, $out/*.png (baseline in $out/reactive/)"
+echo "== done in $((SECONDS - run_start_s)) s after the build: $out/summary.json, $out/run.csv, $out/*.png" \
+     "(baseline in $out/reactive/; logs in $out/runs/)"

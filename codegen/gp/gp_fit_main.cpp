@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <exception>
 #include <fstream>
+#include <string>
 
 #include "codegen/gp/trace_fit.hpp"
 
@@ -30,9 +31,14 @@ int main(int argc, char** argv) {
     const Trace trace = read_trace(trace_path);
     const TraceFit fit = fit_trace(trace, options);
     bool warned = false;
+    std::string not_usable;  // the operator's verdict: why this fit must not be used
     for (int a = 0; a < needle::kGpOutputs; ++a) {
       const AxisFit& f = fit.axes[static_cast<std::size_t>(a)];
-      if (!fit.parameters.fitted[static_cast<std::size_t>(a)]) continue;
+      if (!fit.parameters.fitted[static_cast<std::size_t>(a)]) {
+        if (trace.has_angles || a < 3) not_usable += std::string(" ") + gp_axis_name(a) + " not fitted;";
+        continue;
+      }
+      for (const std::string& w : f.warnings) not_usable += std::string(" ") + gp_axis_name(a) + ": " + w + ";";
       const auto& h = f.hyperparameters;
       std::printf("%-7s LML %10.3f  c %9.4g  l %8.4g s  lp %7.4g  p %7.4f s  sn2 %9.4g  (%d segments, %d samples, "
                   "period guess %.3f s)\n",
@@ -54,6 +60,11 @@ int main(int argc, char** argv) {
     std::ofstream summary(out_path + ".txt");
     summary << gp_parameter_summary(set);
     std::printf("wrote %s and %s.txt%s\n", out_path.c_str(), out_path.c_str(), warned ? " (with warnings)" : "");
+    const std::string verdict = not_usable.empty()
+                                    ? "usable: every axis fitted without a warning"
+                                    : "NOT usable:" + not_usable + " record again (longer, target visible) and refit";
+    std::printf("verdict: %s\n", verdict.c_str());
+    summary << "verdict: " << verdict << '\n';
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gp_fit: %s\n", e.what());
     return 1;

@@ -49,3 +49,25 @@ if(NOT CMAKE_CROSSCOMPILING AND TARGET needle_insertion)
             ${NEEDLE_TEST_DATA_DIR}/closed_loop_gp_parameters_phase_clock.json ${CMAKE_CURRENT_BINARY_DIR}/real_time_smoke)
   set_tests_properties(test_runner_real_time PROPERTIES LABELS "integration" TIMEOUT 120)
 endif()
+
+# The product as its own process (needle_controller) against lbr_sim on vcan0 (inside
+# with_vcan0.sh): lockstep figures equal to the in-process runner's; real time within 2 x of
+# lockstep; kill -9 mid-insertion (drives stop and brake within their consumer time) and restart.
+if(NOT CMAKE_CROSSCOMPILING AND NEEDLE_WITH_VCAN0 AND TARGET needle_controller AND TARGET lbr_sim
+   AND TARGET score_run AND TARGET needle_insertion AND TARGET plan_path)
+  set(two_process_gp ${NEEDLE_TEST_DATA_DIR}/closed_loop_gp_parameters_phase_clock.json)
+  foreach(name two_process_lockstep two_process_real_time kill_controller)
+    add_test(NAME test_${name}_vcan
+      COMMAND bash ${NEEDLE_WITH_VCAN0} bash ${CMAKE_CURRENT_SOURCE_DIR}/vcan/${name}.sh ${CMAKE_BINARY_DIR}
+              ${CMAKE_CURRENT_BINARY_DIR}/${name} ${two_process_gp})
+    set_tests_properties(test_${name}_vcan PROPERTIES LABELS "vcan;integration" TIMEOUT 900 RESOURCE_LOCK vcan0)
+  endforeach()
+endif()
+
+# needle_controller refuses bad files and options with a clear message before touching the bus.
+if(NOT CMAKE_CROSSCOMPILING AND TARGET needle_controller AND TARGET plan_path)
+  add_test(NAME test_needle_controller_refuses_bad_input
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/needle_controller_refuses.sh ${CMAKE_BINARY_DIR}
+            ${NEEDLE_TEST_DATA_DIR}/closed_loop_gp_parameters_phase_clock.json ${CMAKE_CURRENT_BINARY_DIR}/refuses)
+  set_tests_properties(test_needle_controller_refuses_bad_input PROPERTIES LABELS "integration" TIMEOUT 120)
+endif()

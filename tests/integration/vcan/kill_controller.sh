@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# kill -9 of needle_controller mid-insertion against lbr_sim in real time on vcan0 (run inside
+# with_vcan0.sh), then a restarted controller: check_kill.py reads the simulator's logs.
+# usage: kill_controller.sh BIN_DIR OUT_DIR GP_FILE
+set -euo pipefail
+bin=$1 out=$2 gp=$3
+here=$(cd "$(dirname "$0")" && pwd)
+rm -rf "$out"; mkdir -p "$out/sim" "$out/controller" "$out/restart"
+bash "$here/short_path.sh" "$bin/codegen/path/plan_path" "$out"
+"$bin/sim_host/sim/lbr_sim" --interface vcan0 --clock realtime --log-dir "$out/sim" --idle-exit-s 60 \
+  > "$out/sim/lbr_sim.out" 2> "$out/sim/lbr_sim.err" &
+sim_pid=$!
+trap 'kill $sim_pid 2>/dev/null || true' EXIT
+sleep 0.3
+ctl=("$bin/hal/app/needle_controller" --interface vcan0 --gp-params "$gp" --path "$out/path.json"
+     --target-abc-deg 0 8 180)
+"${ctl[@]}" --duration-s 60 --log-dir "$out/controller" 2> "$out/controller/stderr.log" &
+ctl_pid=$!
+# Mid-insertion: the progress line says "insertion" (every second of cycle time).
+for _ in $(seq 1 600); do
+  grep -q "insertion" "$out/controller/stderr.log" 2>/dev/null && break
+  kill -0 $ctl_pid 2>/dev/null || { echo "needle_controller ended before the insertion"; cat "$out/controller/stderr.log"; exit 1; }
+  sleep 0.1
+done
+grep -q "insertion" "$out/controller/stderr.log" || { echo "no insertion within 60 s"; exit 1; }
+sleep 0.5
+kill -9 $ctl_pid
+wait $ctl_pid 2>/dev/null || true
+date +%s.%N > "$out/killed_at_wall_s"
+sleep 1.0  # the drives' consumer time is 150 ms
+# Restart: faults acknowledged by the operator, a short run (enable sequence, start of the approach).
+date +%s.%N > "$out/restart_at_wall_s"
+set +e
+"${ctl[@]}" --acknowledge-faults --duration-s 3 --quiet --log-dir "$out/restart" 2> "$out/restart/stderr.log"
+echo "restart exit code $?" >> "$out/restart/stderr.log"
+set -e
+kill -TERM $sim_pid; wait $sim_pid || true
+trap - EXIT
+py=/usr/bin/python3; [[ -x $py ]] || py=python3
+"$py" "$here/check_kill.py" "$out"
