@@ -60,7 +60,9 @@ if(NOT CMAKE_CROSSCOMPILING AND NEEDLE_WITH_VCAN0 AND TARGET needle_controller A
     add_test(NAME test_${name}_vcan
       COMMAND bash ${NEEDLE_WITH_VCAN0} bash ${CMAKE_CURRENT_SOURCE_DIR}/vcan/${name}.sh ${CMAKE_BINARY_DIR}
               ${CMAKE_CURRENT_BINARY_DIR}/${name} ${two_process_gp})
-    set_tests_properties(test_${name}_vcan PROPERTIES LABELS "vcan;integration" TIMEOUT 900 RESOURCE_LOCK vcan0)
+    # 77: the real-time ones skip (with the measured lateness) on a host too loaded for a 5 ms loop.
+    set_tests_properties(test_${name}_vcan PROPERTIES LABELS "vcan;integration" TIMEOUT 900 RESOURCE_LOCK vcan0
+      SKIP_RETURN_CODE 77)
   endforeach()
 endif()
 

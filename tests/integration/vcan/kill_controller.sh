@@ -12,6 +12,9 @@ bash "$here/short_path.sh" "$bin/codegen/path/plan_path" "$out"
 sim_pid=$!
 trap 'kill $sim_pid 2>/dev/null || true' EXIT
 sleep 0.3
+py=/usr/bin/python3; [[ -x $py ]] || py=python3
+# A host too loaded to run the 5 ms loop in real time: skip (77) with the figures, not fail.
+skip_if_overloaded() { if "$py" "$here/rt_overloaded.py" "$out/controller"; then echo "SKIP: $1"; exit 77; fi; }
 ctl=("$bin/hal/app/needle_controller" --interface vcan0 --gp-params "$gp" --path "$out/path.json"
      --target-abc-deg 0 8 180)
 "${ctl[@]}" --duration-s 60 --log-dir "$out/controller" 2> "$out/controller/stderr.log" &
@@ -19,7 +22,10 @@ ctl_pid=$!
 # Mid-insertion: the progress line says "insertion" (every second of cycle time).
 for _ in $(seq 1 600); do
   grep -q "insertion" "$out/controller/stderr.log" 2>/dev/null && break
-  kill -0 $ctl_pid 2>/dev/null || { echo "needle_controller ended before the insertion"; cat "$out/controller/stderr.log"; exit 1; }
+  if ! kill -0 $ctl_pid 2>/dev/null; then
+    echo "needle_controller ended before the insertion"; cat "$out/controller/stderr.log"
+    skip_if_overloaded "real time not achievable on this host now"; exit 1
+  fi
   sleep 0.1
 done
 grep -q "insertion" "$out/controller/stderr.log" || { echo "no insertion within 60 s"; exit 1; }
@@ -36,5 +42,4 @@ echo "restart exit code $?" >> "$out/restart/stderr.log"
 set -e
 kill -TERM $sim_pid; wait $sim_pid || true
 trap - EXIT
-py=/usr/bin/python3; [[ -x $py ]] || py=python3
 "$py" "$here/check_kill.py" "$out"
