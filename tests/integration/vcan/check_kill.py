@@ -35,6 +35,7 @@ def main() -> int:
             if 0x81 <= i <= 0x87 and t_hb < t < restart]
     events = list(csv.DictReader(open(f"{out}/sim/drive_events.csv")))
     failed = 0
+    t_fault_node = 0.0  # node time at which the last drive stopped following commands
     print(f"last controller heartbeat {t_hb - killed:+.3f} s from the kill")
     for j in range(1, 8):
         after = [e for e in events if int(e["joint"]) == j and t_hb < float(e["wall_s"]) < restart]
@@ -44,6 +45,7 @@ def main() -> int:
             failed += 1
             continue
         dt = float(off["wall_s"]) - t_hb
+        t_fault_node = max(t_fault_node, float(off["t_s"]))
         braking = off["braking"] == "1" or off["brake_applied"] == "1"
         ok = dt <= CONSUMER_S + SLACK_S and braking
         failed += not ok
@@ -61,14 +63,16 @@ def main() -> int:
         print(f"restart: only {len(enabled_at)} of 7 drives reached Operation enabled  FAIL")
         return 1
     t_enable = min(enabled_at.values())
-    t_restart = min(float(e["t_s"]) for e in later) if later else t_enable
+    # Every SYNC the restarted controller sent before its drives were enabled (no SYNC came
+    # between the kill and the restart, so these rows are the restart's).
+    t_restart = t_fault_node
     rows = [r for r in csv.DictReader(open(f"{out}/sim/joints.csv")) if float(r["t_s"]) <= t_enable]
     kill_rows = [r for r in rows if float(r["t_s"]) <= t_restart]
     bad = 0
     worst_dq = 0.0
     q_kill = [float(kill_rows[-1][f"q{j}_rad"]) for j in range(1, 8)] if kill_rows else None
     for r in rows:
-        if float(r["t_s"]) < t_restart - 1e-9:
+        if float(r["t_s"]) <= t_restart:
             continue
         brakes = int(r["brakes"])
         for j in range(1, 8):
@@ -78,9 +82,10 @@ def main() -> int:
             bad += not ok
             if q_kill:
                 worst_dq = max(worst_dq, abs(float(r[f"q{j}_rad"]) - q_kill[j - 1]))
-    print(f"restart: drives enabled at node time {t_enable:.3f} s; {bad} joint-cycles with a torque other than "
+    checked = sum(1 for r in rows if float(r["t_s"]) > t_restart)
+    print(f"restart: drives enabled at node time {t_enable:.3f} s; {checked} SYNCs before it checked, {bad} joint-cycles with a torque other than "
           f"brake/braking before it; largest joint motion {worst_dq:.2e} rad  {'ok' if bad == 0 else 'FAIL'}")
-    failed += bad > 0
+    failed += bad > 0 or checked == 0  # no SYNC before the enable: nothing was checked
     return 1 if failed else 0
 
 
