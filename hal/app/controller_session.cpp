@@ -62,19 +62,22 @@ hal::RobotInterfaceConfig robot_config(const SessionOptions& o) {
 // deadlines, clock_nanosleep).
 class CycleClock {
  public:
-  explicit CycleClock(bool lockstep) : lockstep_(lockstep) {
+  // start_s: cycle time already used (the master's clock must never go back).
+  explicit CycleClock(bool lockstep, double start_s = 0.0) : lockstep_(lockstep), start_s_(start_s) {
     if (!lockstep) timer_ = std::make_unique<hal::PeriodicTimer>(kTs);
     origin_ns_ = hal::monotonic_ns();
   }
   // Waits for cycle k's deadline; returns its time. lateness_us: the wake-up's.
   double next(std::uint64_t k, double& lateness_us) {
     lateness_us = timer_ ? timer_->wait() : 0.0;
-    return lockstep_ ? static_cast<double>(k + 1) * kTs : static_cast<double>(hal::monotonic_ns() - origin_ns_) * 1e-9;
+    return start_s_ + (lockstep_ ? static_cast<double>(k + 1) * kTs
+                                 : static_cast<double>(hal::monotonic_ns() - origin_ns_) * 1e-9);
   }
   bool overrun() const { return timer_ && timer_->overrun(); }
 
  private:
   bool lockstep_;
+  double start_s_;
   std::unique_ptr<hal::PeriodicTimer> timer_;
   std::int64_t origin_ns_ = 0;
 };
@@ -114,19 +117,39 @@ void progress_line(const control::Telemetry& tel) {
 struct StartUpWatch {
   bool drives_enabled = false, tracker_seen = false;
   std::string failure;
+  double start_s = 0.0;
   bool check(const SessionOptions& o, double now_s, const hal::RobotHealth& h, const control::Telemetry& tel) {
     drives_enabled = drives_enabled || h.drives_enabled;
     tracker_seen = tracker_seen || tel.tracker_accounting.used > 0;
-    if (!drives_enabled && now_s > o.enable_timeout_s) {
+    if (!drives_enabled && now_s > start_s + o.enable_timeout_s) {
       failure = "the drives did not reach Operation enabled within " + std::to_string(o.enable_timeout_s) + " s (states:";
       for (auto s : h.drive_state) failure += std::string(" ") + can::cia402::to_string(s);
       failure += "; a drive in Fault needs --acknowledge-faults)";
-    } else if (!tracker_seen && now_s > o.tracker_timeout_s) {
+    } else if (!tracker_seen && now_s > start_s + o.tracker_timeout_s) {
       failure = "no valid tracker sample within " + std::to_string(o.tracker_timeout_s) + " s";
     }
     return failure.empty();
   }
 };
+
+// The operator's fault acknowledgement: a drive still in its fault reaction (braking) cannot be
+// reset yet, so first run zero-command cycles until none is (at most 1 s), then send the reset.
+double acknowledge_drive_faults(hal::RobotInterface& robot, bool lockstep) {
+  double now_s = 0.0;
+  hal::JointState state;
+  CycleClock clock(lockstep);
+  for (std::uint64_t k = 0; k < 200; ++k) {
+    double lateness_us = 0.0;
+    now_s = clock.next(k, lateness_us);
+    robot.read(now_s, state);
+    robot.write(hal::JointCommand{});
+    bool reacting = false;
+    for (auto d : state.drive_state) reacting = reacting || d == can::cia402::DriveState::kFaultReactionActive;
+    if (!reacting) break;
+  }
+  robot.acknowledge_faults();
+  return now_s;
+}
 
 void write_summary(const SessionOptions& o, nlohmann::json s) {
   s["interface"] = o.interface;
@@ -157,14 +180,15 @@ int run_insertion(const ProductSetup& setup, const SessionOptions& o, const std:
     write_summary(o, {{"exit", "start-up failed"}});
     return kExitStartUp;
   }
-  if (o.acknowledge_faults) robot.acknowledge_faults();
+  const double start_s = o.acknowledge_faults ? acknowledge_drive_faults(robot, o.lockstep) : 0.0;
   robot.request_enable(true);
   hal::CanControllerIo io(robot);
   io.set_enable_requested(true);
   hal::MonotonicClock stage_clock;
   TelemetryLogWriter log(o.log_dir + "/cycles.csv");
-  CycleClock clock(o.lockstep);
+  CycleClock clock(o.lockstep, start_s);
   StartUpWatch watch;
+  watch.start_s = start_s;
   const auto cycles = static_cast<std::uint64_t>(std::llround(o.duration_s / kTs));
   std::uint64_t k = 0;
   double now_s = 0.0;

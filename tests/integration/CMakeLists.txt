@@ -73,3 +73,12 @@ if(NOT CMAKE_CROSSCOMPILING AND TARGET needle_controller AND TARGET plan_path)
             ${NEEDLE_TEST_DATA_DIR}/closed_loop_gp_parameters_phase_clock.json ${CMAKE_CURRENT_BINARY_DIR}/refuses)
   set_tests_properties(test_needle_controller_refuses_bad_input PROPERTIES LABELS "integration" TIMEOUT 120)
 endif()
+
+# Real time vs lockstep over the in-process bus (16 s of wall clock; label host: not under qemu
+# or the sanitizers, whose slowdown a 5 ms loop cannot absorb).
+if(NOT CMAKE_CROSSCOMPILING AND NOT NEEDLE_SANITIZE AND TARGET needle_insertion AND TARGET plan_path)
+  add_test(NAME test_runner_real_time_vs_lockstep
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/real_time_vs_lockstep.sh ${CMAKE_BINARY_DIR}
+            ${NEEDLE_TEST_DATA_DIR}/closed_loop_gp_parameters_phase_clock.json ${CMAKE_CURRENT_BINARY_DIR}/real_time_vs_lockstep)
+  set_tests_properties(test_runner_real_time_vs_lockstep PROPERTIES LABELS "integration;host" TIMEOUT 300)
+endif()

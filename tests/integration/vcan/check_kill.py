@@ -9,9 +9,12 @@ usage: check_kill.py OUT_DIR
 2. The restarted controller moves nothing before the enable sequence: until every drive is in
    Operation enabled again, each joint's motor torque (sim/joints.csv) is 0 with the brake
    applied, or the drive's own braking torque (|tau| <= 50 N m s/rad * |qd| + 0.5 N m).
+3. SIGTERM to the restarted controller is a controlled stop: its summary says so, and every drive
+   ends with its holding brake applied (sim/drive_events.csv after the signal).
 Prints the figures; exits 1 on a failed check.
 """
 import csv
+import json
 import sys
 
 CONSUMER_S = 0.150
@@ -86,6 +89,17 @@ def main() -> int:
     print(f"restart: drives enabled at node time {t_enable:.3f} s; {checked} SYNCs before it checked, {bad} joint-cycles with a torque other than "
           f"brake/braking before it; largest joint motion {worst_dq:.2e} rad  {'ok' if bad == 0 else 'FAIL'}")
     failed += bad > 0 or checked == 0  # no SYNC before the enable: nothing was checked
+
+    sigterm = float(open(f"{out}/sigterm_at_wall_s").read())
+    summary = json.load(open(f"{out}/restart/summary.json"))
+    braked = 0
+    for j in range(1, 8):
+        last = [e for e in events if int(e["joint"]) == j and float(e["wall_s"]) >= sigterm]
+        braked += bool(last) and last[-1]["brake_applied"] == "1"
+    ok = summary.get("exit") == "stopped by signal" and summary.get("drives_disabled_at_stop") is True and braked == 7
+    failed += not ok
+    print(f"SIGTERM: exit '{summary.get('exit')}', drives disabled {summary.get('drives_disabled_at_stop')}, "
+          f"{braked} of 7 holding brakes applied after it  {'ok' if ok else 'FAIL'}")
     return 1 if failed else 0
 
 

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # kill -9 of needle_controller mid-insertion against lbr_sim in real time on vcan0 (run inside
-# with_vcan0.sh), then a restarted controller: check_kill.py reads the simulator's logs.
+# with_vcan0.sh), then a restarted controller, stopped by SIGTERM: check_kill.py reads the
+# simulator's logs and the controller's summary.
 # usage: kill_controller.sh BIN_DIR OUT_DIR GP_FILE
 set -euo pipefail
 bin=$1 out=$2 gp=$3
@@ -34,12 +35,18 @@ kill -9 $ctl_pid
 wait $ctl_pid 2>/dev/null || true
 date +%s.%N > "$out/killed_at_wall_s"
 sleep 1.0  # the drives' consumer time is 150 ms
-# Restart: faults acknowledged by the operator, a short run (enable sequence, start of the approach).
+# Restart: faults acknowledged by the operator; once running, SIGTERM: the controlled stop.
 date +%s.%N > "$out/restart_at_wall_s"
+"${ctl[@]}" --acknowledge-faults --duration-s 60 --quiet --log-dir "$out/restart" 2> "$out/restart/stderr.log" &
+ctl_pid=$!
+sleep 4
+date +%s.%N > "$out/sigterm_at_wall_s"
+kill -TERM $ctl_pid
 set +e
-"${ctl[@]}" --acknowledge-faults --duration-s 3 --quiet --log-dir "$out/restart" 2> "$out/restart/stderr.log"
+wait $ctl_pid
 echo "restart exit code $?" >> "$out/restart/stderr.log"
 set -e
+sleep 0.5
 kill -TERM $sim_pid; wait $sim_pid || true
 trap - EXIT
 "$py" "$here/check_kill.py" "$out"
