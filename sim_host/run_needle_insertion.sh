@@ -58,8 +58,14 @@ PY
 "$bin/codegen/path/plan_path" -i "$out/intervention.json" -o "$out/path.json" > "$out/plan_path.log"
 tail -1 "$out/plan_path.log"
 
-echo "== two processes on vcan0 ($clock)"
-bash "$root/hal/socketcan/with_vcan0.sh" bash "$root/sim_host/runner/main_job_vcan.sh" "$bin" "$out" "$clock"
+echo "== two processes on vcan0 ($clock): record the tracker"
+bash "$root/hal/socketcan/with_vcan0.sh" bash "$root/sim_host/runner/main_job_vcan.sh" "$bin" "$out" "$clock" record
+echo "== fit the GP (gp_fit)"
+"$bin/codegen/gp/gp_fit" --trace "$out/preop/trace.csv" --out "$out/gp_parameters.json" > "$out/preop/gp_fit.log"
+grep -E "^(wrote|verdict)" "$out/preop/gp_fit.log" || true
+grep -q "^verdict: NOT usable" "$out/preop/gp_fit.log" && { echo "the GP fit is not usable: stopping"; exit 1; }
+echo "== two processes on vcan0 ($clock): the insertion, predictive and reactive"
+bash "$root/hal/socketcan/with_vcan0.sh" bash "$root/sim_host/runner/main_job_vcan.sh" "$bin" "$out" "$clock" runs
 
 echo "== score and plot"
 "$bin/sim_host/runner/score_run" --controller-log "$out/runs/reactive/controller" --sim-log "$out/runs/reactive/sim" \

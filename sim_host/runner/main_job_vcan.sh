@@ -1,20 +1,21 @@
 #!/usr/bin/env bash
 # The main job's bus part, run inside hal/socketcan/with_vcan0.sh: the operator's workflow with
 # the simulator standing in for the patient and the robot, every step its own process on vcan0.
-#   1. record the tracker before the intervention (lbr_sim, another session's seed;
-#      needle_controller record, drives braked)            -> OUT/preop/trace.csv
-#   2. fit the GP on it (gp_fit; its report says whether the fit is usable) -> OUT/gp_parameters.json
-#   3. the insertion, predictive (lbr_sim + needle_controller) -> OUT/runs/predictive/{sim,controller}
-#   4. the same with the reactive baseline                   -> OUT/runs/reactive/{sim,controller}
-# usage: main_job_vcan.sh BIN_DIR OUT CLOCK   (CLOCK: lockstep | realtime; path in OUT/path.json)
+#   STEP record: the tracker before the intervention (lbr_sim, another session's seed;
+#                needle_controller record, drives braked)         -> OUT/preop/trace.csv
+#   (between the two, outside User-Mode Linux: gp_fit -> OUT/gp_parameters.json)
+#   STEP runs:   the insertion, predictive (lbr_sim + needle_controller) -> OUT/runs/predictive/,
+#                then the reactive baseline                        -> OUT/runs/reactive/
+# usage: main_job_vcan.sh BIN_DIR OUT CLOCK STEP   (CLOCK: lockstep | realtime; path in OUT/path.json)
 set -euo pipefail
-bin=$1 out=$2 clock=$3
+bin=$1 out=$2 clock=$3 step=$4
 here=$(cd "$(dirname "$0")" && pwd)
 lock=(); [[ $clock == lockstep ]] && lock=(--lockstep)
 read -r -a abc <<< "${NEEDLE_TARGET_ABC:-0 8 180}"
 seed=${NEEDLE_SEED:-1}  # the default scenario's own seed is 1
 
-echo "== 1/4 record the tracker (${NEEDLE_RECORD_S:-70} s, drives braked)"
+if [[ $step == record ]]; then
+echo "== record the tracker (${NEEDLE_RECORD_S:-70} s, drives braked)"
 mkdir -p "$out/preop"
 "$bin/sim_host/sim/lbr_sim" --interface vcan0 --clock "$clock" --seed $((seed + 1000)) --idle-exit-s 3 \
   > "$out/preop/lbr_sim.out" 2> "$out/preop/lbr_sim.err" &
@@ -23,13 +24,11 @@ sleep 0.3
 "$bin/hal/app/needle_controller" record --interface vcan0 "${lock[@]}" --duration-s "${NEEDLE_RECORD_S:-70}" \
   --path "$out/path.json" --target-abc-deg "${abc[@]}" --out "$out/preop/trace.csv" --log-dir "$out/preop/controller" --quiet
 wait "$sim_pid"
-
-echo "== 2/4 fit the GP"
-"$bin/codegen/gp/gp_fit" --trace "$out/preop/trace.csv" --out "$out/gp_parameters.json" > "$out/preop/gp_fit.log"
-cat "$out/preop/gp_fit.log"
+exit 0
+fi
 
 for variant in predictive reactive; do
-  echo "== $([[ $variant == predictive ]] && echo 3 || echo 4)/4 insertion, $variant ($clock)"
+  echo "== insertion, $variant ($clock)"
   extra=(); [[ $variant == reactive ]] && extra=(--reactive)
   bash "$here/two_process_run.sh" "$bin" "$out/runs/$variant" "$out/path.json" \
     "$out/gp_parameters.json" "$clock" "${extra[@]}"
