@@ -8,6 +8,16 @@
 #                then the reactive baseline                        -> OUT/runs/reactive/
 # usage: main_job_vcan.sh BIN_DIR OUT CLOCK STEP   (CLOCK: lockstep | realtime; path in OUT/path.json)
 set -euo pipefail
+# lbr_sim prints its banner once its socket is bound and its nodes are powered: the controller's
+# NMT reset must not go out before (on a slow host a fixed sleep was not always enough).
+wait_for_sim() {  # wait_for_sim STDERR_FILE PID
+  for _ in $(seq 1 200); do
+    grep -q "^lbr_sim: .* on " "$1" 2>/dev/null && return 0
+    kill -0 "$2" 2>/dev/null || { echo "lbr_sim ended at start:"; cat "$1"; return 1; }
+    sleep 0.05
+  done
+  echo "lbr_sim did not start within 10 s"; return 1
+}
 bin=$1 out=$2 clock=$3 step=$4
 here=$(cd "$(dirname "$0")" && pwd)
 lock=(); [[ $clock == lockstep ]] && lock=(--lockstep)
@@ -20,7 +30,7 @@ mkdir -p "$out/preop"
 "$bin/sim_host/sim/lbr_sim" --interface vcan0 --clock "$clock" --seed $((seed + 1000)) --idle-exit-s 3 \
   > "$out/preop/lbr_sim.out" 2> "$out/preop/lbr_sim.err" &
 sim_pid=$!
-sleep 0.3
+wait_for_sim "$out/preop/lbr_sim.err" "$sim_pid"
 "$bin/hal/app/needle_controller" record --interface vcan0 "${lock[@]}" --duration-s "${NEEDLE_RECORD_S:-70}" \
   --path "$out/path.json" --target-abc-deg "${abc[@]}" --out "$out/preop/trace.csv" --log-dir "$out/preop/controller" --quiet
 wait "$sim_pid"

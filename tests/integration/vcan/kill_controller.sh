@@ -4,6 +4,16 @@
 # simulator's logs and the controller's summary.
 # usage: kill_controller.sh BIN_DIR OUT_DIR GP_FILE
 set -euo pipefail
+# lbr_sim prints its banner once its socket is bound and its nodes are powered: the controller's
+# NMT reset must not go out before (on a slow host a fixed sleep was not always enough).
+wait_for_sim() {  # wait_for_sim STDERR_FILE PID
+  for _ in $(seq 1 200); do
+    grep -q "^lbr_sim: .* on " "$1" 2>/dev/null && return 0
+    kill -0 "$2" 2>/dev/null || { echo "lbr_sim ended at start:"; cat "$1"; return 1; }
+    sleep 0.05
+  done
+  echo "lbr_sim did not start within 10 s"; return 1
+}
 bin=$1 out=$2 gp=$3
 here=$(cd "$(dirname "$0")" && pwd)
 rm -rf "$out"; mkdir -p "$out/sim" "$out/controller" "$out/restart"
@@ -12,7 +22,7 @@ bash "$here/short_path.sh" "$bin/codegen/path/plan_path" "$out"
   > "$out/sim/lbr_sim.out" 2> "$out/sim/lbr_sim.err" &
 sim_pid=$!
 trap 'kill $sim_pid 2>/dev/null || true' EXIT
-sleep 0.3
+wait_for_sim "$out/sim/lbr_sim.err" "$sim_pid"
 py=/usr/bin/python3; [[ -x $py ]] || py=python3
 # A host too loaded to run the 5 ms loop in real time: skip (77) with the figures, not fail.
 skip_if_overloaded() { if "$py" "$here/rt_overloaded.py" "$out/controller"; then echo "SKIP: $1"; exit 77; fi; }
