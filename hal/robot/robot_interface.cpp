@@ -12,6 +12,11 @@ RobotInterface::RobotInterface(CanPort& port, RobotInterfaceConfig config)
 HardwareReturn RobotInterface::start_up() {
   started_ = false;
   master_.set_drive_target(DriveState::kSwitchOnDisabled);
+  // Reset every node's application first: a drive left in Operation enabled by a controller that
+  // died (and whose heartbeat loss it did not see) refuses its configuration (SDO abort
+  // 0x08000022 on the mode of operation); after the reset it is disabled, braked, at power-on.
+  master_.send_nmt(can::cia301::NmtCommand::kResetNode, 0);
+  master_.pump(kResetNodeSettle_us);
   if (!master_.reset_communication_and_wait_boot(config_.boot_timeout_s)) return HardwareReturn::kError;
   if (!master_.configure_nodes()) return HardwareReturn::kError;
   master_.send_nmt(can::cia301::NmtCommand::kStart, 0);

@@ -1,6 +1,6 @@
 #pragma once
 // The hardware interface the control loop uses, modelled on ros2_control's SystemInterface:
-//   start_up()  ~ on_configure + on_activate of the bus: boot, SDO configuration, NMT start,
+//   start_up()  ~ on_configure + on_activate of the bus: NMT reset node, boot, SDO configuration, NMT start,
 //                 cyclic exchange running (drives still disabled);
 //   read()      sends SYNC k and returns the joint states sampled at it, and tracker samples;
 //   write()     sends the commands answering SYNC k;
@@ -18,6 +18,10 @@
 namespace needle::hal {
 
 enum class HardwareReturn { kOk, kError };
+
+// After NMT "reset node" at start-up, the nodes' boot-ups are drained for this long (wall clock)
+// before "reset communication" and the wait for every boot-up.
+inline constexpr std::int64_t kResetNodeSettle_us = 50000;
 
 struct RobotInterfaceConfig {
   MasterConfig master;
