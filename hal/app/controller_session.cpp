@@ -54,7 +54,7 @@ hal::RobotInterfaceConfig robot_config(const SessionOptions& o) {
   rc.period_s = kTs;
   rc.boot_timeout_s = o.boot_timeout_s;
   // Lockstep: waiting for the simulator is what keeps the lockstep; real time: within the cycle.
-  rc.feedback_timeout_us = o.lockstep ? 500000 : 3000;
+  rc.feedback_timeout_us = o.lockstep ? 500000 : o.feedback_timeout_us;
   return rc;
 }
 

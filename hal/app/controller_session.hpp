@@ -11,6 +11,7 @@
 // frame the controller sent or received; receive-queue overflows counted in the summary),
 // summary.json (health counters, supervisor transitions, exit reason).
 #include <atomic>
+#include <cstdint>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -30,6 +31,10 @@ struct SessionOptions {
   bool acknowledge_faults = false;  // operator's decision: reset drive faults at start-up
   int cpu = -1;                     // pin to this CPU (real time)
   int priority = 80;                // SCHED_FIFO priority (real time)
+  // Real time: how long a cycle waits for the drives' feedback of its SYNC (the commands must
+  // still go out before the next SYNC). A slow bus host (User-Mode Linux: ~2.5 ms median round
+  // trip, p90 ~3.1 ms measured) needs more than the default.
+  std::int64_t feedback_timeout_us = 3000;
   bool progress = true;
 };
 

@@ -38,6 +38,8 @@ void add_bus_options(CLI::App& app, needle::app::SessionOptions& s) {
       ->check(CLI::Range(0.1, 60.0))->capture_default_str();
   app.add_option("--cpu", s.cpu, "pin the control thread to this CPU")->check(CLI::NonNegativeNumber);
   app.add_option("--priority", s.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99))->capture_default_str();
+  app.add_option("--feedback-timeout-us", s.feedback_timeout_us, "real time: wait this long for the drives' feedback of a SYNC")
+      ->check(CLI::Range(500, 4500))->capture_default_str();
   app.add_flag("--quiet", [&s](std::int64_t) { s.progress = false; }, "no progress line");
 }
 

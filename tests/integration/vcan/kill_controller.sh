@@ -27,7 +27,7 @@ py=/usr/bin/python3; [[ -x $py ]] || py=python3
 # A host too loaded to run the 5 ms loop in real time: skip (77) with the figures, not fail.
 skip_if_overloaded() { if "$py" "$here/rt_overloaded.py" "$out/controller"; then echo "SKIP: $1"; exit 77; fi; }
 ctl=("$bin/hal/app/needle_controller" --interface vcan0 --gp-params "$gp" --path "$out/path.json"
-     --target-abc-deg 0 8 180)
+     --target-abc-deg 0 8 180 --feedback-timeout-us 4500)  # UML's bus round trip: p90 ~3.1 ms
 "${ctl[@]}" --duration-s 60 --log-dir "$out/controller" 2> "$out/controller/stderr.log" &
 ctl_pid=$!
 # Mid-insertion: the progress line says "insertion" (every second of cycle time).

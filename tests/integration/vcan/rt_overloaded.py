@@ -9,6 +9,7 @@ a loaded host (or User-Mode Linux sharing a busy CPU) cannot run a 200 Hz loop, 
 nothing about the controller.
 """
 import csv
+import json
 import statistics
 import sys
 
@@ -22,6 +23,13 @@ def main() -> int:
     misses = sum(float(r["deadline_miss"]) != 0 for r in rows)
     median = statistics.median(late)
     overloaded = median > 5000.0 or misses > 0.1 * len(rows)
+    try:  # the nodes' answers too slow for the feedback deadline (a slow bus host, e.g. UML)
+        summary = json.load(open(f"{sys.argv[1]}/summary.json"))
+        missing = summary.get("missing_feedback", 0) / (14.0 * max(1, summary.get("cycles", 1)))
+        print(f"real time: feedback frames missing at their deadline: {100.0 * missing:.1f} %")
+        overloaded = overloaded or missing > 0.05
+    except (OSError, ValueError):
+        pass
     print(f"real time: {len(rows)} cycles, wake-up lateness median {median:.0f} us, max {max(late):.0f} us, "
           f"overruns {misses} ({100.0 * misses / len(rows):.1f} %): {'OVERLOADED' if overloaded else 'kept its period'}")
     return 0 if overloaded else 1

@@ -11,7 +11,8 @@ rm -rf "$out"; mkdir -p "$out"
 bash "$here/short_path.sh" "$bin/codegen/path/plan_path" "$out"
 py=/usr/bin/python3; [[ -x $py ]] || py=python3
 for clock in realtime lockstep; do
-  if ! NEEDLE_DURATION_S=16 bash "$root/sim_host/runner/two_process_run.sh" "$bin" "$out/$clock" "$out/path.json" "$gp" "$clock"; then
+  extra=(); [[ $clock == realtime ]] && extra=(--feedback-timeout-us 4500)  # UML's bus round trip: p90 ~3.1 ms
+  if ! NEEDLE_DURATION_S=16 bash "$root/sim_host/runner/two_process_run.sh" "$bin" "$out/$clock" "$out/path.json" "$gp" "$clock" "${extra[@]}"; then
     # A host too loaded to run the 5 ms loop in real time: skip (77) with the figures, not fail.
     [[ $clock == realtime ]] && "$py" "$here/rt_overloaded.py" "$out/$clock/controller" && { echo "SKIP: real time not achievable on this host now"; exit 77; }
     exit 1
