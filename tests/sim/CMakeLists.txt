@@ -20,3 +20,7 @@ if(NOT CMAKE_CROSSCOMPILING AND TARGET lbr_sim AND TARGET vcan_capture AND NEEDL
   set_tests_properties(test_sim_lbr_sim_vcan PROPERTIES LABELS "vcan;integration" TIMEOUT 300 RESOURCE_LOCK vcan0
     SKIP_RETURN_CODE 77 FIXTURES_REQUIRED vcan0)
 endif()
+
+# Real-time node clock: 10 s of SYNCs cover 10 +- 0.1 s of plant time (wall clock; host only).
+needle_add_gtest(test_sim_node_host_real_time SOURCES test_sim_node_host_real_time.cpp
+  LIBS needle_sim_nodes needle_hal LABELS "unit;host" TIMEOUT 120)

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# kill -9 of needle_controller mid-insertion against lbr_sim in real time on vcan0 (run inside
+# with_vcan0.sh), then a restarted controller, stopped by SIGTERM: check_kill.py reads the
+# simulator's logs and the controller's summary.
+# usage: kill_controller.sh BIN_DIR OUT_DIR GP_FILE
+set -euo pipefail
+# lbr_sim prints its banner once its socket is bound and its nodes are powered: the controller's
+# NMT reset must not go out before (on a slow host a fixed sleep was not always enough).
+wait_for_sim() {  # wait_for_sim STDERR_FILE PID
+  for _ in $(seq 1 200); do
+    grep -q "^lbr_sim: .* on " "$1" 2>/dev/null && return 0
+    kill -0 "$2" 2>/dev/null || { echo "lbr_sim ended at start:"; cat "$1"; return 1; }
+    sleep 0.05
+  done
+  echo "lbr_sim did not start within 10 s"; return 1
+}
+bin=$1 out=$2 gp=$3
+here=$(cd "$(dirname "$0")" && pwd)
+rm -rf "$out"; mkdir -p "$out/sim" "$out/controller" "$out/restart"
+bash "$here/short_path.sh" "$bin/codegen/path/plan_path" "$out"
+"$bin/sim_host/sim/lbr_sim" --interface vcan0 --clock realtime --log-dir "$out/sim" --idle-exit-s 60 \
+  > "$out/sim/lbr_sim.out" 2> "$out/sim/lbr_sim.err" &
+sim_pid=$!
+trap 'kill $sim_pid 2>/dev/null || true' EXIT
+wait_for_sim "$out/sim/lbr_sim.err" "$sim_pid"
+py=/usr/bin/python3; [[ -x $py ]] || py=python3
+# A host too loaded to run the 5 ms loop in real time: skip (77) with the figures, not fail.
+skip_if_overloaded() { if "$py" "$here/rt_overloaded.py" "$out/controller"; then echo "SKIP: $1"; exit 77; fi; }
+ctl=("$bin/hal/app/needle_controller" --interface vcan0 --gp-params "$gp" --path "$out/path.json"
+     --target-abc-deg 0 8 180 --feedback-timeout-us 4500)  # UML's bus round trip: p90 ~3.1 ms
+"${ctl[@]}" --duration-s 60 --log-dir "$out/controller" 2> "$out/controller/stderr.log" &
+ctl_pid=$!
+# Mid-insertion: the progress line says "insertion" (every second of cycle time).
+for _ in $(seq 1 600); do
+  grep -q "insertion" "$out/controller/stderr.log" 2>/dev/null && break
+  if ! kill -0 $ctl_pid 2>/dev/null; then
+    echo "needle_controller ended before the insertion"; cat "$out/controller/stderr.log"
+    skip_if_overloaded "real time not achievable on this host now"; exit 1
+  fi
+  sleep 0.1
+done
+grep -q "insertion" "$out/controller/stderr.log" || { echo "no insertion within 60 s"; exit 1; }
+sleep 0.5
+kill -9 $ctl_pid
+wait $ctl_pid 2>/dev/null || true
+date +%s.%N > "$out/killed_at_wall_s"
+sleep 1.0  # the drives' consumer time is 150 ms
+# Restart: faults acknowledged by the operator; once running, SIGTERM: the controlled stop.
+date +%s.%N > "$out/restart_at_wall_s"
+"${ctl[@]}" --acknowledge-faults --duration-s 60 --quiet --log-dir "$out/restart" 2> "$out/restart/stderr.log" &
+ctl_pid=$!
+sleep 4
+date +%s.%N > "$out/sigterm_at_wall_s"
+kill -TERM $ctl_pid
+set +e
+wait $ctl_pid
+echo "restart exit code $?" >> "$out/restart/stderr.log"
+set -e
+sleep 0.5
+kill -TERM $sim_pid; wait $sim_pid || true
+trap - EXIT
+"$py" "$here/check_kill.py" "$out"
