@@ -48,7 +48,7 @@ if(NOT CMAKE_CROSSCOMPILING)
     RESOURCE_LOCK vcan0 FIXTURES_REQUIRED vcan0)
 
   # The lossless bus capture the vcan tests record with (candump drops frames inside UML).
-  add_executable(vcan_capture vcan/vcan_capture.cpp ${PROJECT_SOURCE_DIR}/sim_host/sim/candump_log.cpp)
+  add_executable(vcan_capture vcan/vcan_capture.cpp)  # candump_log is part of needle_hal
   target_link_libraries(vcan_capture PRIVATE needle_hal needle_warnings)
   needle_add_vcan_test(test_vcan_capture_counts_drops
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/vcan/capture_counts_drops.sh $<TARGET_FILE:vcan_capture>

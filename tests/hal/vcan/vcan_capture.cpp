@@ -27,7 +27,7 @@
 #include <cstring>
 #include <string>
 
-#include "sim_host/sim/candump_log.hpp"
+#include "hal/port/candump_log.hpp"
 
 namespace {
 
@@ -62,7 +62,7 @@ void write_frame(Capture& c, const can_frame& raw, std::int64_t stamp_us) {
   f.id = raw.can_id & CAN_SFF_MASK;
   f.length = raw.len > 8 ? 8 : raw.len;
   std::memcpy(f.data.data(), raw.data, f.length);
-  const std::string line = needle::sim::format_candump_line(stamp_us, c.interface, f);
+  const std::string line = needle::hal::format_candump_line(stamp_us, c.interface, f);
   std::fwrite(line.data(), 1, line.size(), c.out);
   std::fputc('\n', c.out);
 }
