@@ -1,50 +1,20 @@
 #include "firmware/can/codec.hpp"
 
 #include "firmware/can/bus_layout.hpp"
-#include "firmware/can/e2e.hpp"
+#include "firmware/can/signal_codec.hpp"
 
 namespace needle::can {
 namespace {
 
+using signal_codec::check_header;
+
 // ---- byte order: CANopen is little endian ---------------------------------------------------
 void put_u8(CanFrame& f, int at, std::uint32_t v) { f.data[at] = static_cast<std::uint8_t>(v & 0xFF); }
 void put_u16(CanFrame& f, int at, std::uint32_t v) { put_u8(f, at, v); put_u8(f, at + 1, v >> 8); }
-void put_u24(CanFrame& f, int at, std::uint32_t v) { put_u16(f, at, v); put_u8(f, at + 2, v >> 16); }
 void put_u32(CanFrame& f, int at, std::uint32_t v) { put_u16(f, at, v); put_u16(f, at + 2, v >> 16); }
 std::uint32_t get_u8(const CanFrame& f, int at) { return f.data[at]; }
 std::uint32_t get_u16(const CanFrame& f, int at) { return get_u8(f, at) | (get_u8(f, at + 1) << 8); }
-std::uint32_t get_u24(const CanFrame& f, int at) { return get_u16(f, at) | (get_u8(f, at + 2) << 16); }
 std::uint32_t get_u32(const CanFrame& f, int at) { return get_u16(f, at) | (get_u16(f, at + 2) << 16); }
-std::int32_t get_i16(const CanFrame& f, int at) { return static_cast<std::int16_t>(get_u16(f, at)); }
-std::int32_t get_i24(const CanFrame& f, int at) {
-  const std::uint32_t raw = get_u24(f, at);
-  return (raw & 0x800000u) != 0 ? static_cast<std::int32_t>(raw | 0xFF000000u) : static_cast<std::int32_t>(raw);
-}
-std::int32_t get_i32(const CanFrame& f, int at) { return static_cast<std::int32_t>(get_u32(f, at)); }
-
-bool is_finite(double v) { return v == v && v - v == 0.0; }  // false for NaN and +-inf
-double magnitude(double v) { return v < 0.0 ? -v : v; }
-std::int32_t round_to_int(double v) {
-  return v >= 0.0 ? static_cast<std::int32_t>(v + 0.5) : -static_cast<std::int32_t>(-v + 0.5);
-}
-
-// Physical value -> raw integer of `lsb` units, refusing non-finite and out-of-range values.
-CodecStatus to_raw(double value, double lsb, double limit, std::int32_t& raw) {
-  if (!is_finite(value)) return CodecStatus::kNotFinite;
-  if (magnitude(value) > limit) return CodecStatus::kOutOfRange;
-  raw = round_to_int(value / lsb);
-  return CodecStatus::kOk;
-}
-
-// Quaternion component: 2^-15 units, +1 saturates to 32767 (error 3e-5).
-CodecStatus quaternion_to_raw(double value, std::int32_t& raw) {
-  if (!is_finite(value)) return CodecStatus::kNotFinite;
-  if (magnitude(value) > 1.0 + limit::kQuaternionNormTolerance) return CodecStatus::kOutOfRange;
-  raw = round_to_int(value / scale::kQuaternion);
-  if (raw > 32767) raw = 32767;
-  if (raw < -32768) raw = -32768;
-  return CodecStatus::kOk;
-}
 
 CanFrame blank(std::uint32_t id, std::uint8_t length) {
   CanFrame f;
@@ -53,19 +23,6 @@ CanFrame blank(std::uint32_t id, std::uint8_t length) {
   return f;
 }
 
-CodecStatus check_header(const CanFrame& frame, MessageKind kind, std::uint8_t length, FrameAddress& address) {
-  address = classify(frame.id);
-  if (address.kind == MessageKind::kUnknown) return CodecStatus::kUnknownId;
-  if (address.kind != kind) return CodecStatus::kWrongKind;
-  if (frame.length != length) return CodecStatus::kWrongLength;
-  return CodecStatus::kOk;
-}
-
-CodecStatus check_protected(const CanFrame& frame, MessageKind kind, std::uint8_t length, FrameAddress& address) {
-  const CodecStatus status = check_header(frame, kind, length, address);
-  if (status != CodecStatus::kOk) return status;
-  return e2e::check(frame) ? CodecStatus::kOk : CodecStatus::kBadCrc;
-}
 
 bool is_sync_counter(std::uint32_t c) { return c >= 1 && c <= cia301::kSyncCounterOverflow; }
 
@@ -352,250 +309,98 @@ CodecStatus decode(const CanFrame& frame, SdoResponse& m) {
   return CodecStatus::kOk;
 }
 
-// ---- drive process data -----------------------------------------------------------------------
+// ---- process data: the generated layouts (codegen/can/frame_table.json) -----------------------
+
+namespace sc = signal_codec;
+using Values4 = std::array<double, 4>;
+using Values5 = std::array<double, 5>;
+template <typename T> std::uint16_t u16(T v) { return static_cast<std::uint16_t>(v); }
+template <typename T> std::uint8_t u8(T v) { return static_cast<std::uint8_t>(v); }
 
 CodecStatus encode(const DriveTorqueCommand& m, CanFrame& frame) {
-  if (!is_drive_node(m.node)) return CodecStatus::kUnknownId;
-  if (!is_sync_counter(m.sync_counter)) return CodecStatus::kOutOfRange;
-  std::int32_t torque = 0;
-  const CodecStatus s = to_raw(m.target_torque_Nm, scale::kTargetTorque_Nm, limit::kTorque_Nm, torque);
-  if (s != CodecStatus::kOk) return s;
-  CanFrame f = blank(drive_torque_command_id(m.node), kDriveTorqueCommandLength);
-  put_u16(f, 0, m.controlword);
-  put_u24(f, 2, static_cast<std::uint32_t>(torque));
-  put_u8(f, 5, m.sync_counter);
-  e2e::protect(f);
-  frame = f;
-  return CodecStatus::kOk;
+  const Values4 v{double(m.controlword), m.target_torque_Nm, double(m.sync_counter), 0.0};
+  return sc::pack(layout::kDriveTorqueCommand, m.node, v, frame);
 }
 
 CodecStatus decode(const CanFrame& frame, DriveTorqueCommand& m) {
-  FrameAddress a;
-  CodecStatus s = check_protected(frame, MessageKind::kDriveTorqueCommand, kDriveTorqueCommandLength, a);
-  if (s != CodecStatus::kOk) return s;
-  const double torque = get_i24(frame, 2) * scale::kTargetTorque_Nm;
-  if (magnitude(torque) > limit::kTorque_Nm) return CodecStatus::kOutOfRange;
-  if (!is_sync_counter(get_u8(frame, 5))) return CodecStatus::kOutOfRange;
-  m.node = a.node;
-  m.controlword = static_cast<std::uint16_t>(get_u16(frame, 0));
-  m.target_torque_Nm = torque;
-  m.sync_counter = static_cast<std::uint8_t>(get_u8(frame, 5));
-  return CodecStatus::kOk;
+  return sc::unpack(layout::kDriveTorqueCommand, MessageKind::kDriveTorqueCommand, frame,
+                    [&m](std::uint8_t node, const Values4& v) { m = {node, u16(v[0]), v[1], u8(v[2])}; });
 }
 
 CodecStatus encode(const DrivePositionCommand& m, CanFrame& frame) {
-  if (!is_drive_node(m.node)) return CodecStatus::kUnknownId;
-  if (!is_sync_counter(m.sync_counter)) return CodecStatus::kOutOfRange;
-  std::int32_t position = 0;
-  const CodecStatus s = to_raw(m.target_position_rad, scale::kPosition_rad, limit::kPosition_rad, position);
-  if (s != CodecStatus::kOk) return s;
-  CanFrame f = blank(drive_position_command_id(m.node), kDrivePositionCommandLength);
-  put_u16(f, 0, m.controlword);
-  put_u32(f, 2, static_cast<std::uint32_t>(position));
-  put_u8(f, 6, m.sync_counter);
-  e2e::protect(f);
-  frame = f;
-  return CodecStatus::kOk;
+  const Values4 v{double(m.controlword), m.target_position_rad, double(m.sync_counter), 0.0};
+  return sc::pack(layout::kDrivePositionCommand, m.node, v, frame);
 }
 
 CodecStatus decode(const CanFrame& frame, DrivePositionCommand& m) {
-  FrameAddress a;
-  CodecStatus s = check_protected(frame, MessageKind::kDrivePositionCommand, kDrivePositionCommandLength, a);
-  if (s != CodecStatus::kOk) return s;
-  const double position = get_i32(frame, 2) * scale::kPosition_rad;
-  if (magnitude(position) > limit::kPosition_rad) return CodecStatus::kOutOfRange;
-  if (!is_sync_counter(get_u8(frame, 6))) return CodecStatus::kOutOfRange;
-  m.node = a.node;
-  m.controlword = static_cast<std::uint16_t>(get_u16(frame, 0));
-  m.target_position_rad = position;
-  m.sync_counter = static_cast<std::uint8_t>(get_u8(frame, 6));
-  return CodecStatus::kOk;
+  return sc::unpack(layout::kDrivePositionCommand, MessageKind::kDrivePositionCommand, frame,
+                    [&m](std::uint8_t node, const Values4& v) { m = {node, u16(v[0]), v[1], u8(v[2])}; });
 }
 
 CodecStatus encode(const DriveMotionFeedback& m, CanFrame& frame) {
-  if (!is_drive_node(m.node)) return CodecStatus::kUnknownId;
-  if (!is_sync_counter(m.sync_counter)) return CodecStatus::kOutOfRange;
-  std::int32_t position = 0, velocity = 0;
-  CodecStatus s = to_raw(m.position_rad, scale::kPosition_rad, limit::kPosition_rad, position);
-  if (s != CodecStatus::kOk) return s;
-  s = to_raw(m.velocity_rad_s, scale::kVelocity_rad_s, limit::kVelocity_rad_s, velocity);
-  if (s != CodecStatus::kOk) return s;
-  CanFrame f = blank(drive_motion_feedback_id(m.node), kDriveMotionFeedbackLength);
-  put_u32(f, 0, static_cast<std::uint32_t>(position));
-  put_u16(f, 4, static_cast<std::uint32_t>(velocity));
-  put_u8(f, 6, m.sync_counter);
-  e2e::protect(f);
-  frame = f;
-  return CodecStatus::kOk;
+  const Values4 v{m.position_rad, m.velocity_rad_s, double(m.sync_counter), 0.0};
+  return sc::pack(layout::kDriveMotionFeedback, m.node, v, frame);
 }
 
 CodecStatus decode(const CanFrame& frame, DriveMotionFeedback& m) {
-  FrameAddress a;
-  CodecStatus s = check_protected(frame, MessageKind::kDriveMotionFeedback, kDriveMotionFeedbackLength, a);
-  if (s != CodecStatus::kOk) return s;
-  const double position = get_i32(frame, 0) * scale::kPosition_rad;
-  const double velocity = get_i16(frame, 4) * scale::kVelocity_rad_s;
-  if (magnitude(position) > limit::kPosition_rad || magnitude(velocity) > limit::kVelocity_rad_s) {
-    return CodecStatus::kOutOfRange;
-  }
-  if (!is_sync_counter(get_u8(frame, 6))) return CodecStatus::kOutOfRange;
-  m.node = a.node;
-  m.position_rad = position;
-  m.velocity_rad_s = velocity;
-  m.sync_counter = static_cast<std::uint8_t>(get_u8(frame, 6));
-  return CodecStatus::kOk;
+  return sc::unpack(layout::kDriveMotionFeedback, MessageKind::kDriveMotionFeedback, frame,
+                    [&m](std::uint8_t node, const Values4& v) { m = {node, v[0], v[1], u8(v[2])}; });
 }
 
 CodecStatus encode(const DriveStatusFeedback& m, CanFrame& frame) {
-  if (!is_drive_node(m.node)) return CodecStatus::kUnknownId;
-  if (!is_sync_counter(m.sync_counter)) return CodecStatus::kOutOfRange;
-  std::int32_t torque = 0;
-  const CodecStatus s = to_raw(m.torque_Nm, scale::kTorque_Nm, limit::kTorque_Nm, torque);
-  if (s != CodecStatus::kOk) return s;
-  CanFrame f = blank(drive_status_feedback_id(m.node), kDriveStatusFeedbackLength);
-  put_u16(f, 0, m.statusword);
-  put_u16(f, 2, static_cast<std::uint32_t>(torque));
-  put_u8(f, 4, static_cast<std::uint8_t>(m.mode_display));
-  put_u8(f, 5, m.error_register);
-  put_u8(f, 6, m.sync_counter);
-  e2e::protect(f);
-  frame = f;
-  return CodecStatus::kOk;
+  const std::array<double, 6> v{double(m.statusword), m.torque_Nm,        double(m.mode_display),
+                                double(m.error_register), double(m.sync_counter), 0.0};
+  return sc::pack(layout::kDriveStatusFeedback, m.node, v, frame);
 }
 
 CodecStatus decode(const CanFrame& frame, DriveStatusFeedback& m) {
-  FrameAddress a;
-  CodecStatus s = check_protected(frame, MessageKind::kDriveStatusFeedback, kDriveStatusFeedbackLength, a);
-  if (s != CodecStatus::kOk) return s;
-  const double torque = get_i16(frame, 2) * scale::kTorque_Nm;
-  if (magnitude(torque) > limit::kTorque_Nm) return CodecStatus::kOutOfRange;
-  if (!is_sync_counter(get_u8(frame, 6))) return CodecStatus::kOutOfRange;
-  m.node = a.node;
-  m.statusword = static_cast<std::uint16_t>(get_u16(frame, 0));
-  m.torque_Nm = torque;
-  m.mode_display = static_cast<std::int8_t>(get_u8(frame, 4));
-  m.error_register = static_cast<std::uint8_t>(get_u8(frame, 5));
-  m.sync_counter = static_cast<std::uint8_t>(get_u8(frame, 6));
-  return CodecStatus::kOk;
+  return sc::unpack(layout::kDriveStatusFeedback, MessageKind::kDriveStatusFeedback, frame,
+                    [&m](std::uint8_t node, const std::array<double, 6>& v) {
+                      m = {node, u16(v[0]), v[1], static_cast<std::int8_t>(v[2]), u8(v[3]), u8(v[4])};
+                    });
 }
 
-// ---- tracker pose sample (four frames sharing one sequence number) -------------------------------
-
+// Tracker pose sample: four frames sharing one sequence number, all sent by the tracker node.
 CodecStatus encode(const TrackerHeader& m, CanFrame& frame) {
-  if ((m.flags & ~tracker_flags::kDefined) != 0) return CodecStatus::kReservedBitsSet;
-  std::int32_t rms = 0;
-  if (!is_finite(m.fit_rms_m)) return CodecStatus::kNotFinite;
-  if (m.fit_rms_m < 0.0 || m.fit_rms_m > limit::kTrackerFitRms_m + 0.5 * scale::kTrackerFitRms_m) {
-    return CodecStatus::kOutOfRange;
-  }
-  rms = round_to_int(m.fit_rms_m / scale::kTrackerFitRms_m);
-  CanFrame f = blank(kTrackerHeaderId, kTrackerFrameLength);
-  put_u32(f, 0, m.timestamp_us);
-  put_u8(f, 4, m.flags);
-  put_u8(f, 5, static_cast<std::uint32_t>(rms));
-  put_u8(f, 6, m.sequence);
-  e2e::protect(f);
-  frame = f;
-  return CodecStatus::kOk;
+  const std::array<double, 7> v{double(m.timestamp_us), double(m.flags & 1u),        double((m.flags >> 1) & 1u),
+                                double(m.flags >> 2),   m.fit_rms_m, double(m.sequence), 0.0};
+  return sc::pack(layout::kTrackerHeader, kTrackerNode, v, frame);
 }
 
 CodecStatus decode(const CanFrame& frame, TrackerHeader& m) {
-  FrameAddress a;
-  CodecStatus s = check_protected(frame, MessageKind::kTrackerHeader, kTrackerFrameLength, a);
-  if (s != CodecStatus::kOk) return s;
-  if ((get_u8(frame, 4) & ~static_cast<std::uint32_t>(tracker_flags::kDefined)) != 0) {
-    return CodecStatus::kReservedBitsSet;
-  }
-  m.timestamp_us = get_u32(frame, 0);
-  m.flags = static_cast<std::uint8_t>(get_u8(frame, 4));
-  m.fit_rms_m = get_u8(frame, 5) * scale::kTrackerFitRms_m;
-  m.sequence = static_cast<std::uint8_t>(get_u8(frame, 6));
-  return CodecStatus::kOk;
+  return sc::unpack(layout::kTrackerHeader, MessageKind::kTrackerHeader, frame,
+                    [&m](std::uint8_t, const std::array<double, 7>& v) {
+                      m = {static_cast<std::uint32_t>(v[0]), u8(u8(v[1]) | (u8(v[2]) << 1)), v[4], u8(v[5])};
+                    });
 }
 
 CodecStatus encode(const TrackerPositionXy& m, CanFrame& frame) {
-  std::int32_t x = 0, y = 0;
-  CodecStatus s = to_raw(m.x_m, scale::kTrackerPosition_m, limit::kTrackerPosition_m, x);
-  if (s != CodecStatus::kOk) return s;
-  s = to_raw(m.y_m, scale::kTrackerPosition_m, limit::kTrackerPosition_m, y);
-  if (s != CodecStatus::kOk) return s;
-  CanFrame f = blank(kTrackerPositionXyId, kTrackerFrameLength);
-  put_u24(f, 0, static_cast<std::uint32_t>(x));
-  put_u24(f, 3, static_cast<std::uint32_t>(y));
-  put_u8(f, 6, m.sequence);
-  e2e::protect(f);
-  frame = f;
-  return CodecStatus::kOk;
+  return sc::pack(layout::kTrackerPositionXy, kTrackerNode, Values4{m.x_m, m.y_m, double(m.sequence), 0.0}, frame);
 }
 
 CodecStatus decode(const CanFrame& frame, TrackerPositionXy& m) {
-  FrameAddress a;
-  CodecStatus s = check_protected(frame, MessageKind::kTrackerPositionXy, kTrackerFrameLength, a);
-  if (s != CodecStatus::kOk) return s;
-  const double x = get_i24(frame, 0) * scale::kTrackerPosition_m;
-  const double y = get_i24(frame, 3) * scale::kTrackerPosition_m;
-  if (magnitude(x) > limit::kTrackerPosition_m || magnitude(y) > limit::kTrackerPosition_m) {
-    return CodecStatus::kOutOfRange;
-  }
-  m.x_m = x;
-  m.y_m = y;
-  m.sequence = static_cast<std::uint8_t>(get_u8(frame, 6));
-  return CodecStatus::kOk;
+  return sc::unpack(layout::kTrackerPositionXy, MessageKind::kTrackerPositionXy, frame,
+                    [&m](std::uint8_t, const Values4& v) { m = {v[0], v[1], u8(v[2])}; });
 }
 
 CodecStatus encode(const TrackerPositionZQw& m, CanFrame& frame) {
-  std::int32_t z = 0, qw = 0;
-  CodecStatus s = to_raw(m.z_m, scale::kTrackerPosition_m, limit::kTrackerPosition_m, z);
-  if (s != CodecStatus::kOk) return s;
-  s = quaternion_to_raw(m.qw, qw);
-  if (s != CodecStatus::kOk) return s;
-  CanFrame f = blank(kTrackerPositionZQwId, kTrackerFrameLength);
-  put_u24(f, 0, static_cast<std::uint32_t>(z));
-  put_u16(f, 3, static_cast<std::uint32_t>(qw));
-  put_u8(f, 5, 0);  // reserved
-  put_u8(f, 6, m.sequence);
-  e2e::protect(f);
-  frame = f;
-  return CodecStatus::kOk;
+  const Values5 v{m.z_m, m.qw, 0.0, double(m.sequence), 0.0};  // byte 5 reserved
+  return sc::pack(layout::kTrackerPositionZQw, kTrackerNode, v, frame);
 }
 
 CodecStatus decode(const CanFrame& frame, TrackerPositionZQw& m) {
-  FrameAddress a;
-  CodecStatus s = check_protected(frame, MessageKind::kTrackerPositionZQw, kTrackerFrameLength, a);
-  if (s != CodecStatus::kOk) return s;
-  if (get_u8(frame, 5) != 0) return CodecStatus::kReservedBitsSet;
-  const double z = get_i24(frame, 0) * scale::kTrackerPosition_m;
-  if (magnitude(z) > limit::kTrackerPosition_m) return CodecStatus::kOutOfRange;
-  m.z_m = z;
-  m.qw = get_i16(frame, 3) * scale::kQuaternion;
-  m.sequence = static_cast<std::uint8_t>(get_u8(frame, 6));
-  return CodecStatus::kOk;
+  return sc::unpack(layout::kTrackerPositionZQw, MessageKind::kTrackerPositionZQw, frame,
+                    [&m](std::uint8_t, const Values5& v) { m = {v[0], v[1], u8(v[3])}; });
 }
 
 CodecStatus encode(const TrackerQuaternionXyz& m, CanFrame& frame) {
-  std::int32_t q[3] = {0, 0, 0};
-  const double v[3] = {m.qx, m.qy, m.qz};
-  for (int i = 0; i < 3; ++i) {
-    const CodecStatus s = quaternion_to_raw(v[i], q[i]);
-    if (s != CodecStatus::kOk) return s;
-  }
-  CanFrame f = blank(kTrackerQuaternionXyzId, kTrackerFrameLength);
-  for (int i = 0; i < 3; ++i) put_u16(f, 2 * i, static_cast<std::uint32_t>(q[i]));
-  put_u8(f, 6, m.sequence);
-  e2e::protect(f);
-  frame = f;
-  return CodecStatus::kOk;
+  const Values5 v{m.qx, m.qy, m.qz, double(m.sequence), 0.0};
+  return sc::pack(layout::kTrackerQuaternionXyz, kTrackerNode, v, frame);
 }
 
 CodecStatus decode(const CanFrame& frame, TrackerQuaternionXyz& m) {
-  FrameAddress a;
-  CodecStatus s = check_protected(frame, MessageKind::kTrackerQuaternionXyz, kTrackerFrameLength, a);
-  if (s != CodecStatus::kOk) return s;
-  m.qx = get_i16(frame, 0) * scale::kQuaternion;
-  m.qy = get_i16(frame, 2) * scale::kQuaternion;
-  m.qz = get_i16(frame, 4) * scale::kQuaternion;
-  m.sequence = static_cast<std::uint8_t>(get_u8(frame, 6));
-  return CodecStatus::kOk;
+  return sc::unpack(layout::kTrackerQuaternionXyz, MessageKind::kTrackerQuaternionXyz, frame,
+                    [&m](std::uint8_t, const Values5& v) { m = {v[0], v[1], v[2], u8(v[3])}; });
 }
 
 }  // namespace needle::can

@@ -1,0 +1,117 @@
+#include "firmware/can/signal_codec.hpp"
+
+#include "firmware/can/e2e.hpp"
+
+namespace needle::can::signal_codec {
+namespace {
+
+bool is_finite(double v) { return v == v && v - v == 0.0; }  // false for NaN and +-inf
+
+std::int64_t round_to_int(double v) {
+  return v >= 0.0 ? static_cast<std::int64_t>(v + 0.5) : -static_cast<std::int64_t>(-v + 0.5);
+}
+
+std::uint64_t mask_of(const SignalLayout& s) { return (std::uint64_t{1} << s.length) - 1u; }
+
+// Physical value -> raw integer, clamped to the raw range when the signal saturates.
+std::int64_t to_raw(const SignalLayout& s, double value) {
+  std::int64_t raw = round_to_int(value / s.factor);
+  if (s.saturate) {
+    const std::int64_t top = static_cast<std::int64_t>(mask_of(s) >> (s.is_signed ? 1 : 0));
+    const std::int64_t bottom = s.is_signed ? -top - 1 : 0;
+    raw = raw > top ? top : (raw < bottom ? bottom : raw);
+  }
+  return raw;
+}
+
+std::int64_t extract(const SignalLayout& s, std::uint64_t payload) {
+  const std::uint64_t raw = (payload >> s.start_bit) & mask_of(s);
+  const std::uint64_t sign = std::uint64_t{1} << (s.length - 1);
+  if (s.is_signed && (raw & sign) != 0) return static_cast<std::int64_t>(raw) - static_cast<std::int64_t>(sign << 1);
+  return static_cast<std::int64_t>(raw);
+}
+
+bool in_range(const SignalLayout& s, double value) { return value >= s.accept_min && value <= s.accept_max; }
+
+// Status of one value for encoding, given the checks of `role` only (others pass).
+CodecStatus check_encode(const SignalLayout& s, SignalRole role, double value) {
+  if (s.role != role) return CodecStatus::kOk;
+  if (role == SignalRole::kReserved) return value != 0.0 ? CodecStatus::kReservedBitsSet : CodecStatus::kOk;
+  if (!is_finite(value)) return CodecStatus::kNotFinite;
+  return in_range(s, value) ? CodecStatus::kOk : CodecStatus::kOutOfRange;
+}
+
+CodecStatus check_decode(const SignalLayout& s, SignalRole role, std::int64_t raw, double value) {
+  if (s.role != role) return CodecStatus::kOk;
+  if (role == SignalRole::kReserved) return raw != 0 ? CodecStatus::kReservedBitsSet : CodecStatus::kOk;
+  return in_range(s, value) ? CodecStatus::kOk : CodecStatus::kOutOfRange;
+}
+
+constexpr SignalRole kEncodeOrder[] = {SignalRole::kReserved, SignalRole::kCounter, SignalRole::kValue};
+constexpr SignalRole kDecodeOrder[] = {SignalRole::kReserved, SignalRole::kValue, SignalRole::kCounter};
+
+bool has_crc(const SignalLayout* signals, std::size_t count) {
+  for (std::size_t i = 0; i < count; ++i) {
+    if (signals[i].role == SignalRole::kCrc) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+CodecStatus check_header(const CanFrame& frame, MessageKind kind, std::uint8_t length, FrameAddress& address) {
+  address = classify(frame.id);
+  if (address.kind == MessageKind::kUnknown) return CodecStatus::kUnknownId;
+  if (address.kind != kind) return CodecStatus::kWrongKind;
+  if (frame.length != length) return CodecStatus::kWrongLength;
+  return CodecStatus::kOk;
+}
+
+CodecStatus check_protected(const CanFrame& frame, MessageKind kind, std::uint8_t length, FrameAddress& address) {
+  const CodecStatus status = check_header(frame, kind, length, address);
+  if (status != CodecStatus::kOk) return status;
+  return e2e::check(frame) ? CodecStatus::kOk : CodecStatus::kBadCrc;
+}
+
+CodecStatus pack(const SignalLayout* signals, std::size_t count, std::uint32_t id, std::uint8_t length,
+                 const double* values, CanFrame& frame) {
+  for (const SignalRole role : kEncodeOrder) {
+    for (std::size_t i = 0; i < count; ++i) {
+      const CodecStatus status = check_encode(signals[i], role, values[i]);
+      if (status != CodecStatus::kOk) return status;
+    }
+  }
+  std::uint64_t payload = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    if (signals[i].role == SignalRole::kCrc) continue;
+    const std::uint64_t raw = static_cast<std::uint64_t>(to_raw(signals[i], values[i]));
+    payload |= (raw & mask_of(signals[i])) << signals[i].start_bit;
+  }
+  CanFrame f;
+  f.id = id;
+  f.length = length;
+  for (std::uint8_t b = 0; b < length; ++b) f.data[b] = static_cast<std::uint8_t>(payload >> (8u * b));
+  if (has_crc(signals, count)) e2e::protect(f);
+  frame = f;
+  return CodecStatus::kOk;
+}
+
+CodecStatus unpack(const SignalLayout* signals, std::size_t count, const CanFrame& frame, double* values) {
+  std::uint64_t payload = 0;
+  for (std::uint8_t b = 0; b < frame.length && b < kMaxDataLength; ++b) {
+    payload |= static_cast<std::uint64_t>(frame.data[b]) << (8u * b);
+  }
+  for (const SignalRole role : kDecodeOrder) {
+    for (std::size_t i = 0; i < count; ++i) {
+      const std::int64_t raw = extract(signals[i], payload);
+      const CodecStatus status = check_decode(signals[i], role, raw, static_cast<double>(raw) * signals[i].factor);
+      if (status != CodecStatus::kOk) return status;
+    }
+  }
+  for (std::size_t i = 0; i < count; ++i) {
+    values[i] = static_cast<double>(extract(signals[i], payload)) * signals[i].factor;
+  }
+  return CodecStatus::kOk;
+}
+
+}  // namespace needle::can::signal_codec

@@ -1,0 +1,45 @@
+#pragma once
+// One generic, allocation-free pack/unpack over a generated frame layout
+// (firmware/can/signal_layout.hpp): bit-field insert/extract with scaling, range check,
+// saturation and E2E CRC. The codec's per-message functions only name the values.
+#include <cstddef>
+#include <cstdint>
+
+#include "firmware/can/can_frame.hpp"
+#include "firmware/can/codec.hpp"
+#include "firmware/can/signal_layout.hpp"
+
+namespace needle::can::signal_codec {
+
+// Checks values[i] against signals[i] (reserved, then counter, then values) and on success
+// writes the whole frame, CRC included. On error `frame` is untouched.
+CodecStatus pack(const SignalLayout* signals, std::size_t count, std::uint32_t id, std::uint8_t length,
+                 const double* values, CanFrame& frame);
+
+// Extracts every signal of an already identified frame into values[i] (the CRC slot gets the raw
+// CRC); checks reserved bits, then value ranges, then the counter. values are written only on kOk.
+CodecStatus unpack(const SignalLayout* signals, std::size_t count, const CanFrame& frame, double* values);
+
+// Identifier, kind and length of a received frame; check_protected adds the E2E CRC.
+CodecStatus check_header(const CanFrame& frame, MessageKind kind, std::uint8_t length, FrameAddress& address);
+CodecStatus check_protected(const CanFrame& frame, MessageKind kind, std::uint8_t length, FrameAddress& address);
+
+template <std::size_t N>
+CodecStatus pack(const FrameLayout<N>& layout, std::uint8_t node, const std::array<double, N>& values,
+                 CanFrame& frame) {
+  if (node < layout.first_node || node > layout.last_node) return CodecStatus::kUnknownId;
+  return pack(layout.signals.data(), N, layout.function_code + node, layout.length, values.data(), frame);
+}
+
+// Decodes a frame of `kind`; on kOk calls assign(node, values) so the message is written only then.
+template <std::size_t N, typename Assign>
+CodecStatus unpack(const FrameLayout<N>& layout, MessageKind kind, const CanFrame& frame, Assign assign) {
+  FrameAddress address;
+  std::array<double, N> values{};
+  CodecStatus status = check_protected(frame, kind, layout.length, address);
+  if (status == CodecStatus::kOk) status = unpack(layout.signals.data(), N, frame, values.data());
+  if (status == CodecStatus::kOk) assign(address.node, values);
+  return status;
+}
+
+}  // namespace needle::can::signal_codec
