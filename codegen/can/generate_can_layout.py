@@ -179,7 +179,7 @@ def render_header(table, digest):
     out += ["namespace layout {"]
     drives = (n["first_drive"], n["first_drive"] + n["drive_count"] - 1)
     for f in (f for f in table["frames"] if f.get("codec")):
-        lo, hi = drives if f["per"] == "drive" else (n["tracker"], n["tracker"])
+        lo, hi = {"none": (0, 0), "drive": drives, "tracker": (n["tracker"], n["tracker"]), "node": (0, 127)}[f["per"]]
         out.append(f'inline constexpr FrameLayout<{len(f["signals"])}> k{f["name"]} = {{'
                    f'0x{f["cob_id"]:03X}, {f["length"]}, {lo}, {hi}, {{{{')
         out += [cpp_signal(s) for s in f["signals"]] + ["}}};"]

@@ -8,23 +8,10 @@ namespace {
 
 using signal_codec::check_header;
 
-// ---- byte order: CANopen is little endian ---------------------------------------------------
-void put_u8(CanFrame& f, int at, std::uint32_t v) { f.data[at] = static_cast<std::uint8_t>(v & 0xFF); }
-void put_u16(CanFrame& f, int at, std::uint32_t v) { put_u8(f, at, v); put_u8(f, at + 1, v >> 8); }
-void put_u32(CanFrame& f, int at, std::uint32_t v) { put_u16(f, at, v); put_u16(f, at + 2, v >> 16); }
-std::uint32_t get_u8(const CanFrame& f, int at) { return f.data[at]; }
-std::uint32_t get_u16(const CanFrame& f, int at) { return get_u8(f, at) | (get_u8(f, at + 1) << 8); }
-std::uint32_t get_u32(const CanFrame& f, int at) { return get_u16(f, at) | (get_u16(f, at + 2) << 16); }
-
-CanFrame blank(std::uint32_t id, std::uint8_t length) {
-  CanFrame f;
-  f.id = id;
-  f.length = length;
-  return f;
-}
-
-
-bool is_sync_counter(std::uint32_t c) { return c >= 1 && c <= cia301::kSyncCounterOverflow; }
+// The table's counter ranges are CiA 301's.
+static_assert(layout::kSync.signals[0].accept_max == cia301::kSyncCounterOverflow);
+static_assert(layout::kDriveTorqueCommand.signals[2].accept_max == cia301::kSyncCounterOverflow);
+static_assert(layout::kNmt.signals[1].accept_max >= cia301::kMaxNodeId);
 
 bool is_nmt_state(std::uint32_t s) {
   using cia301::NmtState;
@@ -49,42 +36,46 @@ std::uint32_t size_mask(std::uint8_t size) {
 
 }  // namespace
 
+// Names in enumerator order (codec.hpp).
+constexpr const char* kStatusNames[] = {"ok", "unknown identifier", "identifier of another message", "wrong length",
+                                        "bad E2E CRC", "value out of range", "value not finite", "reserved bits set",
+                                        "unknown command or state"};
+static_assert(sizeof kStatusNames / sizeof kStatusNames[0] == static_cast<std::size_t>(CodecStatus::kCount));
+constexpr const char* kKindNames[] = {
+    "NMT", "SYNC", "EMCY", "SDO request", "SDO response", "heartbeat", "drive torque command",
+    "drive position command", "drive motion feedback", "drive status feedback", "tracker header",
+    "tracker position xy", "tracker position z, qw", "tracker quaternion xyz"};
+static_assert(sizeof kKindNames / sizeof kKindNames[0] == static_cast<std::size_t>(MessageKind::kUnknown));
+
 const char* to_string(CodecStatus status) {
-  switch (status) {
-    case CodecStatus::kOk: return "ok";
-    case CodecStatus::kUnknownId: return "unknown identifier";
-    case CodecStatus::kWrongKind: return "identifier of another message";
-    case CodecStatus::kWrongLength: return "wrong length";
-    case CodecStatus::kBadCrc: return "bad E2E CRC";
-    case CodecStatus::kOutOfRange: return "value out of range";
-    case CodecStatus::kNotFinite: return "value not finite";
-    case CodecStatus::kReservedBitsSet: return "reserved bits set";
-    case CodecStatus::kUnknownCommand: return "unknown command or state";
-    case CodecStatus::kCount: break;
-  }
-  return "?";
+  return status < CodecStatus::kCount ? kStatusNames[static_cast<std::size_t>(status)] : "?";
 }
 
 const char* to_string(MessageKind kind) {
-  switch (kind) {
-    case MessageKind::kNmt: return "NMT";
-    case MessageKind::kSync: return "SYNC";
-    case MessageKind::kEmergency: return "EMCY";
-    case MessageKind::kSdoRequest: return "SDO request";
-    case MessageKind::kSdoResponse: return "SDO response";
-    case MessageKind::kHeartbeat: return "heartbeat";
-    case MessageKind::kDriveTorqueCommand: return "drive torque command";
-    case MessageKind::kDrivePositionCommand: return "drive position command";
-    case MessageKind::kDriveMotionFeedback: return "drive motion feedback";
-    case MessageKind::kDriveStatusFeedback: return "drive status feedback";
-    case MessageKind::kTrackerHeader: return "tracker header";
-    case MessageKind::kTrackerPositionXy: return "tracker position xy";
-    case MessageKind::kTrackerPositionZQw: return "tracker position z, qw";
-    case MessageKind::kTrackerQuaternionXyz: return "tracker quaternion xyz";
-    case MessageKind::kUnknown: break;
-  }
-  return "unknown";
+  return kind < MessageKind::kUnknown ? kKindNames[static_cast<std::size_t>(kind)] : "unknown";
 }
+
+// Which message each function code carries, and for which nodes (CiA 301 predefined set).
+constexpr unsigned kDrives = 1u << 0, kTracker = 1u << 1, kMaster = 1u << 2;  // node sets
+struct Route {
+  std::uint32_t function;
+  MessageKind kind;
+  unsigned nodes;  // node set bits
+};
+constexpr Route kRoutes[] = {
+    {cia301::kEmcyBase, MessageKind::kEmergency, kDrives | kTracker},
+    {cia301::kTpdo1Base, MessageKind::kDriveMotionFeedback, kDrives},
+    {cia301::kTpdo1Base, MessageKind::kTrackerHeader, kTracker},
+    {cia301::kTpdo2Base, MessageKind::kDriveStatusFeedback, kDrives},
+    {cia301::kTpdo2Base, MessageKind::kTrackerPositionXy, kTracker},
+    {cia301::kTpdo3Base, MessageKind::kTrackerPositionZQw, kTracker},
+    {cia301::kTpdo4Base, MessageKind::kTrackerQuaternionXyz, kTracker},
+    {cia301::kRpdo1Base, MessageKind::kDriveTorqueCommand, kDrives},
+    {cia301::kRpdo2Base, MessageKind::kDrivePositionCommand, kDrives},
+    {cia301::kSdoTxBase, MessageKind::kSdoResponse, kDrives | kTracker},
+    {cia301::kSdoRxBase, MessageKind::kSdoRequest, kDrives | kTracker},
+    {cia301::kHeartbeatBase, MessageKind::kHeartbeat, kDrives | kTracker | kMaster},
+};
 
 FrameAddress classify(std::uint32_t id) {
   if (id > kMaxStandardId) return {};
@@ -92,105 +83,64 @@ FrameAddress classify(std::uint32_t id) {
   if (id == cia301::kSyncCobId) return {MessageKind::kSync, 0};
   const std::uint32_t function = id & 0x780u;
   const std::uint8_t node = static_cast<std::uint8_t>(id & 0x7Fu);
-  const bool drive = is_drive_node(node);
-  const bool tracker = node == kTrackerNode;
-  switch (function) {
-    case cia301::kEmcyBase:
-      if (drive || tracker) return {MessageKind::kEmergency, node};
-      break;
-    case cia301::kTpdo1Base:
-      if (drive) return {MessageKind::kDriveMotionFeedback, node};
-      if (tracker) return {MessageKind::kTrackerHeader, node};
-      break;
-    case cia301::kTpdo2Base:
-      if (drive) return {MessageKind::kDriveStatusFeedback, node};
-      if (tracker) return {MessageKind::kTrackerPositionXy, node};
-      break;
-    case cia301::kTpdo3Base:
-      if (tracker) return {MessageKind::kTrackerPositionZQw, node};
-      break;
-    case cia301::kTpdo4Base:
-      if (tracker) return {MessageKind::kTrackerQuaternionXyz, node};
-      break;
-    case cia301::kRpdo1Base:
-      if (drive) return {MessageKind::kDriveTorqueCommand, node};
-      break;
-    case cia301::kRpdo2Base:
-      if (drive) return {MessageKind::kDrivePositionCommand, node};
-      break;
-    case cia301::kSdoTxBase:
-      if (drive || tracker) return {MessageKind::kSdoResponse, node};
-      break;
-    case cia301::kSdoRxBase:
-      if (drive || tracker) return {MessageKind::kSdoRequest, node};
-      break;
-    case cia301::kHeartbeatBase:
-      if (drive || tracker || node == kMasterNode) return {MessageKind::kHeartbeat, node};
-      break;
-    default: break;
+  const unsigned set = (is_drive_node(node) ? kDrives : 0u) | (node == kTrackerNode ? kTracker : 0u) |
+                       (node == kMasterNode ? kMaster : 0u);
+  for (const Route& route : kRoutes) {
+    if (route.function == function && (route.nodes & set) != 0) return {route.kind, node};
   }
   return {};
 }
 
-// ---- NMT, SYNC, heartbeat, EMCY ---------------------------------------------------------------
+// ---- NMT, SYNC, heartbeat, EMCY: generated layouts, CiA 301 checks here -----------------------
+
+namespace sc = signal_codec;
+using Values1 = std::array<double, 1>;
+using Values2 = std::array<double, 2>;
+using Values3 = std::array<double, 3>;
+using Values4 = std::array<double, 4>;
+using Values5 = std::array<double, 5>;
+template <typename T> std::uint32_t u32(T v) { return static_cast<std::uint32_t>(v); }
+template <typename T> std::uint16_t u16(T v) { return static_cast<std::uint16_t>(v); }
+template <typename T> std::uint8_t u8(T v) { return static_cast<std::uint8_t>(v); }
 
 CodecStatus encode(const NmtMessage& m, CanFrame& frame) {
-  if (!is_nmt_command(static_cast<std::uint32_t>(m.command))) return CodecStatus::kUnknownCommand;
+  if (!is_nmt_command(u32(m.command))) return CodecStatus::kUnknownCommand;
   if (m.node > cia301::kMaxNodeId) return CodecStatus::kOutOfRange;
-  CanFrame f = blank(cia301::kNmtCobId, kNmtLength);
-  put_u8(f, 0, static_cast<std::uint32_t>(m.command));
-  put_u8(f, 1, m.node);
-  frame = f;
-  return CodecStatus::kOk;
+  return sc::pack(layout::kNmt, 0, Values2{double(m.command), double(m.node)}, frame);
 }
 
 CodecStatus decode(const CanFrame& frame, NmtMessage& m) {
-  FrameAddress a;
-  CodecStatus s = check_header(frame, MessageKind::kNmt, kNmtLength, a);
-  if (s != CodecStatus::kOk) return s;
-  if (!is_nmt_command(get_u8(frame, 0))) return CodecStatus::kUnknownCommand;
-  if (get_u8(frame, 1) > cia301::kMaxNodeId) return CodecStatus::kOutOfRange;
-  m.command = static_cast<cia301::NmtCommand>(get_u8(frame, 0));
-  m.node = static_cast<std::uint8_t>(get_u8(frame, 1));
-  return CodecStatus::kOk;
+  return sc::unpack(layout::kNmt, MessageKind::kNmt, frame, [&m](std::uint8_t, const Values2& v) {
+    if (!is_nmt_command(u32(v[0]))) return CodecStatus::kUnknownCommand;
+    if (v[1] > cia301::kMaxNodeId) return CodecStatus::kOutOfRange;
+    m = {static_cast<cia301::NmtCommand>(v[0]), u8(v[1])};
+    return CodecStatus::kOk;
+  });
 }
 
 CodecStatus encode(const SyncMessage& m, CanFrame& frame) {
-  if (!is_sync_counter(m.counter)) return CodecStatus::kOutOfRange;
-  CanFrame f = blank(cia301::kSyncCobId, kSyncLength);
-  put_u8(f, 0, m.counter);
-  frame = f;
-  return CodecStatus::kOk;
+  return sc::pack(layout::kSync, 0, Values1{double(m.counter)}, frame);
 }
 
 CodecStatus decode(const CanFrame& frame, SyncMessage& m) {
-  FrameAddress a;
-  CodecStatus s = check_header(frame, MessageKind::kSync, kSyncLength, a);
-  if (s != CodecStatus::kOk) return s;
-  if (!is_sync_counter(get_u8(frame, 0))) return CodecStatus::kOutOfRange;
-  m.counter = static_cast<std::uint8_t>(get_u8(frame, 0));
-  return CodecStatus::kOk;
+  return sc::unpack(layout::kSync, MessageKind::kSync, frame, [&m](std::uint8_t, const Values1& v) { m = {u8(v[0])}; });
 }
 
 CodecStatus encode(const HeartbeatMessage& m, CanFrame& frame) {
-  const std::uint32_t id = cia301::kHeartbeatBase + m.node;
-  if (m.node > cia301::kMaxNodeId || classify(id).kind != MessageKind::kHeartbeat) return CodecStatus::kUnknownId;
-  if (!is_nmt_state(static_cast<std::uint32_t>(m.state))) return CodecStatus::kUnknownCommand;
-  CanFrame f = blank(id, kHeartbeatLength);
-  put_u8(f, 0, static_cast<std::uint32_t>(m.state));
-  frame = f;
-  return CodecStatus::kOk;
+  if (m.node > cia301::kMaxNodeId || classify(cia301::kHeartbeatBase + m.node).kind != MessageKind::kHeartbeat) {
+    return CodecStatus::kUnknownId;
+  }
+  if (!is_nmt_state(u32(m.state))) return CodecStatus::kUnknownCommand;
+  return sc::pack(layout::kHeartbeat, m.node, Values1{double(m.state)}, frame);
 }
 
 CodecStatus decode(const CanFrame& frame, HeartbeatMessage& m) {
-  FrameAddress a;
-  CodecStatus s = check_header(frame, MessageKind::kHeartbeat, kHeartbeatLength, a);
-  if (s != CodecStatus::kOk) return s;
-  if ((get_u8(frame, 0) & 0x80u) != 0) return CodecStatus::kReservedBitsSet;  // toggle bit: node guarding only
-  if (!is_nmt_state(get_u8(frame, 0))) return CodecStatus::kUnknownCommand;
-  m.node = a.node;
-  m.state = static_cast<cia301::NmtState>(get_u8(frame, 0));
-  return CodecStatus::kOk;
+  return sc::unpack(layout::kHeartbeat, MessageKind::kHeartbeat, frame, [&m](std::uint8_t node, const Values1& v) {
+    if ((u32(v[0]) & 0x80u) != 0) return CodecStatus::kReservedBitsSet;  // toggle bit: node guarding only
+    if (!is_nmt_state(u32(v[0]))) return CodecStatus::kUnknownCommand;
+    m = {node, static_cast<cia301::NmtState>(v[0])};
+    return CodecStatus::kOk;
+  });
 }
 
 CodecStatus encode(const EmergencyMessage& m, CanFrame& frame) {
@@ -198,143 +148,149 @@ CodecStatus encode(const EmergencyMessage& m, CanFrame& frame) {
   if (m.node == 0 || m.node > cia301::kMaxNodeId || classify(id).kind != MessageKind::kEmergency) {
     return CodecStatus::kUnknownId;
   }
-  CanFrame f = blank(id, kEmergencyLength);
-  put_u16(f, 0, m.error_code);
-  put_u8(f, 2, m.error_register);
-  for (int i = 0; i < 5; ++i) put_u8(f, 3 + i, m.manufacturer[static_cast<std::size_t>(i)]);
-  frame = f;
-  return CodecStatus::kOk;
+  std::uint64_t manufacturer = 0;  // 5 bytes, little endian
+  for (int i = 4; i >= 0; --i) manufacturer = (manufacturer << 8) | m.manufacturer[static_cast<std::size_t>(i)];
+  const Values3 v{double(m.error_code), double(m.error_register), double(manufacturer)};
+  return sc::pack(layout::kEmergency, m.node, v, frame);
 }
 
 CodecStatus decode(const CanFrame& frame, EmergencyMessage& m) {
-  FrameAddress a;
-  CodecStatus s = check_header(frame, MessageKind::kEmergency, kEmergencyLength, a);
-  if (s != CodecStatus::kOk) return s;
-  m.node = a.node;
-  m.error_code = static_cast<std::uint16_t>(get_u16(frame, 0));
-  m.error_register = static_cast<std::uint8_t>(get_u8(frame, 2));
-  for (int i = 0; i < 5; ++i) m.manufacturer[static_cast<std::size_t>(i)] = frame.data[static_cast<std::size_t>(3 + i)];
+  return sc::unpack(layout::kEmergency, MessageKind::kEmergency, frame, [&m](std::uint8_t node, const Values3& v) {
+    const auto manufacturer = static_cast<std::uint64_t>(v[2]);
+    m = {node, u16(v[0]), u8(v[1]), {}};
+    for (std::size_t i = 0; i < 5; ++i) m.manufacturer[i] = u8(manufacturer >> (8 * i));
+  });
+}
+
+// ---- SDO (expedited): both directions share the layout command, index, subindex, data ----------
+
+struct SdoFields {
+  std::uint32_t command = 0;
+  std::uint16_t index = 0;
+  std::uint8_t subindex = 0;
+  std::uint32_t data = 0;
+};
+
+CodecStatus pack_sdo(const FrameLayout<4>& sdo, std::uint8_t node, const SdoFields& f, CanFrame& frame) {
+  return sc::pack(sdo, node, Values4{double(f.command), double(f.index), double(f.subindex), double(f.data)}, frame);
+}
+
+CodecStatus unpack_sdo(const FrameLayout<4>& sdo, MessageKind kind, const CanFrame& frame, std::uint8_t& node,
+                       SdoFields& f) {
+  return sc::unpack(sdo, kind, frame, [&](std::uint8_t from, const Values4& v) {
+    node = from;
+    f = {u32(v[0]), u16(v[1]), u8(v[2]), u32(v[3])};
+  });
+}
+
+// Expedited command byte: `base` (command specifier, e=1, s=1) with n = 4 - size unused bytes.
+CodecStatus expedited(std::uint32_t base, std::uint8_t size, std::uint32_t value, SdoFields& f) {
+  if (size < 1 || size > 4 || (value & ~size_mask(size)) != 0) return CodecStatus::kOutOfRange;
+  f.command = base | (static_cast<std::uint32_t>(4 - size) << 2);
+  f.data = value;
   return CodecStatus::kOk;
 }
 
-// ---- SDO (expedited) --------------------------------------------------------------------------
+// The size an expedited command byte announces; data beyond it are reserved bits.
+CodecStatus expedited_size(const SdoFields& f, std::uint8_t& size) {
+  size = static_cast<std::uint8_t>(4 - ((f.command >> 2) & 0x3u));
+  return (f.data & ~size_mask(size)) != 0 ? CodecStatus::kReservedBitsSet : CodecStatus::kOk;
+}
+
+constexpr std::uint32_t kExpeditedDownload = 0x23u;  // ccs = 1
+constexpr std::uint32_t kExpeditedUpload = 0x43u;    // scs = 2
+bool is_expedited(std::uint32_t command, std::uint32_t base) { return (command & 0xF3u) == base; }
 
 CodecStatus encode(const SdoRequest& m, CanFrame& frame) {
-  if (!is_sdo_node(m.node)) return CodecStatus::kUnknownId;
-  CanFrame f = blank(cia301::kSdoRxBase + m.node, kSdoLength);
-  if (m.kind == SdoRequest::Kind::kDownload) {
-    if (m.size < 1 || m.size > 4) return CodecStatus::kOutOfRange;
-    if ((m.value & ~size_mask(m.size)) != 0) return CodecStatus::kOutOfRange;
-    // ccs=1, n = 4 - size unused bytes, e=1, s=1
-    put_u8(f, 0, 0x23u | (static_cast<std::uint32_t>(4 - m.size) << 2));
-    put_u32(f, 4, m.value);
-  } else {
-    put_u8(f, 0, cia301::sdo::kUploadRequest);
+  SdoFields f{cia301::sdo::kUploadRequest, m.index, m.subindex, 0};
+  CodecStatus s = is_sdo_node(m.node) ? CodecStatus::kOk : CodecStatus::kUnknownId;
+  if (s == CodecStatus::kOk && m.kind == SdoRequest::Kind::kDownload) s = expedited(kExpeditedDownload, m.size, m.value, f);
+  return s == CodecStatus::kOk ? pack_sdo(layout::kSdoRequest, m.node, f, frame) : s;
+}
+
+// Kind and size of a request's command byte: expedited download or upload, nothing else.
+CodecStatus request_kind(const SdoFields& f, SdoRequest& r) {
+  if (is_expedited(f.command, kExpeditedDownload)) {
+    r.kind = SdoRequest::Kind::kDownload;
+    r.value = f.data;
+    return expedited_size(f, r.size);
   }
-  put_u16(f, 1, m.index);
-  put_u8(f, 3, m.subindex);
-  frame = f;
-  return CodecStatus::kOk;
+  // Segmented and block transfers are not used on this bus; an upload request carries no data.
+  if (f.command != cia301::sdo::kUploadRequest) return CodecStatus::kUnknownCommand;
+  return f.data != 0 ? CodecStatus::kReservedBitsSet : CodecStatus::kOk;
+}
+
+// Kind and size of a response's command byte.
+CodecStatus response_kind(const SdoFields& f, SdoResponse& r) {
+  r.value = f.data;  // upload data or abort code
+  switch (f.command) {
+    case cia301::sdo::kDownloadResponse:
+      r.kind = SdoResponse::Kind::kDownloadAck;
+      return f.data != 0 ? CodecStatus::kReservedBitsSet : CodecStatus::kOk;  // bytes 4..7 reserved (CiA 301)
+    case cia301::sdo::kAbort: r.kind = SdoResponse::Kind::kAbort; return CodecStatus::kOk;
+    default: break;
+  }
+  r.kind = SdoResponse::Kind::kUploadData;
+  return is_expedited(f.command, kExpeditedUpload) ? expedited_size(f, r.size) : CodecStatus::kUnknownCommand;
+}
+
+template <typename Message, typename Interpret>
+CodecStatus decode_sdo(const FrameLayout<4>& sdo, MessageKind kind, const CanFrame& frame, Message& m,
+                       Interpret interpret) {
+  SdoFields f;
+  Message r;
+  CodecStatus s = unpack_sdo(sdo, kind, frame, r.node, f);
+  if (s == CodecStatus::kOk) {
+    r.index = f.index;
+    r.subindex = f.subindex;
+    s = interpret(f, r);
+  }
+  if (s == CodecStatus::kOk) m = r;
+  return s;
 }
 
 CodecStatus decode(const CanFrame& frame, SdoRequest& m) {
-  FrameAddress a;
-  CodecStatus s = check_header(frame, MessageKind::kSdoRequest, kSdoLength, a);
-  if (s != CodecStatus::kOk) return s;
-  const std::uint32_t command = get_u8(frame, 0);
-  SdoRequest r;
-  r.node = a.node;
-  r.index = static_cast<std::uint16_t>(get_u16(frame, 1));
-  r.subindex = static_cast<std::uint8_t>(get_u8(frame, 3));
-  if ((command & 0xF3u) == 0x23u) {  // expedited download with size indicated
-    r.kind = SdoRequest::Kind::kDownload;
-    r.size = static_cast<std::uint8_t>(4 - ((command >> 2) & 0x3u));
-    r.value = get_u32(frame, 4);
-    if ((r.value & ~size_mask(r.size)) != 0) return CodecStatus::kReservedBitsSet;
-  } else if (command == cia301::sdo::kUploadRequest) {
-    r.kind = SdoRequest::Kind::kUpload;
-    if (get_u32(frame, 4) != 0) return CodecStatus::kReservedBitsSet;
-  } else {
-    return CodecStatus::kUnknownCommand;  // segmented/block transfers are not used on this bus
-  }
-  m = r;
-  return CodecStatus::kOk;
+  return decode_sdo(layout::kSdoRequest, MessageKind::kSdoRequest, frame, m, request_kind);
 }
 
 CodecStatus encode(const SdoResponse& m, CanFrame& frame) {
+  const bool abort = m.kind == SdoResponse::Kind::kAbort;
+  SdoFields f{abort ? cia301::sdo::kAbort : cia301::sdo::kDownloadResponse, m.index, m.subindex, abort ? m.value : 0};
   if (!is_sdo_node(m.node)) return CodecStatus::kUnknownId;
-  CanFrame f = blank(cia301::kSdoTxBase + m.node, kSdoLength);
-  switch (m.kind) {
-    case SdoResponse::Kind::kDownloadAck: put_u8(f, 0, cia301::sdo::kDownloadResponse); break;
-    case SdoResponse::Kind::kUploadData:
-      if (m.size < 1 || m.size > 4) return CodecStatus::kOutOfRange;
-      if ((m.value & ~size_mask(m.size)) != 0) return CodecStatus::kOutOfRange;
-      put_u8(f, 0, 0x43u | (static_cast<std::uint32_t>(4 - m.size) << 2));
-      put_u32(f, 4, m.value);
-      break;
-    case SdoResponse::Kind::kAbort:
-      put_u8(f, 0, cia301::sdo::kAbort);
-      put_u32(f, 4, m.value);
-      break;
-  }
-  put_u16(f, 1, m.index);
-  put_u8(f, 3, m.subindex);
-  frame = f;
-  return CodecStatus::kOk;
+  const CodecStatus s = m.kind == SdoResponse::Kind::kUploadData ? expedited(kExpeditedUpload, m.size, m.value, f)
+                                                                : CodecStatus::kOk;
+  return s == CodecStatus::kOk ? pack_sdo(layout::kSdoResponse, m.node, f, frame) : s;
 }
 
 CodecStatus decode(const CanFrame& frame, SdoResponse& m) {
-  FrameAddress a;
-  CodecStatus s = check_header(frame, MessageKind::kSdoResponse, kSdoLength, a);
-  if (s != CodecStatus::kOk) return s;
-  const std::uint32_t command = get_u8(frame, 0);
-  SdoResponse r;
-  r.node = a.node;
-  r.index = static_cast<std::uint16_t>(get_u16(frame, 1));
-  r.subindex = static_cast<std::uint8_t>(get_u8(frame, 3));
-  r.value = get_u32(frame, 4);
-  if (command == cia301::sdo::kDownloadResponse) {
-    r.kind = SdoResponse::Kind::kDownloadAck;
-    if (r.value != 0) return CodecStatus::kReservedBitsSet;  // bytes 4..7 reserved (CiA 301)
-  } else if ((command & 0xF3u) == 0x43u) {
-    r.kind = SdoResponse::Kind::kUploadData;
-    r.size = static_cast<std::uint8_t>(4 - ((command >> 2) & 0x3u));
-    if ((r.value & ~size_mask(r.size)) != 0) return CodecStatus::kReservedBitsSet;
-  } else if (command == cia301::sdo::kAbort) {
-    r.kind = SdoResponse::Kind::kAbort;
-  } else {
-    return CodecStatus::kUnknownCommand;
-  }
-  m = r;
-  return CodecStatus::kOk;
+  return decode_sdo(layout::kSdoResponse, MessageKind::kSdoResponse, frame, m, response_kind);
 }
 
 // ---- process data: the generated layouts (codegen/can/frame_table.json) -----------------------
 
-namespace sc = signal_codec;
-using Values4 = std::array<double, 4>;
-using Values5 = std::array<double, 5>;
-template <typename T> std::uint16_t u16(T v) { return static_cast<std::uint16_t>(v); }
-template <typename T> std::uint8_t u8(T v) { return static_cast<std::uint8_t>(v); }
+// The two drive commands share one shape: controlword, one setpoint, sync counter.
+template <typename Command>
+CodecStatus encode_command(const FrameLayout<4>& command, const Command& m, double setpoint, CanFrame& frame) {
+  return sc::pack(command, m.node, Values4{double(m.controlword), setpoint, double(m.sync_counter), 0.0}, frame);
+}
+
+template <typename Command>
+CodecStatus decode_command(const FrameLayout<4>& command, MessageKind kind, const CanFrame& frame, Command& m) {
+  return sc::unpack(command, kind, frame,
+                    [&m](std::uint8_t node, const Values4& v) { m = {node, u16(v[0]), v[1], u8(v[2])}; });
+}
 
 CodecStatus encode(const DriveTorqueCommand& m, CanFrame& frame) {
-  const Values4 v{double(m.controlword), m.target_torque_Nm, double(m.sync_counter), 0.0};
-  return sc::pack(layout::kDriveTorqueCommand, m.node, v, frame);
+  return encode_command(layout::kDriveTorqueCommand, m, m.target_torque_Nm, frame);
 }
-
 CodecStatus decode(const CanFrame& frame, DriveTorqueCommand& m) {
-  return sc::unpack(layout::kDriveTorqueCommand, MessageKind::kDriveTorqueCommand, frame,
-                    [&m](std::uint8_t node, const Values4& v) { m = {node, u16(v[0]), v[1], u8(v[2])}; });
+  return decode_command(layout::kDriveTorqueCommand, MessageKind::kDriveTorqueCommand, frame, m);
 }
-
 CodecStatus encode(const DrivePositionCommand& m, CanFrame& frame) {
-  const Values4 v{double(m.controlword), m.target_position_rad, double(m.sync_counter), 0.0};
-  return sc::pack(layout::kDrivePositionCommand, m.node, v, frame);
+  return encode_command(layout::kDrivePositionCommand, m, m.target_position_rad, frame);
 }
-
 CodecStatus decode(const CanFrame& frame, DrivePositionCommand& m) {
-  return sc::unpack(layout::kDrivePositionCommand, MessageKind::kDrivePositionCommand, frame,
-                    [&m](std::uint8_t node, const Values4& v) { m = {node, u16(v[0]), v[1], u8(v[2])}; });
+  return decode_command(layout::kDrivePositionCommand, MessageKind::kDrivePositionCommand, frame, m);
 }
 
 CodecStatus encode(const DriveMotionFeedback& m, CanFrame& frame) {

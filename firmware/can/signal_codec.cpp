@@ -50,14 +50,14 @@ CodecStatus check_decode(const SignalLayout& s, SignalRole role, std::int64_t ra
 constexpr SignalRole kEncodeOrder[] = {SignalRole::kReserved, SignalRole::kCounter, SignalRole::kValue};
 constexpr SignalRole kDecodeOrder[] = {SignalRole::kReserved, SignalRole::kValue, SignalRole::kCounter};
 
+}  // namespace
+
 bool has_crc(const SignalLayout* signals, std::size_t count) {
   for (std::size_t i = 0; i < count; ++i) {
     if (signals[i].role == SignalRole::kCrc) return true;
   }
   return false;
 }
-
-}  // namespace
 
 CodecStatus check_header(const CanFrame& frame, MessageKind kind, std::uint8_t length, FrameAddress& address) {
   address = classify(frame.id);

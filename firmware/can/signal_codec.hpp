@@ -4,6 +4,7 @@
 // saturation and E2E CRC. The codec's per-message functions only name the values.
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "firmware/can/can_frame.hpp"
 #include "firmware/can/codec.hpp"
@@ -31,15 +32,25 @@ CodecStatus pack(const FrameLayout<N>& layout, std::uint8_t node, const std::arr
   return pack(layout.signals.data(), N, layout.function_code + node, layout.length, values.data(), frame);
 }
 
-// Decodes a frame of `kind`; on kOk calls assign(node, values) so the message is written only then.
+bool has_crc(const SignalLayout* signals, std::size_t count);
+
+// Decodes a frame of `kind`; on kOk calls assign(node, values), so the message is written only
+// then. An assign that returns a CodecStatus checks what the layout cannot (commands, states)
+// and writes the message only when it returns kOk.
 template <std::size_t N, typename Assign>
 CodecStatus unpack(const FrameLayout<N>& layout, MessageKind kind, const CanFrame& frame, Assign assign) {
   FrameAddress address;
   std::array<double, N> values{};
-  CodecStatus status = check_protected(frame, kind, layout.length, address);
+  CodecStatus status = has_crc(layout.signals.data(), N) ? check_protected(frame, kind, layout.length, address)
+                                                         : check_header(frame, kind, layout.length, address);
   if (status == CodecStatus::kOk) status = unpack(layout.signals.data(), N, frame, values.data());
-  if (status == CodecStatus::kOk) assign(address.node, values);
-  return status;
+  if (status != CodecStatus::kOk) return status;
+  if constexpr (std::is_void_v<decltype(assign(address.node, values))>) {
+    assign(address.node, values);
+    return CodecStatus::kOk;
+  } else {
+    return assign(address.node, values);
+  }
 }
 
 }  // namespace needle::can::signal_codec

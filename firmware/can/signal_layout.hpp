@@ -30,7 +30,9 @@ template <std::size_t N>
 struct FrameLayout {
   std::uint32_t function_code;  // COB-ID of node 0
   std::uint8_t length;
-  std::uint8_t first_node, last_node;  // the nodes that send or receive this frame
+  // Nodes signal_codec::pack accepts: the drives, the tracker, 0 for NMT and SYNC; 0..127 for
+  // frames every node has (EMCY, SDO, heartbeat), whose identifier the codec checks with classify().
+  std::uint8_t first_node, last_node;
   std::array<SignalLayout, N> signals;
 };
 
