@@ -1,5 +1,7 @@
 #include "firmware/can/signal_codec.hpp"
 
+#include <initializer_list>
+
 #include "firmware/can/e2e.hpp"
 
 namespace needle::can::signal_codec {
@@ -33,31 +35,33 @@ std::int64_t extract(const SignalLayout& s, std::uint64_t payload) {
 
 bool in_range(const SignalLayout& s, double value) { return value >= s.accept_min && value <= s.accept_max; }
 
-// Status of one value for encoding, given the checks of `role` only (others pass).
-CodecStatus check_encode(const SignalLayout& s, SignalRole role, double value) {
-  if (s.role != role) return CodecStatus::kOk;
-  if (role == SignalRole::kReserved) return value != 0.0 ? CodecStatus::kReservedBitsSet : CodecStatus::kOk;
+// The first failure of each check group; reported in the order the codec has always checked.
+struct FirstFailure {
+  CodecStatus by_role[4] = {CodecStatus::kOk, CodecStatus::kOk, CodecStatus::kOk, CodecStatus::kOk};
+  void note(SignalRole role, CodecStatus status) {
+    CodecStatus& first = by_role[static_cast<int>(role)];
+    if (first == CodecStatus::kOk) first = status;
+  }
+  CodecStatus in_order(SignalRole a, SignalRole b, SignalRole c) const {
+    for (const SignalRole role : {a, b, c}) {
+      if (by_role[static_cast<int>(role)] != CodecStatus::kOk) return by_role[static_cast<int>(role)];
+    }
+    return CodecStatus::kOk;
+  }
+};
+
+CodecStatus check_encode(const SignalLayout& s, double value) {
+  if (s.role == SignalRole::kReserved) return value != 0.0 ? CodecStatus::kReservedBitsSet : CodecStatus::kOk;
   if (!is_finite(value)) return CodecStatus::kNotFinite;
   return in_range(s, value) ? CodecStatus::kOk : CodecStatus::kOutOfRange;
 }
 
-CodecStatus check_decode(const SignalLayout& s, SignalRole role, std::int64_t raw, double value) {
-  if (s.role != role) return CodecStatus::kOk;
-  if (role == SignalRole::kReserved) return raw != 0 ? CodecStatus::kReservedBitsSet : CodecStatus::kOk;
+CodecStatus check_decode(const SignalLayout& s, std::int64_t raw, double value) {
+  if (s.role == SignalRole::kReserved) return raw != 0 ? CodecStatus::kReservedBitsSet : CodecStatus::kOk;
   return in_range(s, value) ? CodecStatus::kOk : CodecStatus::kOutOfRange;
 }
 
-constexpr SignalRole kEncodeOrder[] = {SignalRole::kReserved, SignalRole::kCounter, SignalRole::kValue};
-constexpr SignalRole kDecodeOrder[] = {SignalRole::kReserved, SignalRole::kValue, SignalRole::kCounter};
-
 }  // namespace
-
-bool has_crc(const SignalLayout* signals, std::size_t count) {
-  for (std::size_t i = 0; i < count; ++i) {
-    if (signals[i].role == SignalRole::kCrc) return true;
-  }
-  return false;
-}
 
 CodecStatus check_header(const CanFrame& frame, MessageKind kind, std::uint8_t length, FrameAddress& address) {
   address = classify(frame.id);
@@ -75,23 +79,29 @@ CodecStatus check_protected(const CanFrame& frame, MessageKind kind, std::uint8_
 
 CodecStatus pack(const SignalLayout* signals, std::size_t count, std::uint32_t id, std::uint8_t length,
                  const double* values, CanFrame& frame) {
-  for (const SignalRole role : kEncodeOrder) {
-    for (std::size_t i = 0; i < count; ++i) {
-      const CodecStatus status = check_encode(signals[i], role, values[i]);
-      if (status != CodecStatus::kOk) return status;
-    }
-  }
+  FirstFailure failure;
   std::uint64_t payload = 0;
+  bool crc = false;
   for (std::size_t i = 0; i < count; ++i) {
-    if (signals[i].role == SignalRole::kCrc) continue;
-    const std::uint64_t raw = static_cast<std::uint64_t>(to_raw(signals[i], values[i]));
-    payload |= (raw & mask_of(signals[i])) << signals[i].start_bit;
+    const SignalLayout& s = signals[i];
+    if (s.role == SignalRole::kCrc) {
+      crc = true;
+      continue;
+    }
+    const CodecStatus status = check_encode(s, values[i]);
+    if (status != CodecStatus::kOk) {
+      failure.note(s.role, status);
+      continue;
+    }
+    payload |= (static_cast<std::uint64_t>(to_raw(s, values[i])) & mask_of(s)) << s.start_bit;
   }
+  const CodecStatus status = failure.in_order(SignalRole::kReserved, SignalRole::kCounter, SignalRole::kValue);
+  if (status != CodecStatus::kOk) return status;
   CanFrame f;
   f.id = id;
   f.length = length;
   for (std::uint8_t b = 0; b < length; ++b) f.data[b] = static_cast<std::uint8_t>(payload >> (8u * b));
-  if (has_crc(signals, count)) e2e::protect(f);
+  if (crc) e2e::protect(f);
   frame = f;
   return CodecStatus::kOk;
 }
@@ -101,17 +111,13 @@ CodecStatus unpack(const SignalLayout* signals, std::size_t count, const CanFram
   for (std::uint8_t b = 0; b < frame.length && b < kMaxDataLength; ++b) {
     payload |= static_cast<std::uint64_t>(frame.data[b]) << (8u * b);
   }
-  for (const SignalRole role : kDecodeOrder) {
-    for (std::size_t i = 0; i < count; ++i) {
-      const std::int64_t raw = extract(signals[i], payload);
-      const CodecStatus status = check_decode(signals[i], role, raw, static_cast<double>(raw) * signals[i].factor);
-      if (status != CodecStatus::kOk) return status;
-    }
-  }
+  FirstFailure failure;
   for (std::size_t i = 0; i < count; ++i) {
-    values[i] = static_cast<double>(extract(signals[i], payload)) * signals[i].factor;
+    const std::int64_t raw = extract(signals[i], payload);
+    values[i] = static_cast<double>(raw) * signals[i].factor;
+    if (signals[i].role != SignalRole::kCrc) failure.note(signals[i].role, check_decode(signals[i], raw, values[i]));
   }
-  return CodecStatus::kOk;
+  return failure.in_order(SignalRole::kReserved, SignalRole::kValue, SignalRole::kCounter);
 }
 
 }  // namespace needle::can::signal_codec

@@ -18,7 +18,8 @@ CodecStatus pack(const SignalLayout* signals, std::size_t count, std::uint32_t i
                  const double* values, CanFrame& frame);
 
 // Extracts every signal of an already identified frame into values[i] (the CRC slot gets the raw
-// CRC); checks reserved bits, then value ranges, then the counter. values are written only on kOk.
+// CRC); checks reserved bits, then value ranges, then the counter (the first failure is returned).
+// values is scratch until kOk: the template below hands it on only then.
 CodecStatus unpack(const SignalLayout* signals, std::size_t count, const CanFrame& frame, double* values);
 
 // Identifier, kind and length of a received frame; check_protected adds the E2E CRC.
@@ -32,7 +33,13 @@ CodecStatus pack(const FrameLayout<N>& layout, std::uint8_t node, const std::arr
   return pack(layout.signals.data(), N, layout.function_code + node, layout.length, values.data(), frame);
 }
 
-bool has_crc(const SignalLayout* signals, std::size_t count);
+// Inline so that, over a constexpr layout, the compiler folds it away.
+inline bool has_crc(const SignalLayout* signals, std::size_t count) {
+  for (std::size_t i = 0; i < count; ++i) {
+    if (signals[i].role == SignalRole::kCrc) return true;
+  }
+  return false;
+}
 
 // Decodes a frame of `kind`; on kOk calls assign(node, values), so the message is written only
 // then. An assign that returns a CodecStatus checks what the layout cannot (commands, states)
