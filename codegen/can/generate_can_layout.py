@@ -206,7 +206,10 @@ def main():
                 sys.exit(f"{args.check_dbc} is not what {args.table} gives: run hal/dbc/generate_needle_dbc.py")
     for path, text in ((args.header, render_header), (args.dbc, render_dbc)):
         if path:
-            content = text(table, digest)
+            try:
+                content = text(table, digest)
+            except (KeyError, TypeError) as e:
+                sys.exit(f"generate_can_layout: {args.table}: missing or malformed entry {e}")
             os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
             with open(path, "w") as out:
                 out.write(content)
