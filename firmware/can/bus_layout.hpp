@@ -23,10 +23,18 @@ inline constexpr std::uint8_t node_of_joint(int joint) {
 }
 
 // COB-IDs of the process data.
-inline constexpr std::uint32_t drive_torque_command_id(std::uint8_t node) { return cia301::kRpdo1Base + node; }
-inline constexpr std::uint32_t drive_position_command_id(std::uint8_t node) { return cia301::kRpdo2Base + node; }
-inline constexpr std::uint32_t drive_motion_feedback_id(std::uint8_t node) { return cia301::kTpdo1Base + node; }
-inline constexpr std::uint32_t drive_status_feedback_id(std::uint8_t node) { return cia301::kTpdo2Base + node; }
+inline constexpr std::uint32_t drive_torque_command_id(std::uint8_t node) {
+  return cia301::kRpdo1Base + node;
+}
+inline constexpr std::uint32_t drive_position_command_id(std::uint8_t node) {
+  return cia301::kRpdo2Base + node;
+}
+inline constexpr std::uint32_t drive_motion_feedback_id(std::uint8_t node) {
+  return cia301::kTpdo1Base + node;
+}
+inline constexpr std::uint32_t drive_status_feedback_id(std::uint8_t node) {
+  return cia301::kTpdo2Base + node;
+}
 inline constexpr std::uint32_t kTrackerHeaderId = cia301::kTpdo1Base + kTrackerNode;
 inline constexpr std::uint32_t kTrackerPositionXyId = cia301::kTpdo2Base + kTrackerNode;
 inline constexpr std::uint32_t kTrackerPositionZQwId = cia301::kTpdo3Base + kTrackerNode;
@@ -40,6 +48,7 @@ static_assert(layout::kDriveStatusFeedback.function_code == cia301::kTpdo2Base);
 static_assert(layout::kTrackerHeader.function_code + kTrackerNode == kTrackerHeaderId);
 static_assert(layout::kTrackerPositionXy.function_code + kTrackerNode == kTrackerPositionXyId);
 static_assert(layout::kTrackerPositionZQw.function_code + kTrackerNode == kTrackerPositionZQwId);
-static_assert(layout::kTrackerQuaternionXyz.function_code + kTrackerNode == kTrackerQuaternionXyzId);
+static_assert(layout::kTrackerQuaternionXyz.function_code + kTrackerNode ==
+              kTrackerQuaternionXyzId);
 
 }  // namespace needle::can

@@ -1,5 +1,7 @@
 #include "firmware/can/codec.hpp"
 
+#include <iterator>
+
 #include "firmware/can/bus_layout.hpp"
 #include "firmware/can/signal_codec.hpp"
 
@@ -15,14 +17,16 @@ static_assert(layout::kNmt.signals[1].accept_max >= cia301::kMaxNodeId);
 
 bool is_nmt_state(std::uint32_t s) {
   using cia301::NmtState;
-  return s == static_cast<std::uint32_t>(NmtState::kBootUp) || s == static_cast<std::uint32_t>(NmtState::kStopped) ||
+  return s == static_cast<std::uint32_t>(NmtState::kBootUp) ||
+         s == static_cast<std::uint32_t>(NmtState::kStopped) ||
          s == static_cast<std::uint32_t>(NmtState::kOperational) ||
          s == static_cast<std::uint32_t>(NmtState::kPreOperational);
 }
 
 bool is_nmt_command(std::uint32_t c) {
   using cia301::NmtCommand;
-  return c == static_cast<std::uint32_t>(NmtCommand::kStart) || c == static_cast<std::uint32_t>(NmtCommand::kStop) ||
+  return c == static_cast<std::uint32_t>(NmtCommand::kStart) ||
+         c == static_cast<std::uint32_t>(NmtCommand::kStop) ||
          c == static_cast<std::uint32_t>(NmtCommand::kEnterPreOperational) ||
          c == static_cast<std::uint32_t>(NmtCommand::kResetNode) ||
          c == static_cast<std::uint32_t>(NmtCommand::kResetCommunication);
@@ -37,15 +41,17 @@ std::uint32_t size_mask(std::uint8_t size) {
 }  // namespace
 
 // Names in enumerator order (codec.hpp).
-constexpr const char* kStatusNames[] = {"ok", "unknown identifier", "identifier of another message", "wrong length",
-                                        "bad E2E CRC", "value out of range", "value not finite", "reserved bits set",
-                                        "unknown command or state"};
-static_assert(sizeof kStatusNames / sizeof kStatusNames[0] == static_cast<std::size_t>(CodecStatus::kCount));
+// clang-format off
+constexpr const char* kStatusNames[] = {
+    "ok", "unknown identifier", "identifier of another message", "wrong length", "bad E2E CRC",
+    "value out of range", "value not finite", "reserved bits set", "unknown command or state"};
 constexpr const char* kKindNames[] = {
     "NMT", "SYNC", "EMCY", "SDO request", "SDO response", "heartbeat", "drive torque command",
     "drive position command", "drive motion feedback", "drive status feedback", "tracker header",
     "tracker position xy", "tracker position z, qw", "tracker quaternion xyz"};
-static_assert(sizeof kKindNames / sizeof kKindNames[0] == static_cast<std::size_t>(MessageKind::kUnknown));
+// clang-format on
+static_assert(std::size(kStatusNames) == static_cast<std::size_t>(CodecStatus::kCount));
+static_assert(std::size(kKindNames) == static_cast<std::size_t>(MessageKind::kUnknown));
 
 const char* to_string(CodecStatus status) {
   return status < CodecStatus::kCount ? kStatusNames[static_cast<std::size_t>(status)] : "?";
@@ -83,7 +89,8 @@ FrameAddress classify(std::uint32_t id) {
   if (id == cia301::kSyncCobId) return {MessageKind::kSync, 0};
   const std::uint32_t function = id & 0x780u;
   const std::uint8_t node = static_cast<std::uint8_t>(id & 0x7Fu);
-  const unsigned set = (is_drive_node(node) ? kDrives : 0u) | (node == kTrackerNode ? kTracker : 0u) |
+  const unsigned set = (is_drive_node(node) ? kDrives : 0u) |
+                       (node == kTrackerNode ? kTracker : 0u) |
                        (node == kMasterNode ? kMaster : 0u);
   for (const Route& route : kRoutes) {
     if (route.function == function && (route.nodes & set) != 0) return {route.kind, node};
@@ -99,9 +106,18 @@ using Values2 = std::array<double, 2>;
 using Values3 = std::array<double, 3>;
 using Values4 = std::array<double, 4>;
 using Values5 = std::array<double, 5>;
-template <typename T> std::uint32_t u32(T v) { return static_cast<std::uint32_t>(v); }
-template <typename T> std::uint16_t u16(T v) { return static_cast<std::uint16_t>(v); }
-template <typename T> std::uint8_t u8(T v) { return static_cast<std::uint8_t>(v); }
+template <typename T>
+std::uint32_t u32(T v) {
+  return static_cast<std::uint32_t>(v);
+}
+template <typename T>
+std::uint16_t u16(T v) {
+  return static_cast<std::uint16_t>(v);
+}
+template <typename T>
+std::uint8_t u8(T v) {
+  return static_cast<std::uint8_t>(v);
+}
 
 CodecStatus encode(const NmtMessage& m, CanFrame& frame) {
   if (!is_nmt_command(u32(m.command))) return CodecStatus::kUnknownCommand;
@@ -123,11 +139,13 @@ CodecStatus encode(const SyncMessage& m, CanFrame& frame) {
 }
 
 CodecStatus decode(const CanFrame& frame, SyncMessage& m) {
-  return sc::unpack(layout::kSync, MessageKind::kSync, frame, [&m](std::uint8_t, const Values1& v) { m = {u8(v[0])}; });
+  return sc::unpack(layout::kSync, MessageKind::kSync, frame,
+                    [&m](std::uint8_t, const Values1& v) { m = {u8(v[0])}; });
 }
 
 CodecStatus encode(const HeartbeatMessage& m, CanFrame& frame) {
-  if (m.node > cia301::kMaxNodeId || classify(cia301::kHeartbeatBase + m.node).kind != MessageKind::kHeartbeat) {
+  if (m.node > cia301::kMaxNodeId ||
+      classify(cia301::kHeartbeatBase + m.node).kind != MessageKind::kHeartbeat) {
     return CodecStatus::kUnknownId;
   }
   if (!is_nmt_state(u32(m.state))) return CodecStatus::kUnknownCommand;
@@ -135,12 +153,14 @@ CodecStatus encode(const HeartbeatMessage& m, CanFrame& frame) {
 }
 
 CodecStatus decode(const CanFrame& frame, HeartbeatMessage& m) {
-  return sc::unpack(layout::kHeartbeat, MessageKind::kHeartbeat, frame, [&m](std::uint8_t node, const Values1& v) {
-    if ((u32(v[0]) & 0x80u) != 0) return CodecStatus::kReservedBitsSet;  // toggle bit: node guarding only
-    if (!is_nmt_state(u32(v[0]))) return CodecStatus::kUnknownCommand;
-    m = {node, static_cast<cia301::NmtState>(v[0])};
-    return CodecStatus::kOk;
-  });
+  return sc::unpack(layout::kHeartbeat, MessageKind::kHeartbeat, frame,
+                    [&m](std::uint8_t node, const Values1& v) {
+                      if ((u32(v[0]) & 0x80u) != 0)
+                        return CodecStatus::kReservedBitsSet;  // toggle bit: node guarding only
+                      if (!is_nmt_state(u32(v[0]))) return CodecStatus::kUnknownCommand;
+                      m = {node, static_cast<cia301::NmtState>(v[0])};
+                      return CodecStatus::kOk;
+                    });
 }
 
 CodecStatus encode(const EmergencyMessage& m, CanFrame& frame) {
@@ -149,17 +169,20 @@ CodecStatus encode(const EmergencyMessage& m, CanFrame& frame) {
     return CodecStatus::kUnknownId;
   }
   std::uint64_t manufacturer = 0;  // 5 bytes, little endian
-  for (int i = 4; i >= 0; --i) manufacturer = (manufacturer << 8) | m.manufacturer[static_cast<std::size_t>(i)];
+  for (int i = 4; i >= 0; --i)
+    manufacturer = (manufacturer << 8) | m.manufacturer[static_cast<std::size_t>(i)];
   const Values3 v{double(m.error_code), double(m.error_register), double(manufacturer)};
   return sc::pack(layout::kEmergency, m.node, v, frame);
 }
 
 CodecStatus decode(const CanFrame& frame, EmergencyMessage& m) {
-  return sc::unpack(layout::kEmergency, MessageKind::kEmergency, frame, [&m](std::uint8_t node, const Values3& v) {
-    const auto manufacturer = static_cast<std::uint64_t>(v[2]);
-    m = {node, u16(v[0]), u8(v[1]), {}};
-    for (std::size_t i = 0; i < 5; ++i) m.manufacturer[i] = u8(manufacturer >> (8 * i));
-  });
+  return sc::unpack(layout::kEmergency, MessageKind::kEmergency, frame,
+                    [&m](std::uint8_t node, const Values3& v) {
+                      const auto manufacturer = static_cast<std::uint64_t>(v[2]);
+                      m = {node, u16(v[0]), u8(v[1]), {}};
+                      for (std::size_t i = 0; i < 5; ++i)
+                        m.manufacturer[i] = u8(manufacturer >> (8 * i));
+                    });
 }
 
 // ---- SDO (expedited): both directions share the layout command, index, subindex, data ----------
@@ -171,12 +194,15 @@ struct SdoFields {
   std::uint32_t data = 0;
 };
 
-CodecStatus pack_sdo(const FrameLayout<4>& sdo, std::uint8_t node, const SdoFields& f, CanFrame& frame) {
-  return sc::pack(sdo, node, Values4{double(f.command), double(f.index), double(f.subindex), double(f.data)}, frame);
+CodecStatus pack_sdo(const FrameLayout<4>& sdo, std::uint8_t node, const SdoFields& f,
+                     CanFrame& frame) {
+  return sc::pack(sdo, node,
+                  Values4{double(f.command), double(f.index), double(f.subindex), double(f.data)},
+                  frame);
 }
 
-CodecStatus unpack_sdo(const FrameLayout<4>& sdo, MessageKind kind, const CanFrame& frame, std::uint8_t& node,
-                       SdoFields& f) {
+CodecStatus unpack_sdo(const FrameLayout<4>& sdo, MessageKind kind, const CanFrame& frame,
+                       std::uint8_t& node, SdoFields& f) {
   return sc::unpack(sdo, kind, frame, [&](std::uint8_t from, const Values4& v) {
     node = from;
     f = {u32(v[0]), u16(v[1]), u8(v[2]), u32(v[3])};
@@ -204,7 +230,8 @@ bool is_expedited(std::uint32_t command, std::uint32_t base) { return (command &
 CodecStatus encode(const SdoRequest& m, CanFrame& frame) {
   SdoFields f{cia301::sdo::kUploadRequest, m.index, m.subindex, 0};
   CodecStatus s = is_sdo_node(m.node) ? CodecStatus::kOk : CodecStatus::kUnknownId;
-  if (s == CodecStatus::kOk && m.kind == SdoRequest::Kind::kDownload) s = expedited(kExpeditedDownload, m.size, m.value, f);
+  if (s == CodecStatus::kOk && m.kind == SdoRequest::Kind::kDownload)
+    s = expedited(kExpeditedDownload, m.size, m.value, f);
   return s == CodecStatus::kOk ? pack_sdo(layout::kSdoRequest, m.node, f, frame) : s;
 }
 
@@ -226,17 +253,22 @@ CodecStatus response_kind(const SdoFields& f, SdoResponse& r) {
   switch (f.command) {
     case cia301::sdo::kDownloadResponse:
       r.kind = SdoResponse::Kind::kDownloadAck;
-      return f.data != 0 ? CodecStatus::kReservedBitsSet : CodecStatus::kOk;  // bytes 4..7 reserved (CiA 301)
-    case cia301::sdo::kAbort: r.kind = SdoResponse::Kind::kAbort; return CodecStatus::kOk;
-    default: break;
+      return f.data != 0 ? CodecStatus::kReservedBitsSet
+                         : CodecStatus::kOk;  // bytes 4..7 reserved (CiA 301)
+    case cia301::sdo::kAbort:
+      r.kind = SdoResponse::Kind::kAbort;
+      return CodecStatus::kOk;
+    default:
+      break;
   }
   r.kind = SdoResponse::Kind::kUploadData;
-  return is_expedited(f.command, kExpeditedUpload) ? expedited_size(f, r.size) : CodecStatus::kUnknownCommand;
+  return is_expedited(f.command, kExpeditedUpload) ? expedited_size(f, r.size)
+                                                   : CodecStatus::kUnknownCommand;
 }
 
 template <typename Message, typename Interpret>
-CodecStatus decode_sdo(const FrameLayout<4>& sdo, MessageKind kind, const CanFrame& frame, Message& m,
-                       Interpret interpret) {
+CodecStatus decode_sdo(const FrameLayout<4>& sdo, MessageKind kind, const CanFrame& frame,
+                       Message& m, Interpret interpret) {
   SdoFields f;
   Message r;
   CodecStatus s = unpack_sdo(sdo, kind, frame, r.node, f);
@@ -255,10 +287,12 @@ CodecStatus decode(const CanFrame& frame, SdoRequest& m) {
 
 CodecStatus encode(const SdoResponse& m, CanFrame& frame) {
   const bool abort = m.kind == SdoResponse::Kind::kAbort;
-  SdoFields f{abort ? cia301::sdo::kAbort : cia301::sdo::kDownloadResponse, m.index, m.subindex, abort ? m.value : 0};
+  SdoFields f{abort ? cia301::sdo::kAbort : cia301::sdo::kDownloadResponse, m.index, m.subindex,
+              abort ? m.value : 0};
   if (!is_sdo_node(m.node)) return CodecStatus::kUnknownId;
-  const CodecStatus s = m.kind == SdoResponse::Kind::kUploadData ? expedited(kExpeditedUpload, m.size, m.value, f)
-                                                                : CodecStatus::kOk;
+  const CodecStatus s = m.kind == SdoResponse::Kind::kUploadData
+                            ? expedited(kExpeditedUpload, m.size, m.value, f)
+                            : CodecStatus::kOk;
   return s == CodecStatus::kOk ? pack_sdo(layout::kSdoResponse, m.node, f, frame) : s;
 }
 
@@ -270,14 +304,18 @@ CodecStatus decode(const CanFrame& frame, SdoResponse& m) {
 
 // The two drive commands share one shape: controlword, one setpoint, sync counter.
 template <typename Command>
-CodecStatus encode_command(const FrameLayout<4>& command, const Command& m, double setpoint, CanFrame& frame) {
-  return sc::pack(command, m.node, Values4{double(m.controlword), setpoint, double(m.sync_counter), 0.0}, frame);
+CodecStatus encode_command(const FrameLayout<4>& command, const Command& m, double setpoint,
+                           CanFrame& frame) {
+  return sc::pack(command, m.node,
+                  Values4{double(m.controlword), setpoint, double(m.sync_counter), 0.0}, frame);
 }
 
 template <typename Command>
-CodecStatus decode_command(const FrameLayout<4>& command, MessageKind kind, const CanFrame& frame, Command& m) {
-  return sc::unpack(command, kind, frame,
-                    [&m](std::uint8_t node, const Values4& v) { m = {node, u16(v[0]), v[1], u8(v[2])}; });
+CodecStatus decode_command(const FrameLayout<4>& command, MessageKind kind, const CanFrame& frame,
+                           Command& m) {
+  return sc::unpack(command, kind, frame, [&m](std::uint8_t node, const Values4& v) {
+    m = {node, u16(v[0]), v[1], u8(v[2])};
+  });
 }
 
 CodecStatus encode(const DriveTorqueCommand& m, CanFrame& frame) {
@@ -290,7 +328,8 @@ CodecStatus encode(const DrivePositionCommand& m, CanFrame& frame) {
   return encode_command(layout::kDrivePositionCommand, m, m.target_position_rad, frame);
 }
 CodecStatus decode(const CanFrame& frame, DrivePositionCommand& m) {
-  return decode_command(layout::kDrivePositionCommand, MessageKind::kDrivePositionCommand, frame, m);
+  return decode_command(layout::kDrivePositionCommand, MessageKind::kDrivePositionCommand, frame,
+                        m);
 }
 
 CodecStatus encode(const DriveMotionFeedback& m, CanFrame& frame) {
@@ -300,43 +339,56 @@ CodecStatus encode(const DriveMotionFeedback& m, CanFrame& frame) {
 
 CodecStatus decode(const CanFrame& frame, DriveMotionFeedback& m) {
   return sc::unpack(layout::kDriveMotionFeedback, MessageKind::kDriveMotionFeedback, frame,
-                    [&m](std::uint8_t node, const Values4& v) { m = {node, v[0], v[1], u8(v[2])}; });
+                    [&m](std::uint8_t node, const Values4& v) {
+                      m = {node, v[0], v[1], u8(v[2])};
+                    });
 }
 
 CodecStatus encode(const DriveStatusFeedback& m, CanFrame& frame) {
-  const std::array<double, 6> v{double(m.statusword), m.torque_Nm,        double(m.mode_display),
-                                double(m.error_register), double(m.sync_counter), 0.0};
+  const std::array<double, 6> v{double(m.statusword),   m.torque_Nm,
+                                double(m.mode_display), double(m.error_register),
+                                double(m.sync_counter), 0.0};
   return sc::pack(layout::kDriveStatusFeedback, m.node, v, frame);
 }
 
 CodecStatus decode(const CanFrame& frame, DriveStatusFeedback& m) {
   return sc::unpack(layout::kDriveStatusFeedback, MessageKind::kDriveStatusFeedback, frame,
                     [&m](std::uint8_t node, const std::array<double, 6>& v) {
-                      m = {node, u16(v[0]), v[1], static_cast<std::int8_t>(v[2]), u8(v[3]), u8(v[4])};
+                      m = {node,     u16(v[0]), v[1], static_cast<std::int8_t>(v[2]),
+                           u8(v[3]), u8(v[4])};
                     });
 }
 
 // Tracker pose sample: four frames sharing one sequence number, all sent by the tracker node.
 CodecStatus encode(const TrackerHeader& m, CanFrame& frame) {
-  const std::array<double, 7> v{double(m.timestamp_us), double(m.flags & 1u),        double((m.flags >> 1) & 1u),
-                                double(m.flags >> 2),   m.fit_rms_m, double(m.sequence), 0.0};
+  const std::array<double, 7> v{double(m.timestamp_us),
+                                double(m.flags & 1u),
+                                double((m.flags >> 1) & 1u),
+                                double(m.flags >> 2),
+                                m.fit_rms_m,
+                                double(m.sequence),
+                                0.0};
   return sc::pack(layout::kTrackerHeader, kTrackerNode, v, frame);
 }
 
 CodecStatus decode(const CanFrame& frame, TrackerHeader& m) {
-  return sc::unpack(layout::kTrackerHeader, MessageKind::kTrackerHeader, frame,
-                    [&m](std::uint8_t, const std::array<double, 7>& v) {
-                      m = {static_cast<std::uint32_t>(v[0]), u8(u8(v[1]) | (u8(v[2]) << 1)), v[4], u8(v[5])};
-                    });
+  return sc::unpack(
+      layout::kTrackerHeader, MessageKind::kTrackerHeader, frame,
+      [&m](std::uint8_t, const std::array<double, 7>& v) {
+        m = {static_cast<std::uint32_t>(v[0]), u8(u8(v[1]) | (u8(v[2]) << 1)), v[4], u8(v[5])};
+      });
 }
 
 CodecStatus encode(const TrackerPositionXy& m, CanFrame& frame) {
-  return sc::pack(layout::kTrackerPositionXy, kTrackerNode, Values4{m.x_m, m.y_m, double(m.sequence), 0.0}, frame);
+  return sc::pack(layout::kTrackerPositionXy, kTrackerNode,
+                  Values4{m.x_m, m.y_m, double(m.sequence), 0.0}, frame);
 }
 
 CodecStatus decode(const CanFrame& frame, TrackerPositionXy& m) {
   return sc::unpack(layout::kTrackerPositionXy, MessageKind::kTrackerPositionXy, frame,
-                    [&m](std::uint8_t, const Values4& v) { m = {v[0], v[1], u8(v[2])}; });
+                    [&m](std::uint8_t, const Values4& v) {
+                      m = {v[0], v[1], u8(v[2])};
+                    });
 }
 
 CodecStatus encode(const TrackerPositionZQw& m, CanFrame& frame) {
@@ -346,7 +398,9 @@ CodecStatus encode(const TrackerPositionZQw& m, CanFrame& frame) {
 
 CodecStatus decode(const CanFrame& frame, TrackerPositionZQw& m) {
   return sc::unpack(layout::kTrackerPositionZQw, MessageKind::kTrackerPositionZQw, frame,
-                    [&m](std::uint8_t, const Values5& v) { m = {v[0], v[1], u8(v[3])}; });
+                    [&m](std::uint8_t, const Values5& v) {
+                      m = {v[0], v[1], u8(v[3])};
+                    });
 }
 
 CodecStatus encode(const TrackerQuaternionXyz& m, CanFrame& frame) {
@@ -356,7 +410,9 @@ CodecStatus encode(const TrackerQuaternionXyz& m, CanFrame& frame) {
 
 CodecStatus decode(const CanFrame& frame, TrackerQuaternionXyz& m) {
   return sc::unpack(layout::kTrackerQuaternionXyz, MessageKind::kTrackerQuaternionXyz, frame,
-                    [&m](std::uint8_t, const Values5& v) { m = {v[0], v[1], v[2], u8(v[3])}; });
+                    [&m](std::uint8_t, const Values5& v) {
+                      m = {v[0], v[1], v[2], u8(v[3])};
+                    });
 }
 
 }  // namespace needle::can

@@ -29,11 +29,14 @@ std::int64_t to_raw(const SignalLayout& s, double value) {
 std::int64_t extract(const SignalLayout& s, std::uint64_t payload) {
   const std::uint64_t raw = (payload >> s.start_bit) & mask_of(s);
   const std::uint64_t sign = std::uint64_t{1} << (s.length - 1);
-  if (s.is_signed && (raw & sign) != 0) return static_cast<std::int64_t>(raw) - static_cast<std::int64_t>(sign << 1);
+  if (s.is_signed && (raw & sign) != 0)
+    return static_cast<std::int64_t>(raw) - static_cast<std::int64_t>(sign << 1);
   return static_cast<std::int64_t>(raw);
 }
 
-bool in_range(const SignalLayout& s, double value) { return value >= s.accept_min && value <= s.accept_max; }
+bool in_range(const SignalLayout& s, double value) {
+  return value >= s.accept_min && value <= s.accept_max;
+}
 
 // The first failure of each check group; reported in the order the codec has always checked.
 struct FirstFailure {
@@ -44,26 +47,30 @@ struct FirstFailure {
   }
   CodecStatus in_order(SignalRole a, SignalRole b, SignalRole c) const {
     for (const SignalRole role : {a, b, c}) {
-      if (by_role[static_cast<int>(role)] != CodecStatus::kOk) return by_role[static_cast<int>(role)];
+      if (by_role[static_cast<int>(role)] != CodecStatus::kOk)
+        return by_role[static_cast<int>(role)];
     }
     return CodecStatus::kOk;
   }
 };
 
 CodecStatus check_encode(const SignalLayout& s, double value) {
-  if (s.role == SignalRole::kReserved) return value != 0.0 ? CodecStatus::kReservedBitsSet : CodecStatus::kOk;
+  if (s.role == SignalRole::kReserved)
+    return value != 0.0 ? CodecStatus::kReservedBitsSet : CodecStatus::kOk;
   if (!is_finite(value)) return CodecStatus::kNotFinite;
   return in_range(s, value) ? CodecStatus::kOk : CodecStatus::kOutOfRange;
 }
 
 CodecStatus check_decode(const SignalLayout& s, std::int64_t raw, double value) {
-  if (s.role == SignalRole::kReserved) return raw != 0 ? CodecStatus::kReservedBitsSet : CodecStatus::kOk;
+  if (s.role == SignalRole::kReserved)
+    return raw != 0 ? CodecStatus::kReservedBitsSet : CodecStatus::kOk;
   return in_range(s, value) ? CodecStatus::kOk : CodecStatus::kOutOfRange;
 }
 
 }  // namespace
 
-CodecStatus check_header(const CanFrame& frame, MessageKind kind, std::uint8_t length, FrameAddress& address) {
+CodecStatus check_header(const CanFrame& frame, MessageKind kind, std::uint8_t length,
+                         FrameAddress& address) {
   address = classify(frame.id);
   if (address.kind == MessageKind::kUnknown) return CodecStatus::kUnknownId;
   if (address.kind != kind) return CodecStatus::kWrongKind;
@@ -71,14 +78,15 @@ CodecStatus check_header(const CanFrame& frame, MessageKind kind, std::uint8_t l
   return CodecStatus::kOk;
 }
 
-CodecStatus check_protected(const CanFrame& frame, MessageKind kind, std::uint8_t length, FrameAddress& address) {
+CodecStatus check_protected(const CanFrame& frame, MessageKind kind, std::uint8_t length,
+                            FrameAddress& address) {
   const CodecStatus status = check_header(frame, kind, length, address);
   if (status != CodecStatus::kOk) return status;
   return e2e::check(frame) ? CodecStatus::kOk : CodecStatus::kBadCrc;
 }
 
-CodecStatus pack(const SignalLayout* signals, std::size_t count, std::uint32_t id, std::uint8_t length,
-                 const double* values, CanFrame& frame) {
+CodecStatus pack(const SignalLayout* signals, std::size_t count, std::uint32_t id,
+                 std::uint8_t length, const double* values, CanFrame& frame) {
   FirstFailure failure;
   std::uint64_t payload = 0;
   bool crc = false;
@@ -95,18 +103,21 @@ CodecStatus pack(const SignalLayout* signals, std::size_t count, std::uint32_t i
     }
     payload |= (static_cast<std::uint64_t>(to_raw(s, values[i])) & mask_of(s)) << s.start_bit;
   }
-  const CodecStatus status = failure.in_order(SignalRole::kReserved, SignalRole::kCounter, SignalRole::kValue);
+  const CodecStatus status =
+      failure.in_order(SignalRole::kReserved, SignalRole::kCounter, SignalRole::kValue);
   if (status != CodecStatus::kOk) return status;
   CanFrame f;
   f.id = id;
   f.length = length;
-  for (std::uint8_t b = 0; b < length; ++b) f.data[b] = static_cast<std::uint8_t>(payload >> (8u * b));
+  for (std::uint8_t b = 0; b < length; ++b)
+    f.data[b] = static_cast<std::uint8_t>(payload >> (8u * b));
   if (crc) e2e::protect(f);
   frame = f;
   return CodecStatus::kOk;
 }
 
-CodecStatus unpack(const SignalLayout* signals, std::size_t count, const CanFrame& frame, double* values) {
+CodecStatus unpack(const SignalLayout* signals, std::size_t count, const CanFrame& frame,
+                   double* values) {
   std::uint64_t payload = 0;
   for (std::uint8_t b = 0; b < frame.length && b < kMaxDataLength; ++b) {
     payload |= static_cast<std::uint64_t>(frame.data[b]) << (8u * b);
@@ -115,7 +126,8 @@ CodecStatus unpack(const SignalLayout* signals, std::size_t count, const CanFram
   for (std::size_t i = 0; i < count; ++i) {
     const std::int64_t raw = extract(signals[i], payload);
     values[i] = static_cast<double>(raw) * signals[i].factor;
-    if (signals[i].role != SignalRole::kCrc) failure.note(signals[i].role, check_decode(signals[i], raw, values[i]));
+    if (signals[i].role != SignalRole::kCrc)
+      failure.note(signals[i].role, check_decode(signals[i], raw, values[i]));
   }
   return failure.in_order(SignalRole::kReserved, SignalRole::kValue, SignalRole::kCounter);
 }

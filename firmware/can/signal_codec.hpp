@@ -14,23 +14,27 @@ namespace needle::can::signal_codec {
 
 // Checks values[i] against signals[i] (reserved, then counter, then values) and on success
 // writes the whole frame, CRC included. On error `frame` is untouched.
-CodecStatus pack(const SignalLayout* signals, std::size_t count, std::uint32_t id, std::uint8_t length,
-                 const double* values, CanFrame& frame);
+CodecStatus pack(const SignalLayout* signals, std::size_t count, std::uint32_t id,
+                 std::uint8_t length, const double* values, CanFrame& frame);
 
 // Extracts every signal of an already identified frame into values[i] (the CRC slot gets the raw
 // CRC); checks reserved bits, then value ranges, then the counter (the first failure is returned).
 // values is scratch until kOk: the template below hands it on only then.
-CodecStatus unpack(const SignalLayout* signals, std::size_t count, const CanFrame& frame, double* values);
+CodecStatus unpack(const SignalLayout* signals, std::size_t count, const CanFrame& frame,
+                   double* values);
 
 // Identifier, kind and length of a received frame; check_protected adds the E2E CRC.
-CodecStatus check_header(const CanFrame& frame, MessageKind kind, std::uint8_t length, FrameAddress& address);
-CodecStatus check_protected(const CanFrame& frame, MessageKind kind, std::uint8_t length, FrameAddress& address);
+CodecStatus check_header(const CanFrame& frame, MessageKind kind, std::uint8_t length,
+                         FrameAddress& address);
+CodecStatus check_protected(const CanFrame& frame, MessageKind kind, std::uint8_t length,
+                            FrameAddress& address);
 
 template <std::size_t N>
-CodecStatus pack(const FrameLayout<N>& layout, std::uint8_t node, const std::array<double, N>& values,
-                 CanFrame& frame) {
+CodecStatus pack(const FrameLayout<N>& layout, std::uint8_t node,
+                 const std::array<double, N>& values, CanFrame& frame) {
   if (node < layout.first_node || node > layout.last_node) return CodecStatus::kUnknownId;
-  return pack(layout.signals.data(), N, layout.function_code + node, layout.length, values.data(), frame);
+  return pack(layout.signals.data(), N, layout.function_code + node, layout.length, values.data(),
+              frame);
 }
 
 // Inline so that, over a constexpr layout, the compiler folds it away.
@@ -45,11 +49,13 @@ inline bool has_crc(const SignalLayout* signals, std::size_t count) {
 // then. An assign that returns a CodecStatus checks what the layout cannot (commands, states)
 // and writes the message only when it returns kOk.
 template <std::size_t N, typename Assign>
-CodecStatus unpack(const FrameLayout<N>& layout, MessageKind kind, const CanFrame& frame, Assign assign) {
+CodecStatus unpack(const FrameLayout<N>& layout, MessageKind kind, const CanFrame& frame,
+                   Assign assign) {
   FrameAddress address;
   std::array<double, N> values{};
-  CodecStatus status = has_crc(layout.signals.data(), N) ? check_protected(frame, kind, layout.length, address)
-                                                         : check_header(frame, kind, layout.length, address);
+  CodecStatus status = has_crc(layout.signals.data(), N)
+                           ? check_protected(frame, kind, layout.length, address)
+                           : check_header(frame, kind, layout.length, address);
   if (status == CodecStatus::kOk) status = unpack(layout.signals.data(), N, frame, values.data());
   if (status != CodecStatus::kOk) return status;
   if constexpr (std::is_void_v<decltype(assign(address.node, values))>) {

@@ -31,7 +31,8 @@ struct FrameLayout {
   std::uint32_t function_code;  // COB-ID of node 0
   std::uint8_t length;
   // Nodes signal_codec::pack accepts: the drives, the tracker, 0 for NMT and SYNC; 0..127 for
-  // frames every node has (EMCY, SDO, heartbeat), whose identifier the codec checks with classify().
+  // frames every node has (EMCY, SDO, heartbeat), whose identifier the codec checks with
+  // classify().
   std::uint8_t first_node, last_node;
   std::array<SignalLayout, N> signals;
 };

@@ -32,9 +32,12 @@ double accepted_value(const SignalLayout& s, std::mt19937& rng) {
   const double raw_top = std::ldexp(1.0, s.length - (s.is_signed ? 1 : 0)) - 1.0;
   const double raw_bottom = s.is_signed ? -raw_top - 1.0 : 0.0;
   switch (rng() % 4) {
-    case 0: return std::fmax(lo, raw_bottom) * s.factor;
-    case 1: return std::fmin(hi, raw_top) * s.factor;
-    default: return std::uniform_real_distribution<double>(s.accept_min, s.accept_max)(rng);
+    case 0:
+      return std::fmax(lo, raw_bottom) * s.factor;
+    case 1:
+      return std::fmin(hi, raw_top) * s.factor;
+    default:
+      return std::uniform_real_distribution<double>(s.accept_min, s.accept_max)(rng);
   }
 }
 
@@ -53,10 +56,12 @@ void check_layout(const FrameLayout<N>& layout, MessageKind kind, std::uint8_t n
     CanFrame frame;
     ASSERT_EQ(signal_codec::pack(layout, node, in, frame), CodecStatus::kOk);
     std::array<double, N> out{};
-    ASSERT_EQ(signal_codec::unpack(layout, kind, frame, [&](std::uint8_t from, const std::array<double, N>& v) {
-      EXPECT_EQ(from, node);
-      out = v;
-    }), CodecStatus::kOk);
+    ASSERT_EQ(signal_codec::unpack(layout, kind, frame,
+                                   [&](std::uint8_t from, const std::array<double, N>& v) {
+                                     EXPECT_EQ(from, node);
+                                     out = v;
+                                   }),
+              CodecStatus::kOk);
     const auto by_dbc = test::dbc_decode(dbc(), frame);
     ASSERT_TRUE(by_dbc.has_value());
     for (std::size_t i = 0; i < N; ++i) {
@@ -70,7 +75,9 @@ void check_layout(const FrameLayout<N>& layout, MessageKind kind, std::uint8_t n
       if (s.role == SignalRole::kCrc) continue;
       // Half a unit of quantisation, after clamping to the raw range where the signal saturates.
       const double top = (std::ldexp(1.0, s.length - (s.is_signed ? 1 : 0)) - 1.0) * s.factor;
-      const double expected = s.saturate ? std::fmin(std::fmax(in[i], s.is_signed ? -top - s.factor : 0.0), top) : in[i];
+      const double expected =
+          s.saturate ? std::fmin(std::fmax(in[i], s.is_signed ? -top - s.factor : 0.0), top)
+                     : in[i];
       EXPECT_NEAR(out[i], expected, 0.5 * s.factor * (1 + 1e-9)) << d.name << " = " << in[i];
     }
   }
@@ -93,12 +100,17 @@ TEST(CanFrameTable, ValuesOutsideTheAcceptedRangeAreRefused) {
   CanFrame frame;
   frame.id = 0x123;
   const CanFrame before = frame;
-  EXPECT_EQ(signal_codec::pack(layout::kDriveMotionFeedback, 3, {std::nextafter(limit::kPosition_rad, 4.0), 0.0, 1.0, 0.0}, frame),
+  EXPECT_EQ(signal_codec::pack(layout::kDriveMotionFeedback, 3,
+                               {std::nextafter(limit::kPosition_rad, 4.0), 0.0, 1.0, 0.0}, frame),
             CodecStatus::kOutOfRange);
-  EXPECT_EQ(signal_codec::pack(layout::kDriveMotionFeedback, 3, {0.0, NAN, 1.0, 0.0}, frame), CodecStatus::kNotFinite);
-  EXPECT_EQ(signal_codec::pack(layout::kDriveMotionFeedback, 3, {0.0, 0.0, 241.0, 0.0}, frame), CodecStatus::kOutOfRange);
-  EXPECT_EQ(signal_codec::pack(layout::kDriveMotionFeedback, 8, {0.0, 0.0, 1.0, 0.0}, frame), CodecStatus::kUnknownId);
-  EXPECT_EQ(signal_codec::pack(layout::kTrackerPositionZQw, kTrackerNode, {0.0, 1.0, 1.0, 0.0, 0.0}, frame),
+  EXPECT_EQ(signal_codec::pack(layout::kDriveMotionFeedback, 3, {0.0, NAN, 1.0, 0.0}, frame),
+            CodecStatus::kNotFinite);
+  EXPECT_EQ(signal_codec::pack(layout::kDriveMotionFeedback, 3, {0.0, 0.0, 241.0, 0.0}, frame),
+            CodecStatus::kOutOfRange);
+  EXPECT_EQ(signal_codec::pack(layout::kDriveMotionFeedback, 8, {0.0, 0.0, 1.0, 0.0}, frame),
+            CodecStatus::kUnknownId);
+  EXPECT_EQ(signal_codec::pack(layout::kTrackerPositionZQw, kTrackerNode, {0.0, 1.0, 1.0, 0.0, 0.0},
+                               frame),
             CodecStatus::kReservedBitsSet);
   EXPECT_EQ(frame, before);
 }
