@@ -41,6 +41,12 @@ inline constexpr std::uint32_t kTrackerPositionZQwId = cia301::kTpdo3Base + kTra
 inline constexpr std::uint32_t kTrackerQuaternionXyzId = cia301::kTpdo4Base + kTrackerNode;
 
 // COB-IDs of the generated layouts agree with CiA 301's predefined connection set.
+static_assert(layout::kNmt.function_code == cia301::kNmtCobId);
+static_assert(layout::kSync.function_code == cia301::kSyncCobId);
+static_assert(layout::kEmergency.function_code == cia301::kEmcyBase);
+static_assert(layout::kSdoResponse.function_code == cia301::kSdoTxBase);
+static_assert(layout::kSdoRequest.function_code == cia301::kSdoRxBase);
+static_assert(layout::kHeartbeat.function_code == cia301::kHeartbeatBase);
 static_assert(layout::kDriveTorqueCommand.function_code == cia301::kRpdo1Base);
 static_assert(layout::kDrivePositionCommand.function_code == cia301::kRpdo2Base);
 static_assert(layout::kDriveMotionFeedback.function_code == cia301::kTpdo1Base);

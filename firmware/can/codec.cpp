@@ -61,7 +61,7 @@ const char* to_string(MessageKind kind) {
   return kind < MessageKind::kUnknown ? kKindNames[static_cast<std::size_t>(kind)] : "unknown";
 }
 
-// Which message each function code carries, and for which nodes (CiA 301 predefined set).
+// Which message each function code of the table carries, and for which nodes.
 constexpr unsigned kDrives = 1u << 0, kTracker = 1u << 1, kMaster = 1u << 2;  // node sets
 struct Route {
   std::uint32_t function;
@@ -69,24 +69,24 @@ struct Route {
   unsigned nodes;  // node set bits
 };
 constexpr Route kRoutes[] = {
-    {cia301::kEmcyBase, MessageKind::kEmergency, kDrives | kTracker},
-    {cia301::kTpdo1Base, MessageKind::kDriveMotionFeedback, kDrives},
-    {cia301::kTpdo1Base, MessageKind::kTrackerHeader, kTracker},
-    {cia301::kTpdo2Base, MessageKind::kDriveStatusFeedback, kDrives},
-    {cia301::kTpdo2Base, MessageKind::kTrackerPositionXy, kTracker},
-    {cia301::kTpdo3Base, MessageKind::kTrackerPositionZQw, kTracker},
-    {cia301::kTpdo4Base, MessageKind::kTrackerQuaternionXyz, kTracker},
-    {cia301::kRpdo1Base, MessageKind::kDriveTorqueCommand, kDrives},
-    {cia301::kRpdo2Base, MessageKind::kDrivePositionCommand, kDrives},
-    {cia301::kSdoTxBase, MessageKind::kSdoResponse, kDrives | kTracker},
-    {cia301::kSdoRxBase, MessageKind::kSdoRequest, kDrives | kTracker},
-    {cia301::kHeartbeatBase, MessageKind::kHeartbeat, kDrives | kTracker | kMaster},
+    {layout::kEmergency.function_code, MessageKind::kEmergency, kDrives | kTracker},
+    {layout::kDriveMotionFeedback.function_code, MessageKind::kDriveMotionFeedback, kDrives},
+    {layout::kTrackerHeader.function_code, MessageKind::kTrackerHeader, kTracker},
+    {layout::kDriveStatusFeedback.function_code, MessageKind::kDriveStatusFeedback, kDrives},
+    {layout::kTrackerPositionXy.function_code, MessageKind::kTrackerPositionXy, kTracker},
+    {layout::kTrackerPositionZQw.function_code, MessageKind::kTrackerPositionZQw, kTracker},
+    {layout::kTrackerQuaternionXyz.function_code, MessageKind::kTrackerQuaternionXyz, kTracker},
+    {layout::kDriveTorqueCommand.function_code, MessageKind::kDriveTorqueCommand, kDrives},
+    {layout::kDrivePositionCommand.function_code, MessageKind::kDrivePositionCommand, kDrives},
+    {layout::kSdoResponse.function_code, MessageKind::kSdoResponse, kDrives | kTracker},
+    {layout::kSdoRequest.function_code, MessageKind::kSdoRequest, kDrives | kTracker},
+    {layout::kHeartbeat.function_code, MessageKind::kHeartbeat, kDrives | kTracker | kMaster},
 };
 
 FrameAddress classify(std::uint32_t id) {
   if (id > kMaxStandardId) return {};
-  if (id == cia301::kNmtCobId) return {MessageKind::kNmt, 0};
-  if (id == cia301::kSyncCobId) return {MessageKind::kSync, 0};
+  if (id == layout::kNmt.function_code) return {MessageKind::kNmt, 0};
+  if (id == layout::kSync.function_code) return {MessageKind::kSync, 0};
   const std::uint32_t function = id & 0x780u;
   const std::uint8_t node = static_cast<std::uint8_t>(id & 0x7Fu);
   const unsigned set = (is_drive_node(node) ? kDrives : 0u) |
