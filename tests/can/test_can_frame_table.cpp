@@ -1,7 +1,8 @@
 // The generated layout (codegen/can/frame_table.json -> needle_bus_layout.hpp) against the
 // generated DBC and an independent DBC decoder: every codec frame round-trips through
 // firmware/can/signal_codec at random and at extreme values, the DBC's signals are the layout's,
-// and both outputs carry the same inputs hash (made from the same table by the same generator).
+// both outputs carry the same inputs hash (made from the same table by the same generator), and
+// the drives' PDO mappings (firmware/can/pdo_mapping.hpp) map the same bits.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +11,7 @@
 #include <string>
 
 #include "firmware/can/bus_layout.hpp"
+#include "firmware/can/pdo_mapping.hpp"
 #include "firmware/can/signal_codec.hpp"
 #include "tests/hal/dbc_parser.hpp"
 
@@ -113,6 +115,27 @@ TEST(CanFrameTable, ValuesOutsideTheAcceptedRangeAreRefused) {
                                frame),
             CodecStatus::kReservedBitsSet);
   EXPECT_EQ(frame, before);
+}
+
+// The drives' PDO mappings (written by SDO at start-up) map the same bits as the table.
+template <std::size_t N>
+void expect_same_bits(const PdoMapping& mapping, const FrameLayout<N>& frame) {
+  EXPECT_EQ(mapping.cob_base, frame.function_code);
+  ASSERT_EQ(mapping.entry_count, N);
+  EXPECT_EQ(pdo::mapped_bytes(mapping), frame.length);
+  int start_bit = 0;
+  for (std::size_t i = 0; i < N; ++i) {
+    EXPECT_EQ(start_bit, frame.signals[i].start_bit) << i;
+    EXPECT_EQ(static_cast<int>(mapping.entries[i] & 0xFF), frame.signals[i].length) << i;
+    start_bit += static_cast<int>(mapping.entries[i] & 0xFF);
+  }
+}
+
+TEST(CanFrameTable, DrivePdoMappingsMapTheTablesBits) {
+  expect_same_bits(pdo::kTorqueCommand, layout::kDriveTorqueCommand);
+  expect_same_bits(pdo::kPositionCommand, layout::kDrivePositionCommand);
+  expect_same_bits(pdo::kMotionFeedback, layout::kDriveMotionFeedback);
+  expect_same_bits(pdo::kStatusFeedback, layout::kDriveStatusFeedback);
 }
 
 std::string dbc_inputs_hash() {
