@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The runner's real-time mode (absolute-time clock_nanosleep at Ts, SCHED_FIFO + mlockall where
-# permitted, else a warning): 3 s over the in-process bus must take about 3 s of wall clock and
+# permitted, else a warning): 3 s (start-up only) over the in-process bus must take about 3 s of wall clock and
 # record per-cycle timing. Deadline misses and lateness are reported, not gated (a shared 2-core
 # machine has no real-time guarantees).
 # usage: real_time_smoke.sh NEEDLE_INSERTION GP_PARAMETER_FILE OUT_DIR
@@ -11,9 +11,16 @@ out=$3
 rm -rf "$out"
 mkdir -p "$out"
 start=$(date +%s.%N)
-"$runner" --bus inproc --duration-s 3 --no-baseline --no-plots --quiet --gp-params "$gp" --out "$out" 2> "$out/stderr.txt"
+# 3 s is shorter than the GP window takes to fill (the insertion cannot start), so the runner
+# ends with exit code 3, "never left start-up": expected here, anything else is a failure.
+rc=0
+"$runner" --bus inproc --duration-s 3 --no-baseline --no-plots --quiet --gp-params "$gp" --out "$out" 2> "$out/stderr.txt" || rc=$?
 end=$(date +%s.%N)
 cat "$out/stderr.txt"
+if ((rc != 3)); then
+  echo "expected exit code 3 (never left start-up) from a 3 s run, got $rc"
+  exit 1
+fi
 py=/usr/bin/python3; [[ -x $py ]] || py=python3
 "$py" - "$out/summary.json" "$start" "$end" <<'PY'
 import json, sys
