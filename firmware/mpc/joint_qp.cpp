@@ -382,6 +382,65 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, c
 // solve squares their condition number and returned multipliers of the wrong sign and size.
 enum class PolishOutcome : std::uint8_t { kAccepted, kDependent, kRejected };
 
+// Runs of consecutive velocity rows active at the same limit, qd_k = ... = qd_e = +-qd_max (stages
+// k..e, k not pinned, none of u_{k+1}..u_e at a bound): they hold iff row k holds and
+// u_{k+1} = ... = u_e = 0 (qd_{m+1} = qd_m + Ts u_m). The exact solve keeps row k as an equality
+// and fixes those inputs at zero: while cruising on a velocity limit the QR shrinks from ~29 rows
+// to one. Same feasible set, hence the same optimum; only the multipliers are expressed
+// differently and are mapped back (recover_run_multipliers).
+struct VelocityRuns {
+  bool zero_input[kN];
+  bool eliminated_row[kStateRows];
+  int first_stage[kN], last_stage[kN];
+  int count = 0;
+};
+
+void find_velocity_runs(const AlPoint& pt, const bool (&fixed)[kN], const bool (&dropped)[kStateRows],
+                        int first_free, VelocityRuns& runs) {
+  for (int k = 0; k < kN; ++k) runs.zero_input[k] = false;
+  for (int i = 0; i < kStateRows; ++i) runs.eliminated_row[i] = false;
+  runs.count = 0;
+  auto active = [&](int stage) { return pt.excess(2 * stage + 1) != 0.0 && !dropped[2 * stage + 1]; };
+  for (int k = first_free; k < kN;) {
+    if (!active(k)) {
+      ++k;
+      continue;
+    }
+    const bool upper = pt.excess(2 * k + 1) > 0.0;
+    int e = k;
+    while (e + 1 < kN && active(e + 1) && (pt.excess(2 * e + 3) > 0.0) == upper && !fixed[e + 1]) ++e;
+    if (e > k) {
+      for (int m = k + 1; m <= e; ++m) {
+        runs.zero_input[m] = true;
+        runs.eliminated_row[2 * m + 1] = true;
+      }
+      runs.first_stage[runs.count] = k;
+      runs.last_stage[runs.count] = e;
+      ++runs.count;
+    }
+    k = e + 1;
+  }
+}
+
+// Multipliers of the original rows from the solve with the runs eliminated: with g the Lagrangian
+// gradient of the kept rows, input m = e..k+1 (zero, not at a bound) needs g_m = 0, and of the
+// run rows only stages >= m reach it (entry Ts), so lambda_m = -g_m / Ts from the last stage down;
+// the kept row k gives up their sum (the free inputs u_0..u_k see the run rows' sum, entry Ts).
+void recover_run_multipliers(const VelocityRuns& runs, HorizonRows& y, HorizonInputs& lagrangian_gradient) {
+  for (int r = 0; r < runs.count; ++r) {
+    const int k = runs.first_stage[r];
+    double sum = 0.0;
+    for (int m = runs.last_stage[r]; m > k; --m) {
+      const double lambda = -lagrangian_gradient(m) / kTs;
+      y(2 * m + 1) = lambda;
+      sum += lambda;
+      for (int l = 0; l <= m; ++l) lagrangian_gradient(l) += kTs * lambda;
+    }
+    y(2 * k + 1) -= sum;
+    for (int l = 0; l <= k; ++l) lagrangian_gradient(l) -= kTs * sum;
+  }
+}
+
 // One exact solve with the inputs marked in `fixed` held at their bounds and the rows with a
 // non-zero excess at pt, except the `dropped` ones, as equalities. On rejection, blocking_input
 // names a missing bound or wrong_sign_row a row whose multiplier has the wrong sign (else -1).
@@ -395,15 +454,19 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
   const double a = p.input_limit;
   int free_index[kN], row_index[kStateRows];
   int n_free = 0, n_rows = 0;
+  int first_free = kN;
+  for (int k = 0; k < kN && first_free == kN; ++k)
+    if (!fixed[k]) first_free = k;
+  VelocityRuns runs;
+  find_velocity_runs(pt, fixed, dropped, first_free, runs);
   for (int k = 0; k < kN; ++k)
-    if (!fixed[k]) free_index[n_free++] = k;
+    if (!fixed[k] && !runs.zero_input[k]) free_index[n_free++] = k;
   // Rows that depend on fixed inputs only (q_k, qd_k with u_0..u_{k-1} all at bounds) are met or
   // not by the bounds alone; they leave the equality system and get their multiplier afterwards.
   int pinned_index[kStateRows];
   int n_pinned = 0;
-  const int first_free = n_free > 0 ? free_index[0] : kN;
   for (int i = 0; i < kStateRows; ++i) {
-    if (pt.excess(i) == 0.0 || dropped[i]) continue;
+    if (pt.excess(i) == 0.0 || dropped[i] || runs.eliminated_row[i]) continue;
     if (row_stage(i) < first_free)
       pinned_index[n_pinned++] = i;
     else
@@ -412,6 +475,8 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
   if (n_rows > n_free) return PolishOutcome::kDependent;
   HorizonInputs u = pt.u;
   for (int r = 0; r < n_free; ++r) u(free_index[r]) = 0.0;
+  for (int k = 0; k < kN; ++k)
+    if (runs.zero_input[k]) u(k) = 0.0;
   HorizonRows rows0;  // rows with the free inputs at zero
   forced_rows(u, rows0);
   rows0 += p.free_response;
@@ -576,21 +641,23 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
   if (blocking_input >= 0) return PolishOutcome::kRejected;
   for (int r = 0; r < n_free; ++r) u(free_index[r]) = clamp(u_free[r], -a, a);
   HorizonRows y = HorizonRows::Zero();
-  for (int c = 0; c < n_rows; ++c) {
-    const int i = row_index[c];
-    if (lambda[c] * (pt.excess(i) > 0.0 ? 1.0 : -1.0) < 0.0) {  // wrong-sign multiplier
-      wrong_sign_row = i;
-      return PolishOutcome::kRejected;
-    }
-    y(i) = lambda[c];
-  }
-  // KKT test: feasibility of all rows, sign of the reduced gradient on the fixed bounds.
+  for (int c = 0; c < n_rows; ++c) y(row_index[c]) = lambda[c];
   HorizonRows rows;
   HorizonInputs objective_g, lagrangian_gradient;
   objective_gradient(p, u, rows, objective_g);
-  if (max_row_violation(rows, p.row_limit) > gen::kPrimalTolerance) return PolishOutcome::kRejected;
   adjoint_rows(y, lagrangian_gradient);
   lagrangian_gradient += objective_g;
+  recover_run_multipliers(runs, y, lagrangian_gradient);
+  // Multiplier signs of the equality rows (and the eliminated run rows), in row order.
+  for (int i = 0; i < kStateRows; ++i) {
+    if (pt.excess(i) == 0.0 || dropped[i] || row_stage(i) < first_free) continue;
+    if (y(i) * (pt.excess(i) > 0.0 ? 1.0 : -1.0) < 0.0) {  // wrong-sign multiplier
+      wrong_sign_row = i;
+      return PolishOutcome::kRejected;
+    }
+  }
+  // KKT test: feasibility of all rows, sign of the reduced gradient on the fixed bounds.
+  if (max_row_violation(rows, p.row_limit) > gen::kPrimalTolerance) return PolishOutcome::kRejected;
   // A pinned row's multiplier only enters the bound conditions of the fixed inputs it depends on
   // (the rows are at a degenerate vertex): each gives a half-line for it; take the feasible value
   // nearest zero. Pass 0 takes the rows in order, each against all its fixed inputs (exact for one
