@@ -27,10 +27,11 @@ find_program(NEEDLE_VALGRIND valgrind)
 if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
   add_executable(mpc_step_driver ${PROJECT_SOURCE_DIR}/tests/timing/mpc_step_driver.cpp)
   target_link_libraries(mpc_step_driver PRIVATE needle_mpc_test_oracle needle_warnings)
-  # Budget = measured worst step + 15 % (Release, GCC 12, glibc 2.36, x86-64): worst 4 628 700
-  # instructions (mean 201 757) over the 900 stored steps (S3 near-limit approach, the cold step),
-  # with the terminal braking rows (before them: 4 499 979 / 209 006).
-  needle_add_instruction_budget(mpc_step_instruction_budget DRIVER mpc_step_driver BUDGET 5323000)
+  # Budget = measured worst step + 15 % (Release, GCC 12, glibc 2.36, x86-64): worst 4 311 576
+  # instructions (mean 196 744) over the 900 stored steps (S3 near-limit approach, the cold step),
+  # with the terminal braking rows, the velocity-run elimination and the 4-row Cholesky (before
+  # the last two 4 628 700 / 201 757; before the braking rows 4 499 979 / 209 006).
+  needle_add_instruction_budget(mpc_step_instruction_budget DRIVER mpc_step_driver BUDGET 4959000)
 endif()
 
 # Not a test: prints what an a-priori iteration count with the state rows would cost

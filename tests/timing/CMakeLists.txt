@@ -7,10 +7,11 @@ if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING AND CMAKE_BUILD_TYPE MATCHES "^(
   target_link_libraries(kernel_timing_driver PRIVATE needle_kernel_timing needle_warnings)
   target_include_directories(kernel_timing_driver PRIVATE ${PROJECT_SOURCE_DIR})
   # Budgets = measured worst region + 15 % (Release, GCC 12, x86-64), see firmware/target/timing.
-  # MPC: worst 2 724 912 instructions with the terminal braking rows and the polish's row drop
-  # (16 605 044 before, when the stress half softened its QPs and reached the Newton cap).
+  # MPC: worst 2 155 442 instructions with the terminal braking rows, the polish's row drop,
+  # velocity-row runs eliminated in the exact solve and the 4-row Cholesky (2 724 912 before the
+  # last two, 16 605 044 when the stress half softened its QPs and reached the Newton cap).
   needle_add_instruction_budget(kernel_timing_mpc_instructions DRIVER kernel_timing_driver
-    BUDGET 3134000 ARGS mpc)
+    BUDGET 2479000 ARGS mpc)
   needle_add_instruction_budget(kernel_timing_gp_instructions DRIVER kernel_timing_driver
     BUDGET 4040000 ARGS gp)
   needle_add_instruction_budget(kernel_timing_controller_instructions DRIVER kernel_timing_driver
