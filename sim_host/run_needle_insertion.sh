@@ -58,20 +58,60 @@ PY
 "$bin/codegen/path/plan_path" -i "$out/intervention.json" -o "$out/path.json" > "$out/plan_path.log"
 tail -1 "$out/plan_path.log"
 
+# Each stage's wall time, printed as it ends and again at the end.
+stages=()
+stage_start_s=$SECONDS
+stage_done() { stages+=("$1 $((SECONDS - stage_start_s)) s"); echo "   ($1: $((SECONDS - stage_start_s)) s)"; stage_start_s=$SECONDS; }
+stage_done "plan"
+
 echo "== two processes on vcan0 ($clock): record the tracker"
-bash "$root/hal/socketcan/with_vcan0.sh" bash "$root/sim_host/runner/main_job_vcan.sh" "$bin" "$out" "$clock" record
+# The path with_vcan0.sh found here (native, uml, uml-built) is kept for the later steps: no
+# second probe of a path that does not work on this machine.
+bash "$root/hal/socketcan/with_vcan0.sh" bash "$root/sim_host/runner/main_job_vcan.sh" "$bin" "$out" "$clock" record \
+  2> >(tee "$out/with_vcan0_record.err" >&2)
+vcan_mode=$(sed -n -e "s/^with_vcan0.sh: using native .*/native/p" -e "s/^with_vcan0.sh: using Debian's UML .*/uml/p" \
+  -e "s/^with_vcan0.sh: using a UML built .*/uml-built/p" "$out/with_vcan0_record.err" | head -1)
+[[ -n $vcan_mode && -z ${NEEDLE_VCAN_MODE:-} ]] && export NEEDLE_VCAN_MODE=$vcan_mode
+stage_done "record"
 echo "== fit the GP (gp_fit)"
-"$bin/codegen/gp/gp_fit" --trace "$out/preop/trace.csv" --out "$out/gp_parameters.json" > "$out/preop/gp_fit.log"
+# Two optimiser starts, not gp_fit's 4: on the recorded trace every axis's best LML came from the
+# first start, the same with 2 or 4 (measured), at half the time (34 s -> ~17 s).
+"$bin/codegen/gp/gp_fit" --trace "$out/preop/trace.csv" --out "$out/gp_parameters.json" \
+  --starts "${NEEDLE_GP_STARTS:-2}" > "$out/preop/gp_fit.log"
 grep -E "^(wrote|verdict)" "$out/preop/gp_fit.log" || true
 grep -q "^verdict: NOT usable" "$out/preop/gp_fit.log" && { echo "the GP fit is not usable: stopping"; exit 1; }
-echo "== two processes on vcan0 ($clock): the insertion, predictive and reactive"
-bash "$root/hal/socketcan/with_vcan0.sh" bash "$root/sim_host/runner/main_job_vcan.sh" "$bin" "$out" "$clock" runs
+stage_done "gp_fit"
+insertion() {  # insertion VARIANT: one two-process run, in its own with_vcan0.sh (its own bus)
+  bash "$root/hal/socketcan/with_vcan0.sh" bash "$root/sim_host/runner/main_job_vcan.sh" "$bin" "$out" "$clock" "$1"
+}
+if [[ ${NEEDLE_VCAN_MODE:-} == native ]]; then
+  # One host vcan0: the two runs one after the other.
+  echo "== two processes on vcan0 ($clock): the insertion, predictive then reactive"
+  insertion predictive
+  insertion reactive
+else
+  # User-Mode Linux is one CPU per instance: the two runs in two instances, each with its own
+  # vcan0, use both of the host's cores. Their lines are prefixed with the variant.
+  echo "== two processes on vcan0 ($clock): the insertion, predictive and reactive at once (two UML instances)"
+  insertion predictive > >(sed -u 's/^/[predictive] /') 2>&1 &
+  pred_pid=$!
+  insertion reactive > >(sed -u 's/^/[reactive] /') 2>&1 &
+  reac_pid=$!
+  rc=0
+  wait $pred_pid || rc=$?
+  wait $reac_pid || rc=$?
+  ((rc == 0)) || { echo "an insertion run failed (exit $rc)"; exit "$rc"; }
+fi
+stage_done "insertions"
 
 echo "== score and plot"
 "$bin/sim_host/runner/score_run" --controller-log "$out/runs/reactive/controller" --sim-log "$out/runs/reactive/sim" \
   --path "$out/path.json" --out "$out/reactive"
 "$bin/sim_host/runner/score_run" --controller-log "$out/runs/predictive/controller" --sim-log "$out/runs/predictive/sim" \
   --path "$out/path.json" --out "$out" --baseline "$out/reactive"
+stage_done "score"
 "$py" "$root/sim_host/runner/plot_run.py" "$out"
+stage_done "plot"
 echo "== done in $((SECONDS - run_start_s)) s after the build: $out/summary.json, $out/run.csv, $out/*.png" \
      "(baseline in $out/reactive/; logs in $out/runs/)"
+echo "   stages: $(IFS=,; echo "${stages[*]}" | sed 's/,/, /g'); load $(cut -d' ' -f1-3 /proc/loadavg)"

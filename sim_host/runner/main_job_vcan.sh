@@ -6,6 +6,8 @@
 #   (between the two, outside User-Mode Linux: gp_fit -> OUT/gp_parameters.json)
 #   STEP runs:   the insertion, predictive (lbr_sim + needle_controller) -> OUT/runs/predictive/,
 #                then the reactive baseline                        -> OUT/runs/reactive/
+#   STEP predictive | reactive: only that run (run_needle_insertion.sh runs the two at once,
+#                each in its own with_vcan0.sh)
 # usage: main_job_vcan.sh BIN_DIR OUT CLOCK STEP   (CLOCK: lockstep | realtime; path in OUT/path.json)
 set -euo pipefail
 # lbr_sim prints its banner once its socket is bound and its nodes are powered: the controller's
@@ -37,7 +39,10 @@ wait "$sim_pid"
 exit 0
 fi
 
-for variant in predictive reactive; do
+variants=(predictive reactive)
+[[ $step == runs ]] || variants=("$step")
+for variant in "${variants[@]}"; do
+  [[ $variant == predictive || $variant == reactive ]] || { echo "main_job_vcan.sh: unknown step $variant"; exit 2; }
   echo "== insertion, $variant ($clock)"
   extra=(); [[ $variant == reactive ]] && extra=(--reactive)
   bash "$here/two_process_run.sh" "$bin" "$out/runs/$variant" "$out/path.json" \
