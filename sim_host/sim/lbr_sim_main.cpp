@@ -30,24 +30,30 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
-// Writes a row whenever a drive's state, power stage or brake changes.
+// Writes a row whenever a drive's state, power stage, brake or torque changes. brake_applied is
+// the drive's state machine; holding_brake and torque_off are what the drive applies to the joint
+// (a fault reaction engages the holding brake before the state machine reaches Fault).
 class DriveEventLog {
  public:
   explicit DriveEventLog(const std::string& path) : out_(path) {
     if (!out_) throw std::runtime_error(path + ": cannot write");
-    out_ << "t_s,wall_s,joint,state,follows_command,braking,brake_applied\n";
+    out_ << "t_s,wall_s,joint,state,follows_command,braking,brake_applied,holding_brake,torque_off\n";
     out_.precision(9);
   }
   void poll(needle::sim::Simulator& sim) {
     const double wall_s = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
     for (int j = 0; j < needle::kJoints; ++j) {
-      const auto& m = sim.host().drive(j).state_machine();
-      const int code = static_cast<int>(m.state()) * 4 + (m.follows_command() ? 2 : 0) + (m.brake_applied() ? 1 : 0);
+      const auto& drive = sim.host().drive(j);
+      const auto& m = drive.state_machine();
+      const bool holding = sim.plant().brake_engaged(j);
+      const bool torque_off = drive.applied_torque_Nm() == 0.0;
+      const int code = static_cast<int>(m.state()) * 16 + (m.follows_command() ? 8 : 0) + (m.brake_applied() ? 4 : 0) +
+                       (holding ? 2 : 0) + (torque_off ? 1 : 0);
       if (code == last_[static_cast<std::size_t>(j)]) continue;
       last_[static_cast<std::size_t>(j)] = code;
       out_ << sim.now_s() << ',' << std::fixed << wall_s << std::defaultfloat << ',' << j + 1 << ','
            << needle::can::cia402::to_string(m.state()) << ',' << m.follows_command() << ',' << m.braking() << ','
-           << m.brake_applied() << '\n';
+           << m.brake_applied() << ',' << holding << ',' << torque_off << '\n';
     }
   }
   void flush() { out_.flush(); }

@@ -2,10 +2,12 @@
 """Checks a kill_controller.sh run from the simulator's own logs.
 
 usage: check_kill.py OUT_DIR
-1. The controller's heartbeat (0x77F) stops at the kill: every drive leaves Operation enabled
-   (its power stage stops following commands) and brakes (its own braking or the holding brake)
-   within the consumer time (150 ms, hal/canopen/drive_configuration.hpp) + 100 ms of polling and
-   scheduling slack, read from sim/drive_events.csv (wall clock) and sim/bus.log.
+1. The controller's heartbeat (0x77F) stops at the kill: every drive, on its own clock, leaves
+   Operation enabled, takes its torque off and engages its holding brake (the fault reaction of
+   sim_host/nodes/drive_node.cpp) within the consumer time (150 ms,
+   hal/canopen/drive_configuration.hpp) + 100 ms of polling and scheduling slack, read from
+   sim/drive_events.csv (wall clock; holding_brake and torque_off are what the drive applies to
+   the joint) and sim/bus.log.
 2. The restarted controller moves nothing before the enable sequence: until every drive is in
    Operation enabled again, each joint's motor torque (sim/joints.csv) is 0 with the brake
    applied, or the drive's own braking torque (|tau| <= 50 N m s/rad * |qd| + 0.5 N m).
@@ -42,19 +44,19 @@ def main() -> int:
     print(f"last controller heartbeat {t_hb - killed:+.3f} s from the kill")
     for j in range(1, 8):
         after = [e for e in events if int(e["joint"]) == j and t_hb < float(e["wall_s"]) < restart]
-        off = next((e for e in after if e["follows_command"] == "0"), None)
+        off = next((e for e in after if e["follows_command"] == "0" and e["torque_off"] == "1"
+                    and e["holding_brake"] == "1"), None)
         if off is None:
-            print(f"A{j}: still following commands after the heartbeat stopped  FAIL")
+            print(f"A{j}: torque not off with the holding brake engaged after the heartbeat stopped  FAIL")
             failed += 1
             continue
         dt = float(off["wall_s"]) - t_hb
         t_fault_node = max(t_fault_node, float(off["t_s"]))
-        braking = off["braking"] == "1" or off["brake_applied"] == "1"
-        ok = dt <= CONSUMER_S + SLACK_S and braking
+        ok = dt <= CONSUMER_S + SLACK_S
         failed += not ok
         codes = sorted({hex(c) for t, n, c in emcy if n == j})
-        print(f"A{j}: {off['state']:<22s} {dt * 1e3:6.1f} ms after the last heartbeat (limit "
-              f"{(CONSUMER_S + SLACK_S) * 1e3:.0f}), braking {braking}, EMCY {codes}  {'ok' if ok else 'FAIL'}")
+        print(f"A{j}: {off['state']:<22s} torque off, holding brake engaged {dt * 1e3:6.1f} ms after the last "
+              f"heartbeat (limit {(CONSUMER_S + SLACK_S) * 1e3:.0f}), EMCY {codes}  {'ok' if ok else 'FAIL'}")
 
     # Restart: node time of the restart and of the enable.
     later = [e for e in events if float(e["wall_s"]) >= restart]

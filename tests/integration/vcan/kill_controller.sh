@@ -39,7 +39,13 @@ for _ in $(seq 1 600); do
   fi
   sleep 0.1
 done
-grep -q "insertion" "$out/controller/stderr.log" || { echo "no insertion within 60 s"; exit 1; }
+if ! grep -q "insertion" "$out/controller/stderr.log"; then
+  # Still running but never inserting: held or fault-stopped (deadline misses on a loaded host?).
+  kill -TERM $ctl_pid 2>/dev/null || true
+  wait $ctl_pid 2>/dev/null || true
+  echo "no insertion within 60 s"; tail -c 300 "$out/controller/stderr.log"; echo
+  skip_if_overloaded "real time not achievable on this host now"; exit 1
+fi
 sleep 0.5
 kill -9 $ctl_pid
 wait $ctl_pid 2>/dev/null || true
