@@ -209,7 +209,9 @@ int run_insertion(const ProductSetup& setup, const SessionOptions& o, const std:
   now_s += kTs;
   const bool disabled = robot.shut_down(now_s) == hal::HardwareReturn::kOk;
   const control::Telemetry& tel = controller.telemetry();
+  const bool fault_stop = tel.mode == control::Mode::kFaultStop;
   const std::string exit = !watch.failure.empty() ? "start-up: " + watch.failure
+                           : fault_stop           ? std::string("fault stop: ") + control::reason_name(tel.reason)
                            : stop.load()          ? "stopped by signal"
                                                   : "duration reached";
   nlohmann::json s = health_json(robot.health(), bus.socket->counters());
@@ -225,6 +227,12 @@ int run_insertion(const ProductSetup& setup, const SessionOptions& o, const std:
                exit.c_str(), static_cast<unsigned long long>(k), control::mode_name(tel.mode),
                control::reason_name(tel.reason), static_cast<unsigned long long>(s["frames_lost"].get<std::uint64_t>()),
                static_cast<unsigned long long>(bus.socket->counters().rx_dropped));
+  if (fault_stop && tel.reason == control::Reason::kDeadlineMiss)
+    std::fprintf(stderr,
+                 "needle_controller: FAULT STOP: the control loop overran its %.0f ms period %u cycles in a row "
+                 "(drives braked). This host cannot keep the loop in real time now (cycles.csv: deadline_miss, "
+                 "lateness_us): unload it, allow SCHED_FIFO (root or CAP_SYS_NICE), or use --lockstep with a simulator.\n",
+                 kTs * 1e3, setup.controller.supervisor.deadline_miss_stop_cycles);
   if (!watch.failure.empty()) return kExitStartUp;
   return tel.mode == control::Mode::kFaultStop ? kExitFaultStop : kExitOk;
 }
