@@ -5,9 +5,11 @@
 #   3. plans the path (plan_path, 10 cm at 10 mm/s) -> OUT/path.json,
 #   4. on vcan0 (native vcan0 if the kernel has one, else inside User-Mode Linux via
 #      hal/socketcan/with_vcan0.sh), two processes: the simulator lbr_sim and the product
-#      needle_controller: record the tracker, gp_fit, the predictive insertion, the reactive
-#      baseline (sim_host/runner/main_job_vcan.sh); lockstep by default,
+#      needle_controller: record the tracker, gp_fit, then the predictive insertion and the
+#      reactive baseline at once, each in its own UML instance (one after the other on a native
+#      vcan0) (sim_host/runner/main_job_vcan.sh); lockstep by default,
 #   5. scores both runs from the two processes' logs (score_run) and plots (plot_run.py).
+# Prints each stage's wall and CPU time (a loaded host stretches the former).
 #
 # usage: sim_host/run_needle_insertion.sh [OUT_DIR]
 #   NEEDLE_CLOCK=realtime ...      the simulator and the controller on the wall clock
@@ -58,10 +60,21 @@ PY
 "$bin/codegen/path/plan_path" -i "$out/intervention.json" -o "$out/path.json" > "$out/plan_path.log"
 tail -1 "$out/plan_path.log"
 
-# Each stage's wall time, printed as it ends and again at the end.
+# Each stage's wall time and its processes' CPU time (user + system, all children; what a loaded
+# host stretches is the former), printed as it ends and again at the end.
 stages=()
 stage_start_s=$SECONDS
-stage_done() { stages+=("$1 $((SECONDS - stage_start_s)) s"); echo "   ($1: $((SECONDS - stage_start_s)) s)"; stage_start_s=$SECONDS; }
+children_cpu_s() {  # sets cpu_s (`times` in this shell: a subshell would see only its own children)
+  times > "$out/.times"
+  cpu_s=$(tail -1 "$out/.times" | awk '{ t = 0; for (i = 1; i <= 2; ++i) { split($i, a, /[ms]/); t += a[1] * 60 + a[2] } printf "%.0f", t }')
+}
+children_cpu_s; stage_cpu_s=$cpu_s
+stage_done() {
+  children_cpu_s
+  stages+=("$1 $((SECONDS - stage_start_s)) s (CPU $((cpu_s - stage_cpu_s)) s)")
+  echo "   ($1: $((SECONDS - stage_start_s)) s, CPU $((cpu_s - stage_cpu_s)) s)"
+  stage_start_s=$SECONDS stage_cpu_s=$cpu_s
+}
 stage_done "plan"
 
 echo "== two processes on vcan0 ($clock): record the tracker"
@@ -114,4 +127,5 @@ stage_done "score"
 stage_done "plot"
 echo "== done in $((SECONDS - run_start_s)) s after the build: $out/summary.json, $out/run.csv, $out/*.png" \
      "(baseline in $out/reactive/; logs in $out/runs/)"
+rm -f "$out/.times"
 echo "   stages: $(IFS=,; echo "${stages[*]}" | sed 's/,/, /g'); load $(cut -d' ' -f1-3 /proc/loadavg)"
