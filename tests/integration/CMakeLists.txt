@@ -67,6 +67,15 @@ if(NOT CMAKE_CROSSCOMPILING AND NEEDLE_WITH_VCAN0 AND TARGET needle_controller A
   endforeach()
 endif()
 
+# The kill test's checker on logs made by the test: each broken rule fails it (runs where the kill
+# test itself skips, on a host too loaded for a 5 ms loop).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME test_check_kill_rules
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/vcan/test_check_kill.py)
+  set_tests_properties(test_check_kill_rules PROPERTIES LABELS "integration;host" TIMEOUT 60)
+endif()
+
 # needle_controller refuses bad files and options with a clear message before touching the bus.
 if(NOT CMAKE_CROSSCOMPILING AND TARGET needle_controller AND TARGET plan_path)
   add_test(NAME test_needle_controller_refuses_bad_input
