@@ -215,25 +215,50 @@ void Controller::step(double now_s, ControllerIo& io, StageClock* clock) {
     tel.drives_enabled = false;
     return;
   }
-  const robot::JointLimits& limits = config_.clik.limits;
 
-  // ---- read and validate ------------------------------------------------------------------
-  JointMeasurements m;
+  ControllerCycle c;
+  sense_joints(io, c);
+  mark(Stage::kRead);
+  read_tracker(now_s, io);  // takes each sample and adds it to the GP windows
+  mark(Stage::kGpUpdate);
+  predict(now_s, c);
+  mark(Stage::kGpPredict);
+  progress_.step(path_motion_, window_);
+  mark(Stage::kPath);
+  generate_reference(c);
+  mark(Stage::kClik);
+  solve(c);
+  mark(Stage::kMpc);
+  linearise(c);
+  mark(Stage::kTorque);
+  supervise(c);
+  actuate(io, c);
+  record(c);
+  carry_over(c);
+  mark(Stage::kSupervisor);
+  tel.total_ns = clk.now_ns() - t_begin;
+}
+
+// ---- sense: read and validate the joints; the state the plan starts from --------------------
+void Controller::sense_joints(ControllerIo& io, ControllerCycle& c) {
+  const robot::JointLimits& limits = config_.clik.limits;
+  JointMeasurements& m = c.m;
   const bool got = io.read_joints(m);
   const bool finite = m.q_rad.allFinite() && m.qd_rad_s.allFinite();
-  const bool joints_ok = got && m.complete && finite;
+  c.joints_ok = got && m.complete && finite;
   const robot::JointCheckResult position_check = robot::check_position(limits, m.q_rad);
   const robot::JointCheckResult velocity_check = robot::check_velocity(limits, m.qd_rad_s);
-  tel.joints_valid = joints_ok;
-  tel.joint_position_limit = joints_ok && !position_check.ok();
-  tel.joint_velocity_limit = joints_ok && !velocity_check.ok();
-  const bool non_finite_measurement = got && m.complete && !finite;
-  const BusHealth health = io.health();
+  c.position_limit = c.joints_ok && !position_check.ok();
+  c.velocity_limit = c.joints_ok && !velocity_check.ok();
+  c.non_finite_measurement = got && m.complete && !finite;
+  c.health = io.health();
 
   // The state the plan starts from: measured, or (feedback missing) the last one propagated.
-  robot::JointVector q = m.q_rad, qd = m.qd_rad_s;
-  tel.following_error_rad_s = 0.0;
-  if (joints_ok) {
+  robot::JointVector& q = c.q_rad;
+  robot::JointVector& qd = c.qd_rad_s;
+  q = m.q_rad;
+  qd = m.qd_rad_s;
+  if (c.joints_ok) {
     // Measured acceleration over the last period against the one the linearisation was asked
     // for over that period (plus the disturbance estimate): drives the disturbance observer,
     // and times Ts it is the following error a braked or seized joint shows at once.
@@ -241,7 +266,7 @@ void Controller::step(double now_s, ControllerIo& io, StageClock* clock) {
     if (have_measurement_ && missing_feedback_ == 0 && m.drives_enabled && applied_valid_[lag]) {
       const robot::JointVector measured = (qd - last_qd_rad_s_) / kTs;
       const robot::JointVector innovation = measured - applied_qdd_[lag] - disturbance_;
-      tel.following_error_rad_s = kTs * max_abs(innovation);
+      c.following_error_rad_s = kTs * max_abs(innovation);
       if (config_.disturbance_observer_gain > 0.0) {
         disturbance_ += config_.disturbance_observer_gain * innovation;
         disturbance_ = disturbance_.cwiseMax(-config_.max_disturbance_rad_s2).cwiseMin(config_.max_disturbance_rad_s2);
@@ -256,46 +281,33 @@ void Controller::step(double now_s, ControllerIo& io, StageClock* clock) {
   } else {
     ++missing_feedback_;
   }
-  tel.missing_feedback_cycles = missing_feedback_;
-  const bool state_known = joints_ok || have_measurement_;
-  if (state_known) {
+  c.state_known = c.joints_ok || have_measurement_;
+  if (c.state_known) {
     last_q_rad_ = q;
     last_qd_rad_s_ = qd;
     have_measurement_ = true;
+    c.tip = robot::tool_pose(q, config_.clik.flange_to_tool);
   }
-  tel.q_rad = q;
-  tel.qd_rad_s = qd;
-  if (state_known) {
-    const robot::Pose tip = robot::tool_pose(q, config_.clik.flange_to_tool);
-    tel.tip_position_m = tip.position_m;
-    tel.tip_rotation = tip.rotation;
-  }
-  mark(Stage::kRead);
-  read_tracker(now_s, io);  // takes each sample and adds it to the GP windows
-  tel.tracking_age_cycles = tracking_age_;
-  tel.tracker_clock_offset_s = clock_offset_s_;
-  tel.last_measurement = last_measurement_;
-  tel.gp_ready = predictor_.ready();
-  mark(Stage::kGpUpdate);
+}
 
-  // ---- state at the start of actuation ------------------------------------------------------
+// ---- predict: the state at the start of actuation, the GP at the horizon times -------------
+void Controller::predict(double now_s, ControllerCycle& c) {
   const double delay_s = config_.actuation_delay_cycles * kTs;
-  robot::JointVector q_plan = q, qd_plan = qd;
-  if (config_.actuation_delay_cycles > 0 && m.drives_enabled) {
-    q_plan = q + delay_s * qd + 0.5 * delay_s * delay_s * last_qdd_command_;
-    qd_plan = qd + delay_s * last_qdd_command_;
+  c.q_plan_rad = c.q_rad;
+  c.qd_plan_rad_s = c.qd_rad_s;
+  if (config_.actuation_delay_cycles > 0 && c.m.drives_enabled) {
+    c.q_plan_rad = c.q_rad + delay_s * c.qd_rad_s + 0.5 * delay_s * delay_s * last_qdd_command_;
+    c.qd_plan_rad_s = c.qd_rad_s + delay_s * last_qdd_command_;
   }
 
-  // ---- GP prediction at the horizon times -----------------------------------------------------
   const double horizon_start_tracker_s = now_s + clock_offset_s_ + delay_s;
-  const bool have_prediction = predictor_.window_size() > 0;
-  tel.prediction_valid = have_prediction;
-  if (have_prediction) {
+  c.have_prediction = predictor_.window_size() > 0;
+  if (c.have_prediction) {
     // Only the supervisor reads a variance (the 150 ms point's); each costs an O(n^2) solve per
     // axis. A cycle that just inserted a tracker sample (the costliest cycle) carries the value of
     // the cycle before, unless that is kMaxVarianceAgeCycles old: the variance before a sample is
     // the larger one, so the carried value errs on the cautious side.
-    const bool fresh_variance = !tel.new_sample || variance_age_cycles_ >= kMaxVarianceAgeCycles;
+    const bool fresh_variance = !telemetry_.new_sample || variance_age_cycles_ >= kMaxVarianceAgeCycles;
     predictor_.predict_horizon(horizon_start_tracker_s, prediction_,
                                fresh_variance ? gp::variance_at(kHorizonSteps) : 0u);
     if (fresh_variance) {
@@ -307,57 +319,46 @@ void Controller::step(double now_s, ControllerIo& io, StageClock* clock) {
       ++variance_age_cycles_;
     }
     // Telemetry scores the GP itself, before the smoother.
-    tel.prediction_target_t_s = horizon_start_tracker_s + kHorizonSteps * kTs;
-    tel.prediction_150ms = prediction_.mean.col(kHorizonSteps);
-    tel.prediction_150ms_std = prediction_150ms_std_;
+    c.prediction_target_t_s = horizon_start_tracker_s + kHorizonSteps * kTs;
+    c.prediction_150ms = prediction_.mean.col(kHorizonSteps);
     smoother_.apply(prediction_);
   } else {
     smoother_.reset();
   }
-  tel.smoother_offset = smoother_.offset();
-  const double blend_rate = (follow_prediction_ ? 1.0 : -1.0) / config_.motion_blend_s;
-  MotionBlend blend{motion_blend_, blend_rate};
+  c.blend_rate_per_s = (follow_prediction_ ? 1.0 : -1.0) / config_.motion_blend_s;
+  MotionBlend blend{motion_blend_, c.blend_rate_per_s};
   if (config_.reactive) {
     motion_held(have_sample_ ? last_measurement_ : gp::Coordinates::Zero(), blend, motion_);
-  } else if (have_prediction) {
+  } else if (c.have_prediction) {
     motion_from_prediction(prediction_, blend, motion_);
   } else {
     motion_.mean.setZero();
     motion_.rate.setZero();
   }
-  tel.motion_blend = motion_blend_;
-  mark(Stage::kGpPredict);
+}
 
-  // ---- path window -------------------------------------------------------------------------
-  progress_.step(path_motion_, window_);
-  tel.path_index = progress_.index();
-  mark(Stage::kPath);
-
-  // ---- CLIK over the horizon ------------------------------------------------------------------
-  if (!generator_.started() && state_known) generator_.reset(q_plan);
-  clik::ClikStatus clik_status = clik::ClikStatus::kNotStarted;
+// ---- reference: CLIK over the horizon, the composed reference for the measurement time -----
+void Controller::generate_reference(ControllerCycle& c) {
+  if (!generator_.started() && c.state_known) generator_.reset(c.q_plan_rad);
+  c.clik_status = clik::ClikStatus::kNotStarted;
   if (generator_.started()) {
     if (!is_finite(motion_)) {
       motion_.mean.setZero();
       motion_.rate.setZero();
     }
-    clik_status = generator_.generate(window_, motion_, reference_, diagnostics_);
-    if (clik_status == clik::ClikStatus::kInvalidInput) {
+    c.clik_status = generator_.generate(window_, motion_, reference_, diagnostics_);
+    if (c.clik_status == clik::ClikStatus::kInvalidInput) {
       // Implausible prediction: follow the plain path this cycle.
       motion_.mean.setZero();
       motion_.rate.setZero();
-      clik_status = generator_.generate(window_, motion_, reference_, diagnostics_);
+      c.clik_status = generator_.generate(window_, motion_, reference_, diagnostics_);
     }
   }
-  const bool reference_ok = clik_status == clik::ClikStatus::kOk || clik_status == clik::ClikStatus::kAccuracyLoss;
-  if (!reference_ok) {
-    fallback_reference(q_plan);
+  c.reference_ok = c.clik_status == clik::ClikStatus::kOk || c.clik_status == clik::ClikStatus::kAccuracyLoss;
+  if (!c.reference_ok) {
+    fallback_reference(c.q_plan_rad);
     generator_ = clik::HorizonGenerator(config_.clik);  // re-start from the measured state next cycle
   }
-  tel.clik_status = clik_status;
-  tel.clik_max_position_error_m = reference_ok ? diagnostics_.max_position_error_m : 0.0;
-  tel.q_ref_rad = reference_.q_rad.row(0).transpose();
-  tel.qd_ref_rad_s = reference_.qd_rad_s.row(0).transpose();
 
   // Composed reference for the measurement time: this horizon's point 0 without actuation
   // delay, the previous horizon's point 0 with one cycle of delay.
@@ -365,106 +366,104 @@ void Controller::step(double now_s, ControllerIo& io, StageClock* clock) {
       window_[0], config_.clik.goal_position_m, motion_.mean.row(0).transpose(), motion_.rate.row(0).transpose());
   const clik::CartesianReference& reference_now =
       config_.actuation_delay_cycles == 0 ? current_reference : previous_reference_;
-  tel.reference_valid = config_.actuation_delay_cycles == 0 || have_previous_reference_;
-  tel.reference_path_index = config_.actuation_delay_cycles == 0 ? progress_.index() : previous_path_index_;
-  if (tel.reference_valid && state_known) {
-    tel.reference_position_m = reference_now.position_m;
-    tel.reference_rotation = reference_now.rotation;
-    tel.tip_error_vs_reference_m = (tel.tip_position_m - reference_now.position_m).norm();
-    tel.tip_error_vs_reference_rad = robot::orientation_error_rad(reference_now.rotation, tel.tip_rotation).norm();
+  c.reference_valid = config_.actuation_delay_cycles == 0 || have_previous_reference_;
+  c.reference_path_index = config_.actuation_delay_cycles == 0 ? progress_.index() : previous_path_index_;
+  if (c.reference_valid && c.state_known) {
+    c.reference_position_m = reference_now.position_m;
+    c.reference_rotation = reference_now.rotation;
+    c.tip_error_m = (c.tip.position_m - reference_now.position_m).norm();
+    c.tip_error_rad = robot::orientation_error_rad(reference_now.rotation, c.tip.rotation).norm();
   }
   previous_reference_ = current_reference;
   previous_path_index_ = progress_.index();
   have_previous_reference_ = true;
-  mark(Stage::kClik);
+}
 
-  // ---- MPC ---------------------------------------------------------------------------------
+// ---- solve: the tracking MPC from the planned state ----------------------------------------
+void Controller::solve(ControllerCycle& c) {
   mpc::JointState x;
-  x << q_plan, qd_plan;
+  x << c.q_plan_rad, c.qd_plan_rad_s;
   for (int k = 0; k < kHorizonPoints; ++k) {
     xr_.row(k).head<kJoints>() = reference_.q_rad.row(k);
     xr_.row(k).tail<kJoints>() = reference_.qd_rad_s.row(k);
   }
   ur_ = reference_.qdd_rad_s2;
-  mpc::MpcStep solved = mpc_.step(x, xr_, ur_);
-  tel.mpc_status_injected = injected_cap_cycles_ > 0 && solved.status == mpc::SolveStatus::kConverged;
+  c.solved = mpc_.step(x, xr_, ur_);
+  c.mpc_status_injected = injected_cap_cycles_ > 0 && c.solved.status == mpc::SolveStatus::kConverged;
   if (injected_cap_cycles_ > 0) {
     --injected_cap_cycles_;
-    if (tel.mpc_status_injected) solved.status = mpc::SolveStatus::kIterationCap;
+    if (c.mpc_status_injected) c.solved.status = mpc::SolveStatus::kIterationCap;
   }
-  robot::JointVector u = solved.input;
-  if (solved.status == mpc::SolveStatus::kInvalidInput) u.setZero();
-  tel.mpc_status = solved.status;
-  tel.mpc_iterations = solved.max_newton_iterations;
-  tel.qdd_command_rad_s2 = u;
-  mark(Stage::kMpc);
+  c.u = c.solved.input;
+  if (c.solved.status == mpc::SolveStatus::kInvalidInput) c.u.setZero();
+}
 
-  // ---- input-output linearisation and limits ------------------------------------------------
-  const robot::JointVector qdd_linearised = u - disturbance_;
-  const robot::JointVector tau_model = robot::inverse_dynamics_with_drives(*model_, q_plan, qd_plan, qdd_linearised);
-  const robot::JointVector tau = robot::clamp_symmetric(tau_model, limits.torque_Nm);
-  tel.torque_clipped = !(tau_model - tau).isZero(0.0) || !tau_model.allFinite();
-  tel.disturbance_rad_s2 = disturbance_;
-  mark(Stage::kTorque);
+// ---- actuate (1): input-output linearisation and torque limits -----------------------------
+void Controller::linearise(ControllerCycle& c) {
+  c.qdd_linearised = c.u - disturbance_;
+  const robot::JointVector tau_model =
+      robot::inverse_dynamics_with_drives(*model_, c.q_plan_rad, c.qd_plan_rad_s, c.qdd_linearised);
+  c.tau_Nm = robot::clamp_symmetric(tau_model, config_.clik.limits.torque_Nm);
+  c.torque_clipped = !(tau_model - c.tau_Nm).isZero(0.0) || !tau_model.allFinite();
+}
 
-  // ---- supervisor and write -----------------------------------------------------------------
+// ---- supervise: the supervisor's inputs and its step ---------------------------------------
+void Controller::supervise(ControllerCycle& c) {
+  const Telemetry& tel = telemetry_;  // the tracker's accounting of this cycle (read_tracker)
   SupervisorInputs in;
-  in.drives_enabled = m.drives_enabled;
+  in.drives_enabled = c.m.drives_enabled;
   in.gp_window_filled = predictor_.ready();
   // A gated outlier is evidence against the prediction too: it counts as a suspect sample.
   in.new_tracker_sample = (tel.new_sample && predictor_.has_innovation()) || tel.tracker_outliers > 0;
   in.innovation = tel.max_abs_innovation;
-  in.prediction_std_mm = have_prediction ? max_abs(tel.prediction_150ms_std.head<3>()) : 0.0;
+  in.prediction_std_mm = c.have_prediction ? max_abs(prediction_150ms_std_.head<3>()) : 0.0;
   in.tracking_age_cycles = tracking_age_;
   in.approach_done = progress_.index() >= config_.insertion_start_index;
   in.insertion_done = progress_.index() >= config_.insertion_end_index;
   in.retract_done = progress_.index() <= config_.insertion_start_index;
   in.retract_requested = retract_requested_;
-  in.mpc_iteration_cap = solved.status == mpc::SolveStatus::kIterationCap;
-  in.mpc_infeasible = solved.status == mpc::SolveStatus::kStateConstraintsSoftened;
+  in.mpc_iteration_cap = c.solved.status == mpc::SolveStatus::kIterationCap;
+  in.mpc_infeasible = c.solved.status == mpc::SolveStatus::kStateConstraintsSoftened;
   // Before the first measurement there is nothing to generate from (kNotStarted): no verdict.
-  in.reference_failed = clik_status != clik::ClikStatus::kNotStarted && !reference_ok;
-  in.reference_error_mm = reference_ok ? diagnostics_.max_position_error_m * 1e3 : 0.0;
-  in.heartbeat_lost = health.heartbeat_lost ||
+  in.reference_failed = c.clik_status != clik::ClikStatus::kNotStarted && !c.reference_ok;
+  in.reference_error_mm = c.reference_ok ? diagnostics_.max_position_error_m * 1e3 : 0.0;
+  in.heartbeat_lost = c.health.heartbeat_lost ||
                       missing_feedback_ > static_cast<std::uint32_t>(config_.max_missing_feedback_cycles);
-  in.drive_emergency = health.drive_emergency;
-  in.bus_off = health.bus_off;
-  in.rogue_sender = health.rogue_sender;
-  in.command_not_sent = health.command_not_sent;
-  in.tip_error_mm = tel.reference_valid && state_known ? tel.tip_error_vs_reference_m * 1e3 : 0.0;
-  in.joint_limit_violated = tel.joint_position_limit || tel.joint_velocity_limit;
-  in.non_finite_data = non_finite_measurement || !tau.allFinite() || !u.allFinite();
-  drive_supervision_inputs(m, in);
-  in.following_error_rad_s = tel.following_error_rad_s;
+  in.drive_emergency = c.health.drive_emergency;
+  in.bus_off = c.health.bus_off;
+  in.rogue_sender = c.health.rogue_sender;
+  in.command_not_sent = c.health.command_not_sent;
+  in.tip_error_mm = c.reference_valid && c.state_known ? c.tip_error_m * 1e3 : 0.0;
+  in.joint_limit_violated = c.position_limit || c.velocity_limit;
+  in.non_finite_data = c.non_finite_measurement || !c.tau_Nm.allFinite() || !c.u.allFinite();
+  drive_supervision_inputs(c.m, in);
+  in.following_error_rad_s = c.following_error_rad_s;
   in.deadline_missed = deadline_missed_;
   deadline_missed_ = false;
-  const SupervisorOutputs out = supervisor_.step(in);
-  if (out.mode == Mode::kRetract || out.mode == Mode::kHold) retract_requested_ = false;
+  c.out = supervisor_.step(in);
+  if (c.out.mode == Mode::kRetract || c.out.mode == Mode::kHold) retract_requested_ = false;
+}
 
-  TorqueCommand command;
-  command.enable = out.drives_enabled;
-  command.torque_Nm = out.drives_enabled ? tau : robot::JointVector::Zero();
-  io.write(command);
-  tel.command_written = true;
-  tel.torque_Nm = command.torque_Nm;
-  tel.drives_enabled = command.enable;
+// ---- actuate (2): the torque command as the supervisor allows it --------------------------
+void Controller::actuate(ControllerIo& io, ControllerCycle& c) {
+  c.command.enable = c.out.drives_enabled;
+  c.command.torque_Nm = c.out.drives_enabled ? c.tau_Nm : robot::JointVector::Zero();
+  io.write(c.command);
+}
 
-  // ---- carry over --------------------------------------------------------------------------
-  const bool actuating = out.drives_enabled && m.drives_enabled;
-  last_qdd_command_ = actuating ? u : robot::JointVector::Zero();
+// ---- what the next cycle starts from -------------------------------------------------------
+void Controller::carry_over(const ControllerCycle& c) {
+  const bool actuating = c.out.drives_enabled && c.m.drives_enabled;
+  last_qdd_command_ = actuating ? c.u : robot::JointVector::Zero();
   applied_qdd_[1] = applied_qdd_[0];
   applied_valid_[1] = applied_valid_[0];
-  applied_qdd_[0] = qdd_linearised;
-  applied_valid_[0] = actuating && !tel.torque_clipped;
+  applied_qdd_[0] = c.qdd_linearised;
+  applied_valid_[0] = actuating && !c.torque_clipped;
   if (!actuating) disturbance_.setZero();
-  path_motion_ = !out.advance_path ? PathMotion::kHold : (out.reverse_path ? PathMotion::kReverse : PathMotion::kForward);
-  follow_prediction_ = out.follow_prediction;
-  motion_blend_ = std::fmin(1.0, std::fmax(0.0, motion_blend_ + blend_rate * kTs));
-  tel.mode = out.mode;
-  tel.reason = supervisor_.hold_reason();
-  tel.follow_prediction = out.follow_prediction;
-  mark(Stage::kSupervisor);
-  tel.total_ns = clk.now_ns() - t_begin;
+  path_motion_ = !c.out.advance_path ? PathMotion::kHold
+                                     : (c.out.reverse_path ? PathMotion::kReverse : PathMotion::kForward);
+  follow_prediction_ = c.out.follow_prediction;
+  motion_blend_ = std::fmin(1.0, std::fmax(0.0, motion_blend_ + c.blend_rate_per_s * kTs));
 }
 
 }  // namespace needle::control

@@ -23,6 +23,7 @@
 
 #include "firmware/clik/clik_horizon.hpp"
 #include "firmware/control/controller_config.hpp"
+#include "firmware/control/controller_cycle.hpp"
 #include "firmware/control/controller_io.hpp"
 #include "firmware/control/outlier_gate.hpp"
 #include "firmware/control/path_progress.hpp"
@@ -68,7 +69,17 @@ class Controller {
   const ControllerConfig& config() const { return config_; }
 
  private:
-  void read_tracker(double now_s, ControllerIo& io);
+  // The stages of step(), in order; each hands its results on in the cycle's values.
+  void sense_joints(ControllerIo& io, ControllerCycle& c);  // read, validate, disturbance observer
+  void read_tracker(double now_s, ControllerIo& io);        // tracker samples into the GP windows
+  void predict(double now_s, ControllerCycle& c);           // planned state, GP horizon, motion
+  void generate_reference(ControllerCycle& c);              // CLIK over the horizon
+  void solve(ControllerCycle& c);                           // tracking MPC
+  void linearise(ControllerCycle& c);                       // torque from u, limits
+  void supervise(ControllerCycle& c);                       // supervisor inputs and step
+  void actuate(ControllerIo& io, ControllerCycle& c);       // the command written
+  void record(const ControllerCycle& c);                    // telemetry (controller_record.cpp)
+  void carry_over(const ControllerCycle& c);                // what the next cycle starts from
   void fallback_reference(const robot::JointVector& q_rad);
   static void drive_supervision_inputs(const JointMeasurements& m, SupervisorInputs& in);
 
