@@ -311,20 +311,11 @@ PlanError validate_path(const PlannedPath& path, const PlannerMargins& m, PathRe
   return first;
 }
 
-PlanResult plan_path(const Intervention& in, const PlannerMargins& m) {
-  PlanResult result;
-  std::string why = validate_intervention(in);
-  if (why.empty()) why = validate_margins(m);
-  if (!why.empty()) {
-    result.error = PlanError::kInvalidInput;
-    result.reason = why;
-    return result;
-  }
-  const Eigen::Vector3d axis = in.needle_axis.normalized();
-  const Eigen::Vector3d goal = in.goal_tip_position_m;
-  const Eigen::Vector3d entry = goal - in.insertion_depth_m * axis;
+namespace {
 
-  // 1. Candidate branches, ranked by the criterion.
+// Every candidate branch (needle roll x joint seed), the best few after self-motion optimisation.
+std::vector<Candidate> evaluate_candidates(const Intervention& in, const PlannerMargins& m,
+                                           const Eigen::Vector3d& entry, const Eigen::Vector3d& axis) {
   std::vector<double> rolls;
   if (in.needle_roll_rad) {
     rolls.push_back(*in.needle_roll_rad);
@@ -351,8 +342,12 @@ PlanResult plan_path(const Intervention& in, const PlannerMargins& m) {
         evaluate_candidate(in, m, entry, axis, candidates[i].roll_rad, candidate_seeds[i], true);
     if (better(optimised, candidates[i])) candidates[i] = optimised;
   }
-  result.path.report.candidates = static_cast<int>(candidates.size());
+  return candidates;
+}
 
+// The feasible candidate of best quality; nullptr with result.error and reason set when none is.
+const Candidate* choose_candidate(const std::vector<Candidate>& candidates, const PlannerMargins& m,
+                                  const Eigen::Vector3d& entry, PlanResult& result) {
   const Candidate* best = nullptr;
   const Candidate* least_violating = nullptr;  // for the limit refusal message
   const Candidate* least_singular = nullptr;
@@ -372,7 +367,7 @@ PlanResult plan_path(const Intervention& in, const PlannerMargins& m) {
     result.error = PlanError::kUnreachable;
     result.reason = "no IK solution for the entry/goal poses on any of " + std::to_string(candidates.size()) +
                     " branches (entry tip " + format(reach_m) + " m from the shoulder)";
-    return result;
+    return nullptr;
   }
   if (!least_singular) {
     result.error = PlanError::kBeyondJointLimits;
@@ -380,43 +375,43 @@ PlanResult plan_path(const Intervention& in, const PlannerMargins& m) {
                     std::to_string(least_violating->worst_limit_joint + 1) + " by " +
                     format(least_violating->worst_limit_excess_rad / kDeg) + " deg (limit minus " +
                     format(m.position_margin_rad / kDeg) + " deg margin)";
-    return result;
+    return nullptr;
   }
   if (!best) {
     result.error = PlanError::kSingular;
     result.reason = "every branch within the limits passes a singularity: best smallest singular value " +
                     format(least_singular->min_sigma) + " < " + format(m.min_singular_value);
-    return result;
+    return nullptr;
   }
+  return best;
+}
 
-  // 2. Sample the chosen path.
-  PlannedPath& path = result.path;
-  path.sample_period_s = kTs;
-  path.goal_position_m = goal;
-  path.entry_position_m = entry;
-  path.needle_axis = axis;
-  path.flange_to_tip = in.flange_to_tip;
-  path.report.needle_roll_rad = best->roll_rad;
-  const Eigen::Matrix3d rotation = needle_rotation(axis, best->roll_rad);
+// Approach (joint-space quintic from home to the entry configuration) and the dwell at entry.
+void sample_approach(const Intervention& in, const Candidate& best, PlannedPath& path) {
   const JointVector zero = JointVector::Zero();
-
   const int approach_steps = whole_samples(in.approach_duration_s);
   const double approach_s = approach_steps * kTs;
   path.report.approach_duration_s = approach_s;
   for (int k = 0; k < approach_steps; ++k) {
     JointVector qd, qdd;
-    const JointVector q = quintic(in.home_q_rad, best->q_entry, k * kTs / approach_s, &qd, &qdd, approach_s);
+    const JointVector q = quintic(in.home_q_rad, best.q_entry, k * kTs / approach_s, &qd, &qdd, approach_s);
     path.samples.push_back(joint_sample(q, qd, qdd, in.flange_to_tip));
     path.phases.push_back(Phase::kApproach);
   }
   const int dwell_entry_steps = std::max(1, whole_samples(in.dwell_at_entry_s));
-  clik::PathSample at_entry = joint_sample(best->q_entry, zero, zero, in.flange_to_tip);
+  clik::PathSample at_entry = joint_sample(best.q_entry, zero, zero, in.flange_to_tip);
   for (int k = 0; k < dwell_entry_steps; ++k) {
     path.samples.push_back(at_entry);
     path.phases.push_back(Phase::kDwellAtEntry);
   }
+}
 
-  // Feed: round the duration up to whole samples, slowing the cruise speed to keep the depth.
+// The feed along the needle axis (CLIK integrated by RK4) and the dwell at the goal.
+void sample_feed(const Intervention& in, const Candidate& best, const Eigen::Matrix3d& rotation, PlannedPath& path) {
+  const JointVector zero = JointVector::Zero();
+  const Eigen::Vector3d& entry = path.entry_position_m;
+  const Eigen::Vector3d& axis = path.needle_axis;
+  // Round the duration up to whole samples, slowing the cruise speed to keep the depth.
   FeedProfile profile(in.insertion_depth_m, in.insertion_speed_m_s, in.speed_ramp_s);
   const int feed_steps = whole_samples(profile.duration_s());
   {
@@ -427,7 +422,7 @@ PlanResult plan_path(const Intervention& in, const PlannerMargins& m) {
   path.report.feed_speed_m_s = profile.cruise_speed_m_s();
   path.report.insertion_duration_s = feed_steps * kTs;
   const std::size_t feed_begin = path.samples.size();
-  JointVector q = best->q_entry;
+  JointVector q = best.q_entry;
   auto desired_at = [&](double t) {
     return Pose{rotation, entry + profile.position_m(t) * axis};
   };
@@ -465,6 +460,39 @@ PlanResult plan_path(const Intervention& in, const PlannerMargins& m) {
     path.samples.push_back(at_goal);
     path.phases.push_back(Phase::kDwellAtGoal);
   }
+}
+
+}  // namespace
+
+PlanResult plan_path(const Intervention& in, const PlannerMargins& m) {
+  PlanResult result;
+  std::string why = validate_intervention(in);
+  if (why.empty()) why = validate_margins(m);
+  if (!why.empty()) {
+    result.error = PlanError::kInvalidInput;
+    result.reason = why;
+    return result;
+  }
+  const Eigen::Vector3d axis = in.needle_axis.normalized();
+  const Eigen::Vector3d goal = in.goal_tip_position_m;
+  const Eigen::Vector3d entry = goal - in.insertion_depth_m * axis;
+
+  // 1. Candidate branches, ranked by the criterion.
+  const std::vector<Candidate> candidates = evaluate_candidates(in, m, entry, axis);
+  result.path.report.candidates = static_cast<int>(candidates.size());
+  const Candidate* best = choose_candidate(candidates, m, entry, result);
+  if (best == nullptr) return result;
+
+  // 2. Sample the chosen path.
+  PlannedPath& path = result.path;
+  path.sample_period_s = kTs;
+  path.goal_position_m = goal;
+  path.entry_position_m = entry;
+  path.needle_axis = axis;
+  path.flange_to_tip = in.flange_to_tip;
+  path.report.needle_roll_rad = best->roll_rad;
+  sample_approach(in, *best, path);
+  sample_feed(in, *best, needle_rotation(axis, best->roll_rad), path);
 
   // 3. Validate the sampled path (the ranking used coarse nodes).
   result.error = validate_path(path, m, path.report, result.reason);
