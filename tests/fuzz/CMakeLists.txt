@@ -42,8 +42,11 @@ target_link_options(needle_fuzz_flags INTERFACE -fsanitize=address,undefined)
 set(src ${PROJECT_SOURCE_DIR})
 add_library(needle_fuzz_can STATIC
   ${src}/firmware/can/codec.cpp ${src}/firmware/can/e2e.cpp ${src}/firmware/can/tracker_assembler.cpp
-  ${src}/firmware/can/cia402.cpp ${src}/firmware/can/cia402_drive.cpp)
-target_include_directories(needle_fuzz_can PUBLIC ${src})
+  ${src}/firmware/can/cia402.cpp ${src}/firmware/can/cia402_drive.cpp ${src}/firmware/can/signal_codec.cpp)
+# The frame layouts come from the header generated from codegen/can/frame_table.json
+# (firmware/can/CMakeLists.txt), into the build tree's generated/ folder.
+target_include_directories(needle_fuzz_can PUBLIC ${src} ${CMAKE_BINARY_DIR}/generated)
+add_dependencies(needle_fuzz_can needle_can_layout)
 target_link_libraries(needle_fuzz_can PUBLIC Eigen3::Eigen needle_fuzz_flags PRIVATE needle_firmware_rules)
 
 add_library(needle_fuzz_trace STATIC ${src}/codegen/trace/trace.cpp)
