@@ -32,8 +32,9 @@ void print_result(const char* label, const nlohmann::json& s) {
 
 }  // namespace
 
-// Exit code of a run that never left start-up (1: error before or during the run).
-constexpr int kExitNeverLeftStartup = 3;
+// Exit codes besides 0 (both runs ended in hold) and 1 (error before or during the run).
+constexpr int kExitNeverLeftStartup = 3;  // nothing measured
+constexpr int kExitFaultStop = 4;         // a run ended in a fault stop: results and plots still written
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -141,6 +142,15 @@ int main(int argc, char** argv) {
         return kExitNeverLeftStartup;
       }
     }
+    int exit_code = 0;
+    for (const nlohmann::json* run : {&predictive, &reactive}) {
+      if (!run->is_null() && (*run)["supervisor_final_state"].get<std::string>() == "fault_stop") {
+        std::fprintf(stderr, "needle_insertion: error: the %s run ended in a fault stop (%s)\n",
+                     run == &predictive ? "predictive" : "reactive",
+                     (*run)["supervisor_final_reason"].get<std::string>().c_str());
+        exit_code = kExitFaultStop;
+      }
+    }
     if (!predictive.is_null()) print_result("predictive", predictive);
     if (!reactive.is_null()) print_result("reactive", reactive);
     if (!predictive.is_null() && !reactive.is_null()) {
@@ -158,9 +168,9 @@ int main(int argc, char** argv) {
       const std::string cmd = python + " " + std::string(NEEDLE_SOURCE_DIR) + "/sim_host/runner/plot_run.py '" + out + "'";
       if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "needle_insertion: warning: plotting failed (%s)\n", cmd.c_str());
     }
+    return exit_code;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "needle_insertion: error: %s\n", e.what());
     return 1;
   }
-  return 0;
 }

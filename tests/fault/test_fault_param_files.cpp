@@ -4,7 +4,8 @@
 // the file and the problem, no run started (no run.csv / summary.json: no drive was ever
 // enabled). The envelope and readers are unit-tested in tests/codegen and fuzzed in tests/fuzz;
 // this is the runner's behaviour. (The MPC tables are generated at build time and compiled in:
-// no run-time file to tamper with.)
+// no run-time file to tamper with.) Also the runner's other exit codes: 3 when a run never left
+// start-up, 4 when a run ended in a fault stop (its logs still written).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -80,6 +81,22 @@ TEST(FaultParamFiles, GoodFileStartsTheRun) {
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_NE(r.output.find("never left start-up"), std::string::npos) << r.output;
   EXPECT_TRUE(r.run_started);
+}
+
+TEST(FaultParamFiles, RunEndingInAFaultStopExitsFour) {
+  // A drive fault (EMCY + Fault state) at 0.5 s, during start-up: the supervisor goes to
+  // fault_stop, the runner says so and exits 4, and the run's files are still written.
+  nlohmann::json scenario =
+      nlohmann::json::parse(read_text(std::string(NEEDLE_SOURCE_DIR) + "/sim_host/sim/scenarios/default.json"));
+  scenario["faults"] = nlohmann::json::array({{{"kind", "drive_fault"}, {"at_s", 0.5}, {"node", 3}}});
+  const fs::path s = work_dir() / "scenario_drive_fault.json";
+  write_text(s, scenario.dump());
+  const fs::path f = work_dir() / "gp_good.json";
+  write_text(f, good_gp_file());
+  const RunResult r = run_insertion("--gp-params " + f.string() + " --scenario " + s.string());
+  EXPECT_EQ(r.exit_code, 4) << r.output;
+  EXPECT_NE(r.output.find("ended in a fault stop (drive_"), std::string::npos) << r.output;
+  EXPECT_TRUE(r.run_started) << r.output;
 }
 
 TEST(FaultParamFiles, MissingGpFileIsRefused) {

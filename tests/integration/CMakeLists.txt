@@ -44,7 +44,9 @@ if(NOT CMAKE_CROSSCOMPILING AND TARGET needle_insertion AND NEEDLE_WITH_VCAN0)
 endif()
 
 # The runner's real-time mode (clock_nanosleep at Ts, SCHED_FIFO/mlockall or a warning), 3 s.
-if(NOT CMAKE_CROSSCOMPILING AND TARGET needle_insertion)
+# Not in sanitizer builds: they run several times slower, so the 5 ms loop and the simulator
+# thread fall behind and the heartbeat watchdogs rightly stop the run (seen on CI: heartbeat_lost).
+if(NOT CMAKE_CROSSCOMPILING AND NOT NEEDLE_SANITIZE AND TARGET needle_insertion)
   add_test(NAME test_runner_real_time
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/real_time_smoke.sh $<TARGET_FILE:needle_insertion>
             ${NEEDLE_TEST_DATA_DIR}/closed_loop_gp_parameters_phase_clock.json ${CMAKE_CURRENT_BINARY_DIR}/real_time_smoke)
