@@ -5,7 +5,7 @@ if(NOT CMAKE_SYSTEM_NAME STREQUAL "Linux" OR NOT TARGET needle_gp_fit OR NOT TAR
   message(STATUS "hal/app: needs Linux, needle_gp_fit and needle_path_file; needle_controller not built")
   return()
 endif()
-add_library(needle_app STATIC product_setup.cpp telemetry_log.cpp controller_session.cpp)
+add_library(needle_app STATIC product_setup.cpp telemetry_log.cpp controller_session.cpp supervisor_json.cpp)
 target_include_directories(needle_app PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(needle_app PUBLIC needle_hal needle_gp_fit needle_path_file needle_trace needle_firmware

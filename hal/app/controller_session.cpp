@@ -10,6 +10,7 @@
 #include "codegen/trace/trace.hpp"
 #include "firmware/control/controller.hpp"
 #include "firmware/gp/pose_coordinates.hpp"
+#include "hal/app/supervisor_json.hpp"
 #include "hal/app/telemetry_log.hpp"
 #include "hal/port/candump_log.hpp"
 #include "hal/robot/can_controller_io.hpp"
@@ -94,17 +95,6 @@ nlohmann::json health_json(const hal::RobotHealth& h, const hal::PortCounters& p
           {"tx_frames", port.tx_frames},
           {"rx_dropped", port.rx_dropped},
           {"tx_failures", port.tx_would_block + port.tx_no_buffers + port.tx_errors}};
-}
-
-nlohmann::json transitions_json(const control::Supervisor& supervisor) {
-  nlohmann::json a = nlohmann::json::array();
-  const control::TransitionLog& log = supervisor.log();
-  for (int i = 0; i < log.size(); ++i) {
-    const control::Transition& t = log.at(i);
-    a.push_back({{"cycle", t.cycle}, {"t_s", static_cast<double>(t.cycle) * kTs}, {"from", control::mode_name(t.from)},
-                 {"to", control::mode_name(t.to)}, {"reason", control::reason_name(t.reason)}});
-  }
-  return a;
 }
 
 void progress_line(const control::Telemetry& tel) {

@@ -1,7 +1,7 @@
 # The host runner: the closed loop (controller <-> simulator, direct or over CAN) as a library
 # (the integration tests use it) and the main job's needle_insertion command (CLI11, host only).
-if(NOT TARGET needle_sim OR NOT TARGET needle_gp_fit OR NOT TARGET needle_path_file)
-  message(STATUS "sim_host/runner: needs needle_sim, needle_gp_fit and needle_path_file; not built")
+if(NOT TARGET needle_sim OR NOT TARGET needle_gp_fit OR NOT TARGET needle_path_file OR NOT TARGET needle_app)
+  message(STATUS "sim_host/runner: needs needle_sim, needle_gp_fit, needle_path_file and needle_app; not built")
   return()
 endif()
 add_library(needle_runner STATIC
@@ -13,7 +13,7 @@ add_library(needle_runner STATIC
 target_include_directories(needle_runner PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(needle_runner PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 find_package(nlohmann_json 3 REQUIRED)
-target_link_libraries(needle_runner PUBLIC needle_sim needle_gp_fit needle_path_file needle_hal needle_firmware
+target_link_libraries(needle_runner PUBLIC needle_sim needle_app needle_gp_fit needle_path_file needle_hal needle_firmware
   nlohmann_json::nlohmann_json PRIVATE needle_warnings)
 
 if(NOT CMAKE_CROSSCOMPILING)

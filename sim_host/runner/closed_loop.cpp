@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "firmware/control/controller.hpp"
+#include "hal/app/supervisor_json.hpp"
 #include "hal/port/in_process_bus.hpp"
 #include "hal/robot/robot_interface.hpp"
 #include "hal/robot/can_controller_io.hpp"
@@ -50,17 +51,6 @@ void write_transitions(const std::string& out_dir, const control::Supervisor& su
     f << t.cycle << ' ' << static_cast<double>(t.cycle) * kTs << ' ' << control::mode_name(t.from) << " -> "
       << control::mode_name(t.to) << " (" << control::reason_name(t.reason) << ")\n";
   }
-}
-
-nlohmann::json transitions_json(const control::Supervisor& supervisor) {
-  nlohmann::json a = nlohmann::json::array();
-  const control::TransitionLog& log = supervisor.log();
-  for (int i = 0; i < log.size(); ++i) {
-    const control::Transition& t = log.at(i);
-    a.push_back({{"cycle", t.cycle}, {"t_s", static_cast<double>(t.cycle) * kTs}, {"from", control::mode_name(t.from)},
-                 {"to", control::mode_name(t.to)}, {"reason", control::reason_name(t.reason)}});
-  }
-  return a;
 }
 
 // ---- direct: plant and tracker in this thread, no bus ---------------------------------------
@@ -101,7 +91,7 @@ nlohmann::json run_direct(RunSetup& setup, const LoopOptions& options, control::
                            {"tracker_samples_lost", tracker.lost_count()},
                            {"tracker_samples_occluded", tracker.occluded_count()},
                            {"plant_saturated_commands", plant.saturated_commands()},
-                           {"transitions", transitions_json(controller.supervisor())}});
+                           {"transitions", app::transitions_json(controller.supervisor())}});
 }
 
 // ---- over CAN ----------------------------------------------------------------------------
@@ -212,7 +202,7 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
                            {"tracker_outliers_sent", simulator.tracker().outlier_count()},
                            {"tracker_samples_lost", simulator.tracker().lost_count()},
                            {"tracker_samples_occluded", simulator.tracker().occluded_count()},
-                           {"transitions", transitions_json(controller.supervisor())}});
+                           {"transitions", app::transitions_json(controller.supervisor())}});
 }
 
 }  // namespace

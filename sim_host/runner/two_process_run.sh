@@ -7,16 +7,7 @@
 # NEEDLE_SEED, NEEDLE_DURATION_S (40), NEEDLE_TARGET_ABC ("0 8 180": the default scenario's target).
 # Exit code: needle_controller's (lbr_sim's if it failed and the controller did not).
 set -euo pipefail
-# lbr_sim prints its banner once its socket is bound and its nodes are powered: the controller's
-# NMT reset must not go out before (on a slow host a fixed sleep was not always enough).
-wait_for_sim() {  # wait_for_sim STDERR_FILE PID
-  for _ in $(seq 1 200); do
-    grep -q "^lbr_sim: .* on " "$1" 2>/dev/null && return 0
-    kill -0 "$2" 2>/dev/null || { echo "lbr_sim ended at start:"; cat "$1"; return 1; }
-    sleep 0.05
-  done
-  echo "lbr_sim did not start within 10 s"; return 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/wait_for_sim.sh"
 bin=$1 run=$2 path=$3 gp=$4 clock=$5
 shift 5
 iface=${NEEDLE_INTERFACE:-vcan0}
