@@ -1,4 +1,4 @@
-# Tracking MPC (issue 4). Its constants come from the generator in codegen/mpc, run at build
+# Tracking MPC. Its constants come from the generator in codegen/mpc, run at build
 # time on codegen/mpc/mpc_problem.json; the header is regenerated when the inputs or the
 # generator change. A cross build (aarch64, Cortex-M7) builds the generator with the host
 # compiler first (ExternalProject), so no manual step is needed.

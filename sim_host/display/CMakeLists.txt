@@ -1,4 +1,4 @@
-# Operator display (issue 9): read-only HTTP + server-sent-events server fed by the control
+# Operator display: read-only HTTP + server-sent-events server fed by the control
 # loop through a lock-free ring, and its page (one HTML + one JS file, uPlot from npm copied
 # next to it: no CDN, works offline). Host only.
 if(CMAKE_CROSSCOMPILING)

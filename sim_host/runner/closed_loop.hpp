@@ -21,7 +21,7 @@ namespace needle::runner {
 enum class Bus { kDirect, kInProcess, kVcan0 };
 const char* bus_name(Bus bus);
 
-// What the loop knows of a cycle besides the controller's telemetry (operator display, issue 9).
+// What the loop knows of a cycle besides the controller's telemetry (operator display).
 struct CycleContext {
   double truth_t_s = 0.0;                          // simulator time of this cycle's measurement
   const sim::TargetTrackerSource* truth = nullptr; // noise-free target (simulation only)

@@ -1,6 +1,6 @@
 #pragma once
 // Scores and logs a run cycle by cycle: run.csv (the columns sim_host/runner/plot_run.py reads)
-// and the figures of summary.json (issue 7). Errors are scored from the first cycle of the
+// and the figures of summary.json. Errors are scored from the first cycle of the
 // insertion to the end of the run; the truth is the simulator's noise-free target pose composed
 // with the planned path (the path sample the reference was made from).
 #include <cstdint>
@@ -51,7 +51,7 @@ class RunRecorder {
   // truth_t_s: the simulator's time of this cycle's measurement (tracker clock).
   void record(const control::Telemetry& telemetry, double truth_t_s, const CycleTiming& timing);
 
-  // Summary (issue 7 keys plus extras). `extra` is merged in.
+  // Summary (the acceptance keys plus extras). `extra` is merged in.
   nlohmann::json summary(const nlohmann::json& extra) const;
   std::uint64_t cycles() const { return cycles_; }
   // Stops writing run.csv rows (long soaks: ~0.7 kB per cycle); the summary is unaffected.

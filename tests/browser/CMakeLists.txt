@@ -1,4 +1,4 @@
-# Browser test of the operator display (issue 9), label `browser`: Debian's chromium driven by
+# Browser test of the operator display, label `browser`: Debian's chromium driven by
 # playwright-core (npm, installed into the build tree from the lock file) under node.
 if(NOT TARGET needle_insertion OR NOT TARGET needle_display_page)
   return()

@@ -1,4 +1,4 @@
-// Browser test of the operator display (issue 9). Runs the lockstep closed loop twice on the
+// Browser test of the operator display. Runs the lockstep closed loop twice on the
 // occlusion scenario: once plain (the reference), once with --display and, attached to it,
 // headless Chromium (the page), a second client, a slow client and a client that hangs up
 // mid-stream. Checks that the charts update, that the supervisor's hold shows as an alarm

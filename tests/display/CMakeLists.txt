@@ -1,4 +1,4 @@
-# Operator display (issue 9): the lock-free ring between the control loop and the display
+# Operator display: the lock-free ring between the control loop and the display
 # thread, the frame stream, and the read-only server.
 if(NOT TARGET needle_display)
   return()

@@ -1,4 +1,4 @@
-// Instruction-count driver of issue 9: the direct closed loop of the controller-step budget
+// Instruction-count driver of the operator display: the direct closed loop of the controller-step budget
 // (tests/integration/closed_loop_budget_driver.cpp), every step() one callgrind region, with the
 // operator display off, or on with a client attached to its event stream. The display runs on
 // other threads; run_display_instructions.sh compares the control thread's worst step.

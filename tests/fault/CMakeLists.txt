@@ -1,4 +1,4 @@
-# Fault scenarios closed loop (issue 8): controller vs the simulated LBR on the in-process CAN
+# Fault scenarios closed loop: controller vs the simulated LBR on the in-process CAN
 # bus, lockstep, the fault started during the insertion; each test prints a row of the fault
 # table (fault | expected | measured reaction | max tip error vs truth | limits). Label "fault".
 # Host builds with the runner only (the scenarios need the simulator, the path planner and the

@@ -1,4 +1,4 @@
-// Bus faults closed loop (issue 8): random frame loss, delayed and duplicated frames, a drive's
+// Bus faults closed loop: random frame loss, delayed and duplicated frames, a drive's
 // heartbeat lost, an EMCY from a drive, bus-off of the nodes' controller and its recovery, and
 // a rogue node on a drive's TPDO1 identifier (spoofing). Each starts at 10 s during insertion.
 #include <gtest/gtest.h>

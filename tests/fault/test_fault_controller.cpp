@@ -1,4 +1,4 @@
-// Controller faults closed loop (issue 8): the MPC hitting its iteration cap (injected through
+// Controller faults closed loop: the MPC hitting its iteration cap (injected through
 // Controller::inject_mpc_iteration_cap), a reference beyond the joint limits (the planned path
 // displaced mid-insertion), and a cough (the target moves 15 mm in 0.3 s). Limits must never be
 // violated; the supervisor's state and reason are logged (transitions in the summary).

@@ -1,4 +1,4 @@
-// Parameter files at start-up (issue 8): a missing, truncated, tampered, future-version or
+// Parameter files at start-up: a missing, truncated, tampered, future-version or
 // out-of-range GP parameter file, or an out-of-range intervention (path) file, stops the
 // needle_insertion runner before anything is put on a bus: exit code non-zero, a message naming
 // the file and the problem, no run started (no run.csv / summary.json: no drive was ever

@@ -1,4 +1,4 @@
-// Endurance (issue 8): a lockstep soak, closed loop on the in-process bus, with breathing and
+// Endurance: a lockstep soak, closed loop on the in-process bus, with breathing and
 // faults all along (3 % tracker dropouts, a 0.3 s occlusion every 30 s and a 1 s one every 120 s,
 // 2 % outlier spikes of 5 mm, 1 % of the tracker frames lost, 1 % of all frames duplicated).
 // Every 10 s simulated: no NaN anywhere, each GP axis's sliding-window factor against a fresh

@@ -1,4 +1,4 @@
-// Tracker faults closed loop (issue 8): dropouts, occlusions of 0.3 s / 1 s / 5 s, outliers,
+// Tracker faults closed loop: dropouts, occlusions of 0.3 s / 1 s / 5 s, outliers,
 // a marker swap, a frozen stream and time stamps going backwards, each started at 10 s during
 // the insertion. The GP must ride through short gaps with growing uncertainty; the supervisor
 // must hold (path still) when the data age or the innovation says the prediction is not to be

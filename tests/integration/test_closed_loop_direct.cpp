@@ -2,7 +2,7 @@
 // rigid-body simulator of the LBR (iiwa 7 truth, the controller models a Med 7) through a short
 // needle insertion while the target breathes (default scenario: 10 mm cranio-caudal Lujan
 // breathing, 0.1 mm tracker noise, 3 % dropouts, 15 ms latency). Scored from the start of the
-// insertion: tip vs the GP reference and vs the noise-free truth (issue 7's figures), no joint
+// insertion: tip vs the GP reference and vs the noise-free truth (the acceptance figures), no joint
 // limit violated, the supervisor ends holding at the goal, and step() never allocates.
 #include <gtest/gtest.h>
 

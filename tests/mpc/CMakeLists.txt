@@ -1,4 +1,4 @@
-# Tests of the tracking MPC (issue 4).
+# Tests of the tracking MPC.
 add_library(needle_mpc_test_oracle STATIC mpc_oracle_data.cpp)
 target_link_libraries(needle_mpc_test_oracle PUBLIC needle_firmware needle_test_support GTest::gtest
   PRIVATE needle_warnings)

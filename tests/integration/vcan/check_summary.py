@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Checks a needle_insertion summary.json against issue 7's acceptance figures.
+"""Checks a needle_insertion summary.json against the acceptance figures.
 
 usage: check_summary.py OUT_DIR
 OUT_DIR holds summary.json (predictive run) and reactive/summary.json (the baseline).
