@@ -36,6 +36,7 @@ const char* describe(ConfigError error) {
     case ConfigError::kModel: return "controller dynamics model not physically consistent";
     case ConfigError::kDelay: return "actuation_delay_cycles must be 0 or 1";
     case ConfigError::kTuning: return "blend time, observer gain or limits out of range";
+    case ConfigError::kMpcSolver: return "mpc_solver is not a known MPC solver";
   }
   return "unknown";
 }
@@ -76,13 +77,14 @@ ConfigError Controller::configure(const ControllerConfig& config) {
       !(config.tracker_outlier_gate_sigma >= 0.0 && config.tracker_outlier_gate_sigma <= 1e6) ||
       config.max_missing_feedback_cycles < 0)
     return ConfigError::kTuning;
+  if (!mpc::is_valid(config.mpc_solver)) return ConfigError::kMpcSolver;
   if (!predictor_.configure(config.predictor).ok()) return ConfigError::kPredictor;
 
   config_ = config;
   model_ = model;
   predictor_.reset();
   generator_ = clik::HorizonGenerator(config.clik);
-  mpc_.reset();
+  mpc_.set_solver(config.mpc_solver);  // also forgets the warm start
   smoother_.set_time_constant(config.reference_smoothing_s);
   supervisor_ = Supervisor(config.supervisor);
   progress_.configure(config.path, config.path_samples);
@@ -424,6 +426,7 @@ void Controller::supervise(ControllerCycle& c) {
   in.retract_requested = retract_requested_;
   in.mpc_iteration_cap = c.solved.status == mpc::SolveStatus::kIterationCap;
   in.mpc_infeasible = c.solved.status == mpc::SolveStatus::kStateConstraintsSoftened;
+  in.mpc_state_rows_violated = c.solved.status == mpc::SolveStatus::kStateRowsViolated;
   // Before the first measurement there is nothing to generate from (kNotStarted): no verdict.
   in.reference_failed = c.clik_status != clik::ClikStatus::kNotStarted && !c.reference_ok;
   in.reference_error_mm = c.reference_ok ? diagnostics_.max_position_error_m * 1e3 : 0.0;

@@ -8,6 +8,7 @@
 #include "firmware/clik/clik_types.hpp"
 #include "firmware/control/supervisor.hpp"
 #include "firmware/gp/motion_predictor.hpp"
+#include "firmware/mpc/tracking_mpc.hpp"
 #include "firmware/robot/dynamics_parameters.hpp"
 
 namespace needle::control {
@@ -53,6 +54,10 @@ struct ControllerConfig {
   // Consecutive cycles without complete joint feedback before the supervisor is told the
   // drives are lost (until then the state is predicted from the last one).
   int max_missing_feedback_cycles = 3;
+  // The MPC's per-joint QP solver (firmware/mpc/README.md, Solver): the default, or the
+  // fast-gradient method with its a-priori iteration count (input box only: a solution that
+  // leaves a state row is reported as kStateRowsViolated and the supervisor holds).
+  mpc::MpcSolver mpc_solver = mpc::MpcSolver::kNewton;
 };
 
 enum class ConfigError {
@@ -64,6 +69,7 @@ enum class ConfigError {
   kModel,
   kDelay,
   kTuning,
+  kMpcSolver,
 };
 const char* describe(ConfigError error);
 

@@ -25,6 +25,7 @@ const char* reason_name(Reason reason) {
     case Reason::kTrackingStale: return "tracking_stale";
     case Reason::kMpcIterationCap: return "mpc_iteration_cap";
     case Reason::kMpcInfeasible: return "mpc_infeasible";
+    case Reason::kMpcStateRowsViolated: return "mpc_state_rows_violated";
     case Reason::kTrustRestored: return "trust_restored";
     case Reason::kHoldTooLong: return "hold_too_long";
     case Reason::kRetractRequested: return "retract_requested";
@@ -107,6 +108,7 @@ Reason Supervisor::distrust_reason(const SupervisorInputs& in) {
   if (in.reference_failed || !(in.reference_error_mm <= config_.max_reference_error_mm)) return Reason::kReferenceUnreachable;
   if (mode_ == Mode::kInsertion && !(in.tip_error_mm <= config_.max_tip_error_mm)) return Reason::kTipErrorTooLarge;
   if (in.mpc_infeasible) return Reason::kMpcInfeasible;
+  if (in.mpc_state_rows_violated) return Reason::kMpcStateRowsViolated;
   if (mpc_cap_strikes_ >= config_.mpc_cap_strikes) return Reason::kMpcIterationCap;
   if (deadline_misses_in_row_ >= config_.deadline_miss_hold_cycles) return Reason::kDeadlineMiss;
   return Reason::kNone;

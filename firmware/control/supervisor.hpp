@@ -48,7 +48,8 @@ enum class Reason : std::uint8_t {
   kDeadlineMiss,          // the loop missed its deadline several cycles in a row
   kCommandNotSent,        // the last command did not reach the bus whole
   kTipErrorTooLarge,      // in insertion, the measured tip left its reference by more than allowed
-  kLast = kTipErrorTooLarge,
+  kMpcStateRowsViolated,  // the fast-gradient MPC's solution leaves a joint position/velocity row
+  kLast = kMpcStateRowsViolated,
 };
 
 const char* mode_name(Mode mode);
@@ -97,6 +98,7 @@ struct SupervisorInputs {
   bool retract_requested = false;
   bool mpc_iteration_cap = false;
   bool mpc_infeasible = false;
+  bool mpc_state_rows_violated = false;  // fast-gradient solver: its input-box solution is not admissible
   bool reference_failed = false;     // CLIK produced no valid reference this cycle
   double reference_error_mm = 0.0;   // CLIK's largest position error over the horizon
   bool heartbeat_lost = false;

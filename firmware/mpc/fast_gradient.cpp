@@ -9,6 +9,16 @@ namespace {
 
 void project(HorizonInputs& u, double a) { u = u.cwiseMax(-a).cwiseMin(a); }
 
+// max_i |s_i| - m_i (> 0: a row is violated; NaN propagates as a violation).
+double worst_row_excess(const HorizonRows& rows, const HorizonRows& limit) {
+  double worst = -INFINITY;
+  for (int i = 0; i < kStateRows; ++i) {
+    const double excess = std::fabs(rows(i)) - limit(i);
+    if (!(excess <= worst)) worst = excess;
+  }
+  return worst;
+}
+
 }  // namespace
 
 void solve_box_qp_fgm(const JointProblem& p, const HorizonInputs& start, int iterations, FgmResult& out,
@@ -37,6 +47,28 @@ void solve_box_qp_fgm(const JointProblem& p, const HorizonInputs& start, int ite
   out.inputs = u;
   out.objective = joint_objective(p, u);
   out.iterations = iterations < 1 ? 1 : iterations;
+}
+
+void solve_joint_fgm(int joint, const JointProblem& p, const JointWarmStart& warm, JointSolution& out) {
+  // The certified count of this joint's box (a joint out of range: the largest count).
+  const int iterations = joint >= 0 && joint < kJoints ? generated::kFgmCertifiedIterations[joint]
+                                                       : generated::kFgmCertifiedIterationsMax;
+  FgmResult fgm;
+  solve_box_qp_fgm(p, warm.valid ? warm.inputs : HorizonInputs::Zero(), iterations, fgm);
+  HorizonRows rows;
+  HorizonInputs gradient;
+  detail::objective_gradient(p, fgm.inputs, rows, gradient);
+  const double violation = worst_row_excess(rows, p.row_limit);
+  out.inputs = fgm.inputs;
+  out.multipliers.setZero();
+  out.objective = detail::objective_value(p, fgm.inputs, rows);
+  out.primal_residual = violation > 0.0 ? violation : 0.0;
+  out.stationarity_residual = 0.0;  // not computed: the a-priori count is the certificate
+  out.suboptimality_bound = generated::kFgmSuboptimality;
+  out.newton_iterations = fgm.iterations;
+  out.outer_iterations = 0;
+  if (!(violation <= generated::kPrimalTolerance)) out.status = SolveStatus::kStateRowsViolated;  // NaN too
+  else out.status = p.softened ? SolveStatus::kStateConstraintsSoftened : SolveStatus::kConverged;
 }
 
 }  // namespace needle::mpc

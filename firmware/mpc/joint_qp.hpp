@@ -57,6 +57,8 @@ enum class SolveStatus : std::uint8_t {
   kStateConstraintsSoftened = 1,  // the same on widened state limits (x_0 cannot meet them)
   kIterationCap = 2,              // caps reached; the best iterate (input-feasible) is returned
   kInvalidInput = 3,              // non-finite or out-of-range data; nothing was solved
+  kStateRowsViolated = 4,         // fast-gradient solver only (fast_gradient.hpp): its box
+                                  // solution leaves a state row; not a command of full quality
 };
 
 // The QP of one joint at one control step.
@@ -84,7 +86,8 @@ struct JointSolution {
   double primal_residual = 0.0;       // max state-row violation (rad or rad/s)
   double stationarity_residual = 0.0; // max |projected gradient of the Lagrangian|, relative
   double suboptimality_bound = 0.0;   // duality-gap certificate: V(U) - V* <= this (qp_certificate.hpp)
-  int newton_iterations = 0;          // total inner iterations (0: unconstrained optimum)
+  int newton_iterations = 0;          // total inner iterations (0: unconstrained optimum; the
+                                      // fast-gradient solver: its gradient steps)
   int outer_iterations = 0;           // multiplier updates
   SolveStatus status = SolveStatus::kIterationCap;
 };

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "firmware/mpc/fast_gradient.hpp"
+
 namespace needle::mpc {
 namespace {
 
@@ -33,7 +35,8 @@ MpcStep TrackingMpc::step(const JointState& x, const ReferenceStates& xr, const 
     const JointProblem problem =
         build_joint_problem(j, x(j), x(kJoints + j), xr.col(j), xr.col(kJoints + j), ur.col(j));
     JointSolution& solution = solutions_[js];
-    solve_joint(problem, warm_[js], solution);
+    if (solver_ == MpcSolver::kFastGradient) solve_joint_fgm(j, problem, warm_[js], solution);
+    else solve_joint(problem, warm_[js], solution);
     shift_into_warm_start(solution, warm_[js]);
     result.input(j) = solution.inputs(0);
     JointReport& report = result.joints[js];
@@ -52,6 +55,11 @@ MpcStep TrackingMpc::step(const JointState& x, const ReferenceStates& xr, const 
 
 void TrackingMpc::reset() {
   for (JointWarmStart& w : warm_) w.valid = false;
+}
+
+void TrackingMpc::set_solver(MpcSolver solver) {
+  if (is_valid(solver)) solver_ = solver;
+  reset();
 }
 
 MpcStep mpc_step(const JointState& x, const ReferenceStates& xr, const ReferenceInputs& ur) {

@@ -15,6 +15,7 @@
 
 #include "codegen/path/path_file.hpp"
 #include "hal/app/controller_session.hpp"
+#include "hal/app/mpc_solver_option.hpp"
 #include "hal/app/product_setup.hpp"
 
 namespace {
@@ -59,6 +60,7 @@ int main(int argc, char** argv) {
   app.add_option("--target-abc-deg", abc, "registered target orientation, KUKA A B C [deg] (3 values)")->expected(3);
   app.add_option("--tracker-latency-s", files.tracker_latency_s, "tracker measurement latency")->capture_default_str();
   app.add_flag("--reactive", files.reactive, "baseline: the last measurement instead of the GP prediction");
+  add_mpc_solver_option(app, files.mpc_solver);
   app.add_option("--duration-s", session.duration_s, "run for this long")->check(CLI::Range(0.1, 7200.0))->capture_default_str();
   app.add_option("--log-dir", session.log_dir, "cycles.csv, bus.log (candump), summary.json");
   app.add_option("--enable-timeout-s", session.enable_timeout_s, "drives in Operation enabled within this")

@@ -47,6 +47,7 @@ void load_product_setup(const ProductFiles& files, ProductSetup& setup) {
   c.actuation_delay_cycles = files.actuation_delay_cycles;
   c.disturbance_observer_gain = files.disturbance_observer_gain;
   c.reference_smoothing_s = files.reference_smoothing_s;
+  c.mpc_solver = files.mpc_solver;
 }
 
 }  // namespace needle::app

@@ -24,6 +24,7 @@ struct ProductFiles {
   int actuation_delay_cycles = 1;
   double disturbance_observer_gain = 0.2;
   double reference_smoothing_s = 0.03;
+  mpc::MpcSolver mpc_solver = mpc::MpcSolver::kNewton;
 };
 
 struct ProductSetup {

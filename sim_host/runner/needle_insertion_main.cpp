@@ -12,6 +12,7 @@
 
 #include <unistd.h>
 
+#include "hal/app/mpc_solver_option.hpp"
 #include "sim_host/runner/closed_loop.hpp"
 #ifdef NEEDLE_HAVE_DISPLAY
 #include "sim_host/display/display_option.hpp"
@@ -85,6 +86,7 @@ int main(int argc, char** argv) {
                  "time constant [s] over which each GP posterior update fades into the reference, 0 = off")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  needle::app::add_mpc_solver_option(app, setup_options.mpc_solver);
   app.add_flag("--quiet", quiet, "no progress line");
 #ifdef NEEDLE_HAVE_DISPLAY
   needle::display::DisplayCli display_cli;  // --display PORT [--display-address A] [--display-pace X]
@@ -105,9 +107,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "needle_insertion: planning the path and fitting the GP ...\n");
     RunSetup setup;
     make_setup(setup_options, setup);
-    std::fprintf(stderr, "needle_insertion: path %zu samples (insertion %zu..%zu), GP %s, bus %s, %s\n",
+    std::fprintf(stderr, "needle_insertion: path %zu samples (insertion %zu..%zu), GP %s, bus %s, %s, MPC %s\n",
                  setup.path.samples.size(), setup.insertion_start_index, setup.insertion_end_index,
-                 setup.gp_source.c_str(), bus_name.c_str(), loop.lockstep ? "lockstep" : "real time");
+                 setup.gp_source.c_str(), bus_name.c_str(), loop.lockstep ? "lockstep" : "real time",
+                 needle::app::mpc_solver_name(setup.controller.mpc_solver));
 
 #ifdef NEEDLE_HAVE_DISPLAY
     auto display = needle::display::start_display(display_cli, setup, loop);  // null without --display

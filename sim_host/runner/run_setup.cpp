@@ -114,6 +114,7 @@ void make_setup(const SetupOptions& options, RunSetup& setup) {
   c.actuation_delay_cycles = options.actuation_delay_cycles;
   c.disturbance_observer_gain = options.disturbance_observer_gain;
   c.reference_smoothing_s = options.reference_smoothing_s;
+  c.mpc_solver = options.mpc_solver;
   refresh_pointers(setup);
 }
 

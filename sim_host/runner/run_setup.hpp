@@ -27,6 +27,7 @@ struct SetupOptions {
   int actuation_delay_cycles = 1;
   double disturbance_observer_gain = 0.2;
   double reference_smoothing_s = 0.03;  // fade of GP posterior jumps into the reference, 0 = off
+  mpc::MpcSolver mpc_solver = mpc::MpcSolver::kNewton;
   double preop_recording_s = 70.0;  // length of the synthetic pre-operative recording
 };
 

@@ -6,9 +6,10 @@
 // the same states, each warm-started from its own previous step:
 //  - "unconstrained": -H^-1 f per joint, clipped to the input box (a lower bound on any solver's
 //    work; ignores the state rows),
-//  - "fgm": the certified fast gradient method on the input box (firmware/mpc/fast_gradient.hpp)
-//    with the generated a-priori count per joint (ignores the state rows; what an
-//    a-priori-certified first-order solver costs here), minimum of kFgmRepetitions.
+//  - "fgm": the controller's fast-gradient solver (TrackingMpc with MpcSolver::kFastGradient,
+//    solve_joint_fgm in firmware/mpc/fast_gradient.hpp): the generated a-priori count per joint on
+//    the input box, the state rows checked afterwards (what an a-priori-certified first-order
+//    solver costs here), minimum of kFgmRepetitions.
 // The label prints the exact solvers' figures measured elsewhere (DAQP, qpOASES, this project at
 // d1a9663) as a dated reference, not as figures of this binary. The machine is shared: compare
 // rows of one run.
@@ -20,7 +21,6 @@
 #include <string>
 #include <vector>
 
-#include "firmware/mpc/fast_gradient.hpp"
 #include "firmware/mpc/horizon_model.hpp"
 #include "firmware/mpc/tracking_mpc.hpp"
 #include "tests/mpc/mpc_oracle_data.hpp"
@@ -48,10 +48,9 @@ const char* reference(const std::string& scenario) {
          "qpOASES 41.2 / 136 / 468, project then 18.6 / 50.1 / 130 us";
 }
 
-// One control step of a baseline: input u_0 of each joint, the joints' horizons kept as warm start.
-class Baseline {
+// One control step of the unconstrained baseline: input u_0 of each joint.
+class UnconstrainedBaseline {
  public:
-  explicit Baseline(Method m) : method_(m) {}
   JointInput step(const JointState& x, const ReferenceStates& xr, const ReferenceInputs& ur) {
     JointInput u;
     const Eigen::Map<const Eigen::Matrix<double, kHorizon, kHorizon, Eigen::RowMajor>> h_inverse(
@@ -60,29 +59,22 @@ class Baseline {
       const JointProblem p = build_joint_problem(j, x(j), x(kJoints + j), xr.col(j), xr.col(kJoints + j), ur.col(j));
       HorizonInputs f;
       needle::mpc::detail::linear_term(p, f);
-      HorizonInputs& w = warm_[static_cast<std::size_t>(j)];
-      if (method_ == Method::kUnconstrained) {
-        w = (-(h_inverse * f)).cwiseMax(-p.input_limit).cwiseMin(p.input_limit);
-      } else {
-        FgmResult r;
-        HorizonInputs start = w;
-        if (!started_) start = (-(h_inverse * f)).cwiseMax(-p.input_limit).cwiseMin(p.input_limit);
-        solve_box_qp_fgm(p, start, generated::kFgmCertifiedIterations[j], r);
-        w.head<kHorizon - 1>() = r.inputs.tail<kHorizon - 1>();
-        w(kHorizon - 1) = r.inputs(kHorizon - 1);
-        u(j) = r.inputs(0);
-        continue;
-      }
-      u(j) = w(0);
+      u(j) = (-(h_inverse * f)).cwiseMax(-p.input_limit).cwiseMin(p.input_limit)(0);
     }
-    started_ = true;
     return u;
+  }
+};
+
+// The fast-gradient solver as the controller runs it (its own warm start).
+class FastGradientBaseline {
+ public:
+  FastGradientBaseline() { mpc_.set_solver(MpcSolver::kFastGradient); }
+  JointInput step(const JointState& x, const ReferenceStates& xr, const ReferenceInputs& ur) {
+    return mpc_.step(x, xr, ur).input;
   }
 
  private:
-  Method method_;
-  bool started_ = false;
-  std::array<HorizonInputs, kJoints> warm_{};
+  TrackingMpc mpc_;
 };
 
 double elapsed_us(std::chrono::steady_clock::time_point start) {
@@ -105,7 +97,8 @@ void closed_loop(benchmark::State& state, const char* scenario_name, Method meth
   for (auto _ : state) {
     step_us.clear();
     TrackingMpc mpc;  // drives the plant (its closed loop is the oracle's, test_mpc_closed_loop)
-    Baseline baseline(method);
+    UnconstrainedBaseline baseline;
+    FastGradientBaseline fgm;
     JointState x = sc->x0;
     ReferenceStates xr;
     ReferenceInputs ur;
@@ -120,8 +113,14 @@ void closed_loop(benchmark::State& state, const char* scenario_name, Method meth
           const MpcStep out = trial.step(x, xr, ur);
           benchmark::DoNotOptimize(out);
           best_us = std::min(best_us, elapsed_us(start));
+        } else if (method == Method::kFgm) {
+          FastGradientBaseline trial = fgm;
+          const auto start = std::chrono::steady_clock::now();
+          const JointInput u = trial.step(x, xr, ur);
+          benchmark::DoNotOptimize(u);
+          best_us = std::min(best_us, elapsed_us(start));
         } else {
-          Baseline trial = baseline;
+          UnconstrainedBaseline trial = baseline;
           const auto start = std::chrono::steady_clock::now();
           const JointInput u = trial.step(x, xr, ur);
           benchmark::DoNotOptimize(u);
@@ -129,7 +128,7 @@ void closed_loop(benchmark::State& state, const char* scenario_name, Method meth
         }
       }
       step_us.push_back(best_us);
-      if (method != Method::kMpc) baseline.step(x, xr, ur);  // advance the baseline's own warm start
+      if (method == Method::kFgm) fgm.step(x, xr, ur);  // advance the FGM's own warm start
       const MpcStep out = mpc.step(x, xr, ur);
       worst_iterations = std::max(worst_iterations, out.max_newton_iterations);
       for (int j = 0; j < kJoints; ++j) {

@@ -9,6 +9,10 @@ if(TARGET needle_runner)
   needle_add_gtest(test_closed_loop_short SOURCES test_closed_loop_short.cpp
     LIBS needle_runner LABELS "unit;alloc;cross" TIMEOUT 1800)
   target_compile_definitions(test_closed_loop_short PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # The same run with the fast-gradient MPC solver (host only: ~10x the MPC cost).
+  needle_add_gtest(test_closed_loop_fast_gradient SOURCES test_closed_loop_fast_gradient.cpp
+    LIBS needle_runner LABELS "unit;alloc;host" TIMEOUT 1800)
+  target_compile_definitions(test_closed_loop_fast_gradient PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 # Worst controller step() over a closed-loop run, in instructions (callgrind, deterministic).

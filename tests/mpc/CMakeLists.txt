@@ -19,6 +19,13 @@ if(CMAKE_CROSSCOMPILING)
 endif()
 needle_add_gtest(test_mpc_fgm_certificate SOURCES test_mpc_fgm_certificate.cpp
   LIBS needle_mpc_test_oracle needle_mpc_test_reference LABELS "unit;oracle;alloc")
+# The fast-gradient solver the controller can run (MpcSolver::kFastGradient) against the oracle.
+needle_add_gtest(test_mpc_fgm_oracle SOURCES test_mpc_fgm_oracle.cpp
+  LIBS needle_mpc_test_oracle needle_mpc_test_reference LABELS "unit;oracle")
+if(CMAKE_CROSSCOMPILING)
+  # Every step is ~25 k gradient steps (7 joints): every fifth step under qemu.
+  target_compile_definitions(test_mpc_fgm_oracle PRIVATE NEEDLE_MPC_FGM_ORACLE_STRIDE=5)
+endif()
 
 # Instruction budget of the worst control step of the MPC alone (7 joints), over the oracle's
 # scenarios warm-started (driver: tests/timing/mpc_step_driver.cpp). Host, optimised,
