@@ -192,6 +192,10 @@ TEST(ControllerConfiguration, RejectsMissingPathBadIndicesAndDelay) {
   c.disturbance_observer_gain = 0.2;
   c.reference_smoothing_s = -0.01;
   EXPECT_EQ(controller.configure(c), ConfigError::kTuning);
+  c.reference_smoothing_s = 0.03;
+  c.mpc_solver = static_cast<mpc::MpcSolver>(2);  // corrupt configuration data
+  EXPECT_EQ(controller.configure(c), ConfigError::kMpcSolver);
+  EXPECT_STRNE(describe(ConfigError::kMpcSolver), "unknown");
   EXPECT_FALSE(controller.configured());
 }
 

@@ -169,6 +169,19 @@ TEST(Supervisor, RepeatedIterationCapsHold) {
   EXPECT_TRUE(s.step(in).follow_prediction);
 }
 
+TEST(Supervisor, FastGradientSolutionOutsideTheStateRowsHoldsAtOnceAndResumes) {
+  const SupervisorConfig config;
+  Supervisor s = in_insertion(config);
+  SupervisorInputs in = ready_inputs();
+  in.mpc_state_rows_violated = true;
+  EXPECT_EQ(s.step(in).mode, Mode::kHold) << "no strikes: the command does not meet the joint limits' rows";
+  EXPECT_EQ(s.hold_reason(), Reason::kMpcStateRowsViolated);
+  EXPECT_STREQ(reason_name(s.hold_reason()), "mpc_state_rows_violated");
+  in.mpc_state_rows_violated = false;
+  for (std::uint32_t i = 1; i < config.resume_cycles; ++i) EXPECT_EQ(s.step(in).mode, Mode::kHold);
+  EXPECT_EQ(s.step(in).mode, Mode::kInsertion);
+}
+
 TEST(Supervisor, UncertainPredictionHoldsAtOnceAndResumesWhenItShrinks) {
   const SupervisorConfig config;
   Supervisor s = in_insertion(config);

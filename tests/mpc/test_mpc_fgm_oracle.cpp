@@ -28,9 +28,9 @@
 namespace needle::mpc::test {
 namespace {
 
-// The oracle's own accuracy (its primal tolerance 1e-10 rad on rows with weight 1e6, and its
-// objective printed to ~1e-15 relative): V* is known to this, not better.
-double oracle_slack(double v_star) { return 1e-9 * std::fabs(v_star) + 1e-12; }
+// Rounding of V (terms up to ~1e6, evaluated here and in the oracle to ~1e-16 relative each) and
+// the oracle's own accuracy: V* is known to this, not better. Measured gaps reach -9.5e-13 V*.
+double oracle_slack(double v_star) { return 2e-12 * std::fabs(v_star) + 1e-12; }
 
 // Worst (G U - h) of U on joint j's QP as the firmware builds it (braking rows, softening),
 // written independently of the firmware (dense_qp_reference.hpp).
@@ -63,7 +63,9 @@ TEST(MpcFgmOracle, CertifiedCountMeetsTheExactOptimumWhereTheRowsHold) {
     mpc.set_solver(MpcSolver::kFastGradient);
     ASSERT_EQ(mpc.solver(), MpcSolver::kFastGradient);
     int converged = 0, violated = 0, violated_without_active_oracle_row = 0;
-    double worst_gap = -INFINITY, worst_du = 0.0, worst_du_ratio = 0.0;
+    double worst_gap = -INFINITY, worst_gap_v_star = 0.0, lowest_relative_gap = INFINITY, worst_du = 0.0,
+           worst_du_ratio = 0.0;
+    int worst_gap_k = -1;
     for (std::size_t s = 0; s < sc.steps.size(); s += NEEDLE_MPC_FGM_ORACLE_STRIDE) {
       const OracleStep& st = sc.steps[s];
       const MpcStep out = mpc.step(st.x, st.xr, st.ur);
@@ -94,16 +96,21 @@ TEST(MpcFgmOracle, CertifiedCountMeetsTheExactOptimumWhereTheRowsHold) {
         EXPECT_GE(gap, -oracle_slack(v_star)) << sc.name << " k=" << st.k << " joint " << j;
         const double du = std::fabs(out.input(j) - st.u0(j));
         EXPECT_LE(du, input_radius * (1.0 + 1e-3)) << sc.name << " k=" << st.k << " joint " << j;
-        worst_gap = std::fmax(worst_gap, gap);
+        lowest_relative_gap = std::fmin(lowest_relative_gap, gap / std::fmax(std::fabs(v_star), 1.0));
+        if (gap > worst_gap) {
+          worst_gap = gap;
+          worst_gap_v_star = v_star;
+          worst_gap_k = st.k;
+        }
         worst_du = std::fmax(worst_du, du);
         worst_du_ratio = std::fmax(worst_du_ratio, du / input_radius);
       }
     }
-    std::printf("%s: %d joint solves meet the rows (worst V - V* %.2e, certified %.1e; worst |u0 - u0*| %.2e "
-                "rad/s^2 = %.3f of the certified %.2e), %d leave a row (%d where the oracle has no active state "
-                "row)\n",
-                sc.name.c_str(), converged, worst_gap, eps, worst_du, worst_du_ratio, input_radius, violated,
-                violated_without_active_oracle_row);
+    std::printf("%s: %d joint solves meet the rows (worst V - V* %.2e at k = %d, V* = %.3e, certified %.1e; worst "
+                "|u0 - u0*| %.2e rad/s^2 = %.2e of the certified %.2e; lowest (V - V*) / max(V*, 1) %.1e), %d leave a "
+                "row (%d where the oracle has no active state row)\n",
+                sc.name.c_str(), converged, worst_gap, worst_gap_k, worst_gap_v_star, eps, worst_du, worst_du_ratio,
+                input_radius, lowest_relative_gap, violated, violated_without_active_oracle_row);
     total_converged += converged;
     total_violated += violated;
   }
