@@ -25,7 +25,8 @@ inline CLI::Option* add_mpc_solver_option(CLI::App& app, mpc::MpcSolver& solver)
       .add_option("--mpc-solver", solver,
                   "MPC QP solver: newton (augmented Lagrangian, projected Newton, active-set polish; default) or "
                   "fast-gradient (a-priori certified iteration count on the input box; a solution that leaves a "
-                  "joint position/velocity row makes the supervisor hold)")
+                  "joint position/velocity row makes the supervisor hold; ~48 M instructions per cycle, not "
+                  "real-time at 5 ms on the development host)")
       ->transform(CLI::CheckedTransformer(mpc_solver_names(), CLI::ignore_case))
       ->default_str("newton");
 }
