@@ -21,13 +21,15 @@ inline const char* mpc_solver_name(mpc::MpcSolver solver) {
 }
 
 inline CLI::Option* add_mpc_solver_option(CLI::App& app, mpc::MpcSolver& solver) {
+  // Parsed as a name (an enum of uint8_t would be printed and read as a character).
   return app
-      .add_option("--mpc-solver", solver,
-                  "MPC QP solver: newton (augmented Lagrangian, projected Newton, active-set polish; default) or "
-                  "fast-gradient (a-priori certified iteration count on the input box; a solution that leaves a "
-                  "joint position/velocity row makes the supervisor hold; ~48 M instructions per cycle, not "
-                  "real-time at 5 ms on the development host)")
-      ->transform(CLI::CheckedTransformer(mpc_solver_names(), CLI::ignore_case))
+      .add_option_function<std::string>(
+          "--mpc-solver", [&solver](const std::string& name) { solver = mpc_solver_names().at(name); },
+          "MPC QP solver: newton (augmented Lagrangian, projected Newton, active-set polish; default) or "
+          "fast-gradient (a-priori certified iteration count on the input box; a solution that leaves a "
+          "joint position/velocity row makes the supervisor hold; ~48 M instructions per cycle, not "
+          "real-time at 5 ms on the development host)")
+      ->check(CLI::IsMember({"newton", "fast-gradient"}))
       ->default_str("newton");
 }
 
