@@ -80,7 +80,8 @@ TEST(MpcFgmOracle, CertifiedCountMeetsTheExactOptimumWhereTheRowsHold) {
         if (report.status == SolveStatus::kStateRowsViolated) {
           ++violated;
           EXPECT_GT(excess, generated::kPrimalTolerance * 0.5) << sc.name << " k=" << st.k << " joint " << j;
-          violated_without_active_oracle_row += st.n_active_q[static_cast<std::size_t>(j)] + st.n_active_qd[static_cast<std::size_t>(j)] == 0;
+          const auto js = static_cast<std::size_t>(j);
+          violated_without_active_oracle_row += st.n_active_q[js] + st.n_active_qd[js] == 0;
           continue;
         }
         ASSERT_TRUE(report.status == SolveStatus::kConverged || report.status == SolveStatus::kStateConstraintsSoftened)

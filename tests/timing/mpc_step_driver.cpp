@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
   const bool fast_gradient = argc > 2 && std::strcmp(argv[2], "fast-gradient") == 0;
   const test::OracleData& data = test::oracle();
   if (data.scenarios.size() != 3 || stride < 1 || (argc > 2 && !fast_gradient && std::strcmp(argv[2], "newton") != 0)) {
-    std::fprintf(stderr, "mpc_step_driver: oracle data missing, or usage: mpc_step_driver [stride] [newton|fast-gradient]\n");
+    std::fprintf(stderr,
+                 "mpc_step_driver: oracle data missing, or usage: mpc_step_driver [stride] [newton|fast-gradient]\n");
     return 2;
   }
   int worst_iterations = 0, not_converged = 0, rows_violated = 0;
@@ -35,8 +36,9 @@ int main(int argc, char** argv) {
       const MpcStep out = mpc.step(st.x, st.xr, st.ur);
       needle::timing::end_region();
       worst_iterations = out.max_newton_iterations > worst_iterations ? out.max_newton_iterations : worst_iterations;
-      rows_violated += fast_gradient && out.status == SolveStatus::kStateRowsViolated;
-      not_converged += out.status != SolveStatus::kConverged && !(fast_gradient && out.status == SolveStatus::kStateRowsViolated);
+      const bool rows_left = fast_gradient && out.status == SolveStatus::kStateRowsViolated;
+      rows_violated += rows_left;
+      not_converged += out.status != SolveStatus::kConverged && !rows_left;
       ++steps;
     }
   }
