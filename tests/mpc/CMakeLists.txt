@@ -23,8 +23,9 @@ needle_add_gtest(test_mpc_fgm_certificate SOURCES test_mpc_fgm_certificate.cpp
 needle_add_gtest(test_mpc_fgm_oracle SOURCES test_mpc_fgm_oracle.cpp
   LIBS needle_mpc_test_oracle needle_mpc_test_reference LABELS "unit;oracle")
 if(CMAKE_CROSSCOMPILING)
-  # Every step is ~25 k gradient steps (7 joints): every fifth step under qemu.
-  target_compile_definitions(test_mpc_fgm_oracle PRIVATE NEEDLE_MPC_FGM_ORACLE_STRIDE=5)
+  # Every step is ~25 k gradient steps (7 joints): every fifth step took 128 s under qemu-aarch64,
+  # every 20th keeps the cross check near 30 s.
+  target_compile_definitions(test_mpc_fgm_oracle PRIVATE NEEDLE_MPC_FGM_ORACLE_STRIDE=20)
 endif()
 
 # Instruction budget of the worst control step of the MPC alone (7 joints), over the oracle's

@@ -115,7 +115,7 @@ TEST(MpcFgmOracle, CertifiedCountMeetsTheExactOptimumWhereTheRowsHold) {
     total_converged += converged;
     total_violated += violated;
   }
-  EXPECT_GT(total_converged, 1000);
+  EXPECT_GT(total_converged, 5000 / NEEDLE_MPC_FGM_ORACLE_STRIDE);  // 6 014 of 6 300 on the host
   // The near-limit scenario brakes onto a position limit: the box optimum leaves the rows there,
   // and the solver must say so.
   EXPECT_GT(total_violated, 0);
