@@ -7,10 +7,12 @@
 #include <algorithm>
 #include <sstream>
 
+#include "firmware/robot/joint_limits.hpp"
+
 namespace needle::codegen::mpc {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = robot::kPi;
 
 bool read_number(const nlohmann::json& j, const char* key, double& out, std::string& error) {
   if (!j.contains(key) || !j[key].is_number()) {
@@ -46,6 +48,54 @@ std::string fmt(double v) {
   char buffer[40];
   std::snprintf(buffer, sizeof buffer, "%.17g", v);
   return buffer;
+}
+
+std::string fmt_message(double v) {  // for error messages: 0.005, not 0.0050000000000000001
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%.15g", v);
+  return buffer;
+}
+
+bool same_value(double file_value, double firmware_value) {
+  return std::fabs(file_value - firmware_value) <= 1e-12 * std::fabs(firmware_value);
+}
+
+// Joint limits in the file (before margins) against their one definition in the firmware; the
+// MPC's limits may only be tightened, by the margin_* fields.
+bool limits_agree(const char* key, const std::array<double, kJoints>& file_values,
+                  const std::array<double, kJoints>& firmware_values, double firmware_to_file, const char* firmware_name,
+                  std::string& error) {
+  for (std::size_t k = 0; k < kJoints; ++k) {
+    const double expected = firmware_values[k] * firmware_to_file;
+    if (same_value(file_values[k], expected)) continue;
+    error = std::string(key) + "[" + std::to_string(k) + "] = " + fmt_message(file_values[k]) +
+            " differs from the firmware's " + fmt_message(expected) + " (robot::lbr_med7::" + firmware_name +
+            ", firmware/robot/joint_limits.hpp); tighten the MPC with a margin instead";
+    return false;
+  }
+  return true;
+}
+
+// Ts, N and the joint limits are defined once, in the firmware; the file must repeat them exactly.
+bool agrees_with_firmware(double ts_s, int horizon, const std::array<double, kJoints>& q_deg,
+                          const std::array<double, kJoints>& qd_deg, const std::array<double, kJoints>& qdd,
+                          std::string& error) {
+  if (!same_value(ts_s, needle::kSamplePeriod_s)) {
+    error = "Ts_s = " + fmt_message(ts_s) + " s differs from the controller's Ts, kSamplePeriod_s = " +
+            fmt_message(needle::kSamplePeriod_s) + " s (firmware/common/dimensions.hpp)";
+    return false;
+  }
+  if (horizon != needle::kHorizonSteps) {
+    error = "N = " + std::to_string(horizon) + " differs from kHorizonSteps = " + std::to_string(needle::kHorizonSteps) +
+            " (firmware/common/dimensions.hpp)";
+    return false;
+  }
+  const double to_deg = 180.0 / kPi;
+  return limits_agree("q_max_deg", q_deg, robot::lbr_med7::kPositionLimit_rad, to_deg, "kPositionLimit_rad", error) &&
+         limits_agree("qd_max_deg_per_s", qd_deg, robot::lbr_med7::kVelocityLimit_rad_s, to_deg, "kVelocityLimit_rad_s",
+                      error) &&
+         limits_agree("qdd_max_rad_per_s2", qdd, robot::lbr_med7::kAccelerationLimit_rad_s2, 1.0,
+                      "kAccelerationLimit_rad_s2", error);
 }
 
 void emit_array(std::ostringstream& os, const char* name, const Eigen::MatrixXd& m, const char* comment) {
@@ -118,6 +168,7 @@ bool parse_inputs(const std::string& json_text, ProblemInputs& out, std::string&
   out.horizon = static_cast<int>(n);
   out.max_newton_iterations = static_cast<int>(newton);
   out.max_outer_iterations = static_cast<int>(outer);
+  if (!agrees_with_firmware(out.sample_period_s, out.horizon, q_deg, qd_deg, out.qdd_max_rad_per_s2, error)) return false;
   for (int i = 0; i < kJoints; ++i) {
     const auto k = static_cast<std::size_t>(i);
     out.q_max_rad[k] = q_deg[k] * kPi / 180.0 - out.margin_q_rad;

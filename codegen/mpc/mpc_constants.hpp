@@ -7,9 +7,11 @@
 #include <cstdint>
 #include <string>
 
+#include "firmware/common/dimensions.hpp"
+
 namespace needle::codegen::mpc {
 
-inline constexpr int kJoints = 7;
+inline constexpr int kJoints = needle::kJoints;
 
 // The inputs file (codegen/mpc/mpc_problem.json), parsed and validated.
 struct ProblemInputs {
@@ -34,7 +36,9 @@ struct ProblemInputs {
 // Bumped when the generator's arithmetic or output format changes (enters the inputs hash).
 inline constexpr const char* kGeneratorVersion = "needle_mpc_codegen 3";
 
-// Parses and validates the JSON text; returns false with a message on bad input.
+// Parses and validates the JSON text; returns false with a message on bad input. Ts_s, N and the
+// joint limits (before margins) must equal the firmware's one definition of each
+// (firmware/common/dimensions.hpp, firmware/robot/joint_limits.hpp): a file that disagrees is refused.
 bool parse_inputs(const std::string& json_text, ProblemInputs& out, std::string& error);
 
 // FNV-1a 64-bit hash of a byte string (the inputs file + the generator version).

@@ -46,6 +46,8 @@ inline constexpr int kBrakingRows = generated::kBrakingRows;     // b_e = q_N + 
 inline constexpr int kStateRows = kStageRows + kBrakingRows;
 static_assert(kHorizon == needle::kHorizonSteps, "generated MPC constants do not match dimensions.hpp");
 static_assert(generated::kJoints == needle::kJoints, "generated MPC constants do not match dimensions.hpp");
+static_assert(generated::kSamplePeriod_s == needle::kSamplePeriod_s,
+              "generated MPC constants do not match dimensions.hpp");
 
 using HorizonInputs = Eigen::Matrix<double, kHorizon, 1>;
 using HorizonRows = Eigen::Matrix<double, kStateRows, 1>;       // interleaved (q_k, qd_k), k = 1..N, then b_e

@@ -13,7 +13,9 @@
 #include <vector>
 
 #include "codegen/mpc/mpc_constants.hpp"
+#include "firmware/common/dimensions.hpp"
 #include "firmware/mpc/generated/mpc_constants.hpp"
+#include "firmware/robot/joint_limits.hpp"
 
 namespace needle::codegen::mpc {
 namespace {
@@ -74,6 +76,23 @@ TEST(MpcCodegen, GeneratorOutputIsMarkedAndChangesWithTheInputs) {
   EXPECT_NE(other.output.find("kInputWeight = 0.0030000000000000001"), std::string::npos);
 }
 
+// The header the firmware is built with holds the firmware's Ts and N, and the robot's limits
+// less the file's margins (never wider).
+TEST(MpcCodegen, GeneratedHeaderAgreesWithTheFirmwareConstants) {
+  namespace gen = needle::mpc::generated;
+  EXPECT_EQ(gen::kSamplePeriod_s, needle::kSamplePeriod_s);
+  EXPECT_EQ(gen::kHorizon, needle::kHorizonSteps);
+  const nlohmann::json j = good_inputs();
+  for (std::size_t k = 0; k < kJoints; ++k) {
+    EXPECT_NEAR(gen::kPositionLimit_rad[k], robot::lbr_med7::kPositionLimit_rad[k] - j["margin_q_rad"].get<double>(),
+                1e-14) << k;
+    EXPECT_NEAR(gen::kVelocityLimit_rad_per_s[k],
+                robot::lbr_med7::kVelocityLimit_rad_s[k] - j["margin_qd_rad_per_s"].get<double>(), 1e-14) << k;
+    EXPECT_NEAR(gen::kAccelerationLimit_rad_per_s2[k],
+                robot::lbr_med7::kAccelerationLimit_rad_s2[k] - j["margin_qdd_rad_per_s2"].get<double>(), 1e-14) << k;
+  }
+}
+
 // Each bad input: the generator exits non-zero and names the problem; parse_inputs agrees.
 struct BadCase {
   const char* name;
@@ -117,6 +136,19 @@ std::vector<BadCase> bad_cases() {
   cases.push_back({"margin_eats_limit", with("margin_qdd_rad_per_s2", 20.0), "non-positive limit"});
   cases.push_back({"zero_fgm_eps", with("fgm_suboptimality", 0.0), "tolerances must be positive"});
   cases.push_back({"huge_cap", with("max_newton_iterations", 1e30), "max_newton_iterations"});
+  // Ts, N and the limits have one definition, in the firmware: a file that differs is refused.
+  cases.push_back({"Ts_differs_from_firmware", with("Ts_s", 0.004), "Ts_s = 0.004 s differs from the controller's Ts, kSamplePeriod_s = 0.005 s"});
+  cases.push_back({"Ts_slightly_off", with("Ts_s", 0.005 * (1 + 1e-9)), "firmware/common/dimensions.hpp"});
+  cases.push_back({"N_differs_from_firmware", with("N", 20), "kHorizonSteps = 30"});
+  cases.push_back({"q_limit_differs_from_firmware",
+                   with("q_max_deg", nlohmann::json::array({170, 120, 170, 120, 170, 125, 175})),
+                   "q_max_deg[5] = 125 differs"});
+  cases.push_back({"qd_limit_differs_from_firmware",
+                   with("qd_max_deg_per_s", nlohmann::json::array({98, 98, 100, 130, 140, 180, 190})),
+                   "kVelocityLimit_rad_s"});
+  cases.push_back({"qdd_limit_differs_from_firmware",
+                   with("qdd_max_rad_per_s2", nlohmann::json::array({8.65, 5.44, 5.69, 11.01, 11.78, 13.76, 13.0})),
+                   "kAccelerationLimit_rad_s2"});
   return cases;
 }
 
