@@ -20,7 +20,7 @@ constexpr const char* kKernel =
 // control period to span one breathing period (3..60 breaths per minute).
 constexpr double kMaxNoiseVariance = 0.25;    // mm^2 (position axes) and deg^2 (rotation axes)
 constexpr int kMinWindowSamples = 20;
-constexpr double kMinSpacing_s = 0.005;
+constexpr double kMinSpacing_s = kSamplePeriod_s;  // one control period
 constexpr double kMinPeriod_s = 1.0, kMaxPeriod_s = 20.0;
 
 void check_plausible(const PayloadReader& axis, const gp::QuasiPeriodicHyperparameters& h, double window_span_s) {

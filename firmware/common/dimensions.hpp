@@ -1,5 +1,8 @@
 #pragma once
 // Compile-time dimensions of the controller. Everything in the firmware is sized from these.
+// The one definition of each: code uses these names; data files that repeat one (N and Ts in
+// codegen/mpc/mpc_problem.json, sync_period_s in sim_host/sim scenario files) are refused by
+// their reader when they differ.
 namespace needle {
 inline constexpr int kJoints = 7;            // LBR Med 7 R800 axes A1..A7
 inline constexpr int kCartesianDof = 6;      // x, y, z and three rotation coordinates

@@ -1,7 +1,9 @@
 #pragma once
 // Joint limits of the LBR Med 7 R800 (symmetric, +-value) and checks of joint data against them.
 // Source: shared/DESIGN.md section 3 (position, velocity and torque from the KUKA data sheets;
-// accelerations are estimates).
+// accelerations are estimates). The one definition of these limits: the CANopen master, the
+// simulated drives and plant take them from here, and the MPC generator refuses a
+// codegen/mpc/mpc_problem.json whose limits differ.
 #include <array>
 #include <cstdint>
 

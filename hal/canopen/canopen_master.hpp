@@ -17,6 +17,7 @@
 #include "firmware/can/codec.hpp"
 #include "firmware/can/tracker_assembler.hpp"
 #include "firmware/common/dimensions.hpp"
+#include "firmware/robot/joint_limits.hpp"
 #include "hal/canopen/drive_configuration.hpp"
 #include "hal/port/can_port.hpp"
 
@@ -30,7 +31,7 @@ struct MasterConfig {
   double heartbeat_timeout_factor = 3.0;  // a node is lost after this many of its periods
   double sdo_timeout_s = 0.5;
   int sdo_attempts = 3;
-  std::array<double, kJoints> max_torque_Nm{176, 176, 110, 110, 110, 40, 40};  // LBR Med 7 limits
+  std::array<double, kJoints> max_torque_Nm = robot::lbr_med7::kTorqueLimit_Nm;
 };
 
 struct DriveFeedback {

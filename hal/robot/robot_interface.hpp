@@ -12,6 +12,7 @@
 #include <cstdint>
 
 #include "firmware/can/tracker_assembler.hpp"
+#include "firmware/common/dimensions.hpp"
 #include "hal/canopen/canopen_master.hpp"
 #include "hal/port/can_port.hpp"
 
@@ -29,7 +30,7 @@ struct RobotInterfaceConfig {
   // How long read() waits for the feedback of its SYNC. Real time: a fraction of Ts. Lockstep:
   // long, since waiting for the nodes is what keeps the lockstep.
   std::int64_t feedback_timeout_us = 3000;
-  double period_s = 0.005;
+  double period_s = kSamplePeriod_s;
   int transition_timeout_cycles = 400;  // enable/disable sequences
 };
 

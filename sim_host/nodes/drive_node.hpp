@@ -20,18 +20,20 @@
 #include "firmware/can/cia402.hpp"
 #include "firmware/can/cia402_drive.hpp"
 #include "firmware/can/pdo_mapping.hpp"
+#include "firmware/common/dimensions.hpp"
+#include "firmware/robot/joint_limits.hpp"
 #include "sim_host/nodes/canopen_node.hpp"
 #include "sim_host/nodes/drive_plant.hpp"
 
 namespace needle::sim {
 
 struct DriveParameters {
-  double max_torque_Nm = 176.0;          // rated peak of the axis (0x2072 default)
+  double max_torque_Nm = robot::lbr_med7::kTorqueLimit_Nm[0];  // 0x2072 default: A1, the largest
   double position_kp_Nm_rad = 2000.0;    // CSP: the drive's own position loop
   double position_kd_Nm_s_rad = 60.0;
   double brake_kd_Nm_s_rad = 50.0;       // quick stop / fault reaction damping
   double at_rest_rad_s = 1e-3;
-  double period_s = 0.005;            // the SYNC period the drive expects (0x1006)
+  double period_s = kSamplePeriod_s;  // the SYNC period the drive expects (0x1006)
   // 10 periods without SYNC / without an accepted command in Operation enabled: fault. Long
   // enough for a loaded real-time host's jitter, short against the 150 ms heartbeat timeout.
   double sync_timeout_s = 0.050;

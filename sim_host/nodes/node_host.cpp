@@ -3,13 +3,13 @@
 #include <chrono>
 
 #include "firmware/can/bus_layout.hpp"
+#include "firmware/robot/joint_limits.hpp"
 
 namespace needle::sim {
 
 std::array<DriveParameters, kJoints> lbr_drive_parameters() {
-  const double max_torque_Nm[kJoints] = {176, 176, 110, 110, 110, 40, 40};
   std::array<DriveParameters, kJoints> p{};
-  for (int j = 0; j < kJoints; ++j) p[static_cast<std::size_t>(j)].max_torque_Nm = max_torque_Nm[j];
+  for (std::size_t j = 0; j < p.size(); ++j) p[j].max_torque_Nm = robot::lbr_med7::kTorqueLimit_Nm[j];
   return p;
 }
 

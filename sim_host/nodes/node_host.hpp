@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <memory>
 
+#include "firmware/common/dimensions.hpp"
 #include "hal/port/can_port.hpp"
 #include "sim_host/nodes/drive_node.hpp"
 #include "sim_host/nodes/drive_plant.hpp"
@@ -19,12 +20,12 @@ enum class ClockMode { kLockstep, kRealTime };
 
 struct NodeHostConfig {
   ClockMode clock = ClockMode::kLockstep;
-  double period_s = 0.005;
+  double period_s = kSamplePeriod_s;
   std::array<DriveParameters, kJoints> drives{};
   double tracker_rate_hz = 60.0;
 };
 
-// Axis torque limits of the LBR Med 7 (DESIGN.md): A1..A7.
+// Axis torque limits of the LBR Med 7 (robot::lbr_med7::kTorqueLimit_Nm): A1..A7.
 std::array<DriveParameters, kJoints> lbr_drive_parameters();
 
 struct HostCounters {

@@ -24,11 +24,9 @@ int main(int argc, char** argv) {
   std::string interface = "vcan0";
   std::string clock = "lockstep";
   double idle_exit_s = 5.0;
-  double period_s = kSamplePeriod_s;
   app.add_option("--interface", interface, "CAN interface");
   app.add_option("--clock", clock, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--idle-exit-s", idle_exit_s, "exit after this long without frames")->check(CLI::PositiveNumber);
-  app.add_option("--period-s", period_s, "SYNC period")->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
 
   std::signal(SIGINT, on_signal);
@@ -49,7 +47,7 @@ int main(int argc, char** argv) {
   sim::SinusoidalBreathing breathing;
   sim::NodeHostConfig config;
   config.clock = clock == "lockstep" ? sim::ClockMode::kLockstep : sim::ClockMode::kRealTime;
-  config.period_s = period_s;
+  config.period_s = kSamplePeriod_s;  // the controller's Ts, which the drives expect too
   config.drives = sim::lbr_drive_parameters();
   sim::NodeHost host(*port, plant, breathing, config);
   host.power_on();

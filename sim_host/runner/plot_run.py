@@ -147,7 +147,7 @@ def main():
     reactive_path = os.path.join(out, "reactive", "run.csv")
     reactive = load(reactive_path) if os.path.exists(reactive_path) else None
     summary = json.load(open(os.path.join(out, "summary.json")))
-    limits_deg = summary.get("joint_position_limits_deg", [170, 120, 170, 120, 170, 120, 175])
+    limits_deg = summary["joint_position_limits_deg"]  # written by run_recorder.cpp from joint_limits.hpp
     plot_tip_tracking(run, out)
     plot_tip_error(run, reactive, out)
     plot_gp(run, out)

@@ -7,6 +7,7 @@
 
 #include "firmware/clik/target_motion.hpp"
 #include "firmware/gp/pose_coordinates.hpp"
+#include "firmware/robot/joint_limits.hpp"
 #include "firmware/robot/rotation.hpp"
 
 namespace needle::runner {
@@ -144,7 +145,8 @@ nlohmann::json RunRecorder::summary(const nlohmann::json& extra) const {
   for (double e : final_hold_mm_) hold.add(e);
   s["final_hold_tip_to_goal_mm"] = hold.json();  // last 1 s in hold
   s["scoring_start_s"] = scoring_start_s_;
-  s["joint_position_limits_deg"] = {170, 120, 170, 120, 170, 120, 175};
+  s["joint_position_limits_deg"] = nlohmann::json::array();
+  for (double l : robot::lbr_med7::kPositionLimit_rad) s["joint_position_limits_deg"].push_back(l * 180.0 / robot::kPi);
   for (auto it = extra.begin(); it != extra.end(); ++it) s[it.key()] = it.value();
   return s;
 }

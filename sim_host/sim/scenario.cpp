@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "firmware/robot/joint_limits.hpp"
 #include "firmware/robot/rotation.hpp"
 
 namespace needle::sim {
@@ -141,7 +142,15 @@ void read_plant(Section s, Scenario& out) {
       s.integer("encoder_counts_per_rev", out.plant.encoder_counts_per_rev, 16, 1u << 30));
   out.plant.velocity_from_encoder = s.boolean("velocity_from_encoder", false);
   out.plant.torque_sensor_noise_sd_Nm = s.number("torque_sensor_noise_sd_Nm", 0.0, 0.0, 10.0);
-  out.initial_q_deg = s.numbers<kJoints>("initial_q_deg", out.initial_q_deg, -175.0, 175.0);
+  out.initial_q_deg = s.numbers<kJoints>("initial_q_deg", out.initial_q_deg, -180.0, 180.0);
+  for (std::size_t j = 0; j < kJoints; ++j) {  // each joint within its limit (firmware/robot/joint_limits.hpp)
+    const double limit_deg = robot::lbr_med7::kPositionLimit_rad[j] / kDeg;
+    if (std::fabs(out.initial_q_deg[j]) > limit_deg + 1e-9) {
+      std::ostringstream what;
+      what << out.initial_q_deg[j] << " deg is beyond the joint limit +-" << limit_deg << " deg";
+      s.fail("initial_q_deg[" + std::to_string(j) + "]", what.str());
+    }
+  }
   s.finish();
 }
 
@@ -318,7 +327,16 @@ Scenario parse_scenario(const std::string& json_text, const std::string& source_
   out.comment = top.string("comment", "");
   out.duration_s = top.number("duration_s", 180.0, 1.0, 1e5);
   out.seed = top.integer("seed", 1, 0, std::numeric_limits<std::uint64_t>::max());
-  out.sync_period_s = top.number("sync_period_s", 0.005, 1e-4, 0.1);
+  out.sync_period_s = top.number("sync_period_s", kSamplePeriod_s, 1e-4, 0.1);
+  // The plant advances one SYNC period per SYNC while the controller integrates Ts per cycle, and
+  // the drives expect SYNC every Ts: another period would silently run the two on different clocks.
+  if (std::fabs(out.sync_period_s - kSamplePeriod_s) > 1e-12 * kSamplePeriod_s) {
+    std::ostringstream what;
+    what << out.sync_period_s << " s differs from the controller's Ts, kSamplePeriod_s = " << kSamplePeriod_s
+         << " s (firmware/common/dimensions.hpp)";
+    top.fail("sync_period_s", what.str());
+  }
+  out.sync_period_s = kSamplePeriod_s;
   read_plant(top.section("plant"), out);
   read_goal(top.section("goal"), out);
   read_motion(top.section("motion"), out, base_dir);

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "firmware/common/dimensions.hpp"
 #include "sim_host/motion/breathing_motion.hpp"
 #include "sim_host/sim/fault_injecting_port.hpp"
 #include "sim_host/sim/rigid_body_plant.hpp"
@@ -43,7 +44,7 @@ struct Scenario {
   std::string comment;
   double duration_s = 180.0;   // length of the generated motion (the tracker holds its end after)
   std::uint64_t seed = 1;
-  double sync_period_s = 0.005;
+  double sync_period_s = kSamplePeriod_s;  // a file may only repeat the controller's Ts
 
   ParameterSet parameter_set = ParameterSet::kIiwa7;
   bool friction = true;                   // false: the set's friction is zeroed (energy tests)

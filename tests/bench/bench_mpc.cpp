@@ -29,7 +29,7 @@ namespace {
 
 using namespace needle::mpc;
 using needle::kJoints;
-constexpr double kTs = 0.005;
+constexpr double kTs = needle::kSamplePeriod_s;
 constexpr int kSteps = 400;
 constexpr int kRepetitions = 20;
 constexpr int kFgmRepetitions = 3;

@@ -18,7 +18,7 @@ bool in_range(double v, double lo, double hi) { return std::isfinite(v) && v >= 
 void check_scenario(const sim::Scenario& s) {
   NEEDLE_FUZZ_CHECK(s.source == kSource);
   NEEDLE_FUZZ_CHECK(in_range(s.duration_s, 1.0, 1e5));
-  NEEDLE_FUZZ_CHECK(in_range(s.sync_period_s, 1e-4, 0.1));
+  NEEDLE_FUZZ_CHECK(s.sync_period_s == kSamplePeriod_s);  // any other period is refused
   NEEDLE_FUZZ_CHECK(in_range(s.plant.integration_step_s, 1e-5, 1e-3));
   NEEDLE_FUZZ_CHECK(s.plant.encoder_counts_per_rev >= 16 && s.plant.encoder_counts_per_rev <= (1u << 30));
   NEEDLE_FUZZ_CHECK(in_range(s.plant.torque_sensor_noise_sd_Nm, 0.0, 10.0));

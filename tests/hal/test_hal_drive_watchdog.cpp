@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "firmware/can/bus_layout.hpp"
+#include "firmware/common/dimensions.hpp"
 #include "hal/robot/robot_interface.hpp"
 #include "tests/hal/node_host_thread.hpp"
 
@@ -17,7 +18,7 @@ namespace needle::hal {
 namespace {
 
 using can::cia402::DriveState;
-constexpr double kTs = 0.005;
+constexpr double kTs = kSamplePeriod_s;
 constexpr int kJoint = 3;            // A4
 constexpr double kTorque_Nm = 5.0;   // moves the decoupled plant's joint noticeably
 

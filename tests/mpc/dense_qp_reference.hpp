@@ -9,6 +9,8 @@
 #include <Eigen/Dense>
 #include <vector>
 
+#include "firmware/common/dimensions.hpp"
+
 namespace needle::mpc::test {
 
 // min 0.5 U'HU + f'U + constant  s.t.  G U <= h, scaled so that the objective equals the MPC's
@@ -38,7 +40,7 @@ void add_braking_rows(int rows, double c_max, double q_max, double qdd_max, Join
 // Weights and horizon of the oracle's conventions (Q = diag(1e6, 2e-3), R = 2e-3, Qf = 1e-3 diag(1, 0.1)).
 struct TrackingWeights {
   double q = 1e6, qd = 2e-3, r = 2e-3, q_terminal = 1e-3, qd_terminal = 1e-4;
-  double sample_period_s = 0.005;
+  double sample_period_s = kSamplePeriod_s;
   int horizon = 30;
 };
 

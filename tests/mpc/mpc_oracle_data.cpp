@@ -9,7 +9,7 @@
 namespace needle::mpc::test {
 namespace {
 
-constexpr double kTs = 0.005;
+constexpr double kTs = kSamplePeriod_s;
 constexpr double kPi = 3.14159265358979323846;
 
 OracleData load() {
@@ -17,6 +17,8 @@ OracleData load() {
   const nlohmann::json j = needle::test::load_json("mpc_oracle_lbr.json");
   if (j.is_null()) return data;
   const auto& p = j["problem"];
+  EXPECT_EQ(p["Ts"].get<double>(), kTs) << "the oracle was computed at another Ts than kSamplePeriod_s";
+  EXPECT_EQ(p["N"].get<int>(), kHorizon) << "the oracle was computed with another horizon than kHorizonSteps";
   for (int i = 0; i < kJoints; ++i) {
     data.q_max(i) = p["q_max_rad"][i].get<double>();
     data.qd_max(i) = p["qd_max_rad_per_s"][i].get<double>();

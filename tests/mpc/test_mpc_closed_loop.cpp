@@ -13,7 +13,7 @@
 namespace needle::mpc::test {
 namespace {
 
-constexpr double kTs = 0.005;
+constexpr double kTs = kSamplePeriod_s;
 
 struct ClosedLoop {
   double cost = 0.0, position_violation = 0.0, velocity_violation = 0.0, input_violation = 0.0;

@@ -24,7 +24,7 @@ constexpr int kCases = 2000;  // x 2 solves (cold, then warm one step later)
 #else
 constexpr int kCases = 300;  // unoptimised Eigen in the reference solver is ~50x slower
 #endif
-constexpr double kTs = 0.005;
+constexpr double kTs = kSamplePeriod_s;
 constexpr double kObjectiveFloor = 1e-12;  // absolute floor of the relative objective test
 
 struct Reference {

@@ -16,7 +16,7 @@
 namespace needle::mpc::test {
 namespace {
 
-constexpr double kTs = 0.005;
+constexpr double kTs = kSamplePeriod_s;
 #if defined(NEEDLE_MPC_FEASIBILITY_DIVISOR)
 constexpr int kDivisor = NEEDLE_MPC_FEASIBILITY_DIVISOR;  // cross builds under qemu (CMake)
 #else

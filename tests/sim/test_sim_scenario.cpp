@@ -35,7 +35,7 @@ TEST(SimScenario, DefaultFileIsTheIssuesScenario) {
   EXPECT_EQ(s.tracker.dropout_probability, 0.03);
   ASSERT_EQ(s.tracker.occlusions.size(), 1u);
   EXPECT_EQ(s.tracker.occlusions[0].duration_s, 0.3);
-  EXPECT_EQ(s.sync_period_s, 0.005);
+  EXPECT_EQ(s.sync_period_s, kSamplePeriod_s);
   EXPECT_NEAR(s.goal.position_m.x(), 0.60, 1e-15);
   // The needle axis of codegen/path/default_intervention.json: (-0.139, 0, -0.990).
   const Eigen::Vector3d z = s.goal.rotation.col(2);
@@ -93,6 +93,25 @@ TEST(SimScenario, BadInputIsAnErrorNamingTheKey) {
   expect_error(minimal(R"(, "faults": [{"kind": "drop", "id": "0xZZ"}])"), "faults[0].id");
   expect_error(minimal(R"(, "faults": [{"kind": "drive_fault", "node": 9}])"), "faults[0].node");
   expect_error(minimal(R"(, "durration_s": 10)"), "durration_s: unknown key");
+}
+
+// The SYNC period is the controller's Ts (firmware/common/dimensions.hpp): a file that says
+// otherwise is refused, whether the value is in range or not; repeating Ts is accepted.
+TEST(SimScenario, SyncPeriodOtherThanTheControllersTsIsRefused) {
+  expect_error(minimal(R"(, "sync_period_s": 0.004)"), "sync_period_s: 0.004 s differs from the controller's Ts");
+  expect_error(minimal(R"(, "sync_period_s": 0.01)"), "kSamplePeriod_s = 0.005 s");
+  expect_error(minimal(R"(, "sync_period_s": 1.0)"), "sync_period_s: 1 is out of range");
+  EXPECT_EQ(parse_scenario(minimal(R"(, "sync_period_s": 0.005)"), "test.json").sync_period_s, kSamplePeriod_s);
+  EXPECT_EQ(parse_scenario(minimal(), "test.json").sync_period_s, kSamplePeriod_s);
+}
+
+// Initial joint angles are checked against each joint's own limit (A2: 120 deg, A7: 175 deg).
+TEST(SimScenario, InitialJointAnglesBeyondTheJointLimitsAreRefused) {
+  expect_error(minimal(R"(, "plant": {"initial_q_deg": [0, 121, 0, 0, 0, 0, 0]})"),
+               "plant.initial_q_deg[1]: 121 deg is beyond the joint limit +-120 deg");
+  expect_error(minimal(R"(, "plant": {"initial_q_deg": [0, 0, 0, 0, 0, 0, -176]})"), "plant.initial_q_deg[6]");
+  const Scenario s = parse_scenario(minimal(R"(, "plant": {"initial_q_deg": [170, -120, 0, 120, 0, 0, 175]})"), "t.json");
+  EXPECT_EQ(s.initial_q_deg[6], 175.0);
 }
 
 TEST(SimScenario, FaultsAreRead) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "firmware/common/dimensions.hpp"
 #include "firmware/control/controller.hpp"
 #include "firmware/gp/motion_predictor.hpp"
 #include "firmware/gp/pose_coordinates.hpp"
@@ -14,7 +15,7 @@
 namespace needle::timing {
 namespace {
 
-constexpr double kTs_s = 0.005;
+constexpr double kTs_s = kSamplePeriod_s;
 constexpr int kMpcSteps = 400;
 constexpr int kGpMeasuredCycles = 400;
 constexpr double kTrackerPeriod_s = 1.0 / 60.0;
