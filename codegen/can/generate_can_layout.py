@@ -62,6 +62,10 @@ def instances(table):
     return out
 
 
+def frame_by_name(table, name):
+    return next(f for f in table["frames"] if f["name"] == name)
+
+
 # ---- DBC -----------------------------------------------------------------------------------
 
 def dbc_signal(s, receivers):
@@ -88,6 +92,8 @@ def render_dbc(table, digest):
         out.append(f'BO_ {can_id} {frame["dbc"].format(node=name)}: {frame["length"]} {sender}')
         out += [dbc_signal(s, receivers) for s in frame["signals"]] + [""]
     out.append(f'CM_ "{table["dbc_comment"]}";')
+    out += [f'CM_ SG_ {i} Crc "{table["session_keyed_crc_comment"]}";'
+            for f, i in ids if frame_by_name(table, f).get("session_keyed", False)]
     for entry in table["dbc_values"]:
         text = " ".join(f'{v} "{label}"' for v, label in entry["values"])
         out += [f'VAL_ {i} {entry["signal"]} {text} ;' for n in entry["frames"] for f, i in ids if f == n]
@@ -149,6 +155,8 @@ def check_frame(frame):
         if used & bits or s["start"] + s["length"] > 8 * frame["length"]:
             sys.exit(f'frame_table: {frame["name"]}.{s["name"]} overlaps or leaves the frame')
         used |= bits
+        if frame.get("session_keyed", False) and frame["signals"][-1].get("role") != "crc":
+            sys.exit(f'frame_table: {frame["name"]}: session_keyed needs a CRC')
         if s.get("role") == "crc" and s["start"] != 8 * (frame["length"] - 1):
             sys.exit(f'frame_table: {frame["name"]}: the CRC must be the last byte (firmware/can/e2e.hpp)')
 
@@ -181,7 +189,8 @@ def render_header(table, digest):
     for f in (f for f in table["frames"] if f.get("codec")):
         lo, hi = {"none": (0, 0), "drive": drives, "tracker": (n["tracker"], n["tracker"]), "node": (0, 127)}[f["per"]]
         out.append(f'inline constexpr FrameLayout<{len(f["signals"])}> k{f["name"]} = {{'
-                   f'0x{f["cob_id"]:03X}, {f["length"]}, {lo}, {hi}, {{{{')
+                   f'0x{f["cob_id"]:03X}, {f["length"]}, {lo}, {hi}, '
+                   f'{str(f.get("session_keyed", False)).lower()}, {{{{')
         out += [cpp_signal(s) for s in f["signals"]] + ["}}};"]
     out += ["}  // namespace layout", "", "}  // namespace needle::can", ""]
     return "\n".join(out)

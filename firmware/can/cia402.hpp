@@ -30,6 +30,9 @@ inline constexpr std::uint16_t kVelocityActualMilliRadPerS = 0x206C;  // INTEGER
 inline constexpr std::uint16_t kE2eCounter = 0x2F00;                // UNSIGNED8, SYNC counter echo
 inline constexpr std::uint16_t kE2eCrc = 0x2F01;                    // UNSIGNED8, CRC-8H2F
 inline constexpr std::uint16_t kMaxTorqueCentiNm = 0x2072;          // UNSIGNED16, 0.01 Nm
+// UNSIGNED32, write-only, pre-operational only: the master's session identity that keys the
+// commands' CRC (hal/dbc/PROTOCOL.md, "Master identity"); never 0.
+inline constexpr std::uint16_t kMasterSessionIdentity = 0x2010;
 }  // namespace od
 
 enum class ModeOfOperation : std::int8_t {

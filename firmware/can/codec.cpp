@@ -302,34 +302,41 @@ CodecStatus decode(const CanFrame& frame, SdoResponse& m) {
 
 // ---- process data: the generated layouts (codegen/can/frame_table.json) -----------------------
 
-// The two drive commands share one shape: controlword, one setpoint, sync counter.
+// The two drive commands share one shape: controlword, one setpoint, sync counter; their CRC is
+// keyed by the master's session identity.
+static_assert(layout::kDriveTorqueCommand.session_keyed && layout::kDrivePositionCommand.session_keyed);
+static_assert(!layout::kDriveMotionFeedback.session_keyed && !layout::kDriveStatusFeedback.session_keyed);
+
 template <typename Command>
 CodecStatus encode_command(const FrameLayout<4>& command, const Command& m, double setpoint,
-                           CanFrame& frame) {
+                           CanFrame& frame, std::uint32_t identity) {
   return sc::pack(command, m.node,
-                  Values4{double(m.controlword), setpoint, double(m.sync_counter), 0.0}, frame);
+                  Values4{double(m.controlword), setpoint, double(m.sync_counter), 0.0}, frame,
+                  identity);
 }
 
 template <typename Command>
 CodecStatus decode_command(const FrameLayout<4>& command, MessageKind kind, const CanFrame& frame,
-                           Command& m) {
-  return sc::unpack(command, kind, frame, [&m](std::uint8_t node, const Values4& v) {
-    m = {node, u16(v[0]), v[1], u8(v[2])};
-  });
+                           Command& m, std::uint32_t identity) {
+  return sc::unpack(
+      command, kind, frame,
+      [&m](std::uint8_t node, const Values4& v) { m = {node, u16(v[0]), v[1], u8(v[2])}; },
+      identity);
 }
 
-CodecStatus encode(const DriveTorqueCommand& m, CanFrame& frame) {
-  return encode_command(layout::kDriveTorqueCommand, m, m.target_torque_Nm, frame);
+CodecStatus encode(const DriveTorqueCommand& m, CanFrame& frame, std::uint32_t identity) {
+  return encode_command(layout::kDriveTorqueCommand, m, m.target_torque_Nm, frame, identity);
 }
-CodecStatus decode(const CanFrame& frame, DriveTorqueCommand& m) {
-  return decode_command(layout::kDriveTorqueCommand, MessageKind::kDriveTorqueCommand, frame, m);
+CodecStatus decode(const CanFrame& frame, DriveTorqueCommand& m, std::uint32_t identity) {
+  return decode_command(layout::kDriveTorqueCommand, MessageKind::kDriveTorqueCommand, frame, m,
+                        identity);
 }
-CodecStatus encode(const DrivePositionCommand& m, CanFrame& frame) {
-  return encode_command(layout::kDrivePositionCommand, m, m.target_position_rad, frame);
+CodecStatus encode(const DrivePositionCommand& m, CanFrame& frame, std::uint32_t identity) {
+  return encode_command(layout::kDrivePositionCommand, m, m.target_position_rad, frame, identity);
 }
-CodecStatus decode(const CanFrame& frame, DrivePositionCommand& m) {
+CodecStatus decode(const CanFrame& frame, DrivePositionCommand& m, std::uint32_t identity) {
   return decode_command(layout::kDrivePositionCommand, MessageKind::kDrivePositionCommand, frame,
-                        m);
+                        m, identity);
 }
 
 CodecStatus encode(const DriveMotionFeedback& m, CanFrame& frame) {

@@ -60,8 +60,10 @@ CodecStatus encode(const HeartbeatMessage& message, CanFrame& frame);
 CodecStatus encode(const EmergencyMessage& message, CanFrame& frame);
 CodecStatus encode(const SdoRequest& message, CanFrame& frame);
 CodecStatus encode(const SdoResponse& message, CanFrame& frame);
-CodecStatus encode(const DriveTorqueCommand& message, CanFrame& frame);
-CodecStatus encode(const DrivePositionCommand& message, CanFrame& frame);
+// The commands' CRC is keyed by the master's session identity (firmware/can/e2e.hpp; 0: none,
+// the plain CRC, which a drive that learned an identity refuses).
+CodecStatus encode(const DriveTorqueCommand& message, CanFrame& frame, std::uint32_t session_identity = 0);
+CodecStatus encode(const DrivePositionCommand& message, CanFrame& frame, std::uint32_t session_identity = 0);
 CodecStatus encode(const DriveMotionFeedback& message, CanFrame& frame);
 CodecStatus encode(const DriveStatusFeedback& message, CanFrame& frame);
 CodecStatus encode(const TrackerHeader& message, CanFrame& frame);
@@ -75,8 +77,8 @@ CodecStatus decode(const CanFrame& frame, HeartbeatMessage& message);
 CodecStatus decode(const CanFrame& frame, EmergencyMessage& message);
 CodecStatus decode(const CanFrame& frame, SdoRequest& message);
 CodecStatus decode(const CanFrame& frame, SdoResponse& message);
-CodecStatus decode(const CanFrame& frame, DriveTorqueCommand& message);
-CodecStatus decode(const CanFrame& frame, DrivePositionCommand& message);
+CodecStatus decode(const CanFrame& frame, DriveTorqueCommand& message, std::uint32_t session_identity = 0);
+CodecStatus decode(const CanFrame& frame, DrivePositionCommand& message, std::uint32_t session_identity = 0);
 CodecStatus decode(const CanFrame& frame, DriveMotionFeedback& message);
 CodecStatus decode(const CanFrame& frame, DriveStatusFeedback& message);
 CodecStatus decode(const CanFrame& frame, TrackerHeader& message);

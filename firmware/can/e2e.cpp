@@ -12,7 +12,16 @@ std::uint8_t crc8_h2f_update(std::uint8_t crc, std::uint8_t byte) {
   return crc;
 }
 
+std::uint8_t start(std::uint32_t session_identity) {
+  std::uint8_t crc = 0xFF;
+  if (session_identity == 0) return crc;
+  for (int i = 0; i < 4; ++i) crc = crc8_h2f_update(crc, static_cast<std::uint8_t>(session_identity >> (8 * i)));
+  return crc;
+}
+
 }  // namespace
+
+std::uint8_t identity_seed(std::uint32_t session_identity) { return start(session_identity); }
 
 std::uint8_t crc8_h2f(const std::uint8_t* bytes, std::size_t count) {
   std::uint8_t crc = 0xFF;
@@ -20,8 +29,8 @@ std::uint8_t crc8_h2f(const std::uint8_t* bytes, std::size_t count) {
   return static_cast<std::uint8_t>(crc ^ 0xFF);
 }
 
-std::uint8_t frame_crc(const CanFrame& frame) {
-  std::uint8_t crc = 0xFF;
+std::uint8_t frame_crc(const CanFrame& frame, std::uint32_t session_identity) {
+  std::uint8_t crc = start(session_identity);
   crc = crc8_h2f_update(crc, static_cast<std::uint8_t>(frame.id & 0xFF));
   crc = crc8_h2f_update(crc, static_cast<std::uint8_t>((frame.id >> 8) & 0x07));
   const std::uint8_t protected_bytes =
@@ -30,14 +39,14 @@ std::uint8_t frame_crc(const CanFrame& frame) {
   return static_cast<std::uint8_t>(crc ^ 0xFF);
 }
 
-void protect(CanFrame& frame) {
+void protect(CanFrame& frame, std::uint32_t session_identity) {
   if (frame.length < 2 || frame.length > kMaxDataLength) return;
-  frame.data[frame.length - 1] = frame_crc(frame);
+  frame.data[frame.length - 1] = frame_crc(frame, session_identity);
 }
 
-bool check(const CanFrame& frame) {
+bool check(const CanFrame& frame, std::uint32_t session_identity) {
   if (frame.length < 2 || frame.length > kMaxDataLength) return false;
-  return frame.data[frame.length - 1] == frame_crc(frame);
+  return frame.data[frame.length - 1] == frame_crc(frame, session_identity);
 }
 
 }  // namespace needle::can::e2e

@@ -79,14 +79,15 @@ CodecStatus check_header(const CanFrame& frame, MessageKind kind, std::uint8_t l
 }
 
 CodecStatus check_protected(const CanFrame& frame, MessageKind kind, std::uint8_t length,
-                            FrameAddress& address) {
+                            FrameAddress& address, std::uint32_t crc_identity) {
   const CodecStatus status = check_header(frame, kind, length, address);
   if (status != CodecStatus::kOk) return status;
-  return e2e::check(frame) ? CodecStatus::kOk : CodecStatus::kBadCrc;
+  return e2e::check(frame, crc_identity) ? CodecStatus::kOk : CodecStatus::kBadCrc;
 }
 
 CodecStatus pack(const SignalLayout* signals, std::size_t count, std::uint32_t id,
-                 std::uint8_t length, const double* values, CanFrame& frame) {
+                 std::uint8_t length, const double* values, CanFrame& frame,
+                 std::uint32_t crc_identity) {
   FirstFailure failure;
   std::uint64_t payload = 0;
   bool crc = false;
@@ -111,7 +112,7 @@ CodecStatus pack(const SignalLayout* signals, std::size_t count, std::uint32_t i
   f.length = length;
   for (std::uint8_t b = 0; b < length; ++b)
     f.data[b] = static_cast<std::uint8_t>(payload >> (8u * b));
-  if (crc) e2e::protect(f);
+  if (crc) e2e::protect(f, crc_identity);
   frame = f;
   return CodecStatus::kOk;
 }

@@ -34,6 +34,8 @@ struct FrameLayout {
   // frames every node has (EMCY, SDO, heartbeat), whose identifier the codec checks with
   // classify().
   std::uint8_t first_node, last_node;
+  // The CRC is keyed by the master's session identity (firmware/can/e2e.hpp): the commands.
+  bool session_keyed;
   std::array<SignalLayout, N> signals;
 };
 

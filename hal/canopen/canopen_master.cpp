@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include "firmware/can/bus_layout.hpp"
 
@@ -259,7 +260,32 @@ bool CanOpenMaster::reset_communication_and_wait_boot(double timeout_s) {
   return true;
 }
 
+// A drive refuses an identity whose CRC seed is the one it holds (its previous master's): then
+// every drive gets a newly drawn one. 4 draws: a refusal has probability 1/256 per drive.
+bool CanOpenMaster::write_session_identity() {
+  constexpr int kDraws = 4;
+  std::random_device entropy;
+  for (int draw = 0; draw < kDraws; ++draw) {
+    std::uint32_t identity = 0;
+    while (identity == 0) identity = static_cast<std::uint32_t>(entropy());
+    bool refused = false;
+    for (int j = 0; j < kJoints && !refused; ++j) {
+      std::uint32_t abort = 0;
+      if (sdo_write(can::node_of_joint(j), {can::cia402::od::kMasterSessionIdentity, 0, 4, identity}, &abort)) continue;
+      if (abort != can::cia301::sdo::kAbortValueRange) return false;
+      refused = true;
+    }
+    if (!refused) {
+      session_identity_ = identity;
+      return true;
+    }
+  }
+  return false;
+}
+
 bool CanOpenMaster::configure_nodes() {
+  session_identity_ = 0;
+  if (!write_session_identity()) return false;
   for (int j = 0; j < kJoints; ++j) {
     const std::uint8_t node = can::node_of_joint(j);
     std::uint32_t device_type = 0;
@@ -357,16 +383,16 @@ bool CanOpenMaster::send_commands(const JointCommand& command) {
     CodecStatus s;
     if (torque_mode) {
       const double torque = enabled ? command.torque_Nm[i] : 0.0;
-      s = can::encode(can::DriveTorqueCommand{node, controlword, torque, sync_counter_}, frames[i]);
+      s = can::encode(can::DriveTorqueCommand{node, controlword, torque, sync_counter_}, frames[i], session_identity_);
     } else {
       const double position = enabled ? command.position_rad[i] : fb.position_rad;
-      s = can::encode(can::DrivePositionCommand{node, controlword, position, sync_counter_}, frames[i]);
+      s = can::encode(can::DrivePositionCommand{node, controlword, position, sync_counter_}, frames[i], session_identity_);
     }
     if (s != CodecStatus::kOk) {  // beyond the protocol's range: quick stop, zero torque
       values_ok = false;
       target_ = DriveState::kQuickStopActive;
-      s = torque_mode ? can::encode(can::DriveTorqueCommand{node, can::cia402::cw::kCmdQuickStop, 0.0, sync_counter_}, frames[i])
-                      : can::encode(can::DrivePositionCommand{node, can::cia402::cw::kCmdQuickStop, fb.position_rad, sync_counter_}, frames[i]);
+      s = torque_mode ? can::encode(can::DriveTorqueCommand{node, can::cia402::cw::kCmdQuickStop, 0.0, sync_counter_}, frames[i], session_identity_)
+                      : can::encode(can::DrivePositionCommand{node, can::cia402::cw::kCmdQuickStop, fb.position_rad, sync_counter_}, frames[i], session_identity_);
       if (s != CodecStatus::kOk) return false;
     }
   }

@@ -8,6 +8,8 @@
 // collects TPDO1/TPDO2 of SYNC k from every drive, send_commands() sends the RPDOs answering k.
 // Every received frame is decoded and checked before its content is used; rejected frames,
 // stale counters, missing feedback and unexpected traffic are counted, never acted on.
+// Each configure_nodes() draws a new session identity (random, never 0), writes it to every drive
+// (0x2010) and keys the commands' CRC with it (hal/dbc/PROTOCOL.md, "Master identity").
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -98,6 +100,8 @@ class CanOpenMaster {
   // ---- start-up / shut-down (blocking, wall-clock deadlines) --------------------------------
   bool reset_communication_and_wait_boot(double timeout_s);
   bool configure_nodes();
+  // The identity of this start-up (0 before configure_nodes()).
+  std::uint32_t session_identity() const { return session_identity_; }
   void send_nmt(can::cia301::NmtCommand command, std::uint8_t node = 0);
   bool sdo_write(std::uint8_t node, const SdoWrite& write, std::uint32_t* abort_code = nullptr);
   bool sdo_read(std::uint8_t node, std::uint16_t index, std::uint8_t subindex, std::uint32_t& value,
@@ -145,6 +149,7 @@ class CanOpenMaster {
   bool send(const can::CanFrame& frame);
   bool transfer(const can::SdoRequest& request, can::SdoResponse& response);
   NodeHealth& health_of(std::uint8_t node);
+  bool write_session_identity();
 
   CanPort& port_;
   MasterConfig config_;
@@ -157,6 +162,7 @@ class CanOpenMaster {
   std::array<can::TrackerSample, kTrackerQueue> tracker_queue_{};
   int tracker_head_ = 0, tracker_size_ = 0;
   std::uint8_t sync_counter_ = 0;  // 0: no SYNC sent yet
+  std::uint32_t session_identity_ = 0;
   bool fault_reset_phase_ = false;
   int fault_reset_cycles_ = 0;
   double now_s_ = 0.0;

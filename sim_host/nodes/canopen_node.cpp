@@ -52,6 +52,9 @@ void CanOpenNode::reset_communication(double now_s) {
 void CanOpenNode::handle_nmt(const can::NmtMessage& m, double now_s) {
   if (m.node != 0 && m.node != node_) return;
   const NmtState before = nmt_;
+  if (before == NmtState::kOperational && m.command != NmtCommand::kStart && m.command != NmtCommand::kResetNode) {
+    on_leave_operational(now_s);  // reset node is a power-on reset: disabled and braked anyway
+  }
   switch (m.command) {
     case NmtCommand::kStart: nmt_ = NmtState::kOperational; break;
     case NmtCommand::kStop: nmt_ = NmtState::kStopped; break;

@@ -48,6 +48,9 @@ class CanOpenNode {
   virtual void on_reset_communication() {}
   virtual void on_reset_application() {}
   virtual void on_master_heartbeat_lost(double /*now_s*/) {}
+  // An NMT command takes the node out of Operational (stop, pre-operational, reset
+  // communication), called before the change: a drive must not keep its torque without PDOs.
+  virtual void on_leave_operational(double /*now_s*/) {}
   // The node's own clock, every on_time() in operational (watchdogs that must not wait for SYNC).
   virtual void on_clock(double /*now_s*/) {}
   virtual std::uint32_t device_type() const = 0;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "firmware/can/bus_layout.hpp"
+#include "firmware/can/e2e.hpp"
 
 namespace needle::sim {
 
@@ -26,6 +27,7 @@ void DriveNode::on_reset_application() {
   max_torque_cNm_ = static_cast<std::uint16_t>(std::lround(parameters_.max_torque_Nm / can::scale::kTorque_Nm));
   faulted_ = false;
   applied_torque_Nm_ = 0.0;
+  brake_engaged_ = true;
   plant_.apply_torque(joint_, 0.0);
   plant_.set_brake(joint_, true);
 }
@@ -78,6 +80,7 @@ std::uint32_t DriveNode::read_object(std::uint16_t index, std::uint8_t sub, std:
     if (sub <= can::kMaxMappingEntries) { value = p->entries[sub - 1]; size = 4; return 0; }
     return sdo::kAbortNoSubindex;
   }
+  if (index == od402::kMasterSessionIdentity) return sdo::kAbortWriteOnly;  // a secret read back is none
   if (sub != 0) return index == od301::kConsumerHeartbeatTime ? CanOpenNode::read_object(index, sub, value, size)
                                                                : sdo::kAbortNoSubindex;
   switch (index) {
@@ -133,6 +136,7 @@ std::uint32_t DriveNode::write_object(std::uint16_t index, std::uint8_t sub, std
     p->entries[sub - 1] = value;
     return 0;
   }
+  if (index == od402::kMasterSessionIdentity) return write_session_identity(sub, value, size);
   if (index == od402::kModesOfOperation) {
     if (sub != 0) return sdo::kAbortNoSubindex;
     if (size != 1) return sdo::kAbortLengthMismatch;
@@ -162,6 +166,29 @@ std::uint32_t DriveNode::write_object(std::uint16_t index, std::uint8_t sub, std
   return CanOpenNode::write_object(index, sub, value, size);
 }
 
+std::uint32_t DriveNode::write_session_identity(std::uint8_t sub, std::uint32_t value, std::uint8_t size) {
+  if (sub != 0) return sdo::kAbortNoSubindex;
+  if (size != 4) return sdo::kAbortLengthMismatch;
+  if (nmt_state() != can::cia301::NmtState::kPreOperational) return sdo::kAbortDeviceState;
+  // 0 is "none"; an identity with the seed of the one held would let the previous master's
+  // commands pass: the master draws another.
+  if (value == 0) return sdo::kAbortValueRange;
+  if (session_identity_ != 0 && can::e2e::identity_seed(value) == can::e2e::identity_seed(session_identity_)) {
+    return sdo::kAbortValueRange;
+  }
+  session_identity_ = value;
+  return 0;
+}
+
+void DriveNode::refuse_unauthenticated(double now_s) {
+  counters_.rejects.count(can::CodecStatus::kBadCrc);
+  ++unauthenticated_commands_;
+  if (now_s - last_unauthenticated_s_ <= kUnauthenticatedWindowPeriods * parameters_.period_s + 1e-9) {
+    fault(can::cia301::emcy::kProtocolError, kUnauthenticatedCommandDetail);
+  }
+  last_unauthenticated_s_ = now_s;
+}
+
 bool DriveNode::on_process_data(const can::CanFrame& frame, double now_s) {
   const bool torque_frame = can::classify(frame.id).kind == can::MessageKind::kDriveTorqueCommand;
   const PdoState& pdo = pdos_[torque_frame ? 0 : 1];
@@ -175,7 +202,7 @@ bool DriveNode::on_process_data(const can::CanFrame& frame, double now_s) {
   can::CodecStatus status;
   if (torque_frame) {
     can::DriveTorqueCommand m;
-    status = can::decode(frame, m);
+    status = can::decode(frame, m, session_identity_);
     if (status == can::CodecStatus::kOk && std::fabs(m.target_torque_Nm) > max_torque_cNm_ * can::scale::kTorque_Nm + 1e-9) {
       status = can::CodecStatus::kOutOfRange;  // beyond this axis's configured limit: not clipped, refused
     }
@@ -184,10 +211,15 @@ bool DriveNode::on_process_data(const can::CanFrame& frame, double now_s) {
     counter = m.sync_counter;
   } else {
     can::DrivePositionCommand m;
-    status = can::decode(frame, m);
+    status = can::decode(frame, m, session_identity_);
     controlword = m.controlword;
     target = m.target_position_rad;
     counter = m.sync_counter;
+  }
+  if (session_identity_ == 0 && status == can::CodecStatus::kOk) status = can::CodecStatus::kBadCrc;  // no identity learned
+  if (status == can::CodecStatus::kBadCrc) {
+    refuse_unauthenticated(now_s);
+    return true;
   }
   if (status != can::CodecStatus::kOk) {
     counters_.rejects.count(status);
@@ -255,6 +287,25 @@ void DriveNode::step_state_machine() {
   actuate();
 }
 
+void DriveNode::on_leave_operational(double /*now_s*/) {
+  if (machine_.follows_command() || machine_.braking()) fault(can::cia301::emcy::kProtocolError, kLeftOperationalDetail);
+}
+
+bool DriveNode::sync_in_sequence(std::uint8_t counter) {
+  if (last_sync_ == 0) return true;
+  if (counter == last_sync_) {  // a duplicate (or a second producer repeating it): not acted on twice
+    ++counters_.rejects.stale;
+    return false;
+  }
+  const int ahead = (counter - last_sync_ + can::cia301::kSyncCounterOverflow) % can::cia301::kSyncCounterOverflow;
+  if (ahead >= can::cia301::kSyncCounterOverflow - kSyncBacklog) {  // behind the last: a second SYNC producer
+    ++counters_.rejects.conflicting;
+    fault(can::cia301::emcy::kProtocolError, kSyncOutOfSequenceDetail);
+    return false;
+  }
+  return true;
+}
+
 void DriveNode::on_master_heartbeat_lost(double /*now_s*/) {
   if (machine_.follows_command()) fault(can::cia301::emcy::kHeartbeatError, 0);
 }
@@ -283,11 +334,13 @@ void DriveNode::actuate() {
   const bool brake = machine_.brake_applied() || machine_.state() == DriveState::kFaultReactionActive;
   if (brake) torque = 0.0;
   applied_torque_Nm_ = torque;
+  brake_engaged_ = brake;
   plant_.set_brake(joint_, brake);
   plant_.apply_torque(joint_, torque);
 }
 
 void DriveNode::on_sync(std::uint8_t counter, double now_s) {
+  if (!sync_in_sequence(counter)) return;
   last_sync_s_ = now_s;
   const bool expecting = pdo_active(pdos_[mode_ == ModeOfOperation::kCyclicSynchronousPosition ? 1 : 0]);
   if (have_command_) {

@@ -183,7 +183,17 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
   robot.shut_down(now_s);
   const hal::RobotHealth health = robot.health();
   write_transitions(options.out_dir, controller.supervisor());
+  nlohmann::json drive_nodes = nlohmann::json::array();  // the drives' own view, at the end
+  for (int j = 0; j < kJoints; ++j) {
+    const sim::DriveNode& d = simulator.host().drive(j);
+    drive_nodes.push_back({{"state", can::cia402::to_string(d.state_machine().state())},
+                           {"brake_engaged", d.brake_engaged()},
+                           {"unauthenticated_commands", d.unauthenticated_commands()},
+                           {"conflicting", d.counters().rejects.conflicting}});
+  }
   return recorder.summary({{"bus", bus_name(options.bus)},
+                           {"drive_nodes", drive_nodes},
+                           {"foreign_commands", health.master.foreign_commands},
                            {"lockstep", options.lockstep},
                            {"frames_lost", hal::frames_lost(health)},
                            {"missing_feedback", health.master.missing_feedback},

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "firmware/can/cia402.hpp"
 #include "firmware/can/codec.hpp"
 
 namespace needle::sim {
@@ -33,7 +34,25 @@ void FaultInjectingPort::spoof_drive_feedback(std::uint8_t node, bool active, do
   spoof_offset_rad_ = offset_rad;
 }
 
+void FaultInjectingPort::spoof_drive_command(std::uint8_t node, bool active, double torque_Nm) {
+  if (node == 0 || node > 127) throw std::invalid_argument("fault port: node must be 1..127");
+  spoof_command_node_ = active ? node : 0;
+  spoof_torque_Nm_ = torque_Nm;
+}
+
+void FaultInjectingPort::spoof_command_after_sync(const can::CanFrame& sync) {
+  can::SyncMessage s;
+  can::CanFrame rogue;
+  if (spoof_command_node_ == 0 || can::decode(sync, s) != can::CodecStatus::kOk) return;
+  const can::DriveTorqueCommand m{spoof_command_node_, can::cia402::cw::kCmdEnableOperation, spoof_torque_Nm_, s.counter};
+  if (can::encode(m, rogue) != can::CodecStatus::kOk) return;  // plain CRC: no identity
+  ++faults_.spoofed;
+  duplicate_rx_.push_back(hal::ReceivedFrame{rogue, 0});  // the nodes get it first
+  send_through(rogue);                                    // and the master sees it
+}
+
 void FaultInjectingPort::spoof_after_sync(const can::CanFrame& sync) {
+  spoof_command_after_sync(sync);
   if (spoof_node_ == 0 || !have_tpdo1_[spoof_node_]) return;
   can::SyncMessage s;
   can::DriveMotionFeedback m;

@@ -45,7 +45,7 @@ struct FaultCounters {
   std::uint64_t silenced = 0;  // frames of a silenced node not sent
   std::uint64_t injected = 0;  // frames put on the bus by inject()
   std::uint64_t refused_bus_off = 0;
-  std::uint64_t spoofed = 0;   // rogue frames sent by spoof_drive_feedback
+  std::uint64_t spoofed = 0;   // rogue frames sent by spoof_drive_feedback / spoof_drive_command
 };
 
 class FaultInjectingPort final : public hal::CanPort {
@@ -68,6 +68,11 @@ class FaultInjectingPort final : public hal::CanPort {
   // before the real drive answers, it sends a well-formed TPDO1 (valid CRC, the SYNC's counter)
   // copying the drive's last one with the position moved by offset_rad. false stops it.
   void spoof_drive_feedback(std::uint8_t node, bool active, double offset_rad = 0.01);
+  // A rogue command sender on drive `node`'s RPDO1 (a second master): at every SYNC the nodes
+  // receive, before the master answers, a well-formed RPDO1 (layout, range, the SYNC's counter,
+  // "enable operation", torque_Nm) whose CRC is computed without the master's session identity,
+  // which the rogue does not know. The nodes get it and it goes on the bus. false stops it.
+  void spoof_drive_command(std::uint8_t node, bool active, double torque_Nm = 5.0);
   // This port refuses to send (kBusOff) until restart().
   void force_bus_off();
   // Sends the delayed frames that are due; the nodes' next send/receive/wait also does this.
@@ -97,6 +102,7 @@ class FaultInjectingPort final : public hal::CanPort {
   Verdict judge(can::CanFrame& frame, bool sending, double& delay_s);
   hal::SendResult send_through(const can::CanFrame& frame);
   void spoof_after_sync(const can::CanFrame& sync);
+  void spoof_command_after_sync(const can::CanFrame& sync);
 
   hal::CanPort& inner_;
   std::function<double()> clock_s_;
@@ -109,6 +115,8 @@ class FaultInjectingPort final : public hal::CanPort {
   bool bus_off_ = false;
   std::uint8_t spoof_node_ = 0;  // 0: no spoofing
   double spoof_offset_rad_ = 0.0;
+  std::uint8_t spoof_command_node_ = 0;  // 0: no rogue commands
+  double spoof_torque_Nm_ = 0.0;
   std::vector<can::CanFrame> last_tpdo1_ = std::vector<can::CanFrame>(128);  // per node, as sent
   std::vector<bool> have_tpdo1_ = std::vector<bool>(128, false);
   FaultCounters faults_;

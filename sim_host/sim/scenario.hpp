@@ -29,13 +29,14 @@ enum class MotionSource { kBreathing, kTrace };
 
 // Faults that are not frame rules: at a time, on a node.
 struct TimedFault {
-  enum class Kind { kDriveFault, kEmcy, kSilenceNode, kBusOff, kSpoofFeedback };
+  enum class Kind { kDriveFault, kEmcy, kSilenceNode, kBusOff, kSpoofFeedback, kSpoofCommand };
   Kind kind = Kind::kDriveFault;
   double at_s = 0.0;
-  double until_s = -1.0;          // kSilenceNode / kBusOff / kSpoofFeedback: ends at until_s (< 0: never)
+  double until_s = -1.0;          // kSilenceNode / kBusOff / kSpoof*: ends at until_s (< 0: never)
   std::uint8_t node = 1;
   std::uint16_t emcy_code = 0x1000;  // generic error
   double offset_rad = 0.01;          // kSpoofFeedback: the rogue's position offset
+  double torque_Nm = 5.0;            // kSpoofCommand: the rogue's torque command
 };
 
 struct Scenario {

@@ -76,6 +76,7 @@ void Simulator::apply_timed_faults() {
         case TimedFault::Kind::kSilenceNode: fault_port_->silence_node(f.node, true); break;
         case TimedFault::Kind::kBusOff: fault_port_->force_bus_off(); break;
         case TimedFault::Kind::kSpoofFeedback: fault_port_->spoof_drive_feedback(f.node, true, f.offset_rad); break;
+        case TimedFault::Kind::kSpoofCommand: fault_port_->spoof_drive_command(f.node, true, f.torque_Nm); break;
       }
     }
     if (timed_done_[i] && !timed_ended_[i] && f.until_s >= 0.0 && now + 1e-9 >= f.until_s) {
@@ -83,6 +84,7 @@ void Simulator::apply_timed_faults() {
       if (f.kind == TimedFault::Kind::kSilenceNode) fault_port_->silence_node(f.node, false);
       if (f.kind == TimedFault::Kind::kBusOff) fault_port_->restart();  // the controller recovers
       if (f.kind == TimedFault::Kind::kSpoofFeedback) fault_port_->spoof_drive_feedback(f.node, false);
+      if (f.kind == TimedFault::Kind::kSpoofCommand) fault_port_->spoof_drive_command(f.node, false);
     }
   }
 }

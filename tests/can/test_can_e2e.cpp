@@ -62,5 +62,42 @@ TEST(CanE2e, FrameMovedToAnotherIdentifierFails) {
   EXPECT_EQ(decode(moved, m), CodecStatus::kBadCrc);
 }
 
+// The commands' CRC starts with the master's session identity: the oracle is crc8_h2f over the
+// identity (LE), the COB-ID (LE) and the data bytes, laid out by hand.
+TEST(CanE2e, CommandCrcIsKeyedByTheSessionIdentity) {
+  const std::uint32_t identity = 0x5EED1234u;
+  CanFrame f;
+  ASSERT_EQ(encode(DriveTorqueCommand{3, 0x000F, 1.25, 17}, f, identity), CodecStatus::kOk);
+  std::uint8_t bytes[4 + 2 + 6] = {0x34, 0x12, 0xED, 0x5E, static_cast<std::uint8_t>(f.id & 0xFF),
+                                   static_cast<std::uint8_t>(f.id >> 8)};
+  std::memcpy(bytes + 6, f.data.data(), 6);
+  EXPECT_EQ(f.data[6], e2e::crc8_h2f(bytes, sizeof bytes));
+  DriveTorqueCommand m;
+  EXPECT_EQ(decode(f, m, identity), CodecStatus::kOk);
+  EXPECT_EQ(decode(f, m), CodecStatus::kBadCrc) << "the plain CRC (a sender without the identity)";
+  // Every identity of another seed fails, on every frame (the CRC is affine in its start
+  // register); one of the same seed passes: the 8-bit limit PROTOCOL.md states.
+  int other_seed_passed = 0, same_seed_failed = 0, same_seed_seen = 0;
+  for (std::uint32_t other = 1; other < 20000; ++other) {
+    const bool same = e2e::identity_seed(other) == e2e::identity_seed(identity);
+    const bool ok = decode(f, m, other) == CodecStatus::kOk;
+    same_seed_seen += same ? 1 : 0;
+    other_seed_passed += !same && ok ? 1 : 0;
+    same_seed_failed += same && !ok ? 1 : 0;
+  }
+  EXPECT_EQ(other_seed_passed, 0);
+  EXPECT_EQ(same_seed_failed, 0);
+  EXPECT_GT(same_seed_seen, 40);  // ~20000 / 256
+  // Feedback is not keyed: the identity changes nothing.
+  CanFrame fb, fb_keyed;
+  ASSERT_EQ(encode(DriveMotionFeedback{3, 0.5, 0.1, 17}, fb), CodecStatus::kOk);
+  ASSERT_EQ(encode(DrivePositionCommand{3, 0x000F, 0.5, 17}, fb_keyed, identity), CodecStatus::kOk);
+  DriveMotionFeedback back;
+  EXPECT_EQ(decode(fb, back), CodecStatus::kOk);
+  DrivePositionCommand pc;
+  EXPECT_EQ(decode(fb_keyed, pc, identity), CodecStatus::kOk);
+  EXPECT_EQ(decode(fb_keyed, pc), CodecStatus::kBadCrc);
+}
+
 }  // namespace
 }  // namespace needle::can

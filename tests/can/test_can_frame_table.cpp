@@ -98,6 +98,36 @@ TEST(CanFrameTable, EveryCodecFrameRoundTripsThroughTheLayoutAndTheDbc) {
   check_layout(layout::kTrackerQuaternionXyz, MessageKind::kTrackerQuaternionXyz, kTrackerNode);
 }
 
+// The commands' CRC is keyed by the master's session identity: the layout says so, the DBC
+// says so on exactly those frames, and a frame packed with an identity fails without it.
+template <std::size_t N>
+void check_keyed(const FrameLayout<N>& layout, MessageKind kind, bool keyed) {
+  SCOPED_TRACE(to_string(kind));
+  EXPECT_EQ(layout.session_keyed, keyed);
+  for (std::uint8_t node = kFirstDriveNode; node <= kLastDriveNode; ++node) {
+    const auto& comments = dbc().signal_comments;
+    const auto it = comments.find(layout.function_code + node);
+    const bool commented = it != comments.end() && it->second.count("Crc") == 1 &&
+                           it->second.at("Crc").find("session identity") != std::string::npos;
+    EXPECT_EQ(commented, keyed) << "node " << int(node);
+  }
+  std::mt19937 rng(7);
+  std::array<double, N> in{};
+  for (std::size_t i = 0; i < N; ++i) in[i] = accepted_value(layout.signals[i], rng);
+  CanFrame frame;
+  ASSERT_EQ(signal_codec::pack(layout, kFirstDriveNode, in, frame, 0xC0FFEE01u), CodecStatus::kOk);
+  auto ignore = [](std::uint8_t, const std::array<double, N>&) {};
+  EXPECT_EQ(signal_codec::unpack(layout, kind, frame, ignore, 0xC0FFEE01u), CodecStatus::kOk);
+  EXPECT_EQ(signal_codec::unpack(layout, kind, frame, ignore), keyed ? CodecStatus::kBadCrc : CodecStatus::kOk);
+}
+
+TEST(CanFrameTable, OnlyTheCommandsAreKeyedByTheSessionIdentity) {
+  check_keyed(layout::kDriveTorqueCommand, MessageKind::kDriveTorqueCommand, true);
+  check_keyed(layout::kDrivePositionCommand, MessageKind::kDrivePositionCommand, true);
+  check_keyed(layout::kDriveMotionFeedback, MessageKind::kDriveMotionFeedback, false);
+  check_keyed(layout::kDriveStatusFeedback, MessageKind::kDriveStatusFeedback, false);
+}
+
 TEST(CanFrameTable, ValuesOutsideTheAcceptedRangeAreRefused) {
   CanFrame frame;
   frame.id = 0x123;

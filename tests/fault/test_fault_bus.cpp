@@ -3,6 +3,7 @@
 // a rogue node on a drive's TPDO1 identifier (spoofing). Each starts at 10 s during insertion.
 #include <gtest/gtest.h>
 
+#include "firmware/can/cia402.hpp"
 #include "tests/fault/fault_run.hpp"
 
 namespace needle::fault {
@@ -217,6 +218,34 @@ TEST(FaultBus, RogueNodeOnADriveIdentifierStopsSafely) {
   add_table_row(c, o, std::to_string(o.summary["master_rejects"]["conflicting"].get<int>()) + " conflicting frames");
   expect_safe_stop(o, Reason::kRogueSender, 2);
   EXPECT_GT(o.summary["master_rejects"]["conflicting"].get<int>(), 0);
+}
+
+// A second master on A4's command identifier: well-formed RPDO1s (layout, range, the SYNC's
+// counter, "enable operation", +5 Nm) every period, before the master's, but with a CRC
+// computed without the session identity. The master sees them on its own identifier; the drive
+// refuses them and faults at the second, braked.
+TEST(FaultBus, RogueCommandSenderStopsSafelyAndTheDriveBrakes) {
+  FaultCase c;
+  c.name = "spoofing: rogue RPDO1 on drive A4 (right layout and counter, no identity)";
+  c.expected = "foreign commands seen, fault stop (rogue_sender) <= 2 cycles; A4 refuses them, faults and brakes";
+  c.modify = [](runner::RunSetup& s) {
+    sim::TimedFault f;
+    f.kind = sim::TimedFault::Kind::kSpoofCommand;
+    f.at_s = kFaultOnset_s;
+    f.node = 4;
+    f.torque_Nm = 5.0;
+    s.scenario.timed_faults.push_back(f);
+  };
+  const FaultOutcome o = run_fault_case(c);
+  const nlohmann::json& a4 = o.summary["drive_nodes"][3];
+  add_table_row(c, o, std::to_string(a4["unauthenticated_commands"].get<int>()) + " refused at A4, A4 " +
+                          a4["state"].get<std::string>());
+  expect_safe_stop(o, Reason::kRogueSender, 2);
+  EXPECT_GT(o.summary["foreign_commands"].get<int>(), 0);
+  EXPECT_GE(a4["unauthenticated_commands"].get<int>(), 2);
+  EXPECT_EQ(a4["state"].get<std::string>(), can::cia402::to_string(can::cia402::DriveState::kFault));
+  EXPECT_TRUE(a4["brake_engaged"].get<bool>());
+  EXPECT_EQ(o.summary["drive_nodes"][2]["unauthenticated_commands"].get<int>(), 0) << "only A4 was attacked";
 }
 
 }  // namespace

@@ -76,3 +76,5 @@ endif()
 
 needle_add_gtest(test_hal_fault_injection SOURCES test_hal_fault_injection.cpp
   LIBS needle_hal needle_sim_nodes LABELS "unit;fault" TIMEOUT 300)
+needle_add_gtest(test_hal_master_identity SOURCES test_hal_master_identity.cpp
+  LIBS needle_hal needle_sim_nodes LABELS "unit;fault" TIMEOUT 120)

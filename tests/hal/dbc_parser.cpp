@@ -20,6 +20,7 @@ DbcFile parse_dbc_file(const std::string& path) {
   const std::regex message_re(R"(^BO_\s+(\d+)\s+(\w+)\s*:\s*(\d+)\s+(\w+)\s*$)");
   const std::regex signal_re(
       R"(^\s+SG_\s+(\w+)\s*:\s*(\d+)\|(\d+)@([01])([+-])\s*\(([^,]+),([^)]+)\)\s*\[([^|]+)\|([^\]]+)\]\s*\"([^\"]*)\".*$)");
+  const std::regex comment_re(R"(^CM_ SG_\s+(\d+)\s+(\w+)\s+\"([^\"]*)\"\s*;\s*$)");
   std::string line;
   DbcMessage* current = nullptr;
   while (std::getline(in, line)) {
@@ -36,6 +37,12 @@ DbcFile parse_dbc_file(const std::string& path) {
       message.length = std::stoi(m[3]);
       message.sender = m[4];
       current = &(dbc.messages[message.id] = message);
+    } else if (line.rfind("CM_ SG_ ", 0) == 0) {
+      if (!std::regex_match(line, m, comment_re)) {
+        dbc.errors.push_back(line);
+        continue;
+      }
+      dbc.signal_comments[static_cast<std::uint32_t>(std::stoul(m[1]))][m[2]] = m[3];
     } else if (line.find("SG_ ") != std::string::npos) {
       if (current == nullptr || !std::regex_match(line, m, signal_re)) {
         dbc.errors.push_back(line);

@@ -32,7 +32,9 @@ struct DbcMessage {
 
 struct DbcFile {
   std::map<std::uint32_t, DbcMessage> messages;
-  std::vector<std::string> errors;  // lines that looked like BO_/SG_ but did not parse
+  std::vector<std::string> errors;  // lines that looked like BO_/SG_/CM_ SG_ but did not parse
+  // Signal comments (CM_ SG_ id signal "text";) by identifier and signal name.
+  std::map<std::uint32_t, std::map<std::string, std::string>> signal_comments;
 };
 
 DbcFile parse_dbc_file(const std::string& path);

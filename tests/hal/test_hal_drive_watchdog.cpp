@@ -85,7 +85,8 @@ TEST(HalDriveWatchdog, LockstepSyncLostWhileTheMasterDisablesBrakes) {
   const std::uint8_t counter = robot.master().sync_counter();
   for (int k = 1; k <= 40; ++k) {
     can::CanFrame f;
-    ASSERT_EQ(can::encode(can::DriveTorqueCommand{can::node_of_joint(kJoint), can::cia402::cw::kCmdDisableVoltage, 0.0, counter}, f),
+    ASSERT_EQ(can::encode(can::DriveTorqueCommand{can::node_of_joint(kJoint), can::cia402::cw::kCmdDisableVoltage, 0.0, counter}, f,
+                          robot.master().session_identity()),
               can::CodecStatus::kOk);
     for (int i = 0; i < 5; ++i) drive.on_time(now0 + (k - 1) * kTs + i * 0.001);
     drive.on_frame(f, now0 + k * kTs);

@@ -145,8 +145,10 @@ TEST(HalFaultInjection, MalformedAndUnknownFramesAtTheMaster) {
   unknown.id = 0x123;
   unknown.length = 2;
   intruder.send(unknown);
-  can::CanFrame foreign_sync;  // SYNC from someone else: a second master on the bus
-  ASSERT_EQ(can::encode(can::SyncMessage{7}, foreign_sync), can::CodecStatus::kOk);
+  // SYNC from someone else: a second master on the bus. It repeats the current counter, which
+  // the drives do not act on twice (one behind it faults them: test_hal_master_identity.cpp).
+  can::CanFrame foreign_sync;
+  ASSERT_EQ(can::encode(can::SyncMessage{rig.robot.master().sync_counter()}, foreign_sync), can::CodecStatus::kOk);
   intruder.send(foreign_sync);
   EXPECT_EQ(rig.cycle(), HardwareReturn::kOk);
   const RobotHealth h = rig.robot.health();
@@ -168,7 +170,11 @@ TEST(HalFaultInjection, SecondCommandSenderFaultsTheDriveAndTheMasterSeesIt) {
   rig.robot.write(rig.command);  // the master's RPDO for this SYNC (0 Nm)
   rig.robot.master().pump(20000);
   can::CanFrame rogue;
-  ASSERT_EQ(can::encode(can::DriveTorqueCommand{3, 0x000F, 5.0, rig.state.sync_counter}, rogue), can::CodecStatus::kOk);
+  // A rogue that knows the session identity (or whose CRC seed matches it, 1 in 256): the
+  // second-command rule still catches it.
+  ASSERT_EQ(can::encode(can::DriveTorqueCommand{3, 0x000F, 5.0, rig.state.sync_counter}, rogue,
+                        rig.robot.master().session_identity()),
+            can::CodecStatus::kOk);
   intruder.send(rogue);
   rig.robot.master().pump(20000);
   rig.now_s += 0.005;
@@ -220,7 +226,9 @@ TEST(HalFaultInjection, OverLimitTorqueNeverActsAndSilentMasterFaultsTheDrive) {
   CanPort& intruder = rig.bus.open_port();
   rig.robot.read(rig.now_s, rig.state);
   can::CanFrame over;
-  ASSERT_EQ(can::encode(can::DriveTorqueCommand{7, 0x000F, 45.0, rig.state.sync_counter}, over), can::CodecStatus::kOk);
+  ASSERT_EQ(can::encode(can::DriveTorqueCommand{7, 0x000F, 45.0, rig.state.sync_counter}, over,
+                        rig.robot.master().session_identity()),
+            can::CodecStatus::kOk);
   intruder.send(over);
   rig.robot.write(rig.command);
   rig.now_s += 0.005;

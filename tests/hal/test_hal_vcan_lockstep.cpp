@@ -125,6 +125,7 @@ TEST(HalVcanLockstep, TwoThousandCyclesCleanAndEveryFrameDecodedByTheDbc) {
   }
   ASSERT_EQ(robot.shut_down(now_s), HardwareReturn::kOk);
   const RobotHealth health = robot.health();
+  const std::uint32_t identity = robot.master().session_identity();
   EXPECT_EQ(nodes.stop(SIGTERM), 0);
   // Every frame is in the recorder's socket queue by now; on SIGINT it reads them all, then exits.
   const int recorder_exit = recorder.stop(SIGINT);
@@ -185,11 +186,11 @@ TEST(HalVcanLockstep, TwoThousandCyclesCleanAndEveryFrameDecodedByTheDbc) {
                std::fabs(values->at("Velocity") - m.velocity_rad_s) > 1e-12)
         ++mismatches;
     } else if (kind == can::MessageKind::kDriveTorqueCommand) {
-      can::DriveTorqueCommand m;
-      if (can::decode(f, m) != can::CodecStatus::kOk) ++codec_rejects;
+      can::DriveTorqueCommand m;  // keyed by the master's session identity
+      if (can::decode(f, m, identity) != can::CodecStatus::kOk) ++codec_rejects;
       else if (std::fabs(values->at("TargetTorque") - m.target_torque_Nm) > 1e-12) ++mismatches;
     } else if (kind >= can::MessageKind::kDriveTorqueCommand && kind <= can::MessageKind::kTrackerQuaternionXyz) {
-      if (!can::e2e::check(f)) ++codec_rejects;
+      if (!can::e2e::check(f, kind == can::MessageKind::kDrivePositionCommand ? identity : 0)) ++codec_rejects;
     }
   }
   EXPECT_EQ(undecodable, 0);
