@@ -6,6 +6,7 @@ Operation enabled over SYNC/PDO, applies 0.05 Nm and checks the joint accelerate
 simulated plant (J = 0.5 kg m^2, b = 0.2 Nm s/rad, one-period command delay) predicts.
 Exit code 0 on success."""
 import math
+import os
 import struct
 import sys
 import time
@@ -25,8 +26,11 @@ def crc8_autosar(data):
     return crc ^ 0xFF
 
 
-def e2e_crc(cob_id, payload_without_crc):
-    return crc8_autosar(bytes([cob_id & 0xFF, (cob_id >> 8) & 0x07]) + bytes(payload_without_crc))
+def e2e_crc(cob_id, payload_without_crc, session_identity=0):
+    """Commands (RPDOs) are keyed by the master's session identity: its 4 bytes (little endian)
+    come first; feedback is not keyed (identity 0)."""
+    key = session_identity.to_bytes(4, "little") if session_identity else b""
+    return crc8_autosar(key + bytes([cob_id & 0xFF, (cob_id >> 8) & 0x07]) + bytes(payload_without_crc))
 
 
 assert crc8_autosar(b"123456789") == 0xDF  # catalogue check value
@@ -93,6 +97,18 @@ def main():
     c.wait_for(lambda m: m.arbitration_id == 0x700 + NODE and m.data[0] == 0x00)
     device_type = c.sdo_read(0x1000, 0)
     assert device_type == 0x00020192, f"not a CiA 402 servo drive: {device_type:08X}"
+    # The master's session identity (0x2010, never 0); a drive refuses one with the CRC seed of
+    # the identity it holds (1 in 256): draw again.
+    identity = 0
+    for _ in range(4):
+        candidate = int.from_bytes(os.urandom(4), "little") or 1
+        try:
+            c.sdo_write(0x2010, 0, 4, candidate)
+            identity = candidate
+            break
+        except RuntimeError:
+            continue
+    assert identity != 0, "the drive refused every session identity"
     c.sdo_write(0x6060, 0, 1, 10)  # cyclic synchronous torque
     c.map_pdo(0x1400, 0x1600, 0x200 + NODE, [0x60400010, 0x20710018, 0x2F000008, 0x2F010008])
     c.map_pdo(0x1800, 0x1A00, 0x180 + NODE, [0x20640020, 0x206C0010, 0x2F000008, 0x2F010008])
@@ -122,7 +138,7 @@ def main():
         commanded = torque if state == "operation_enabled" else 0.0
         torque_mnm = round(commanded / 0.001).to_bytes(3, "little", signed=True)  # INTEGER24, mNm
         payload = struct.pack("<H", CONTROLWORD.get(state, 0x00)) + torque_mnm + bytes([counter])
-        c.send(0x200 + NODE, payload + bytes([e2e_crc(0x200 + NODE, payload)]))
+        c.send(0x200 + NODE, payload + bytes([e2e_crc(0x200 + NODE, payload, identity)]))
 
     assert enabled_at is not None and enabled_at < 10, f"drive not enabled in time ({enabled_at})"
     # The first torque goes out after the feedback of cycle enabled_at, acts from the next SYNC,
