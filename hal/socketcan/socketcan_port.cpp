@@ -12,6 +12,7 @@
 #include <sys/uio.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
 #include <cstring>
 
@@ -63,7 +64,31 @@ std::vector<CanIdFilter> needle_master_filters() {
   return filters;
 }
 
-SocketCanPort::SocketCanPort(SocketCanOptions options) : options_(std::move(options)) {}
+namespace {
+constexpr int kBatchFrames = 32;
+constexpr std::size_t kControlBytes =
+    CMSG_SPACE(sizeof(scm_timestamping)) + CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(std::uint32_t)) + 64;
+}  // namespace
+
+struct SocketCanPort::ReceiveBatch {
+  std::array<can_frame, kBatchFrames> raw{};
+  std::array<iovec, kBatchFrames> io{};
+  alignas(cmsghdr) std::array<std::array<char, kControlBytes>, kBatchFrames> control{};
+  std::array<mmsghdr, kBatchFrames> messages{};
+  int count = 0;  // messages read
+  int next = 0;   // next message to hand out
+};
+
+struct SocketCanPort::SendQueue {
+  bool holding = false;
+  std::array<can_frame, kBatchFrames> raw{};
+  std::array<iovec, kBatchFrames> io{};
+  std::array<mmsghdr, kBatchFrames> messages{};
+  int count = 0;
+};
+
+SocketCanPort::SocketCanPort(SocketCanOptions options)
+    : options_(std::move(options)), rx_(std::make_unique<ReceiveBatch>()), tx_(std::make_unique<SendQueue>()) {}
 
 SocketCanPort::~SocketCanPort() { close_socket(); }
 
@@ -76,6 +101,8 @@ std::unique_ptr<SocketCanPort> SocketCanPort::open(const SocketCanOptions& optio
 void SocketCanPort::close_socket() {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
+  rx_->count = rx_->next = 0;  // no frame read before a restart survives it
+  tx_->count = 0;
 }
 
 bool SocketCanPort::open_socket(std::string* error) {
@@ -147,19 +174,61 @@ SendResult SocketCanPort::send(const can::CanFrame& frame) {
   raw.can_id = frame.id;
   raw.can_dlc = frame.length;
   std::memcpy(raw.data, frame.data.data(), frame.length);
+  if (tx_->holding) {
+    if (tx_->count == kBatchFrames) flush_sends();
+    tx_->raw[static_cast<std::size_t>(tx_->count++)] = raw;
+    return SendResult::kSent;
+  }
   const ssize_t written = ::send(fd_, &raw, sizeof(raw), MSG_DONTWAIT);
   if (written == static_cast<ssize_t>(sizeof(raw))) {
     ++counters_.tx_frames;
     return SendResult::kSent;
   }
-  const SendResult result = written < 0 ? classify_send_errno(errno) : SendResult::kError;
-  if (written < 0) last_os_error_ = std::strerror(errno);
-  switch (result) {
+  if (written >= 0) {
+    ++counters_.tx_errors;
+    return SendResult::kError;
+  }
+  const int error_number = errno;
+  count_send_failure(error_number);
+  return classify_send_errno(error_number);
+}
+
+void SocketCanPort::count_send_failure(int error_number) {
+  last_os_error_ = std::strerror(error_number);
+  switch (classify_send_errno(error_number)) {
     case SendResult::kWouldBlock: ++counters_.tx_would_block; break;
     case SendResult::kNoBuffers: ++counters_.tx_no_buffers; break;
     default: ++counters_.tx_errors; break;
   }
-  return result;
+}
+
+void SocketCanPort::hold_sends() { tx_->holding = true; }
+
+void SocketCanPort::flush_sends() {
+  SendQueue& q = *tx_;
+  q.holding = false;
+  int done = 0;
+  // Bounded: every pass sends at least one frame or counts one as failed.
+  while (done < q.count && fd_ >= 0) {
+    const int n = q.count - done;
+    for (int i = 0; i < n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      q.io[k] = iovec{&q.raw[static_cast<std::size_t>(done + i)], sizeof(can_frame)};
+      q.messages[k] = mmsghdr{};
+      q.messages[k].msg_hdr.msg_iov = &q.io[k];
+      q.messages[k].msg_hdr.msg_iovlen = 1;
+    }
+    const int sent = ::sendmmsg(fd_, q.messages.data(), static_cast<unsigned>(n), MSG_DONTWAIT);
+    if (sent > 0) {
+      counters_.tx_frames += static_cast<std::uint64_t>(sent);
+      done += sent;
+    } else {
+      count_send_failure(sent < 0 ? errno : EIO);  // this frame is lost, as a failed send() would be
+      ++done;
+    }
+  }
+  if (fd_ < 0) counters_.tx_errors += static_cast<std::uint64_t>(q.count - done);
+  q.count = 0;
 }
 
 void SocketCanPort::handle_error_frame(std::uint32_t can_id, const std::uint8_t* data) {
@@ -185,27 +254,39 @@ void SocketCanPort::handle_error_frame(std::uint32_t can_id, const std::uint8_t*
   }
 }
 
+bool SocketCanPort::fill_receive_batch() {
+  ReceiveBatch& b = *rx_;
+  b.count = b.next = 0;
+  for (int i = 0; i < kBatchFrames; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    b.io[k] = iovec{&b.raw[k], sizeof(can_frame)};
+    b.messages[k] = mmsghdr{};
+    b.messages[k].msg_hdr.msg_iov = &b.io[k];
+    b.messages[k].msg_hdr.msg_iovlen = 1;
+    b.messages[k].msg_hdr.msg_control = b.control[k].data();
+    b.messages[k].msg_hdr.msg_controllen = kControlBytes;
+  }
+  const int got = ::recvmmsg(fd_, b.messages.data(), kBatchFrames, MSG_DONTWAIT, nullptr);
+  if (got < 0) {
+    if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
+      ++counters_.rx_errors;
+      last_os_error_ = std::strerror(errno);
+    }
+    return false;
+  }
+  b.count = got;
+  return got > 0;
+}
+
 bool SocketCanPort::receive(ReceivedFrame& out) {
   if (fd_ < 0) return false;
   // Bounded: error and foreign frames are consumed here, at most a few per call.
   for (int attempt = 0; attempt < 64; ++attempt) {
-    can_frame raw{};
-    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(scm_timestamping)) + CMSG_SPACE(sizeof(timespec)) +
-                                  CMSG_SPACE(sizeof(std::uint32_t)) + 64];
-    iovec io{&raw, sizeof(raw)};
-    msghdr message{};
-    message.msg_iov = &io;
-    message.msg_iovlen = 1;
-    message.msg_control = control;
-    message.msg_controllen = sizeof(control);
-    const ssize_t got = ::recvmsg(fd_, &message, MSG_DONTWAIT);
-    if (got < 0) {
-      if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
-        ++counters_.rx_errors;
-        last_os_error_ = std::strerror(errno);
-      }
-      return false;
-    }
+    if (rx_->next == rx_->count && !fill_receive_batch()) return false;
+    const auto k = static_cast<std::size_t>(rx_->next++);
+    const can_frame& raw = rx_->raw[k];
+    msghdr& message = rx_->messages[k].msg_hdr;
+    const auto got = static_cast<ssize_t>(rx_->messages[k].msg_len);
     std::int64_t stamp_ns = 0;
     for (cmsghdr* c = CMSG_FIRSTHDR(&message); c != nullptr; c = CMSG_NXTHDR(&message, c)) {
       if (c->cmsg_level != SOL_SOCKET) continue;
@@ -250,6 +331,7 @@ bool SocketCanPort::receive(ReceivedFrame& out) {
 
 bool SocketCanPort::wait_readable(std::int64_t timeout_us) {
   if (fd_ < 0) return false;
+  if (rx_->next < rx_->count) return true;  // read ahead, not yet handed out
   pollfd p{fd_, POLLIN, 0};
   const int timeout_ms = timeout_us <= 0 ? 0 : static_cast<int>((timeout_us + 999) / 1000);
   const int ready = ::poll(&p, 1, timeout_ms);

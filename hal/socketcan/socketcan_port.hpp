@@ -65,11 +65,20 @@ class SocketCanPort final : public CanPort {
   int fd() const { return fd_; }
   const std::string& last_os_error() const { return last_os_error_; }
 
+  // Batched sending: after hold_sends(), send() queues the frame (returns kSent; the kernel's
+  // answer is counted at the flush) and flush_sends() hands the queue to the kernel in one
+  // sendmmsg. Under User-Mode Linux every system call is trapped (~40 us each, measured): a node
+  // host answering a SYNC with 14-18 frames saves most of a millisecond per cycle this way.
+  void hold_sends();
+  void flush_sends();
+
  private:
   explicit SocketCanPort(SocketCanOptions options);
   bool open_socket(std::string* error);
   void close_socket();
   void handle_error_frame(std::uint32_t can_id, const std::uint8_t* data);
+  bool fill_receive_batch();
+  void count_send_failure(int error_number);
 
   SocketCanOptions options_;
   int fd_ = -1;
@@ -79,6 +88,12 @@ class SocketCanPort final : public CanPort {
   std::uint32_t kernel_drops_seen_ = 0;  // SO_RXQ_OVFL is a running total per socket
   ErrorFrameInfo last_error_;
   std::string last_os_error_;
+  // Frames read ahead by one recvmmsg (receive() hands them out one by one): one system call
+  // for a burst instead of one per frame.
+  struct ReceiveBatch;
+  std::unique_ptr<ReceiveBatch> rx_;
+  struct SendQueue;
+  std::unique_ptr<SendQueue> tx_;
 };
 
 // The result a send() errno maps to (exposed for tests of the mapping itself).

@@ -42,6 +42,9 @@ class NodeHost {
   bool run_once(std::int64_t timeout_us);
 
   double now_s() const { return now_s_; }
+  // Real time: the wall clock (Unix time) [us] read for the current batch of frames, so a log can
+  // stamp every frame of the batch without another clock read.
+  std::int64_t batch_unix_us() const { return batch_unix_us_; }
   // Time the plant has been advanced to (the node time of the last SYNC).
   double plant_time_s() const { return plant_time_s_; }
   const HostCounters& counters() const { return counters_; }
@@ -60,6 +63,8 @@ class NodeHost {
   double now_s_ = 0.0;
   double plant_time_s_ = 0.0;
   double wall_origin_s_ = 0.0;
+  double unix_minus_steady_s_ = 0.0;
+  std::int64_t batch_unix_us_ = 0;
   HostCounters counters_;
 };
 

@@ -4,7 +4,9 @@
 #   two_process_run.sh BIN_DIR RUN_DIR PATH_FILE GP_FILE CLOCK [needle_controller options...]
 # BIN_DIR: the build folder; RUN_DIR gets sim/ (lbr_sim logs) and controller/ (needle_controller
 # logs); CLOCK: lockstep | realtime. Environment: NEEDLE_INTERFACE (vcan0), NEEDLE_SCENARIO,
-# NEEDLE_SEED, NEEDLE_DURATION_S (40), NEEDLE_TARGET_ABC ("0 8 180": the default scenario's target).
+# NEEDLE_SEED, NEEDLE_DURATION_S (40), NEEDLE_TARGET_ABC ("0 8 180": the default scenario's target),
+# NEEDLE_SIM_PRIORITY (90: lbr_sim's SCHED_FIFO priority in real time, above needle_controller's 80:
+# real drives answer on their own hardware, not when the controller lets them; 0: normal).
 # Exit code: needle_controller's (lbr_sim's if it failed and the controller did not).
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/wait_for_sim.sh"
@@ -17,6 +19,7 @@ mkdir -p "$run/sim" "$run/controller"
 sim_args=(--interface "$iface" --clock "$clock" --log-dir "$run/sim" --idle-exit-s 3)
 [[ -n ${NEEDLE_SCENARIO:-} ]] && sim_args+=(--scenario "$NEEDLE_SCENARIO")
 [[ -n ${NEEDLE_SEED:-} ]] && sim_args+=(--seed "$NEEDLE_SEED")
+[[ $clock == realtime ]] && sim_args+=(--priority "${NEEDLE_SIM_PRIORITY:-90}")
 "$bin/sim_host/sim/lbr_sim" "${sim_args[@]}" > "$run/sim/lbr_sim.out" 2> "$run/sim/lbr_sim.err" &
 sim_pid=$!
 wait_for_sim "$run/sim/lbr_sim.err" "$sim_pid"

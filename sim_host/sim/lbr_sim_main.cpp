@@ -18,6 +18,7 @@
 #include <memory>
 #include <string>
 
+#include "hal/robot/real_time.hpp"
 #include "hal/socketcan/socketcan_port.hpp"
 #include "sim_host/runner/truth_log.hpp"
 #include "sim_host/sim/simulator.hpp"
@@ -41,7 +42,7 @@ class DriveEventLog {
     out_.precision(9);
   }
   void poll(needle::sim::Simulator& sim) {
-    const double wall_s = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    double wall_s = -1.0;  // read only when a row is written (a trapped system call in UML)
     for (int j = 0; j < needle::kJoints; ++j) {
       const auto& drive = sim.host().drive(j);
       const auto& m = drive.state_machine();
@@ -51,6 +52,8 @@ class DriveEventLog {
                        (holding ? 2 : 0) + (torque_off ? 1 : 0);
       if (code == last_[static_cast<std::size_t>(j)]) continue;
       last_[static_cast<std::size_t>(j)] = code;
+      if (wall_s < 0.0)
+        wall_s = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
       out_ << sim.now_s() << ',' << std::fixed << wall_s << std::defaultfloat << ',' << j + 1 << ','
            << needle::can::cia402::to_string(m.state()) << ',' << m.follows_command() << ',' << m.braking() << ','
            << m.brake_applied() << ',' << holding << ',' << torque_off << '\n';
@@ -74,6 +77,7 @@ int main(int argc, char** argv) {
   std::int64_t seed = -1;
   double idle_exit_s = 5.0;
   double max_sim_s = 0.0;
+  int priority = 0;
   app.add_option("--bus,--interface", bus, "SocketCAN interface")->capture_default_str();
   app.add_option("--scenario", scenario_path, "scenario JSON")->capture_default_str();
   app.add_option("--seed", seed, "overrides the scenario's seed")->check(CLI::NonNegativeNumber);
@@ -81,6 +85,10 @@ int main(int argc, char** argv) {
   app.add_option("--log-dir", log_dir, "write bus.log (candump), joints.csv, tracker_truth.csv here");
   app.add_option("--idle-exit-s", idle_exit_s, "exit after this long without frames")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--max-sim-s", max_sim_s, "exit after this much node time (0: no limit)")->check(CLI::NonNegativeNumber);
+  app.add_option("--priority", priority,
+                 "realtime clock: SCHED_FIFO priority (0: normal scheduling); above the controller's, as real "
+                 "drives answer on their own hardware")
+      ->check(CLI::Range(0, 99));
   CLI11_PARSE(app, argc, argv);
 
   std::signal(SIGINT, on_signal);
@@ -110,6 +118,10 @@ int main(int argc, char** argv) {
     sim_options.log_dir = log_dir;
     sim_options.interface = bus;
     sim::Simulator simulator(scenario, *port, sim_options);
+    if (priority > 0 && clock == "realtime") {
+      const std::string warnings = hal::enter_real_time_scheduling(priority);
+      if (!warnings.empty()) std::fprintf(stderr, "lbr_sim: %s\n", warnings.c_str());
+    }
     simulator.power_on();
     std::fprintf(stderr, "lbr_sim: %s on %s, %s clock, truth %s, seed %llu\n", scenario_path.c_str(), bus.c_str(),
                  clock.c_str(), simulator.plant().parameters().name, static_cast<unsigned long long>(scenario.seed));
@@ -119,7 +131,10 @@ int main(int argc, char** argv) {
     // Real time: short waits, so the drives' heartbeat consumers are checked every few ms.
     const std::int64_t wait_us = clock == "lockstep" ? 20000 : 2000;
     while (!g_stop && idle_s < idle_exit_s && (max_sim_s <= 0.0 || simulator.now_s() < max_sim_s)) {
+      // The nodes' answers to a batch of frames go out in one system call (sendmmsg).
+      port->hold_sends();
       idle_s = simulator.run_once(wait_us) ? 0.0 : idle_s + wait_us * 1e-6;
+      port->flush_sends();
       if (events) events->poll(simulator);
     }
     simulator.finish();

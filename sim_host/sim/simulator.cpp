@@ -26,6 +26,8 @@ Simulator::Simulator(const Scenario& scenario, hal::CanPort& bus, SimulatorOptio
     const bool lockstep = options_.clock == ClockMode::kLockstep;
     log_port_ = std::make_unique<CandumpLogPort>(bus, options_.log_dir + "/bus.log", options_.interface, [this, lockstep] {
       if (lockstep) return static_cast<std::int64_t>(std::llround((host_ ? host_->now_s() : 0.0) * 1e6));
+      // The wall clock read once per batch of frames (NodeHost::run_once), not once per frame.
+      if (host_) return host_->batch_unix_us();
       return static_cast<std::int64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
                                            std::chrono::system_clock::now().time_since_epoch()).count());
     });
