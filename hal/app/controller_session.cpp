@@ -47,6 +47,7 @@ bool open_bus(const SessionOptions& o, LoggedBus& bus) {
     return static_cast<std::int64_t>(
         std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
   });
+  if (!lockstep) bus.log->use_receive_stamps();
   return true;
 }
 

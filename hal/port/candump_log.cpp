@@ -74,8 +74,8 @@ CandumpLogPort::CandumpLogPort(hal::CanPort& inner, const std::string& path, std
 
 CandumpLogPort::~CandumpLogPort() { flush(); }
 
-void CandumpLogPort::log(const can::CanFrame& frame) {
-  *out_ << format_candump_line(clock_us_(), interface_, frame) << '\n';
+void CandumpLogPort::log(const can::CanFrame& frame, std::int64_t timestamp_us) {
+  *out_ << format_candump_line(timestamp_us, interface_, frame) << '\n';
   ++lines_;
 }
 
@@ -83,13 +83,13 @@ void CandumpLogPort::flush() { out_->flush(); }
 
 hal::SendResult CandumpLogPort::send(const can::CanFrame& frame) {
   const hal::SendResult r = inner_.send(frame);
-  if (r == hal::SendResult::kSent) log(frame);
+  if (r == hal::SendResult::kSent) log(frame, clock_us_());
   return r;
 }
 
 bool CandumpLogPort::receive(hal::ReceivedFrame& out) {
   if (!inner_.receive(out)) return false;
-  log(out.frame);
+  log(out.frame, receive_stamps_ && out.timestamp_ns != 0 ? out.timestamp_ns / 1000 : clock_us_());
   return true;
 }
 

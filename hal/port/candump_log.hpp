@@ -35,15 +35,20 @@ class CandumpLogPort final : public hal::CanPort {
 
   std::uint64_t lines() const { return lines_; }
   void flush();
+  // Received frames are stamped with their receive time from the port (ReceivedFrame's kernel
+  // stamp, when it has one) instead of clock_us: for wall-clock logs, one clock read less per
+  // frame (a trapped system call under User-Mode Linux).
+  void use_receive_stamps() { receive_stamps_ = true; }
 
  private:
-  void log(const can::CanFrame& frame);
+  void log(const can::CanFrame& frame, std::int64_t timestamp_us);
 
   hal::CanPort& inner_;
   std::unique_ptr<std::ostream> out_;
   std::string interface_;
   std::function<std::int64_t()> clock_us_;
   std::uint64_t lines_ = 0;
+  bool receive_stamps_ = false;
 };
 
 }  // namespace needle::hal

@@ -16,6 +16,10 @@
 #   NEEDLE_UML_BUILD=auto|no   no: never build a kernel, use one only if cached (default auto)
 #   NEEDLE_UML_KERNEL=FILE     Debian-style UML kernel for the uml path (default linux.uml)
 #   NEEDLE_UML_MEM=384M        UML memory;  NEEDLE_UML_BOOT_TIMEOUT_S=60  probe limit
+#   NEEDLE_UML_RT_PRIORITY=N   run UML at host SCHED_FIFO priority N (the real-time tests: all of
+#                              UML runs on one host CPU and its 5 ms loop otherwise waits behind
+#                              whatever else the host runs; the kernel's RT throttling still leaves
+#                              the host 5 % of that CPU). Normal scheduling where not permitted.
 #   NEEDLE_VCAN_QUIET=1        no "using ..." line
 # CMD's environment and working directory are carried into UML; its exit code comes back
 # through a file (UML's own exit code does not carry it).
@@ -127,7 +131,12 @@ run_uml() {
   local t0_us=${EPOCHREALTIME/./} limit=${NEEDLE_UML_BOOT_TIMEOUT_S:-60}
   local deadline=$((SECONDS + limit))
   # Own session and process group, so that everything UML started can be stopped together.
-  setsid "$kernel" mem="${NEEDLE_UML_MEM:-384M}" root=/dev/root rootfstype=hostfs rootflags=/ rw \
+  local rt=()
+  if [[ -n ${NEEDLE_UML_RT_PRIORITY:-} ]]; then
+    if chrt -f "$NEEDLE_UML_RT_PRIORITY" true 2>/dev/null; then rt=(chrt -f "$NEEDLE_UML_RT_PRIORITY")
+    else info "SCHED_FIFO $NEEDLE_UML_RT_PRIORITY not permitted on the host: UML runs with normal priority"; fi
+  fi
+  "${rt[@]}" setsid "$kernel" mem="${NEEDLE_UML_MEM:-384M}" root=/dev/root rootfstype=hostfs rootflags=/ rw \
     init="$work/init" quiet con=null con0=null,fd:1 >"$work/console" 2>&1 </dev/null &
   uml_pid=$!
   while [[ ! -e $work/booted ]] && kill -0 "$uml_pid" 2>/dev/null; do

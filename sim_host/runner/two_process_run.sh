@@ -5,8 +5,9 @@
 # BIN_DIR: the build folder; RUN_DIR gets sim/ (lbr_sim logs) and controller/ (needle_controller
 # logs); CLOCK: lockstep | realtime. Environment: NEEDLE_INTERFACE (vcan0), NEEDLE_SCENARIO,
 # NEEDLE_SEED, NEEDLE_DURATION_S (40), NEEDLE_TARGET_ABC ("0 8 180": the default scenario's target),
-# NEEDLE_SIM_PRIORITY (90: lbr_sim's SCHED_FIFO priority in real time, above needle_controller's 80:
-# real drives answer on their own hardware, not when the controller lets them; 0: normal).
+# NEEDLE_SIM_PRIORITY (80: lbr_sim's SCHED_FIFO priority in real time, that of needle_controller, so
+# on one CPU (User-Mode Linux) neither preempts the other on every frame: each reads the other's
+# burst at once; 0: normal scheduling).
 # Exit code: needle_controller's (lbr_sim's if it failed and the controller did not).
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/wait_for_sim.sh"
@@ -19,7 +20,7 @@ mkdir -p "$run/sim" "$run/controller"
 sim_args=(--interface "$iface" --clock "$clock" --log-dir "$run/sim" --idle-exit-s 3)
 [[ -n ${NEEDLE_SCENARIO:-} ]] && sim_args+=(--scenario "$NEEDLE_SCENARIO")
 [[ -n ${NEEDLE_SEED:-} ]] && sim_args+=(--seed "$NEEDLE_SEED")
-[[ $clock == realtime ]] && sim_args+=(--priority "${NEEDLE_SIM_PRIORITY:-90}")
+[[ $clock == realtime ]] && sim_args+=(--priority "${NEEDLE_SIM_PRIORITY:-80}")
 "$bin/sim_host/sim/lbr_sim" "${sim_args[@]}" > "$run/sim/lbr_sim.out" 2> "$run/sim/lbr_sim.err" &
 sim_pid=$!
 wait_for_sim "$run/sim/lbr_sim.err" "$sim_pid"

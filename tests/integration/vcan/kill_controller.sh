@@ -9,7 +9,8 @@ bin=$1 out=$2 gp=$3
 here=$(cd "$(dirname "$0")" && pwd)
 rm -rf "$out"; mkdir -p "$out/sim" "$out/controller" "$out/restart"
 bash "$here/short_path.sh" "$bin/codegen/path/plan_path" "$out"
-"$bin/sim_host/sim/lbr_sim" --interface vcan0 --clock realtime --log-dir "$out/sim" --idle-exit-s 60 \
+# SCHED_FIFO 80, that of needle_controller (sim_host/runner/two_process_run.sh says why).
+"$bin/sim_host/sim/lbr_sim" --interface vcan0 --clock realtime --priority 80 --log-dir "$out/sim" --idle-exit-s 60 \
   > "$out/sim/lbr_sim.out" 2> "$out/sim/lbr_sim.err" &
 sim_pid=$!
 trap 'kill $sim_pid 2>/dev/null || true' EXIT
