@@ -128,8 +128,9 @@ int main(int argc, char** argv) {
     std::unique_ptr<DriveEventLog> events;
     if (!log_dir.empty()) events = std::make_unique<DriveEventLog>(log_dir + "/drive_events.csv");
     double idle_s = 0.0;
-    // Real time: short waits, so the drives' heartbeat consumers are checked every few ms.
-    const std::int64_t wait_us = clock == "lockstep" ? 20000 : 2000;
+    // Real time: the drives' heartbeat consumers (150 ms) are checked at least every 10 ms (and
+    // on every frame); each wake-up costs system calls, which User-Mode Linux traps.
+    const std::int64_t wait_us = clock == "lockstep" ? 20000 : 10000;
     while (!g_stop && idle_s < idle_exit_s && (max_sim_s <= 0.0 || simulator.now_s() < max_sim_s)) {
       // The nodes' answers to a batch of frames go out in one system call (sendmmsg).
       port->hold_sends();

@@ -21,6 +21,7 @@ HOLD_IN_ROW = 3  # SupervisorConfig::deadline_miss_hold_cycles (firmware/control
 
 def main() -> int:
     rows = list(csv.DictReader(l for l in open(f"{sys.argv[1]}/cycles.csv") if not l.startswith("#")))
+    rows = [r for r in rows if r.get("deadline_miss") not in (None, "")]  # a killed run's last row is cut
     if not rows:
         print("real time: no cycle logged")
         return 0
