@@ -20,6 +20,10 @@
 #                              UML runs on one host CPU and its 5 ms loop otherwise waits behind
 #                              whatever else the host runs; the kernel's RT throttling still leaves
 #                              the host 5 % of that CPU). Normal scheduling where not permitted.
+#   NEEDLE_UML_CPU=N|last      pin UML's host processes to one CPU (taskset): UML traps every
+#                              system call of its processes with ptrace, and that ping-pong
+#                              between host CPUs cost more than the work (measured: kill test
+#                              ~60-140 % of a CPU unpinned, ~35 % pinned)
 #   NEEDLE_VCAN_QUIET=1        no "using ..." line
 # CMD's environment and working directory are carried into UML; its exit code comes back
 # through a file (UML's own exit code does not carry it).
@@ -135,6 +139,12 @@ run_uml() {
   if [[ -n ${NEEDLE_UML_RT_PRIORITY:-} ]]; then
     if chrt -f "$NEEDLE_UML_RT_PRIORITY" true 2>/dev/null; then rt=(chrt -f "$NEEDLE_UML_RT_PRIORITY")
     else info "SCHED_FIFO $NEEDLE_UML_RT_PRIORITY not permitted on the host: UML runs with normal priority"; fi
+  fi
+  if [[ -n ${NEEDLE_UML_CPU:-} ]]; then
+    local cpu=$NEEDLE_UML_CPU
+    [[ $cpu == last ]] && cpu=$(($(nproc) - 1))
+    if taskset -c "$cpu" true 2>/dev/null; then rt=(taskset -c "$cpu" "${rt[@]}")
+    else info "cannot pin UML to CPU $cpu: it runs on any CPU"; fi
   fi
   "${rt[@]}" setsid "$kernel" mem="${NEEDLE_UML_MEM:-384M}" root=/dev/root rootfstype=hostfs rootflags=/ rw \
     init="$work/init" quiet con=null con0=null,fd:1 >"$work/console" 2>&1 </dev/null &

@@ -67,9 +67,10 @@ if(NOT CMAKE_CROSSCOMPILING AND NEEDLE_WITH_VCAN0 AND TARGET needle_controller A
     set_tests_properties(test_${name}_vcan PROPERTIES LABELS "vcan;integration" TIMEOUT 900 RESOURCE_LOCK vcan0
       SKIP_RETURN_CODE 77)
   endforeach()
-  # The real-time ones: User-Mode Linux at host SCHED_FIFO 1 (hal/socketcan/with_vcan0.sh).
+  # The real-time ones: User-Mode Linux at host SCHED_FIFO 1, on one host CPU
+  # (hal/socketcan/with_vcan0.sh says why).
   set_tests_properties(test_two_process_real_time_vcan test_kill_controller_vcan PROPERTIES
-    ENVIRONMENT NEEDLE_UML_RT_PRIORITY=1)
+    ENVIRONMENT "NEEDLE_UML_RT_PRIORITY=1;NEEDLE_UML_CPU=last")
 endif()
 
 # The kill test's checker on logs made by the test: each broken rule fails it (runs where the kill
