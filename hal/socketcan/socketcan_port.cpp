@@ -175,7 +175,7 @@ SendResult SocketCanPort::send(const can::CanFrame& frame) {
   raw.can_dlc = frame.length;
   std::memcpy(raw.data, frame.data.data(), frame.length);
   if (tx_->holding) {
-    if (tx_->count == kBatchFrames) flush_sends();
+    if (tx_->count == kBatchFrames) send_queue();
     tx_->raw[static_cast<std::size_t>(tx_->count++)] = raw;
     return SendResult::kSent;
   }
@@ -205,8 +205,12 @@ void SocketCanPort::count_send_failure(int error_number) {
 void SocketCanPort::hold_sends() { tx_->holding = true; }
 
 void SocketCanPort::flush_sends() {
+  send_queue();
+  tx_->holding = false;
+}
+
+void SocketCanPort::send_queue() {
   SendQueue& q = *tx_;
-  q.holding = false;
   int done = 0;
   // Bounded: every pass sends at least one frame or counts one as failed.
   while (done < q.count && fd_ >= 0) {

@@ -79,6 +79,7 @@ class SocketCanPort final : public CanPort {
   void handle_error_frame(std::uint32_t can_id, const std::uint8_t* data);
   bool fill_receive_batch();
   void count_send_failure(int error_number);
+  void send_queue();  // the held frames to the kernel (sendmmsg); holding continues
 
   SocketCanOptions options_;
   int fd_ = -1;

@@ -2,8 +2,9 @@
 // Hosts the simulated bus nodes (seven drives, the tracker) on one CAN port and keeps their
 // clock. Lockstep: node time advances by exactly one period per SYNC, and the plant with it,
 // so a run is deterministic however slow the machine (User-Mode Linux). Real time: node time
-// is the wall clock, and each SYNC advances the plant to the node time of that SYNC (the plant
-// keeps its own time, so it covers the wall time whatever else moved the node clock).
+// is the wall clock (read once per batch of frames), and each SYNC advances the plant to the
+// node time of that SYNC (the plant keeps its own time, so it covers the wall time whatever else
+// moved the node clock); the tracker sends its samples when due, SYNC or not.
 #include <array>
 #include <cstdint>
 #include <memory>

@@ -107,6 +107,33 @@ TEST(HalSocketCanVcan, ReceiveFiltersPassOnlyTheirIdentifiers) {
   EXPECT_EQ(got[2].id, 0x181u);
 }
 
+TEST(HalSocketCanVcan, HeldSendsGoOutAtTheFlushInOrderAndBurstsAreReadWhole) {
+  auto rx_port = open_port();
+  auto tx_port = open_port();
+  ASSERT_TRUE(rx_port && tx_port);
+  // 70 frames: more than one sendmmsg queue (32) and more than one recvmmsg batch (32).
+  const int n = 70;
+  tx_port->hold_sends();
+  for (int i = 0; i < n; ++i) ASSERT_EQ(tx_port->send(frame(0x180 + static_cast<std::uint32_t>(i % 7), static_cast<std::uint8_t>(i))), SendResult::kSent);
+  // The frames beyond the first full queue went out when it filled; the rest wait for the flush.
+  std::vector<can::CanFrame> got;
+  const int before_flush = drain(*rx_port, &got);
+  EXPECT_EQ(before_flush, 64);
+  EXPECT_EQ(tx_port->counters().tx_frames, 64u);
+  tx_port->flush_sends();
+  EXPECT_EQ(tx_port->counters().tx_frames, static_cast<std::uint64_t>(n));
+  EXPECT_EQ(drain(*rx_port, &got), n - before_flush);
+  ASSERT_EQ(got.size(), static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    EXPECT_EQ(got[static_cast<std::size_t>(i)].id, 0x180u + static_cast<std::uint32_t>(i % 7));
+    EXPECT_EQ(got[static_cast<std::size_t>(i)].data[0], static_cast<std::uint8_t>(i));
+  }
+  EXPECT_EQ(rx_port->counters().rx_frames, static_cast<std::uint64_t>(n));
+  // After the flush, sends go straight out again.
+  ASSERT_EQ(tx_port->send(frame(0x181)), SendResult::kSent);
+  EXPECT_EQ(drain(*rx_port), 1);
+}
+
 TEST(HalSocketCanVcan, ForeignFramesCountedNotDelivered) {
   auto rx_port = open_port();
   RawSocket raw;
