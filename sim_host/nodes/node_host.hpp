@@ -2,8 +2,9 @@
 // Hosts the simulated bus nodes (seven drives, the tracker) on one CAN port and keeps their
 // clock. Lockstep: node time advances by exactly one period per SYNC, and the plant with it,
 // so a run is deterministic however slow the machine (User-Mode Linux). Real time: node time
-// is the wall clock, and each SYNC advances the plant to the node time of that SYNC (the plant
-// keeps its own time, so it covers the wall time whatever else moved the node clock).
+// is the wall clock (read once per batch of frames), and each SYNC advances the plant to the
+// node time of that SYNC (the plant keeps its own time, so it covers the wall time whatever else
+// moved the node clock); the tracker sends its samples when due, SYNC or not.
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -43,6 +44,9 @@ class NodeHost {
   bool run_once(std::int64_t timeout_us);
 
   double now_s() const { return now_s_; }
+  // Real time: the wall clock (Unix time) [us] read for the current batch of frames, so a log can
+  // stamp every frame of the batch without another clock read.
+  std::int64_t batch_unix_us() const { return batch_unix_us_; }
   // Time the plant has been advanced to (the node time of the last SYNC).
   double plant_time_s() const { return plant_time_s_; }
   const HostCounters& counters() const { return counters_; }
@@ -61,6 +65,8 @@ class NodeHost {
   double now_s_ = 0.0;
   double plant_time_s_ = 0.0;
   double wall_origin_s_ = 0.0;
+  double unix_minus_steady_s_ = 0.0;
+  std::int64_t batch_unix_us_ = 0;
   HostCounters counters_;
 };
 
