@@ -72,9 +72,11 @@ if(NOT CMAKE_CROSSCOMPILING AND NEEDLE_WITH_VCAN0 AND TARGET needle_controller A
       SKIP_RETURN_CODE 77)
   endforeach()
   # The real-time ones: User-Mode Linux at host SCHED_FIFO 1, on one host CPU
-  # (hal/socketcan/with_vcan0.sh says why).
+  # (hal/socketcan/with_vcan0.sh says why). RUN_SERIAL: that UML takes its CPU from whatever
+  # else runs there (CI: a lockstep fault-campaign run beside it lost 3 feedbacks in a row to the
+  # starved simulator thread and stopped before its fault), and a 5 ms loop needs the machine.
   set_tests_properties(test_two_process_real_time_vcan test_kill_controller_vcan PROPERTIES
-    ENVIRONMENT "NEEDLE_UML_RT_PRIORITY=1;NEEDLE_UML_CPU=last")
+    ENVIRONMENT "NEEDLE_UML_RT_PRIORITY=1;NEEDLE_UML_CPU=last" RUN_SERIAL TRUE)
 endif()
 
 # The kill test's checker on logs made by the test: each broken rule fails it (runs where the kill
