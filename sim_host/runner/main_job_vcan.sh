@@ -20,7 +20,8 @@ seed=${NEEDLE_SEED:-1}  # the default scenario's own seed is 1
 if [[ $step == record ]]; then
 echo "== record the tracker (${NEEDLE_RECORD_S:-70} s, drives braked)"
 mkdir -p "$out/preop"
-"$bin/sim_host/sim/lbr_sim" --interface vcan0 --clock "$clock" --seed $((seed + 1000)) --idle-exit-s 3 \
+sim_rt=(); [[ $clock == realtime ]] && sim_rt=(--priority "${NEEDLE_SIM_PRIORITY:-80}")  # as two_process_run.sh
+"$bin/sim_host/sim/lbr_sim" --interface vcan0 --clock "$clock" --seed $((seed + 1000)) --idle-exit-s 3 "${sim_rt[@]}" \
   > "$out/preop/lbr_sim.out" 2> "$out/preop/lbr_sim.err" &
 sim_pid=$!
 wait_for_sim "$out/preop/lbr_sim.err" "$sim_pid"
