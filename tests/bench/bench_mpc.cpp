@@ -39,12 +39,12 @@ enum class Method { kMpc, kUnconstrained, kFgm };
 // Dated reference figures (same QPs, 7 joints x N = 30, other run), us per 7-joint step, mean / p99 / max.
 const char* reference(const std::string& scenario) {
   if (scenario == "S1_step")
-    return "reference, not this run (issue 17 table, measured 2026-12-16 at d1a9663): DAQP 23.9 / 39.5 / 647, "
+    return "reference, not this run (DAQP column of firmware/mpc/README.md, measured 2026-12-16 at d1a9663): DAQP 23.9 / 39.5 / 647, "
            "qpOASES 65.4 / 107 / 2601, project then 16.0 / 38.3 / 378 us";
   if (scenario == "S2_breathing")
-    return "reference, not this run (issue 17 table, measured 2026-12-16 at d1a9663): DAQP 13.1 / 13.5 / 13.5, "
+    return "reference, not this run (DAQP column of firmware/mpc/README.md, measured 2026-12-16 at d1a9663): DAQP 13.1 / 13.5 / 13.5, "
            "qpOASES 31.7 / 32.7 / 33.3, project then 6.3 / 6.3 / 6.3 us";
-  return "reference, not this run (issue 17 table, measured 2026-12-16 at d1a9663): DAQP 16.5 / 50.4 / 99, "
+  return "reference, not this run (DAQP column of firmware/mpc/README.md, measured 2026-12-16 at d1a9663): DAQP 16.5 / 50.4 / 99, "
          "qpOASES 41.2 / 136 / 468, project then 18.6 / 50.1 / 130 us";
 }
 
