@@ -24,6 +24,8 @@ PACKAGES=(
   gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib binutils-arm-none-eabi qemu-system-arm
   # timing budgets
   valgrind
+  # style check (tests/style/check_style.sh)
+  clang-format
   # coverage-guided fuzzing (libFuzzer ships with clang's runtime)
   clang libclang-rt-14-dev
   # virtual CAN (native or User-Mode Linux)

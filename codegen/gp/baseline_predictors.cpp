@@ -1,12 +1,11 @@
 #include "codegen/gp/baseline_predictors.hpp"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
-
-#include <Eigen/Cholesky>
-#include <Eigen/Core>
 
 namespace needle::codegen {
 namespace {
@@ -18,12 +17,15 @@ Series nan_series(std::size_t n) { return Series(n, gp::Coordinates::Constant(kN
 
 // Squared position error summed over the tuning samples (lower is better); infinity if a
 // predictor has no prediction on one of them.
-double tuning_error(const std::vector<double>& t, const Series& c, const Series& p, const BaselineOptions& o) {
+double tuning_error(const std::vector<double>& t, const Series& c, const Series& p,
+                    const BaselineOptions& o) {
   double sum = 0.0;
   long count = 0;
   const int position_axes = std::min(o.axes, 3);
   for (std::size_t i = 0; i < t.size(); ++i) {
-    if (t[i] < o.select_begin_s || t[i] + o.horizon_s > o.fit_end_s || t[i] + o.horizon_s > t.back()) continue;
+    if (t[i] < o.select_begin_s || t[i] + o.horizon_s > o.fit_end_s ||
+        t[i] + o.horizon_s > t.back())
+      continue;
     const gp::Coordinates target = interpolate(t, c, t[i] + o.horizon_s);
     for (int a = 0; a < position_axes; ++a) {
       const double e = p[i](a) - target(a);
@@ -98,8 +100,9 @@ Series kalman(const std::vector<double>& t, const Series& c, double q, const Bas
 // Rolling least squares: target rows are y(t_i + H) - y(t_i) of the axes in `targets`, inputs
 // the lags of the axes in `inputs`; the normal equations of the rows known at t_m (t_i + H <= t_m)
 // inside the window are kept by adding and removing rows.
-void rolling_autoregression(const std::vector<double>& t, const Series& c, int lags, const std::vector<int>& inputs,
-                            const std::vector<int>& targets, const BaselineOptions& o, Series& out) {
+void rolling_autoregression(const std::vector<double>& t, const Series& c, int lags,
+                            const std::vector<int>& inputs, const std::vector<int>& targets,
+                            const BaselineOptions& o, Series& out) {
   const auto n = t.size();
   const int dim = lags * static_cast<int>(inputs.size()) + 1;
   const int nt = static_cast<int>(targets.size());
@@ -110,11 +113,14 @@ void rolling_autoregression(const std::vector<double>& t, const Series& c, int l
     const auto r = static_cast<Eigen::Index>(i);
     int col = 0;
     for (int a : inputs)
-      for (int j = 1; j <= lags; ++j) x(r, col++) = interpolate(t, c, t[i] - j * o.lag_step_s)(a) - c[i](a);
+      for (int j = 1; j <= lags; ++j)
+        x(r, col++) = interpolate(t, c, t[i] - j * o.lag_step_s)(a) - c[i](a);
     x(r, col) = 1.0;
     has_target[i] = t[i] + o.horizon_s <= t.back();
     const gp::Coordinates ahead = interpolate(t, c, t[i] + o.horizon_s);
-    for (int k = 0; k < nt; ++k) z(r, k) = ahead(targets[static_cast<std::size_t>(k)]) - c[i](targets[static_cast<std::size_t>(k)]);
+    for (int k = 0; k < nt; ++k)
+      z(r, k) =
+          ahead(targets[static_cast<std::size_t>(k)]) - c[i](targets[static_cast<std::size_t>(k)]);
   }
   Eigen::MatrixXd a = Eigen::MatrixXd::Zero(dim, dim), b = Eigen::MatrixXd::Zero(dim, nt);
   std::size_t hi = 0, lo = 0;
@@ -140,11 +146,14 @@ void rolling_autoregression(const std::vector<double>& t, const Series& c, int l
     regularised.diagonal().array() += 1e-6 * a.trace() / dim;
     const Eigen::MatrixXd coefficients = regularised.ldlt().solve(b);
     const Eigen::RowVectorXd step = x.row(static_cast<Eigen::Index>(m)) * coefficients;
-    for (int k = 0; k < nt; ++k) out[m](targets[static_cast<std::size_t>(k)]) = c[m](targets[static_cast<std::size_t>(k)]) + step(k);
+    for (int k = 0; k < nt; ++k)
+      out[m](targets[static_cast<std::size_t>(k)]) =
+          c[m](targets[static_cast<std::size_t>(k)]) + step(k);
   }
 }
 
-Series autoregression(const std::vector<double>& t, const Series& c, int lags, bool cross_axes, const BaselineOptions& o) {
+Series autoregression(const std::vector<double>& t, const Series& c, int lags, bool cross_axes,
+                      const BaselineOptions& o) {
   Series out = nan_series(t.size());
   std::vector<int> all;
   for (int a = 0; a < o.axes; ++a) all.push_back(a);
@@ -160,7 +169,8 @@ Series autoregression(const std::vector<double>& t, const Series& c, int lags, b
 struct Choice {
   double error = std::numeric_limits<double>::infinity();
   BaselinePrediction best;
-  bool offer(const std::vector<double>& t, const Series& c, const BaselineOptions& o, Series p, const std::string& choice) {
+  bool offer(const std::vector<double>& t, const Series& c, const BaselineOptions& o, Series p,
+             const std::string& choice) {
     const double e = tuning_error(t, c, p, o);
     if (!best.prediction.empty() && !(e < error)) return false;
     error = e;
@@ -172,20 +182,25 @@ struct Choice {
 
 }  // namespace
 
-gp::Coordinates interpolate(const std::vector<double>& t_s, const std::vector<gp::Coordinates>& c, double t) {
+gp::Coordinates interpolate(const std::vector<double>& t_s, const std::vector<gp::Coordinates>& c,
+                            double t) {
   if (t <= t_s.front()) return c.front();
   if (t >= t_s.back()) return c.back();
-  const auto j = static_cast<std::size_t>(std::lower_bound(t_s.begin(), t_s.end(), t) - t_s.begin());
+  const auto j =
+      static_cast<std::size_t>(std::lower_bound(t_s.begin(), t_s.end(), t) - t_s.begin());
   const double f = (t - t_s[j - 1]) / (t_s[j] - t_s[j - 1]);
   return c[j - 1] + f * (c[j] - c[j - 1]);
 }
 
-std::vector<BaselinePrediction> baseline_predictions(const std::vector<double>& t, const std::vector<gp::Coordinates>& c,
+std::vector<BaselinePrediction> baseline_predictions(const std::vector<double>& t,
+                                                     const std::vector<gp::Coordinates>& c,
                                                      const BaselineOptions& o) {
-  if (t.size() != c.size() || t.size() < 3) throw std::invalid_argument("baselines: need matching series of >= 3 samples");
+  if (t.size() != c.size() || t.size() < 3)
+    throw std::invalid_argument("baselines: need matching series of >= 3 samples");
   for (std::size_t i = 1; i < t.size(); ++i)
     if (!(t[i] > t[i - 1])) throw std::invalid_argument("baselines: time must increase");
-  if (o.axes < 1 || o.axes > kGpOutputs) throw std::invalid_argument("baselines: axes out of range");
+  if (o.axes < 1 || o.axes > kGpOutputs)
+    throw std::invalid_argument("baselines: axes out of range");
   std::vector<BaselinePrediction> out;
 
   Series hold = c;

@@ -25,7 +25,7 @@ struct BaselineOptions {
   double fit_end_s = 60.0;
   double ar_window_s = 60.0;
   double lag_step_s = 0.1;
-  int axes = 3;                  // coordinates predicted (3: position-only traces)
+  int axes = 3;  // coordinates predicted (3: position-only traces)
   bool hold_and_linear_only = false;
 };
 
@@ -37,7 +37,8 @@ struct BaselinePrediction {
 };
 
 // Linear interpolation of coordinate series at t (clamped to the ends).
-gp::Coordinates interpolate(const std::vector<double>& t_s, const std::vector<gp::Coordinates>& c, double t);
+gp::Coordinates interpolate(const std::vector<double>& t_s, const std::vector<gp::Coordinates>& c,
+                            double t);
 
 // Throws std::invalid_argument if t_s is not increasing or sizes differ.
 std::vector<BaselinePrediction> baseline_predictions(const std::vector<double>& t_s,

@@ -51,7 +51,8 @@ class Reference {
     const auto j = static_cast<std::size_t>(it - trace_.t_s.begin());
     Row r{};
     if (*it == t) {
-      for (int a = 0; a < trace_.axis_count(); ++a) r[static_cast<std::size_t>(a)] = trace_.value(j, a);
+      for (int a = 0; a < trace_.axis_count(); ++a)
+        r[static_cast<std::size_t>(a)] = trace_.value(j, a);
       return r;
     }
     if (j == 0) return std::nullopt;
@@ -62,7 +63,8 @@ class Reference {
     for (int a = 0; a < trace_.axis_count(); ++a) {
       const double v0 = trace_.value(j - 1, a);
       const double v1 = trace_.value(j, a);
-      r[static_cast<std::size_t>(a)] = a < 3 ? v0 + f * (v1 - v0) : wrap_deg(v0 + f * wrap_deg(v1 - v0));
+      r[static_cast<std::size_t>(a)] =
+          a < 3 ? v0 + f * (v1 - v0) : wrap_deg(v0 + f * wrap_deg(v1 - v0));
     }
     return r;
   }
@@ -91,7 +93,8 @@ struct Accumulator {
     double position = 0.0;
     for (int a = 0; a < axes; ++a) {
       const auto i = static_cast<std::size_t>(a);
-      s.axes.push_back({count > 0 ? std::sqrt(sum_squares[i] / static_cast<double>(count)) : 0.0, max[i], count});
+      s.axes.push_back({count > 0 ? std::sqrt(sum_squares[i] / static_cast<double>(count)) : 0.0,
+                        max[i], count});
       if (a < 3) position += sum_squares[i];
     }
     s.rmse_3d = count > 0 ? std::sqrt(position / static_cast<double>(count)) : 0.0;
@@ -101,7 +104,8 @@ struct Accumulator {
 
 bool all_finite(const gp::Coordinates& c, int axes) { return c.head(axes).allFinite(); }
 
-PredictorState predictor_state(const EvalResult& r, const EvalOptions& options, const gp::MotionPredictor& predictor) {
+PredictorState predictor_state(const EvalResult& r, const EvalOptions& options,
+                               const gp::MotionPredictor& predictor) {
   PredictorState s;
   const gp::BreathingPhaseClock& clock = predictor.phase_clock();
   s.phase_clock_enabled = clock.enabled();
@@ -110,9 +114,12 @@ PredictorState predictor_state(const EvalResult& r, const EvalOptions& options, 
   s.accepted_intervals = clock.accepted_intervals();
   s.ignored_intervals = clock.ignored_intervals();
   if (!s.phase_clock_enabled) {
-    if (options.parameters) s.phase_clock_note = "off: the parameter file has no phase clock";
-    else if (!options.fit.phase_clock) s.phase_clock_note = "off: --no-phase-clock";
-    else s.phase_clock_note = "off: no period found in the fit interval";
+    if (options.parameters)
+      s.phase_clock_note = "off: the parameter file has no phase clock";
+    else if (!options.fit.phase_clock)
+      s.phase_clock_note = "off: --no-phase-clock";
+    else
+      s.phase_clock_note = "off: no period found in the fit interval";
   }
   if (r.fit) {
     for (int a = 0; a < kGpOutputs; ++a) {
@@ -138,7 +145,8 @@ EvalResult prepare_result(const Trace& trace, const Trace* truth, const EvalOpti
   if (truth != nullptr && truth->has_angles != trace.has_angles) {
     throw std::invalid_argument("truth trace must have the same columns as the trace");
   }
-  if (!(options.horizon_ms >= 0.0) || options.horizon_ms > 10000.0) throw std::invalid_argument("horizon must be in [0, 10000] ms");
+  if (!(options.horizon_ms >= 0.0) || options.horizon_ms > 10000.0)
+    throw std::invalid_argument("horizon must be in [0, 10000] ms");
   EvalResult result;
   result.horizon_ms = options.horizon_ms;
   result.against_truth = truth != nullptr;
@@ -156,12 +164,14 @@ EvalResult prepare_result(const Trace& trace, const Trace* truth, const EvalOpti
   return result;
 }
 
-std::unique_ptr<gp::MotionPredictor> make_predictor(const GpParameterSet& parameters, const gp::TrackedPose& reference) {
+std::unique_ptr<gp::MotionPredictor> make_predictor(const GpParameterSet& parameters,
+                                                    const gp::TrackedPose& reference) {
   gp::MotionPredictorConfig config = predictor_config(parameters, reference);
   config.max_offset_mm = 1e4;
   config.max_rotation_deg = 90.0;
   auto predictor = std::make_unique<gp::MotionPredictor>();
-  if (!predictor->configure(config).ok()) throw std::invalid_argument("GP parameters rejected by the firmware predictor");
+  if (!predictor->configure(config).ok())
+    throw std::invalid_argument("GP parameters rejected by the firmware predictor");
   return predictor;
 }
 
@@ -171,7 +181,8 @@ EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& o
   EvalResult result = prepare_result(trace, truth, options);
   const int axes = trace.axis_count();
   const gp::TrackedPose reference = trace_pose(trace, 0);
-  const std::unique_ptr<gp::MotionPredictor> predictor = make_predictor(result.parameters, reference);
+  const std::unique_ptr<gp::MotionPredictor> predictor =
+      make_predictor(result.parameters, reference);
   auto horizon = std::make_unique<gp::HorizonPrediction>();
 
   const std::vector<gp::Coordinates> coordinates = trace_coordinates(trace, reference);
@@ -184,7 +195,8 @@ EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& o
   baseline_options.select_begin_s = trace.t_s.front() + std::min(20.0, options.fit.fit_s / 3.0);
   baseline_options.axes = axes;
   baseline_options.hold_and_linear_only = !options.baselines;
-  const std::vector<BaselinePrediction> baselines = baseline_predictions(trace.t_s, coordinates, baseline_options);
+  const std::vector<BaselinePrediction> baselines =
+      baseline_predictions(trace.t_s, coordinates, baseline_options);
 
   Accumulator gp_acc;
   std::vector<Accumulator> baseline_acc(baselines.size());
@@ -204,17 +216,20 @@ EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& o
     const std::optional<Row> target = scoring.at(t + h_s);
     if (!target) continue;
     bool every_baseline = true;
-    for (const BaselinePrediction& b : baselines) every_baseline = every_baseline && all_finite(b.prediction[i], axes);
+    for (const BaselinePrediction& b : baselines)
+      every_baseline = every_baseline && all_finite(b.prediction[i], axes);
     if (!every_baseline) continue;  // the same samples for every predictor
     gp_acc.add(to_row(reference, horizon->mean.col(0), trace.has_angles), *target, axes);
     for (std::size_t b = 0; b < baselines.size(); ++b)
-      baseline_acc[b].add(to_row(reference, baselines[b].prediction[i], trace.has_angles), *target, axes);
+      baseline_acc[b].add(to_row(reference, baselines[b].prediction[i], trace.has_angles), *target,
+                          axes);
     // The band in the predictor's own coordinates, measurement noise included.
     const gp::Coordinates target_c = row_coordinates(reference, *target, trace.has_angles);
     std::vector<double> errors, sds;
     for (int a = 0; a < axes; ++a) {
       const double e = horizon->mean(a, 0) - target_c(a);
-      const double sd = std::sqrt(horizon->latent_variance(a, 0) + predictor->axis(a).kernel().noise_variance());
+      const double sd =
+          std::sqrt(horizon->latent_variance(a, 0) + predictor->axis(a).kernel().noise_variance());
       if (std::abs(e) <= 2.0 * sd) ++inside_band[static_cast<std::size_t>(a)];
       errors.push_back(e);
       sds.push_back(sd);
@@ -227,7 +242,8 @@ EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& o
     result.gp_errors.push_back(std::move(errors));
     result.gp_sd.push_back(std::move(sds));
   }
-  if (gp_acc.count == 0) throw std::invalid_argument("no sample could be scored (trace shorter than fit + horizon?)");
+  if (gp_acc.count == 0)
+    throw std::invalid_argument("no sample could be scored (trace shorter than fit + horizon?)");
   result.gp = gp_acc.score("gp", axes);
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t b = 0; b < baselines.size(); ++b) {
@@ -244,8 +260,9 @@ EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& o
   }
   result.gp_to_best_baseline = best > 0.0 ? result.gp.rmse_3d / best : 0.0;
   for (int a = 0; a < axes; ++a) {
-    result.band_2sigma_fraction.push_back(static_cast<double>(inside_band[static_cast<std::size_t>(a)]) /
-                                          static_cast<double>(gp_acc.count));
+    result.band_2sigma_fraction.push_back(
+        static_cast<double>(inside_band[static_cast<std::size_t>(a)]) /
+        static_cast<double>(gp_acc.count));
   }
   result.state = predictor_state(result, options, *predictor);
   result.gp_cycle_us_mean = cycles > 0 ? cycle_us / static_cast<double>(cycles) : 0.0;
@@ -255,7 +272,8 @@ EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& o
 nlohmann::json to_json(const EvalResult& r) {
   auto scores = [&](const PredictorScore& s) {
     nlohmann::json j = nlohmann::json::object();
-    for (std::size_t a = 0; a < s.axes.size(); ++a) j[r.axis_names[a]] = {{"rmse", s.axes[a].rmse}, {"max", s.axes[a].max}};
+    for (std::size_t a = 0; a < s.axes.size(); ++a)
+      j[r.axis_names[a]] = {{"rmse", s.axes[a].rmse}, {"max", s.axes[a].max}};
     j["rmse_3d"] = s.rmse_3d;
     if (!s.choice.empty()) j["choice"] = s.choice;
     if (s.name == "linear") j["k"] = s.k;
@@ -264,7 +282,8 @@ nlohmann::json to_json(const EvalResult& r) {
   nlohmann::json predictors = {{"gp", scores(r.gp)}};
   for (const PredictorScore& s : r.baselines) predictors[s.name] = scores(s);
   nlohmann::json band = nlohmann::json::object();
-  for (std::size_t a = 0; a < r.band_2sigma_fraction.size(); ++a) band[r.axis_names[a]] = r.band_2sigma_fraction[a];
+  for (std::size_t a = 0; a < r.band_2sigma_fraction.size(); ++a)
+    band[r.axis_names[a]] = r.band_2sigma_fraction[a];
   const PredictorState& st = r.state;
   nlohmann::json state = {{"phase_clock", st.phase_clock_enabled},
                           {"reference_period_s", st.reference_period_s},
@@ -286,9 +305,11 @@ nlohmann::json to_json(const EvalResult& r) {
 std::string to_table(const EvalResult& r) {
   std::ostringstream out;
   char line[256];
-  std::snprintf(line, sizeof line, "%.0f ms ahead, scored against the %s from t = %.1f s, %ld samples (same for every predictor)\n",
-                r.horizon_ms, r.against_truth ? "noise-free truth" : "measurements", r.score_begin_s,
-                r.gp.axes.empty() ? 0L : r.gp.axes[0].count);
+  std::snprintf(line, sizeof line,
+                "%.0f ms ahead, scored against the %s from t = %.1f s, %ld samples (same for every "
+                "predictor)\n",
+                r.horizon_ms, r.against_truth ? "noise-free truth" : "measurements",
+                r.score_begin_s, r.gp.axes.empty() ? 0L : r.gp.axes[0].count);
   out << line;
   std::snprintf(line, sizeof line, "%-8s", "rmse");
   out << line;
@@ -311,19 +332,24 @@ std::string to_table(const EvalResult& r) {
   }
   out << "gp band: errors inside +-2 sd (noise included):";
   for (std::size_t a = 0; a < r.band_2sigma_fraction.size(); ++a) {
-    std::snprintf(line, sizeof line, " %s %.1f %%", r.axis_names[a].c_str(), 100.0 * r.band_2sigma_fraction[a]);
+    std::snprintf(line, sizeof line, " %s %.1f %%", r.axis_names[a].c_str(),
+                  100.0 * r.band_2sigma_fraction[a]);
     out << line;
   }
   out << '\n';
-  std::snprintf(line, sizeof line, "gp / best baseline (%s): %.3f; phase clock %s", r.best_baseline.c_str(), r.gp_to_best_baseline,
+  std::snprintf(line, sizeof line, "gp / best baseline (%s): %.3f; phase clock %s",
+                r.best_baseline.c_str(), r.gp_to_best_baseline,
                 r.state.phase_clock_enabled ? "on" : r.state.phase_clock_note.c_str());
   out << line;
   if (r.state.phase_clock_enabled) {
-    std::snprintf(line, sizeof line, " (reference %.3f s, last estimate %.3f s, %u intervals accepted, %u ignored)",
-                  r.state.reference_period_s, r.state.final_period_estimate_s, r.state.accepted_intervals, r.state.ignored_intervals);
+    std::snprintf(line, sizeof line,
+                  " (reference %.3f s, last estimate %.3f s, %u intervals accepted, %u ignored)",
+                  r.state.reference_period_s, r.state.final_period_estimate_s,
+                  r.state.accepted_intervals, r.state.ignored_intervals);
     out << line;
   }
-  std::snprintf(line, sizeof line, "; GP cycle (add + 31-point horizon, 6 axes): %.1f us mean\n", r.gp_cycle_us_mean);
+  std::snprintf(line, sizeof line, "; GP cycle (add + 31-point horizon, 6 axes): %.1f us mean\n",
+                r.gp_cycle_us_mean);
   out << line;
   return out.str();
 }
@@ -350,7 +376,9 @@ std::string batch_table(const std::vector<BatchEntry>& entries) {
   char line[512];
   const std::vector<EvalResult>& first = entries.front().by_horizon;
   for (std::size_t h = 0; h < first.size(); ++h) {
-    std::snprintf(line, sizeof line, "\n3D RMSE (mm), %.0f ms ahead, same scored samples for every predictor\n", first[h].horizon_ms);
+    std::snprintf(line, sizeof line,
+                  "\n3D RMSE (mm), %.0f ms ahead, same scored samples for every predictor\n",
+                  first[h].horizon_ms);
     out << line;
     std::snprintf(line, sizeof line, "%-36s", "trace");
     out << line;
@@ -374,7 +402,8 @@ std::string batch_table(const std::vector<BatchEntry>& entries) {
         summaries[b + 1].add(r.baselines[b].rmse_3d);
       }
       ratio.add(r.gp_to_best_baseline);
-      std::snprintf(line, sizeof line, "  %7.3f  %s\n", r.gp_to_best_baseline, r.state.phase_clock_enabled ? "on" : "OFF (no period)");
+      std::snprintf(line, sizeof line, "  %7.3f  %s\n", r.gp_to_best_baseline,
+                    r.state.phase_clock_enabled ? "on" : "OFF (no period)");
       out << line;
     }
     for (const bool worst : {false, true}) {
@@ -395,7 +424,9 @@ std::string batch_table(const std::vector<BatchEntry>& entries) {
         best_name = names[b];
       }
     }
-    std::snprintf(line, sizeof line, "mean gp / mean of the best baseline (%s): %.3f; worst per-trace gp / best baseline: %.3f\n",
+    std::snprintf(line, sizeof line,
+                  "mean gp / mean of the best baseline (%s): %.3f; worst per-trace gp / best "
+                  "baseline: %.3f\n",
                   best_name.c_str(), summaries[0].mean() / best_mean, ratio.worst);
     out << line;
   }

@@ -9,11 +9,10 @@
 // first pose); errors are taken in the trace's own columns (angle differences wrapped to
 // (-180, 180]). The first fit_s seconds are never scored (with --params too: the baselines tune
 // there).
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "codegen/gp/trace_fit.hpp"
 #include "codegen/trace/trace.hpp"
@@ -23,7 +22,7 @@ namespace needle::codegen {
 struct EvalOptions {
   double horizon_ms = 150.0;
   std::optional<GpParameterSet> parameters;  // without: fit on the first fit.fit_s seconds
-  std::optional<TraceFit> fitted;            // a fit_trace() result of this trace to reuse (batch runs)
+  std::optional<TraceFit> fitted;  // a fit_trace() result of this trace to reuse (batch runs)
   TraceFitOptions fit;
   bool baselines = true;  // false: hold and linear only (faster)
 };
@@ -45,7 +44,7 @@ struct PredictorScore {
 // What the controller's predictor did on this trace.
 struct PredictorState {
   bool phase_clock_enabled = false;
-  std::string phase_clock_note;      // why it is off, if it is
+  std::string phase_clock_note;  // why it is off, if it is
   double reference_period_s = 0.0;
   double final_period_estimate_s = 0.0;
   unsigned accepted_intervals = 0, ignored_intervals = 0;
@@ -67,18 +66,21 @@ struct EvalResult {
   bool against_truth = false;
   std::optional<TraceFit> fit;
   GpParameterSet parameters;
-  // Per scored sample (for reliability plots): gp error and predicted sd (noise included), per column.
+  // Per scored sample (for reliability plots): gp error and predicted sd (noise included), per
+  // column.
   std::vector<std::vector<double>> gp_errors, gp_sd;
-  std::vector<double> scored_t_s;                        // time of each scored sample
-  std::vector<std::vector<double>> baseline_errors;      // [sample][baseline * axes + axis], same coordinates
+  std::vector<double> scored_t_s;  // time of each scored sample
+  std::vector<std::vector<double>>
+      baseline_errors;  // [sample][baseline * axes + axis], same coordinates
 };
 
 // Throws std::invalid_argument on unusable input (too short, truth without the trace's columns).
 EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& options);
 
 // {"horizon_ms": H, "predictors": {"gp": {"x_mm": {"rmse", "max"}, ..., "rmse_3d"}, "hold": ..,
-//  "linear": {.., "k": K}, "kalman": .., "ar": .., "ar_xyz": ..}, "best_baseline": .., "gp_to_best_baseline": ..,
-//  "band_2sigma_fraction": {"x_mm": ..}, "predictor_state": {...}, "gp_cycle_us_mean": ..}
+//  "linear": {.., "k": K}, "kalman": .., "ar": .., "ar_xyz": ..}, "best_baseline": ..,
+//  "gp_to_best_baseline": .., "band_2sigma_fraction": {"x_mm": ..}, "predictor_state": {...},
+//  "gp_cycle_us_mean": ..}
 nlohmann::json to_json(const EvalResult& result);
 std::string to_table(const EvalResult& result);
 

@@ -16,17 +16,29 @@ int main(int argc, char** argv) {
   std::string out_path;
   TraceFitOptions options;
   double spacing_ms = options.min_spacing_s * 1e3;
-  CLI::App app{"Fit the GP hyperparameters (log marginal likelihood, L-BFGS-B, analytic gradients)"};
-  app.add_option("--trace", trace_path, "tracking trace (CSV: t_s,x_mm,y_mm,z_mm[,a_deg,b_deg,c_deg])")->required();
+  CLI::App app{
+      "Fit the GP hyperparameters (log marginal likelihood, L-BFGS-B, analytic gradients)"};
+  app.add_option("--trace", trace_path,
+                 "tracking trace (CSV: t_s,x_mm,y_mm,z_mm[,a_deg,b_deg,c_deg])")
+      ->required();
   app.add_option("--out", out_path, "parameter file to write (JSON, checksummed)")->required();
-  app.add_option("--fit-s", options.fit_s, "fit on the first S seconds")->capture_default_str()->check(CLI::Range(1.0, 1e5));
-  // Same minima as the parameter file reader (codegen/gp/gp_parameter_file.cpp): one control period.
+  app.add_option("--fit-s", options.fit_s, "fit on the first S seconds")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1e5));
+  // Same minima as the parameter file reader (codegen/gp/gp_parameter_file.cpp): one control
+  // period.
   app.add_option("--spacing-ms", spacing_ms, "window bin width (samples within it are averaged)")
-      ->capture_default_str()->check(CLI::Range(5.0, 10000.0));
+      ->capture_default_str()
+      ->check(CLI::Range(5.0, 10000.0));
   bool no_phase_clock = false;
-  app.add_flag("--no-phase-clock", no_phase_clock, "fit on tracker time (no breathing phase clock; see firmware/gp/breathing_phase_clock.hpp)");
-  app.add_option("--window", options.window_samples, "window samples n_D")->capture_default_str()->check(CLI::Range(20, needle::kGpWindow));
-  app.add_option("--starts", options.fit.starts, "optimiser start designs (1..6)")->capture_default_str();
+  app.add_flag(
+      "--no-phase-clock", no_phase_clock,
+      "fit on tracker time (no breathing phase clock; see firmware/gp/breathing_phase_clock.hpp)");
+  app.add_option("--window", options.window_samples, "window samples n_D")
+      ->capture_default_str()
+      ->check(CLI::Range(20, needle::kGpWindow));
+  app.add_option("--starts", options.fit.starts, "optimiser start designs (1..6)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   options.phase_clock = !no_phase_clock;
   options.min_spacing_s = spacing_ms * 1e-3;
@@ -38,18 +50,23 @@ int main(int argc, char** argv) {
     for (int a = 0; a < needle::kGpOutputs; ++a) {
       const AxisFit& f = fit.axes[static_cast<std::size_t>(a)];
       if (!fit.parameters.fitted[static_cast<std::size_t>(a)]) {
-        if (trace.has_angles || a < 3) not_usable += std::string(" ") + gp_axis_name(a) + " not fitted;";
+        if (trace.has_angles || a < 3)
+          not_usable += std::string(" ") + gp_axis_name(a) + " not fitted;";
         continue;
       }
-      for (const std::string& w : f.warnings) not_usable += std::string(" ") + gp_axis_name(a) + ": " + w + ";";
+      for (const std::string& w : f.warnings)
+        not_usable += std::string(" ") + gp_axis_name(a) + ": " + w + ";";
       const auto& h = f.hyperparameters;
-      std::printf("%-7s LML %10.3f  c %9.4g  l %8.4g s  lp %7.4g  p %7.4f s  sn2 %9.4g  (%d segments, %d samples, "
-                  "period guess %.3f s)\n",
-                  gp_axis_name(a), f.lml, h.signal_variance, h.length_scale_s, h.periodic_length_scale, h.period_s,
-                  h.noise_variance, f.segments, f.samples, f.period_guess_s);
+      std::printf(
+          "%-7s LML %10.3f  c %9.4g  l %8.4g s  lp %7.4g  p %7.4f s  sn2 %9.4g  (%d segments, %d "
+          "samples, "
+          "period guess %.3f s)\n",
+          gp_axis_name(a), f.lml, h.signal_variance, h.length_scale_s, h.periodic_length_scale,
+          h.period_s, h.noise_variance, f.segments, f.samples, f.period_guess_s);
       for (const FitStart& s : f.starts) {
-        std::printf("          start p %.3f l %.3g lp %.3g -> LML %10.3f%s%s\n", s.initial.period_s, s.initial.length_scale_s,
-                    s.initial.periodic_length_scale, s.lml, s.on_bound.empty() ? "" : " [on bound]",
+        std::printf("          start p %.3f l %.3g lp %.3g -> LML %10.3f%s%s\n", s.initial.period_s,
+                    s.initial.length_scale_s, s.initial.periodic_length_scale, s.lml,
+                    s.on_bound.empty() ? "" : " [on bound]",
                     s.failure.empty() ? "" : " [line search stopped]");
       }
       for (const std::string& w : f.warnings) {
@@ -62,10 +79,12 @@ int main(int argc, char** argv) {
     write_gp_parameters(out_path, set);
     std::ofstream summary(out_path + ".txt");
     summary << gp_parameter_summary(set);
-    std::printf("wrote %s and %s.txt%s\n", out_path.c_str(), out_path.c_str(), warned ? " (with warnings)" : "");
-    const std::string verdict = not_usable.empty()
-                                    ? "usable: every axis fitted without a warning"
-                                    : "NOT usable:" + not_usable + " record again (longer, target visible) and refit";
+    std::printf("wrote %s and %s.txt%s\n", out_path.c_str(), out_path.c_str(),
+                warned ? " (with warnings)" : "");
+    const std::string verdict =
+        not_usable.empty()
+            ? "usable: every axis fitted without a warning"
+            : "NOT usable:" + not_usable + " record again (longer, target visible) and refit";
     std::printf("verdict: %s\n", verdict.c_str());
     summary << "verdict: " << verdict << '\n';
   } catch (const std::exception& e) {

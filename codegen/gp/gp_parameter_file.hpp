@@ -3,15 +3,16 @@
 // version 1, through codegen/param_file (checksummed). Payload:
 //   {"kernel": "...sklearn convention...", "window_samples": 200, "min_spacing_s": 0.05,
 //    "axes": [ {"name": "x_mm", "fitted": true, "signal_variance": .., "length_scale_s": ..,
-//               "periodic_length_scale": .., "period_s": .., "noise_variance": .., "lml": ..}, x6 ],
+//               "periodic_length_scale": .., "period_s": .., "noise_variance": .., "lml": ..}, x6
+//               ],
 //    "phase_clock": {"reference_period_s": 3.9, "reference_axis": "x_mm", "min_hysteresis": 0.3},
 //    "source": {...free-form provenance...}}
-// "phase_clock" is optional: absent, the GPs run on tracker time (firmware/gp/breathing_phase_clock.hpp).
-// Axis order: x_mm, y_mm, z_mm, rx_deg, ry_deg, rz_deg (rotation vector relative to p_goal).
+// "phase_clock" is optional: absent, the GPs run on tracker time
+// (firmware/gp/breathing_phase_clock.hpp). Axis order: x_mm, y_mm, z_mm, rx_deg, ry_deg, rz_deg
+// (rotation vector relative to p_goal).
 #include <array>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "firmware/common/dimensions.hpp"
 #include "firmware/gp/motion_predictor.hpp"
@@ -34,7 +35,8 @@ struct GpParameterSet {
 const char* gp_axis_name(int axis);  // x_mm ... rz_deg
 
 nlohmann::json to_payload(const GpParameterSet& set);
-// Validates every field (ranges and the firmware's own hyperparameter check); throws ParamFileError.
+// Validates every field (ranges and the firmware's own hyperparameter check); throws
+// ParamFileError.
 GpParameterSet from_payload(const nlohmann::json& payload);
 
 void write_gp_parameters(const std::string& path, const GpParameterSet& set);

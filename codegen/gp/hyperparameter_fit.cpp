@@ -10,8 +10,8 @@
 namespace needle::codegen {
 namespace {
 
-constexpr const char* kParameterNames[5] = {"signal_variance", "length_scale_s", "periodic_length_scale", "period_s",
-                                            "noise_variance"};
+constexpr const char* kParameterNames[5] = {"signal_variance", "length_scale_s",
+                                            "periodic_length_scale", "period_s", "noise_variance"};
 constexpr double kOnBoundLogTolerance = 1e-3;
 
 FitSegment centred_segment(const std::vector<double>& t, const std::vector<double>& y) {
@@ -46,7 +46,8 @@ class Objective {
 
 }  // namespace
 
-std::vector<FitSegment> make_fit_segments(const std::vector<double>& t_s, const std::vector<double>& y, double t_begin,
+std::vector<FitSegment> make_fit_segments(const std::vector<double>& t_s,
+                                          const std::vector<double>& y, double t_begin,
                                           double t_end, double spacing_s, int window_samples) {
   std::vector<FitSegment> segments;
   std::vector<double> ts;
@@ -67,8 +68,8 @@ std::vector<FitSegment> make_fit_segments(const std::vector<double>& t_s, const 
   return segments;
 }
 
-double estimate_period_s(const std::vector<double>& t_s, const std::vector<double>& y, double t_begin, double t_end,
-                         double min_period_s, double max_period_s) {
+double estimate_period_s(const std::vector<double>& t_s, const std::vector<double>& y,
+                         double t_begin, double t_end, double min_period_s, double max_period_s) {
   const double dt = 0.05;
   std::vector<double> u;
   std::size_t j = 0;
@@ -115,7 +116,8 @@ double estimate_noise_variance(const std::vector<double>& y) {
   return sum / static_cast<double>(y.size() - 2) / 6.0;  // var(e1 - 2 e2 + e3) = 6 sn2
 }
 
-double segments_log_likelihood(const std::vector<FitSegment>& segments, const gp::QuasiPeriodicHyperparameters& h,
+double segments_log_likelihood(const std::vector<FitSegment>& segments,
+                               const gp::QuasiPeriodicHyperparameters& h,
                                LogHyperparameters* gradient) {
   double lml = 0.0;
   if (gradient != nullptr) gradient->setZero();
@@ -147,14 +149,17 @@ AxisFit fit_axis(const std::vector<FitSegment>& segments, double period_guess_s,
     p0 = 4.0;
   }
   fit.period_guess_s = p0;
-  const double c0 = std::clamp(variance, options.bounds.lower.signal_variance * 10, options.bounds.upper.signal_variance / 10);
-  const double sn0 = std::clamp(noise_guess > 0.0 ? noise_guess : 0.01 * c0, options.bounds.lower.noise_variance * 10,
+  const double c0 = std::clamp(variance, options.bounds.lower.signal_variance * 10,
+                               options.bounds.upper.signal_variance / 10);
+  const double sn0 = std::clamp(noise_guess > 0.0 ? noise_guess : 0.01 * c0,
+                                options.bounds.lower.noise_variance * 10,
                                 options.bounds.upper.noise_variance / 10);
   // Start designs: the autocorrelation period with three envelope/shape combinations, then
   // half and twice that period (the autocorrelation may pick a harmonic).
   const gp::QuasiPeriodicHyperparameters designs[] = {
-      {c0, 3.0 * p0, 1.0, p0, sn0},       {c0, 10.0 * p0, 0.6, p0, sn0}, {c0, 3.0 * p0, 2.0, p0, sn0},
-      {c0, 3.0 * p0, 1.0, 0.5 * p0, sn0}, {c0, 3.0 * p0, 1.0, 2.0 * p0, sn0}, {c0, 1.0, 1.0, p0, sn0}};
+      {c0, 3.0 * p0, 1.0, p0, sn0},       {c0, 10.0 * p0, 0.6, p0, sn0},
+      {c0, 3.0 * p0, 2.0, p0, sn0},       {c0, 3.0 * p0, 1.0, 0.5 * p0, sn0},
+      {c0, 3.0 * p0, 1.0, 2.0 * p0, sn0}, {c0, 1.0, 1.0, p0, sn0}};
   const int starts = std::clamp(options.starts, 1, static_cast<int>(std::size(designs)));
 
   LBFGSpp::LBFGSBParam<double> param;
@@ -189,8 +194,9 @@ AxisFit fit_axis(const std::vector<FitSegment>& segments, double period_guess_s,
       }
     }
     const bool inside = start.on_bound.empty();
-    const bool better = best < 0 || (inside && !best_inside) ||
-                        (inside == best_inside && start.lml > fit.starts[static_cast<std::size_t>(best)].lml);
+    const bool better =
+        best < 0 || (inside && !best_inside) ||
+        (inside == best_inside && start.lml > fit.starts[static_cast<std::size_t>(best)].lml);
     if (std::isfinite(start.lml) && better) {
       best = s;
       best_inside = inside;
@@ -206,8 +212,9 @@ AxisFit fit_axis(const std::vector<FitSegment>& segments, double period_guess_s,
   if (fit.on_bound) {
     std::string names;
     for (const std::string& n : chosen.on_bound) names += (names.empty() ? "" : ", ") + n;
-    fit.warnings.push_back("WARNING: every start ended on a bound; the best one on: " + names +
-                           " (the periodic part may have collapsed: check the window spacing and the data)");
+    fit.warnings.push_back(
+        "WARNING: every start ended on a bound; the best one on: " + names +
+        " (the periodic part may have collapsed: check the window spacing and the data)");
   }
   for (const FitStart& s : fit.starts) {
     if (&s != &chosen && s.lml > chosen.lml + 1e-6 && !s.on_bound.empty()) {

@@ -5,10 +5,9 @@
 // parameters with analytic gradients. The likelihood has several optima (DESIGN.md 3): the
 // period start comes from the autocorrelation of the data, several starts are run, and fits that
 // end on a bound are rejected when another start ends inside.
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "codegen/gp/window_likelihood.hpp"
 #include "firmware/gp/quasi_periodic_kernel.hpp"
@@ -23,13 +22,14 @@ struct FitSegment {
 // Decimates (t, y) inside [t_begin, t_end) to samples >= spacing_s apart and cuts consecutive
 // segments of window_samples (an incomplete tail is dropped; if the data holds less than one
 // window, one shorter segment is returned when it has >= 20 samples).
-std::vector<FitSegment> make_fit_segments(const std::vector<double>& t_s, const std::vector<double>& y, double t_begin,
+std::vector<FitSegment> make_fit_segments(const std::vector<double>& t_s,
+                                          const std::vector<double>& y, double t_begin,
                                           double t_end, double spacing_s, int window_samples);
 
 // Period from the first autocorrelation peak after the first zero crossing, searched in
 // [min_period_s, max_period_s] on the data resampled to 50 ms. Returns <= 0 if there is none.
-double estimate_period_s(const std::vector<double>& t_s, const std::vector<double>& y, double t_begin, double t_end,
-                         double min_period_s, double max_period_s);
+double estimate_period_s(const std::vector<double>& t_s, const std::vector<double>& y,
+                         double t_begin, double t_end, double min_period_s, double max_period_s);
 
 // Noise variance from second differences of the raw samples (smooth motion cancels).
 double estimate_noise_variance(const std::vector<double>& y);
@@ -41,7 +41,7 @@ struct FitBounds {
 
 struct FitOptions {
   FitBounds bounds;
-  int starts = 4;           // start designs tried (see hyperparameter_fit.cpp)
+  int starts = 4;  // start designs tried (see hyperparameter_fit.cpp)
   int max_iterations = 150;
 };
 
@@ -61,14 +61,15 @@ struct AxisFit {
   int segments = 0;
   int samples = 0;
   double period_guess_s = 0.0;
-  bool on_bound = false;               // the chosen fit ends on a bound (no start ended inside)
+  bool on_bound = false;  // the chosen fit ends on a bound (no start ended inside)
   std::vector<std::string> on_bound_names;
   std::vector<FitStart> starts;
   std::vector<std::string> warnings;
 };
 
 // Summed LML of the segments and its gradient (per log parameter).
-double segments_log_likelihood(const std::vector<FitSegment>& segments, const gp::QuasiPeriodicHyperparameters& h,
+double segments_log_likelihood(const std::vector<FitSegment>& segments,
+                               const gp::QuasiPeriodicHyperparameters& h,
                                LogHyperparameters* gradient);
 
 // Throws std::invalid_argument if there are no segments.

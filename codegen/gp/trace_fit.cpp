@@ -14,15 +14,19 @@ gp::TrackedPose trace_pose(const Trace& trace, std::size_t row) {
   return pose;
 }
 
-std::vector<gp::Coordinates> trace_coordinates(const Trace& trace, const gp::TrackedPose& reference) {
+std::vector<gp::Coordinates> trace_coordinates(const Trace& trace,
+                                               const gp::TrackedPose& reference) {
   std::vector<gp::Coordinates> out;
   out.reserve(trace.size());
-  for (std::size_t i = 0; i < trace.size(); ++i) out.push_back(gp::relative_coordinates(reference, trace_pose(trace, i)));
+  for (std::size_t i = 0; i < trace.size(); ++i)
+    out.push_back(gp::relative_coordinates(reference, trace_pose(trace, i)));
   return out;
 }
 
 TraceFit fit_trace(const Trace& trace, const TraceFitOptions& options) {
-  if (trace.size() < 50) throw std::invalid_argument("trace has " + std::to_string(trace.size()) + " samples: too few to fit");
+  if (trace.size() < 50)
+    throw std::invalid_argument("trace has " + std::to_string(trace.size()) +
+                                " samples: too few to fit");
   TraceFit result;
   result.reference = trace_pose(trace, 0);
   const std::vector<gp::Coordinates> coordinates = trace_coordinates(trace, result.reference);
@@ -32,9 +36,11 @@ TraceFit fit_trace(const Trace& trace, const TraceFitOptions& options) {
 
   std::vector<std::vector<double>> values(kGpOutputs);
   for (int a = 0; a < kGpOutputs; ++a) {
-    for (std::size_t i = 0; i < trace.size() && trace.t_s[i] < t_end; ++i) values[static_cast<std::size_t>(a)].push_back(coordinates[i](a));
+    for (std::size_t i = 0; i < trace.size() && trace.t_s[i] < t_end; ++i)
+      values[static_cast<std::size_t>(a)].push_back(coordinates[i](a));
   }
-  const std::vector<double> times(trace.t_s.begin(), trace.t_s.begin() + static_cast<long>(values[0].size()));
+  const std::vector<double> times(trace.t_s.begin(),
+                                  trace.t_s.begin() + static_cast<long>(values[0].size()));
 
   // The axis with the most motion gives the fallback period guess.
   int main_axis = 0;
@@ -52,7 +58,8 @@ TraceFit fit_trace(const Trace& trace, const TraceFitOptions& options) {
   }
   const double lo = options.fit.bounds.lower.period_s;
   const double hi = options.fit.bounds.upper.period_s;
-  const double main_period = estimate_period_s(times, values[static_cast<std::size_t>(main_axis)], t_begin, t_end, lo, hi);
+  const double main_period =
+      estimate_period_s(times, values[static_cast<std::size_t>(main_axis)], t_begin, t_end, lo, hi);
 
   GpParameterSet& set = result.parameters;
   set.window_samples = options.window_samples;
@@ -65,7 +72,8 @@ TraceFit fit_trace(const Trace& trace, const TraceFitOptions& options) {
     gp::PhaseClockConfig clock_config;
     clock_config.reference_period_s = main_period;
     clock_config.reference_axis = main_axis;
-    clock_config.min_hysteresis = 5.0 * std::sqrt(estimate_noise_variance(values[static_cast<std::size_t>(main_axis)]));
+    clock_config.min_hysteresis =
+        5.0 * std::sqrt(estimate_noise_variance(values[static_cast<std::size_t>(main_axis)]));
     if (gp::validate(clock_config) == gp::PhaseClockConfigError::kNone) {
       set.phase_clock = clock_config;
       gp::BreathingPhaseClock clock;
@@ -79,8 +87,8 @@ TraceFit fit_trace(const Trace& trace, const TraceFitOptions& options) {
   }
   for (int a = 0; a < fitted_axes; ++a) {
     const auto& v = values[static_cast<std::size_t>(a)];
-    const std::vector<FitSegment> segments =
-        make_fit_segments(fit_times, v, s_begin, s_end, options.min_spacing_s, options.window_samples);
+    const std::vector<FitSegment> segments = make_fit_segments(
+        fit_times, v, s_begin, s_end, options.min_spacing_s, options.window_samples);
     if (segments.empty()) throw std::invalid_argument("fit interval too short for one window");
     double period = estimate_period_s(fit_times, v, s_begin, s_end, lo, hi);
     if (period <= 0.0) period = main_period;
@@ -96,7 +104,9 @@ TraceFit fit_trace(const Trace& trace, const TraceFitOptions& options) {
     set.axes[static_cast<std::size_t>(a)] = {1.0, 12.0, 1.3, p, 0.01};
     set.fitted[static_cast<std::size_t>(a)] = false;
   }
-  set.source = {{"fit_s", options.fit_s}, {"samples", trace.size()}, {"t_begin_s", t_begin},
+  set.source = {{"fit_s", options.fit_s},
+                {"samples", trace.size()},
+                {"t_begin_s", t_begin},
                 {"phase_clock", set.phase_clock.reference_period_s > 0.0}};
   return result;
 }

@@ -31,7 +31,8 @@ struct TraceFit {
 
 gp::TrackedPose trace_pose(const Trace& trace, std::size_t row);
 // Coordinates of every row relative to `reference`.
-std::vector<gp::Coordinates> trace_coordinates(const Trace& trace, const gp::TrackedPose& reference);
+std::vector<gp::Coordinates> trace_coordinates(const Trace& trace,
+                                               const gp::TrackedPose& reference);
 
 // Throws std::invalid_argument if the fit interval holds too little data.
 TraceFit fit_trace(const Trace& trace, const TraceFitOptions& options);

@@ -11,8 +11,8 @@ constexpr double kPi = 3.14159265358979323846;
 
 LogHyperparameters to_log(const gp::QuasiPeriodicHyperparameters& h) {
   LogHyperparameters x;
-  x << std::log(h.signal_variance), std::log(h.length_scale_s), std::log(h.periodic_length_scale), std::log(h.period_s),
-      std::log(h.noise_variance);
+  x << std::log(h.signal_variance), std::log(h.length_scale_s), std::log(h.periodic_length_scale),
+      std::log(h.period_s), std::log(h.noise_variance);
   return x;
 }
 
@@ -21,7 +21,8 @@ gp::QuasiPeriodicHyperparameters from_log(const LogHyperparameters& x) {
 }
 
 double window_log_likelihood(const Eigen::VectorXd& t_s, const Eigen::VectorXd& y_centred,
-                             const gp::QuasiPeriodicHyperparameters& h, LogHyperparameters* gradient) {
+                             const gp::QuasiPeriodicHyperparameters& h,
+                             LogHyperparameters* gradient) {
   const Eigen::Index n = t_s.size();
   const double c = h.signal_variance;
   const double l2 = h.length_scale_s * h.length_scale_s;
@@ -42,7 +43,8 @@ double window_log_likelihood(const Eigen::VectorXd& t_s, const Eigen::VectorXd& 
   if (llt.info() != Eigen::Success) return -std::numeric_limits<double>::infinity();
   const Eigen::VectorXd alpha = llt.solve(y_centred);
   const double half_log_det = llt.matrixL().toDenseMatrix().diagonal().array().log().sum();
-  const double lml = -0.5 * y_centred.dot(alpha) - half_log_det - 0.5 * static_cast<double>(n) * std::log(2.0 * kPi);
+  const double lml = -0.5 * y_centred.dot(alpha) - half_log_det -
+                     0.5 * static_cast<double>(n) * std::log(2.0 * kPi);
   if (gradient != nullptr) {
     // W = alpha alpha' - K^-1; each gradient entry is 1/2 sum_ij W_ij dK_ij.
     Eigen::MatrixXd w = -llt.solve(Eigen::MatrixXd::Identity(n, n));

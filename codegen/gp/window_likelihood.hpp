@@ -16,6 +16,7 @@ gp::QuasiPeriodicHyperparameters from_log(const LogHyperparameters& x);
 
 // Returns -inf if K is not positive definite. gradient may be null.
 double window_log_likelihood(const Eigen::VectorXd& t_s, const Eigen::VectorXd& y_centred,
-                             const gp::QuasiPeriodicHyperparameters& h, LogHyperparameters* gradient);
+                             const gp::QuasiPeriodicHyperparameters& h,
+                             LogHyperparameters* gradient);
 
 }  // namespace needle::codegen

@@ -25,7 +25,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   const CondensedConstants constants = condense(inputs);
-  const std::string header = render_header(inputs, constants, fnv1a64(text.str() + kGeneratorVersion));
+  const std::string header =
+      render_header(inputs, constants, fnv1a64(text.str() + kGeneratorVersion));
   std::ofstream out(argv[2], std::ios::binary | std::ios::trunc);
   out << header;
   if (!out) {

@@ -2,9 +2,9 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
-#include <algorithm>
 #include <sstream>
 
 #include "firmware/robot/joint_limits.hpp"
@@ -63,13 +63,14 @@ bool same_value(double file_value, double firmware_value) {
 // Joint limits in the file (before margins) against their one definition in the firmware; the
 // MPC's limits may only be tightened, by the margin_* fields.
 bool limits_agree(const char* key, const std::array<double, kJoints>& file_values,
-                  const std::array<double, kJoints>& firmware_values, double firmware_to_file, const char* firmware_name,
-                  std::string& error) {
+                  const std::array<double, kJoints>& firmware_values, double firmware_to_file,
+                  const char* firmware_name, std::string& error) {
   for (std::size_t k = 0; k < kJoints; ++k) {
     const double expected = firmware_values[k] * firmware_to_file;
     if (same_value(file_values[k], expected)) continue;
     error = std::string(key) + "[" + std::to_string(k) + "] = " + fmt_message(file_values[k]) +
-            " differs from the firmware's " + fmt_message(expected) + " (robot::lbr_med7::" + firmware_name +
+            " differs from the firmware's " + fmt_message(expected) +
+            " (robot::lbr_med7::" + firmware_name +
             ", firmware/robot/joint_limits.hpp); tighten the MPC with a margin instead";
     return false;
   }
@@ -78,27 +79,31 @@ bool limits_agree(const char* key, const std::array<double, kJoints>& file_value
 
 // Ts, N and the joint limits are defined once, in the firmware; the file must repeat them exactly.
 bool agrees_with_firmware(double ts_s, int horizon, const std::array<double, kJoints>& q_deg,
-                          const std::array<double, kJoints>& qd_deg, const std::array<double, kJoints>& qdd,
-                          std::string& error) {
+                          const std::array<double, kJoints>& qd_deg,
+                          const std::array<double, kJoints>& qdd, std::string& error) {
   if (!same_value(ts_s, needle::kSamplePeriod_s)) {
-    error = "Ts_s = " + fmt_message(ts_s) + " s differs from the controller's Ts, kSamplePeriod_s = " +
+    error = "Ts_s = " + fmt_message(ts_s) +
+            " s differs from the controller's Ts, kSamplePeriod_s = " +
             fmt_message(needle::kSamplePeriod_s) + " s (firmware/common/dimensions.hpp)";
     return false;
   }
   if (horizon != needle::kHorizonSteps) {
-    error = "N = " + std::to_string(horizon) + " differs from kHorizonSteps = " + std::to_string(needle::kHorizonSteps) +
+    error = "N = " + std::to_string(horizon) +
+            " differs from kHorizonSteps = " + std::to_string(needle::kHorizonSteps) +
             " (firmware/common/dimensions.hpp)";
     return false;
   }
   const double to_deg = 180.0 / kPi;
-  return limits_agree("q_max_deg", q_deg, robot::lbr_med7::kPositionLimit_rad, to_deg, "kPositionLimit_rad", error) &&
-         limits_agree("qd_max_deg_per_s", qd_deg, robot::lbr_med7::kVelocityLimit_rad_s, to_deg, "kVelocityLimit_rad_s",
-                      error) &&
+  return limits_agree("q_max_deg", q_deg, robot::lbr_med7::kPositionLimit_rad, to_deg,
+                      "kPositionLimit_rad", error) &&
+         limits_agree("qd_max_deg_per_s", qd_deg, robot::lbr_med7::kVelocityLimit_rad_s, to_deg,
+                      "kVelocityLimit_rad_s", error) &&
          limits_agree("qdd_max_rad_per_s2", qdd, robot::lbr_med7::kAccelerationLimit_rad_s2, 1.0,
                       "kAccelerationLimit_rad_s2", error);
 }
 
-void emit_array(std::ostringstream& os, const char* name, const Eigen::MatrixXd& m, const char* comment) {
+void emit_array(std::ostringstream& os, const char* name, const Eigen::MatrixXd& m,
+                const char* comment) {
   os << "// " << comment << "\n";
   os << "inline constexpr double " << name << "[" << m.size() << "] = {";
   for (Eigen::Index r = 0; r < m.rows(); ++r) {
@@ -131,8 +136,10 @@ bool parse_inputs(const std::string& json_text, ProblemInputs& out, std::string&
       !read_number(j, "max_outer_iterations", outer, error) ||
       !read_number(j, "primal_tolerance", out.primal_tolerance, error) ||
       !read_number(j, "stationarity_tolerance", out.stationarity_tolerance, error) ||
-      !read_number(j, "certified_relative_suboptimality", out.certified_relative_suboptimality, error) ||
-      !read_number(j, "certified_absolute_suboptimality", out.certified_absolute_suboptimality, error) ||
+      !read_number(j, "certified_relative_suboptimality", out.certified_relative_suboptimality,
+                   error) ||
+      !read_number(j, "certified_absolute_suboptimality", out.certified_absolute_suboptimality,
+                   error) ||
       !read_number(j, "fgm_suboptimality", out.fgm_suboptimality, error) ||
       !read_number(j, "braking_rows", braking, error))
     return false;
@@ -168,7 +175,9 @@ bool parse_inputs(const std::string& json_text, ProblemInputs& out, std::string&
   out.horizon = static_cast<int>(n);
   out.max_newton_iterations = static_cast<int>(newton);
   out.max_outer_iterations = static_cast<int>(outer);
-  if (!agrees_with_firmware(out.sample_period_s, out.horizon, q_deg, qd_deg, out.qdd_max_rad_per_s2, error)) return false;
+  if (!agrees_with_firmware(out.sample_period_s, out.horizon, q_deg, qd_deg, out.qdd_max_rad_per_s2,
+                            error))
+    return false;
   for (int i = 0; i < kJoints; ++i) {
     const auto k = static_cast<std::size_t>(i);
     out.q_max_rad[k] = q_deg[k] * kPi / 180.0 - out.margin_q_rad;
@@ -182,13 +191,14 @@ bool parse_inputs(const std::string& json_text, ProblemInputs& out, std::string&
   // The invariance proof of the braking rows needs the first look-ahead c_0 >= Ts (an exact stop
   // from v <= a Ts travels Ts v / 2 <= c_0 v).
   double c_max = 0.0;
-  for (std::size_t k = 0; k < kJoints; ++k) c_max = std::max(c_max, out.qd_max_rad_per_s[k] / out.qdd_max_rad_per_s2[k]);
+  for (std::size_t k = 0; k < kJoints; ++k)
+    c_max = std::max(c_max, out.qd_max_rad_per_s[k] / out.qdd_max_rad_per_s2[k]);
   if (!(c_max / out.braking_rows >= out.sample_period_s)) {
     error = "braking_rows too many: the first braking look-ahead is shorter than Ts";
     return false;
   }
-  if (!(out.q_weight >= 0 && out.qd_weight >= 0 && out.input_weight > 0 && out.q_terminal_weight >= 0 &&
-        out.qd_terminal_weight >= 0)) {
+  if (!(out.q_weight >= 0 && out.qd_weight >= 0 && out.input_weight > 0 &&
+        out.q_terminal_weight >= 0 && out.qd_terminal_weight >= 0)) {
     error = "weights must be >= 0 and R > 0 (strict convexity)";
     return false;
   }
@@ -196,10 +206,10 @@ bool parse_inputs(const std::string& json_text, ProblemInputs& out, std::string&
     error = "margins must be >= 0";
     return false;
   }
-  if (!(out.penalty_conditioning > 0) || out.max_newton_iterations < 1 || out.max_outer_iterations < 1 ||
-      !(out.primal_tolerance > 0) || !(out.stationarity_tolerance > 0) ||
-      !(out.certified_relative_suboptimality > 0) || !(out.certified_absolute_suboptimality > 0) ||
-      !(out.fgm_suboptimality > 0)) {
+  if (!(out.penalty_conditioning > 0) || out.max_newton_iterations < 1 ||
+      out.max_outer_iterations < 1 || !(out.primal_tolerance > 0) ||
+      !(out.stationarity_tolerance > 0) || !(out.certified_relative_suboptimality > 0) ||
+      !(out.certified_absolute_suboptimality > 0) || !(out.fgm_suboptimality > 0)) {
     error = "penalty, iteration caps and tolerances must be positive";
     return false;
   }
@@ -253,30 +263,36 @@ CondensedConstants condense(const ProblemInputs& in) {
   const int nb = in.braking_rows;
   double c_max = 0.0;
   for (int j = 0; j < kJoints; ++j)
-    c_max = std::max(c_max, in.qd_max_rad_per_s[static_cast<std::size_t>(j)] / in.qdd_max_rad_per_s2[static_cast<std::size_t>(j)]);
+    c_max = std::max(c_max, in.qd_max_rad_per_s[static_cast<std::size_t>(j)] /
+                                in.qdd_max_rad_per_s2[static_cast<std::size_t>(j)]);
   c.braking_lookahead_s.resize(nb);
   c.braking_offset_rad = Eigen::MatrixXd::Zero(kJoints, nb);
-  for (int e = 0; e < nb; ++e) c.braking_lookahead_s(e) = c_max * static_cast<double>(e + 1) / static_cast<double>(nb);
+  for (int e = 0; e < nb; ++e)
+    c.braking_lookahead_s(e) = c_max * static_cast<double>(e + 1) / static_cast<double>(nb);
   for (int j = 0; j < kJoints; ++j)
     for (int e = 1; e < nb; ++e) {
       const double a = in.qdd_max_rad_per_s2[static_cast<std::size_t>(j)];
       c.braking_offset_rad(j, e) = c.braking_offset_rad(j, e - 1) +
-                                   (c.braking_lookahead_s(e) - c.braking_lookahead_s(e - 1)) * a * c.braking_lookahead_s(e - 1);
+                                   (c.braking_lookahead_s(e) - c.braking_lookahead_s(e - 1)) * a *
+                                       c.braking_lookahead_s(e - 1);
     }
   c.penalty.conservativeResize(2 * n + nb);
   for (int e = 0; e < nb; ++e) {
-    const Eigen::VectorXd sb = (c.gamma_q.row(n - 1) + c.braking_lookahead_s(e) * c.gamma_v.row(n - 1)).transpose();
+    const Eigen::VectorXd sb =
+        (c.gamma_q.row(n - 1) + c.braking_lookahead_s(e) * c.gamma_v.row(n - 1)).transpose();
     c.penalty(2 * n + e) = in.penalty_conditioning / sb.dot(c.hessian_inverse * sb);
   }
   const double sqrt_l = std::sqrt(c.lipschitz), sqrt_mu = std::sqrt(c.strong_convexity);
   c.fgm_momentum = (sqrt_l - sqrt_mu) / (sqrt_l + sqrt_mu);
   for (int j = 0; j < kJoints; ++j)
     c.fgm_certified_iterations[static_cast<std::size_t>(j)] = certified_fgm_iterations(
-        c.lipschitz, c.strong_convexity, n, in.qdd_max_rad_per_s2[static_cast<std::size_t>(j)], in.fgm_suboptimality);
+        c.lipschitz, c.strong_convexity, n, in.qdd_max_rad_per_s2[static_cast<std::size_t>(j)],
+        in.fgm_suboptimality);
   return c;
 }
 
-int certified_fgm_iterations(double lipschitz, double strong_convexity, int horizon, double input_limit, double eps) {
+int certified_fgm_iterations(double lipschitz, double strong_convexity, int horizon,
+                             double input_limit, double eps) {
   // Nesterov's constant-step scheme (Introductory Lectures, 2.2.1, scheme (2.2.19), projected as
   // in Richter, Jones, Morari, IEEE TAC 2012): V(U_k) - V* <= (1 - sqrt(mu/L))^k
   // (V(U_0) - V* + mu/2 |U_0 - U*|^2). U_0 = P(z - grad V(z)/L) for a start z in the box, and the
@@ -288,10 +304,12 @@ int certified_fgm_iterations(double lipschitz, double strong_convexity, int hori
   return 1 + static_cast<int>(std::ceil(std::log(eps / initial) / std::log(rate)));
 }
 
-std::string render_header(const ProblemInputs& in, const CondensedConstants& c, std::uint64_t inputs_hash) {
+std::string render_header(const ProblemInputs& in, const CondensedConstants& c,
+                          std::uint64_t inputs_hash) {
   std::ostringstream os;
   char hash_text[24];
-  std::snprintf(hash_text, sizeof hash_text, "%016llx", static_cast<unsigned long long>(inputs_hash));
+  std::snprintf(hash_text, sizeof hash_text, "%016llx",
+                static_cast<unsigned long long>(inputs_hash));
   os << "// GENERATED - DO NOT EDIT.\n"
      << "// Made by codegen/mpc (needle_mpc_codegen) from codegen/mpc/mpc_problem.json;\n"
      << "// the build regenerates it when the inputs or the generator change.\n"
@@ -306,20 +324,23 @@ std::string render_header(const ProblemInputs& in, const CondensedConstants& c, 
      << "inline constexpr double kInputWeight = " << fmt(in.input_weight) << ";\n"
      << "inline constexpr int kMaxNewtonIterations = " << in.max_newton_iterations << ";\n"
      << "inline constexpr int kMaxOuterIterations = " << in.max_outer_iterations << ";\n"
-     << "inline constexpr double kPrimalTolerance = " << fmt(in.primal_tolerance) << ";  // rad, rad/s\n"
+     << "inline constexpr double kPrimalTolerance = " << fmt(in.primal_tolerance)
+     << ";  // rad, rad/s\n"
      << "inline constexpr double kStationarityTolerance = " << fmt(in.stationarity_tolerance)
      << ";  // relative to max(1, |f|_inf)\n"
      << "inline constexpr double kHessianLipschitz = " << fmt(c.lipschitz) << ";\n"
      << "inline constexpr double kHessianStrongConvexity = " << fmt(c.strong_convexity) << ";\n"
-     << "inline constexpr double kCertifiedRelativeSuboptimality = " << fmt(in.certified_relative_suboptimality)
+     << "inline constexpr double kCertifiedRelativeSuboptimality = "
+     << fmt(in.certified_relative_suboptimality)
      << ";  // run-time certificate: V - V* <= rel V* + abs\n"
-     << "inline constexpr double kCertifiedAbsoluteSuboptimality = " << fmt(in.certified_absolute_suboptimality)
-     << ";\n"
+     << "inline constexpr double kCertifiedAbsoluteSuboptimality = "
+     << fmt(in.certified_absolute_suboptimality) << ";\n"
      << "inline constexpr double kFgmMomentum = " << fmt(c.fgm_momentum) << ";\n"
      << "inline constexpr double kFgmSuboptimality = " << fmt(in.fgm_suboptimality)
      << ";  // a-priori FGM certificate: V - V*_box <= this (absolute)\n";
   int fgm_max = 0;
-  os << "// gradient steps of the FGM certifying kFgmSuboptimality from any start in joint j's box\n"
+  os << "// gradient steps of the FGM certifying kFgmSuboptimality from any start in joint j's "
+        "box\n"
      << "inline constexpr int kFgmCertifiedIterations[" << kJoints << "] = {";
   for (int j = 0; j < kJoints; ++j) {
     const int k = c.fgm_certified_iterations[static_cast<std::size_t>(j)];
@@ -342,13 +363,17 @@ std::string render_header(const ProblemInputs& in, const CondensedConstants& c, 
   emit_array(os, "kGammaQ", c.gamma_q, "row-major N x N: q_{k+1} depends on u_0..u_k");
   emit_array(os, "kGammaV", c.gamma_v, "row-major N x N: qd_{k+1} depends on u_0..u_k");
   emit_array(os, "kHessian", c.hessian, "row-major N x N condensed Hessian H");
-  emit_array(os, "kHessianInverse", c.hessian_inverse, "row-major N x N, H^-1 (unconstrained optimum)");
+  emit_array(os, "kHessianInverse", c.hessian_inverse,
+             "row-major N x N, H^-1 (unconstrained optimum)");
   os << "inline constexpr int kBrakingRows = " << c.braking_lookahead_s.size() << ";\n";
-  emit_array(os, "kBrakingLookahead_s", c.braking_lookahead_s.transpose(),
-             "terminal braking rows |q_N + c_e qd_N| <= q_max_j + d_je: c_e, the same for every joint");
-  emit_array(os, "kBrakingOffset_rad", c.braking_offset_rad, "row-major kJoints x kBrakingRows: d_je");
-  emit_array(os, "kPenalty", c.penalty.transpose(),
-             "augmented-Lagrangian penalty per state row (q_1, qd_1, ..., q_N, qd_N, braking rows)");
+  emit_array(
+      os, "kBrakingLookahead_s", c.braking_lookahead_s.transpose(),
+      "terminal braking rows |q_N + c_e qd_N| <= q_max_j + d_je: c_e, the same for every joint");
+  emit_array(os, "kBrakingOffset_rad", c.braking_offset_rad,
+             "row-major kJoints x kBrakingRows: d_je");
+  emit_array(
+      os, "kPenalty", c.penalty.transpose(),
+      "augmented-Lagrangian penalty per state row (q_1, qd_1, ..., q_N, qd_N, braking rows)");
   os << "}  // namespace needle::mpc::generated\n";
   return os.str();
 }

@@ -9,11 +9,10 @@
 // value does not. Reading checks existence, JSON syntax (a truncated file fails here), the
 // envelope fields, format name, version and checksum; PayloadReader checks fields and ranges.
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <string_view>
-
-#include <nlohmann/json.hpp>
 
 namespace needle::codegen {
 
@@ -38,16 +37,19 @@ std::uint32_t crc32(std::string_view bytes);
 std::string canonical_payload(const nlohmann::json& payload);
 
 // The whole file as JSON (envelope + checksum).
-nlohmann::json make_param_document(const std::string& format, int version, const nlohmann::json& payload);
-void write_param_file(const std::string& path, const std::string& format, int version, const nlohmann::json& payload);
+nlohmann::json make_param_document(const std::string& format, int version,
+                                   const nlohmann::json& payload);
+void write_param_file(const std::string& path, const std::string& format, int version,
+                      const nlohmann::json& payload);
 
 // Parses and verifies. The format must equal expected_format and the version lie in
 // [min_version, max_version] (read at 64 bits). Size and nesting limits are checked first.
 // Errors name the file.
-ParamDocument parse_param_document(const std::string& text, const std::string& source, const std::string& expected_format,
-                                   int min_version, int max_version);
-ParamDocument read_param_file(const std::string& path, const std::string& expected_format, int min_version,
-                              int max_version);
+ParamDocument parse_param_document(const std::string& text, const std::string& source,
+                                   const std::string& expected_format, int min_version,
+                                   int max_version);
+ParamDocument read_param_file(const std::string& path, const std::string& expected_format,
+                              int min_version, int max_version);
 
 // Typed access to payload fields with range checks; errors carry the field's path
 // ("payload.axes[2].period_s").
@@ -60,7 +62,8 @@ class PayloadReader {
   bool boolean(const std::string& key) const;
   bool has(const std::string& key) const;
   PayloadReader object(const std::string& key) const;
-  // Element i of array `key`, which must have exactly `expected_size` elements (or any size if < 0).
+  // Element i of array `key`, which must have exactly `expected_size` elements (or any size if <
+  // 0).
   PayloadReader element(const std::string& key, std::size_t i, long expected_size) const;
   std::size_t array_size(const std::string& key) const;
   const std::string& path() const { return path_; }

@@ -9,8 +9,10 @@
 namespace needle::path {
 
 struct Intervention {
-  Eigen::Vector3d goal_tip_position_m = Eigen::Vector3d::Zero();  // p_goal: needle tip at the target
-  Eigen::Vector3d needle_axis = -Eigen::Vector3d::UnitZ();  // direction the tip advances (normalised on use)
+  Eigen::Vector3d goal_tip_position_m =
+      Eigen::Vector3d::Zero();  // p_goal: needle tip at the target
+  Eigen::Vector3d needle_axis =
+      -Eigen::Vector3d::UnitZ();       // direction the tip advances (normalised on use)
   double insertion_depth_m = 0.10;     // entry = goal - depth * axis
   double insertion_speed_m_s = 0.005;  // cruise feed speed
   double speed_ramp_s = 1.0;           // C2 start and stop ramps of the feed

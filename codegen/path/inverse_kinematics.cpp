@@ -30,8 +30,8 @@ double surrogate_criterion(const robot::JointVector& q, const robot::Pose& tool)
 }
 }  // namespace
 
-IkResult solve_pose_ik(const robot::Pose& target, const robot::JointVector& seed, const robot::Pose& tool,
-                       int max_iterations) {
+IkResult solve_pose_ik(const robot::Pose& target, const robot::JointVector& seed,
+                       const robot::Pose& tool, int max_iterations) {
   IkResult result;
   robot::JointVector q = seed;
   double lambda = 1e-3;
@@ -68,7 +68,8 @@ IkResult solve_pose_ik(const robot::Pose& target, const robot::JointVector& seed
 double min_singular_value(const robot::JointVector& q, const robot::Pose& tool) {
   const robot::Jacobian j = robot::geometric_jacobian(q, tool);
   // Squared singular values = eigenvalues of J J^T (ascending); cheaper than an SVD.
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eigen(j * j.transpose(), Eigen::EigenvaluesOnly);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eigen(j * j.transpose(),
+                                                                         Eigen::EigenvaluesOnly);
   return std::sqrt(std::max(eigen.eigenvalues()(0), 0.0));
 }
 
@@ -81,7 +82,8 @@ double configuration_quality(const robot::JointVector& q, const robot::Pose& too
   return std::min(min_singular_value(q, tool) / 0.1, joint_limit_distance(q) / 0.5);
 }
 
-robot::JointVector optimise_self_motion(const robot::JointVector& q_start, const robot::Pose& tool, int iterations) {
+robot::JointVector optimise_self_motion(const robot::JointVector& q_start, const robot::Pose& tool,
+                                        int iterations) {
   robot::JointVector q = q_start;
   const robot::Pose target = robot::tool_pose(q_start, tool);
   constexpr double kFdStep = 1e-6;
@@ -94,7 +96,8 @@ robot::JointVector optimise_self_motion(const robot::JointVector& q_start, const
       gradient(i) = (surrogate_criterion(qi, tool) - c0) / kFdStep;
     }
     const robot::Jacobian j = robot::geometric_jacobian(q, tool);
-    const Eigen::Matrix<double, 7, 6> j_pinv = j.transpose() * (j * j.transpose()).ldlt().solve(Matrix6::Identity());
+    const Eigen::Matrix<double, 7, 6> j_pinv =
+        j.transpose() * (j * j.transpose()).ldlt().solve(Matrix6::Identity());
     const robot::JointVector ascent = (robot::JointMatrix::Identity() - j_pinv * j) * gradient;
     // Backtracking: accept the largest step (<= 0.05 rad) that improves c after re-projection.
     double alpha = 0.05 / std::max(ascent.cwiseAbs().maxCoeff(), 1e-12);

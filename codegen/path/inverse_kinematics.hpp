@@ -30,7 +30,7 @@ double configuration_quality(const robot::JointVector& q_rad, const robot::Pose&
 // Moves q inside the self-motion manifold (tool pose kept to the IK tolerance) uphill on a
 // smooth surrogate of the criterion, c(q) = ln det(J J^T) - 4 sum_j (q_j / q_max_j)^2 / 7
 // (manipulability versus joint-limit distance), by projected gradient steps with re-projection.
-robot::JointVector optimise_self_motion(const robot::JointVector& q_rad, const robot::Pose& flange_to_tool,
-                                        int iterations = 60);
+robot::JointVector optimise_self_motion(const robot::JointVector& q_rad,
+                                        const robot::Pose& flange_to_tool, int iterations = 60);
 
 }  // namespace needle::path

@@ -16,7 +16,8 @@ using nlohmann::json;
 constexpr double kDeg = robot::kPi / 180.0;
 
 template <int N>
-bool read_vector(const json& j, const char* key, Eigen::Matrix<double, N, 1>& out, std::string& error) {
+bool read_vector(const json& j, const char* key, Eigen::Matrix<double, N, 1>& out,
+                 std::string& error) {
   if (!j.contains(key) || !j[key].is_array() || j[key].size() != N) {
     error = std::string("'") + key + "' must be an array of " + std::to_string(N) + " numbers";
     return false;
@@ -35,7 +36,8 @@ bool read_vector(const json& j, const char* key, Eigen::Matrix<double, N, 1>& ou
   return true;
 }
 
-bool read_number(const json& j, const char* key, double& out, std::string& error, bool optional = false) {
+bool read_number(const json& j, const char* key, double& out, std::string& error,
+                 bool optional = false) {
   if (!j.contains(key)) {
     if (optional) return true;
     error = std::string("missing '") + key + "'";
@@ -65,7 +67,8 @@ bool rotation_from_quaternion(const json& j, Eigen::Matrix3d& r) {
   if (!j.is_array() || j.size() != 4) return false;
   for (const auto& x : j)
     if (!x.is_number()) return false;
-  Eigen::Quaterniond q(j[0].get<double>(), j[1].get<double>(), j[2].get<double>(), j[3].get<double>());
+  Eigen::Quaterniond q(j[0].get<double>(), j[1].get<double>(), j[2].get<double>(),
+                       j[3].get<double>());
   if (!std::isfinite(q.norm()) || std::abs(q.norm() - 1.0) > 1e-9) return false;
   r = q.normalized().toRotationMatrix();
   return true;
@@ -89,8 +92,10 @@ bool parse_intervention(const json& d, InterventionFile& out, std::string& error
     error = "not a needle-intervention file ('format')";
     return false;
   }
-  if (!d.contains("version") || !d["version"].is_number_integer() || d["version"].get<int>() != kInterventionFileVersion) {
-    error = "unsupported intervention file version (expected " + std::to_string(kInterventionFileVersion) + ")";
+  if (!d.contains("version") || !d["version"].is_number_integer() ||
+      d["version"].get<int>() != kInterventionFileVersion) {
+    error = "unsupported intervention file version (expected " +
+            std::to_string(kInterventionFileVersion) + ")";
     return false;
   }
   Intervention& in = out.intervention;
@@ -110,7 +115,8 @@ bool parse_intervention(const json& d, InterventionFile& out, std::string& error
     return false;
   }
   Eigen::Vector3d abc_deg;
-  if (!read_vector<3>(d["flange_to_tip"], "position_m", in.flange_to_tip.position_m, error)) return false;
+  if (!read_vector<3>(d["flange_to_tip"], "position_m", in.flange_to_tip.position_m, error))
+    return false;
   if (!read_vector<3>(d["flange_to_tip"], "rotation_abc_deg", abc_deg, error)) return false;
   in.flange_to_tip.rotation = robot::rotation_from_euler_zyx_abc(abc_deg * kDeg);
   in.needle_roll_rad.reset();
@@ -124,14 +130,18 @@ bool parse_intervention(const json& d, InterventionFile& out, std::string& error
     double margin_deg = out.margins.position_margin_rad / kDeg;
     if (!read_number(m, "position_margin_deg", margin_deg, error, true)) return false;
     out.margins.position_margin_rad = margin_deg * kDeg;
-    if (!read_number(m, "velocity_fraction", out.margins.velocity_fraction, error, true)) return false;
-    if (!read_number(m, "acceleration_fraction", out.margins.acceleration_fraction, error, true)) return false;
-    if (!read_number(m, "min_singular_value", out.margins.min_singular_value, error, true)) return false;
+    if (!read_number(m, "velocity_fraction", out.margins.velocity_fraction, error, true))
+      return false;
+    if (!read_number(m, "acceleration_fraction", out.margins.acceleration_fraction, error, true))
+      return false;
+    if (!read_number(m, "min_singular_value", out.margins.min_singular_value, error, true))
+      return false;
   }
   return true;
 }
 
-bool read_intervention_file(const std::string& file_name, InterventionFile& out, std::string& error) {
+bool read_intervention_file(const std::string& file_name, InterventionFile& out,
+                            std::string& error) {
   std::string text;
   if (!read_text(file_name, text, error)) return false;
   const json d = json::parse(text, nullptr, false);
@@ -148,8 +158,9 @@ bool read_intervention_file(const std::string& file_name, InterventionFile& out,
 
 json path_to_json(const PlannedPath& path, const PlannerMargins& margins) {
   json samples;
-  json phase = json::array(), q = json::array(), qd = json::array(), qdd = json::array(), position = json::array(),
-       rotation = json::array(), velocity = json::array(), angular = json::array();
+  json phase = json::array(), q = json::array(), qd = json::array(), qdd = json::array(),
+       position = json::array(), rotation = json::array(), velocity = json::array(),
+       angular = json::array();
   for (std::size_t i = 0; i < path.samples.size(); ++i) {
     const clik::PathSample& s = path.samples[i];
     phase.push_back(static_cast<int>(path.phases[i]));
@@ -184,27 +195,28 @@ json path_to_json(const PlannedPath& path, const PlannerMargins& margins) {
                         {"velocity_fraction", margins.velocity_fraction},
                         {"acceleration_fraction", margins.acceleration_fraction},
                         {"min_singular_value", margins.min_singular_value}};
-  payload["report"] = {{"min_singular_value", r.min_singular_value},
-                       {"min_singular_value_time_s", r.min_singular_value_time_s},
-                       {"max_position_ratio", r.max_position_ratio},
-                       {"max_velocity_ratio", r.max_velocity_ratio},
-                       {"max_acceleration_ratio", r.max_acceleration_ratio},
-                       {"max_insertion_position_error_m", r.max_insertion_position_error_m},
-                       {"max_insertion_orientation_error_rad", r.max_insertion_orientation_error_rad},
-                       {"criterion", r.criterion},
-                       {"needle_roll_rad", r.needle_roll_rad},
-                       {"feed_speed_m_s", r.feed_speed_m_s},
-                       {"approach_duration_s", r.approach_duration_s},
-                       {"insertion_duration_s", r.insertion_duration_s},
-                       {"candidates", r.candidates},
-                       {"feasible_candidates", r.feasible_candidates}};
+  payload["report"] = {
+      {"min_singular_value", r.min_singular_value},
+      {"min_singular_value_time_s", r.min_singular_value_time_s},
+      {"max_position_ratio", r.max_position_ratio},
+      {"max_velocity_ratio", r.max_velocity_ratio},
+      {"max_acceleration_ratio", r.max_acceleration_ratio},
+      {"max_insertion_position_error_m", r.max_insertion_position_error_m},
+      {"max_insertion_orientation_error_rad", r.max_insertion_orientation_error_rad},
+      {"criterion", r.criterion},
+      {"needle_roll_rad", r.needle_roll_rad},
+      {"feed_speed_m_s", r.feed_speed_m_s},
+      {"approach_duration_s", r.approach_duration_s},
+      {"insertion_duration_s", r.insertion_duration_s},
+      {"candidates", r.candidates},
+      {"feasible_candidates", r.feasible_candidates}};
   payload["samples"] = samples;
 
   return codegen::make_param_document(kPathFileFormat, kPathFileVersion, payload);
 }
 
-bool write_path_file(const std::string& file_name, const PlannedPath& path, const PlannerMargins& margins,
-                     std::string& error) {
+bool write_path_file(const std::string& file_name, const PlannedPath& path,
+                     const PlannerMargins& margins, std::string& error) {
   std::ofstream out(file_name, std::ios::binary | std::ios::trunc);
   if (!out) {
     error = "cannot write '" + file_name + "'";
@@ -221,7 +233,9 @@ bool write_path_file(const std::string& file_name, const PlannedPath& path, cons
 bool path_from_json(const json& d, PlannedPath& path, PlannerMargins& margins, std::string& error) {
   json p;
   try {
-    p = codegen::parse_param_document(d.dump(), "path file", kPathFileFormat, kPathFileVersion, kPathFileVersion).payload;
+    p = codegen::parse_param_document(d.dump(), "path file", kPathFileFormat, kPathFileVersion,
+                                      kPathFileVersion)
+            .payload;
   } catch (const codegen::ParamFileError& e) {
     error = e.what();
     return false;
@@ -238,7 +252,8 @@ bool path_from_json(const json& d, PlannedPath& path, PlannerMargins& margins, s
   if (!p.contains("flange_to_tip") ||
       !read_vector<3>(p["flange_to_tip"], "position_m", loaded.flange_to_tip.position_m, error) ||
       !p["flange_to_tip"].contains("quaternion_wxyz") ||
-      !rotation_from_quaternion(p["flange_to_tip"]["quaternion_wxyz"], loaded.flange_to_tip.rotation)) {
+      !rotation_from_quaternion(p["flange_to_tip"]["quaternion_wxyz"],
+                                loaded.flange_to_tip.rotation)) {
     if (error.empty()) error = "invalid flange_to_tip";
     return false;
   }
@@ -253,8 +268,14 @@ bool path_from_json(const json& d, PlannedPath& path, PlannerMargins& margins, s
     return false;
   const json& s = p.value("samples", json::object());
   const std::size_t count = s.value("count", std::size_t{0});
-  const char* keys[] = {"phase", "q_rad", "qd_rad_s", "qdd_rad_s2", "tool_position_m", "tool_quaternion_wxyz",
-                        "tool_velocity_m_s", "tool_angular_velocity_rad_s"};
+  const char* keys[] = {"phase",
+                        "q_rad",
+                        "qd_rad_s",
+                        "qdd_rad_s2",
+                        "tool_position_m",
+                        "tool_quaternion_wxyz",
+                        "tool_velocity_m_s",
+                        "tool_angular_velocity_rad_s"};
   for (const char* key : keys) {
     if (!s.contains(key) || !s[key].is_array() || s[key].size() != count) {
       error = std::string("samples.") + key + " missing or not " + std::to_string(count) + " long";
@@ -265,15 +286,22 @@ bool path_from_json(const json& d, PlannedPath& path, PlannerMargins& margins, s
   loaded.phases.resize(count);
   for (std::size_t i = 0; i < count; ++i) {
     clik::PathSample& x = loaded.samples[i];
-    const json row = {{"q", s["q_rad"][i]}, {"qd", s["qd_rad_s"][i]}, {"qdd", s["qdd_rad_s2"][i]},
-                      {"p", s["tool_position_m"][i]}, {"v", s["tool_velocity_m_s"][i]},
+    const json row = {{"q", s["q_rad"][i]},
+                      {"qd", s["qd_rad_s"][i]},
+                      {"qdd", s["qdd_rad_s2"][i]},
+                      {"p", s["tool_position_m"][i]},
+                      {"v", s["tool_velocity_m_s"][i]},
                       {"w", s["tool_angular_velocity_rad_s"][i]}};
-    if (!read_vector<7>(row, "q", x.q_rad, error) || !read_vector<7>(row, "qd", x.qd_rad_s, error) ||
-        !read_vector<7>(row, "qdd", x.qdd_rad_s2, error) || !read_vector<3>(row, "p", x.tool_position_m, error) ||
+    if (!read_vector<7>(row, "q", x.q_rad, error) ||
+        !read_vector<7>(row, "qd", x.qd_rad_s, error) ||
+        !read_vector<7>(row, "qdd", x.qdd_rad_s2, error) ||
+        !read_vector<3>(row, "p", x.tool_position_m, error) ||
         !read_vector<3>(row, "v", x.tool_velocity_m_s, error) ||
         !read_vector<3>(row, "w", x.tool_angular_velocity_rad_s, error) ||
-        !rotation_from_quaternion(s["tool_quaternion_wxyz"][i], x.tool_rotation) || !s["phase"][i].is_number_integer()) {
-      error = "sample " + std::to_string(i) + ": " + (error.empty() ? "invalid rotation or phase" : error);
+        !rotation_from_quaternion(s["tool_quaternion_wxyz"][i], x.tool_rotation) ||
+        !s["phase"][i].is_number_integer()) {
+      error = "sample " + std::to_string(i) + ": " +
+              (error.empty() ? "invalid rotation or phase" : error);
       return false;
     }
     const int phase = s["phase"][i].get<int>();
@@ -293,7 +321,8 @@ bool path_from_json(const json& d, PlannedPath& path, PlannerMargins& margins, s
   return true;
 }
 
-bool read_path_file(const std::string& file_name, PlannedPath& path, PlannerMargins& margins, std::string& error) {
+bool read_path_file(const std::string& file_name, PlannedPath& path, PlannerMargins& margins,
+                    std::string& error) {
   std::string text;
   if (!read_text(file_name, text, error)) return false;
   const json d = json::parse(text, nullptr, false);

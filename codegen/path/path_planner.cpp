@@ -22,10 +22,10 @@ using robot::JointVector;
 using robot::Pose;
 constexpr double kTs = kSamplePeriod_s;
 constexpr double kDeg = robot::kPi / 180.0;
-constexpr int kFeedNodes = 11;       // coarse IK nodes along the feed, for candidate ranking
-constexpr int kApproachNodes = 41;   // coarse points of the approach quintic
+constexpr int kFeedNodes = 11;              // coarse IK nodes along the feed, for candidate ranking
+constexpr int kApproachNodes = 41;          // coarse points of the approach quintic
 constexpr double kFeedClikGain_1_s = 50.0;  // offline CLIK gain of the feed integration
-constexpr int kRk4Substeps = 1;  // RK4 at Ts: local error ~1e-15 m on this smooth feed
+constexpr int kRk4Substeps = 1;             // RK4 at Ts: local error ~1e-15 m on this smooth feed
 constexpr std::size_t kOptimisedCandidates = 6;  // branches refined by optimise_self_motion
 
 struct Candidate {
@@ -51,19 +51,23 @@ bool finite_positive(double x) { return std::isfinite(x) && x > 0.0; }
 
 std::string validate_intervention(const Intervention& in) {
   if (!in.goal_tip_position_m.allFinite()) return "goal_tip_position_m is not finite";
-  if (!in.needle_axis.allFinite() || in.needle_axis.norm() < 1e-6) return "needle_axis is not a finite non-zero vector";
+  if (!in.needle_axis.allFinite() || in.needle_axis.norm() < 1e-6)
+    return "needle_axis is not a finite non-zero vector";
   if (!finite_positive(in.insertion_depth_m) || in.insertion_depth_m > 0.3)
     return "insertion_depth_m must be in (0, 0.3] m";
   if (!finite_positive(in.insertion_speed_m_s) || in.insertion_speed_m_s > 0.05)
     return "insertion_speed_m_s must be in (0, 0.05] m/s";
-  if (!finite_positive(in.speed_ramp_s) || in.speed_ramp_s > 10.0) return "speed_ramp_s must be in (0, 10] s";
+  if (!finite_positive(in.speed_ramp_s) || in.speed_ramp_s > 10.0)
+    return "speed_ramp_s must be in (0, 10] s";
   if (!finite_positive(in.approach_duration_s) || in.approach_duration_s > 120.0)
     return "approach_duration_s must be in (0, 120] s";
-  if (!std::isfinite(in.dwell_at_entry_s) || in.dwell_at_entry_s < 0.0 || !std::isfinite(in.dwell_at_goal_s) ||
-      in.dwell_at_goal_s < 0.0)
+  if (!std::isfinite(in.dwell_at_entry_s) || in.dwell_at_entry_s < 0.0 ||
+      !std::isfinite(in.dwell_at_goal_s) || in.dwell_at_goal_s < 0.0)
     return "dwell times must be finite and >= 0";
-  if (!robot::check_position(robot::lbr_med7_limits(), in.home_q_rad).ok()) return "home_q is outside the joint limits";
-  if (!robot::is_valid_pose(in.flange_to_tip, 1e-6)) return "flange_to_tip is not a rigid transform";
+  if (!robot::check_position(robot::lbr_med7_limits(), in.home_q_rad).ok())
+    return "home_q is outside the joint limits";
+  if (!robot::is_valid_pose(in.flange_to_tip, 1e-6))
+    return "flange_to_tip is not a rigid transform";
   // The needle cannot go deeper than it is long: the flange would enter the patient.
   if (in.insertion_depth_m >= in.flange_to_tip.position_m.norm())
     return "insertion_depth_m must be shorter than the tool's flange-to-tip length (" +
@@ -73,9 +77,11 @@ std::string validate_intervention(const Intervention& in) {
 }
 
 std::string validate_margins(const PlannerMargins& m) {
-  if (!std::isfinite(m.position_margin_rad) || m.position_margin_rad < 0.0 || m.position_margin_rad > 0.5)
+  if (!std::isfinite(m.position_margin_rad) || m.position_margin_rad < 0.0 ||
+      m.position_margin_rad > 0.5)
     return "position margin must be in [0, 0.5] rad";
-  if (!finite_positive(m.velocity_fraction) || m.velocity_fraction > 1.0) return "velocity_fraction must be in (0, 1]";
+  if (!finite_positive(m.velocity_fraction) || m.velocity_fraction > 1.0)
+    return "velocity_fraction must be in (0, 1]";
   if (!finite_positive(m.acceleration_fraction) || m.acceleration_fraction > 1.0)
     return "acceleration_fraction must be in (0, 1]";
   if (!finite_positive(m.min_singular_value)) return "min_singular_value must be > 0";
@@ -111,8 +117,8 @@ std::vector<JointVector> joint_seeds(const Intervention& in) {
   return seeds;
 }
 
-JointVector quintic(const JointVector& from, const JointVector& to, double x, JointVector* qd, JointVector* qdd,
-                    double duration_s) {
+JointVector quintic(const JointVector& from, const JointVector& to, double x, JointVector* qd,
+                    JointVector* qdd, double duration_s) {
   const Smoothstep s = quintic_smoothstep(x);
   const JointVector delta = to - from;
   if (qd) *qd = delta * (s.first / duration_s);
@@ -121,19 +127,22 @@ JointVector quintic(const JointVector& from, const JointVector& to, double x, Jo
 }
 
 // Ranks one IK branch by the criterion on coarse nodes of the approach and the feed.
-Candidate evaluate_candidate(const Intervention& in, const PlannerMargins& m, const Eigen::Vector3d& entry,
-                             const Eigen::Vector3d& axis, double roll, const JointVector& seed, bool optimise) {
+Candidate evaluate_candidate(const Intervention& in, const PlannerMargins& m,
+                             const Eigen::Vector3d& entry, const Eigen::Vector3d& axis, double roll,
+                             const JointVector& seed, bool optimise) {
   Candidate c;
   c.roll_rad = roll;
   const Eigen::Matrix3d rotation = needle_rotation(axis, roll);
   const IkResult at_entry = solve_pose_ik(Pose{rotation, entry}, seed, in.flange_to_tip);
   if (!at_entry.converged) return c;
-  JointVector q = optimise ? optimise_self_motion(at_entry.q_rad, in.flange_to_tip) : at_entry.q_rad;
+  JointVector q =
+      optimise ? optimise_self_motion(at_entry.q_rad, in.flange_to_tip) : at_entry.q_rad;
   c.q_entry = q;
 
   std::vector<JointVector> nodes;
   for (int i = 0; i < kApproachNodes; ++i)
-    nodes.push_back(quintic(in.home_q_rad, c.q_entry, double(i) / (kApproachNodes - 1), nullptr, nullptr, 1.0));
+    nodes.push_back(
+        quintic(in.home_q_rad, c.q_entry, double(i) / (kApproachNodes - 1), nullptr, nullptr, 1.0));
   for (int i = 1; i < kFeedNodes; ++i) {
     const double s = in.insertion_depth_m * double(i) / (kFeedNodes - 1);
     const IkResult node = solve_pose_ik(Pose{rotation, entry + s * axis}, q, in.flange_to_tip);
@@ -164,8 +173,10 @@ Candidate evaluate_candidate(const Intervention& in, const PlannerMargins& m, co
 // Ranking of candidates: deeper validation stage first, then the criterion (or, for branches
 // outside the limits, the smaller excess).
 bool better(const Candidate& a, const Candidate& b) {
-  const int stage_a = int(a.reachable) + int(a.reachable && a.within_limits) + int(a.within_limits && a.nonsingular);
-  const int stage_b = int(b.reachable) + int(b.reachable && b.within_limits) + int(b.within_limits && b.nonsingular);
+  const int stage_a = int(a.reachable) + int(a.reachable && a.within_limits) +
+                      int(a.within_limits && a.nonsingular);
+  const int stage_b = int(b.reachable) + int(b.reachable && b.within_limits) +
+                      int(b.within_limits && b.nonsingular);
   if (stage_a != stage_b) return stage_a > stage_b;
   if (stage_a == 1) return a.worst_limit_excess_rad < b.worst_limit_excess_rad;
   if (stage_a == 2) return a.min_sigma > b.min_sigma;
@@ -174,7 +185,8 @@ bool better(const Candidate& a, const Candidate& b) {
 
 // CLIK right-hand side of the feed: qd = J+ (v_d + K e), exact pseudo-inverse (the path is
 // validated away from singularities).
-JointVector feed_rate(const JointVector& q, const Pose& desired, const Eigen::Vector3d& velocity, const Pose& tool) {
+JointVector feed_rate(const JointVector& q, const Pose& desired, const Eigen::Vector3d& velocity,
+                      const Pose& tool) {
   const robot::ToolKinematics k = robot::tool_kinematics(q, tool);
   Eigen::Matrix<double, 6, 1> r;
   r.head<3>() = velocity + kFeedClikGain_1_s * (desired.position_m - k.pose.position_m);
@@ -183,7 +195,8 @@ JointVector feed_rate(const JointVector& q, const Pose& desired, const Eigen::Ve
   return j.transpose() * (j * j.transpose()).ldlt().solve(r);
 }
 
-clik::PathSample joint_sample(const JointVector& q, const JointVector& qd, const JointVector& qdd, const Pose& tool) {
+clik::PathSample joint_sample(const JointVector& q, const JointVector& qd, const JointVector& qdd,
+                              const Pose& tool) {
   const robot::ToolKinematics k = robot::tool_kinematics(q, tool);
   clik::PathSample s;
   s.q_rad = q;
@@ -197,30 +210,44 @@ clik::PathSample joint_sample(const JointVector& q, const JointVector& qd, const
   return s;
 }
 
-int whole_samples(double duration_s) { return static_cast<int>(std::ceil(duration_s / kTs - 1e-9)); }
+int whole_samples(double duration_s) {
+  return static_cast<int>(std::ceil(duration_s / kTs - 1e-9));
+}
 
 }  // namespace
 
 const char* phase_name(Phase phase) {
   switch (phase) {
-    case Phase::kApproach: return "approach";
-    case Phase::kDwellAtEntry: return "dwell at entry";
-    case Phase::kInsertion: return "insertion";
-    case Phase::kDwellAtGoal: return "dwell at goal";
+    case Phase::kApproach:
+      return "approach";
+    case Phase::kDwellAtEntry:
+      return "dwell at entry";
+    case Phase::kInsertion:
+      return "insertion";
+    case Phase::kDwellAtGoal:
+      return "dwell at goal";
   }
   return "?";
 }
 
 const char* plan_error_name(PlanError error) {
   switch (error) {
-    case PlanError::kNone: return "ok";
-    case PlanError::kInvalidInput: return "invalid input";
-    case PlanError::kUnreachable: return "unreachable";
-    case PlanError::kBeyondJointLimits: return "beyond joint limits";
-    case PlanError::kSingular: return "through a singularity";
-    case PlanError::kVelocityLimit: return "velocity limit";
-    case PlanError::kAccelerationLimit: return "acceleration limit";
-    case PlanError::kInaccurate: return "inaccurate";
+    case PlanError::kNone:
+      return "ok";
+    case PlanError::kInvalidInput:
+      return "invalid input";
+    case PlanError::kUnreachable:
+      return "unreachable";
+    case PlanError::kBeyondJointLimits:
+      return "beyond joint limits";
+    case PlanError::kSingular:
+      return "through a singularity";
+    case PlanError::kVelocityLimit:
+      return "velocity limit";
+    case PlanError::kAccelerationLimit:
+      return "acceleration limit";
+    case PlanError::kInaccurate:
+      return "inaccurate";
   }
   return "?";
 }
@@ -239,14 +266,16 @@ Eigen::Matrix3d needle_rotation(const Eigen::Vector3d& axis_in, double roll_rad)
   return r;
 }
 
-PlanError validate_path(const PlannedPath& path, const PlannerMargins& m, PathReport& report, std::string& reason) {
+PlanError validate_path(const PlannedPath& path, const PlannerMargins& m, PathReport& report,
+                        std::string& reason) {
   const robot::JointLimits& limits = robot::lbr_med7_limits();
   if (path.samples.empty() || path.samples.size() != path.phases.size()) {
     reason = "path has no samples or phases do not match the samples";
     return PlanError::kInvalidInput;
   }
   if (std::abs(path.sample_period_s - kTs) > 1e-12) {
-    reason = "sample period " + format(path.sample_period_s) + " s differs from the firmware's " + format(kTs) + " s";
+    reason = "sample period " + format(path.sample_period_s) + " s differs from the firmware's " +
+             format(kTs) + " s";
     return PlanError::kInvalidInput;
   }
   report.min_singular_value = std::numeric_limits<double>::infinity();
@@ -278,22 +307,26 @@ PlanError validate_path(const PlannedPath& path, const PlannerMargins& m, PathRe
       report.max_acceleration_ratio = std::max(report.max_acceleration_ratio, ar);
       const std::string joint = "A" + std::to_string(j + 1);
       if (std::abs(s.q_rad(j)) > limits.position_rad(j) - m.position_margin_rad)
-        refuse(PlanError::kBeyondJointLimits, joint + " at " + format(s.q_rad(j) / kDeg) + " deg exceeds its limit " +
-                                                  format(limits.position_rad(j) / kDeg) + " deg minus margin " +
-                                                  format(m.position_margin_rad / kDeg) + " deg" + where);
+        refuse(PlanError::kBeyondJointLimits,
+               joint + " at " + format(s.q_rad(j) / kDeg) + " deg exceeds its limit " +
+                   format(limits.position_rad(j) / kDeg) + " deg minus margin " +
+                   format(m.position_margin_rad / kDeg) + " deg" + where);
       if (vr > m.velocity_fraction)
-        refuse(PlanError::kVelocityLimit, joint + " velocity " + format(s.qd_rad_s(j) / kDeg) + " deg/s exceeds " +
-                                              format(m.velocity_fraction * 100) + " % of its limit" + where);
+        refuse(PlanError::kVelocityLimit,
+               joint + " velocity " + format(s.qd_rad_s(j) / kDeg) + " deg/s exceeds " +
+                   format(m.velocity_fraction * 100) + " % of its limit" + where);
       if (ar > m.acceleration_fraction)
-        refuse(PlanError::kAccelerationLimit, joint + " acceleration " + format(s.qdd_rad_s2(j)) + " rad/s^2 exceeds " +
-                                                  format(m.acceleration_fraction * 100) + " % of its limit" + where);
+        refuse(PlanError::kAccelerationLimit,
+               joint + " acceleration " + format(s.qdd_rad_s2(j)) + " rad/s^2 exceeds " +
+                   format(m.acceleration_fraction * 100) + " % of its limit" + where);
     }
     const double sigma = min_singular_value(s.q_rad, path.flange_to_tip);
     if (sigma < report.min_singular_value) {
       report.min_singular_value = sigma;
       report.min_singular_value_time_s = t;
     }
-    report.criterion = std::min(report.criterion, std::min(sigma / 0.1, joint_limit_distance(s.q_rad) / 0.5));
+    report.criterion =
+        std::min(report.criterion, std::min(sigma / 0.1, joint_limit_distance(s.q_rad) / 0.5));
     if (sigma < m.min_singular_value)
       refuse(PlanError::kSingular, "smallest singular value of J " + format(sigma) + " below " +
                                        format(m.min_singular_value) + where);
@@ -302,10 +335,11 @@ PlanError validate_path(const PlannedPath& path, const PlannerMargins& m, PathRe
       const double ep = (actual.position_m - s.tool_position_m).norm();
       const double eo = robot::orientation_error_rad(s.tool_rotation, actual.rotation).norm();
       report.max_insertion_position_error_m = std::max(report.max_insertion_position_error_m, ep);
-      report.max_insertion_orientation_error_rad = std::max(report.max_insertion_orientation_error_rad, eo);
+      report.max_insertion_orientation_error_rad =
+          std::max(report.max_insertion_orientation_error_rad, eo);
       if (ep > 1e-9 || eo > 1e-9)
-        refuse(PlanError::kInaccurate, "fk(q_path) misses the planned pose by " + format(ep) + " m / " + format(eo) +
-                                           " rad" + where);
+        refuse(PlanError::kInaccurate, "fk(q_path) misses the planned pose by " + format(ep) +
+                                           " m / " + format(eo) + " rad" + where);
     }
   }
   return first;
@@ -315,7 +349,8 @@ namespace {
 
 // Every candidate branch (needle roll x joint seed), the best few after self-motion optimisation.
 std::vector<Candidate> evaluate_candidates(const Intervention& in, const PlannerMargins& m,
-                                           const Eigen::Vector3d& entry, const Eigen::Vector3d& axis) {
+                                           const Eigen::Vector3d& entry,
+                                           const Eigen::Vector3d& axis) {
   std::vector<double> rolls;
   if (in.needle_roll_rad) {
     rolls.push_back(*in.needle_roll_rad);
@@ -333,9 +368,11 @@ std::vector<Candidate> evaluate_candidates(const Intervention& in, const Planner
   // Self-motion optimisation (the expensive part) for the best few branches only.
   std::vector<std::size_t> order(candidates.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return better(candidates[a], candidates[b]); });
-  for (std::size_t rank = 0; rank < std::min<std::size_t>(kOptimisedCandidates, order.size()); ++rank) {
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return better(candidates[a], candidates[b]);
+  });
+  for (std::size_t rank = 0; rank < std::min<std::size_t>(kOptimisedCandidates, order.size());
+       ++rank) {
     const std::size_t i = order[rank];
     if (!candidates[i].reachable) break;
     const Candidate optimised =
@@ -354,7 +391,8 @@ const Candidate* choose_candidate(const std::vector<Candidate>& candidates, cons
   int feasible = 0;
   for (const Candidate& c : candidates) {
     if (!c.reachable) continue;
-    if (!least_violating || c.worst_limit_excess_rad < least_violating->worst_limit_excess_rad) least_violating = &c;
+    if (!least_violating || c.worst_limit_excess_rad < least_violating->worst_limit_excess_rad)
+      least_violating = &c;
     if (!c.within_limits) continue;
     if (!least_singular || c.min_sigma > least_singular->min_sigma) least_singular = &c;
     if (!c.nonsingular) continue;
@@ -365,8 +403,9 @@ const Candidate* choose_candidate(const std::vector<Candidate>& candidates, cons
   const double reach_m = (entry - Eigen::Vector3d(0, 0, robot::kLbrMed7Dh[0].d_m)).norm();
   if (!least_violating) {
     result.error = PlanError::kUnreachable;
-    result.reason = "no IK solution for the entry/goal poses on any of " + std::to_string(candidates.size()) +
-                    " branches (entry tip " + format(reach_m) + " m from the shoulder)";
+    result.reason = "no IK solution for the entry/goal poses on any of " +
+                    std::to_string(candidates.size()) + " branches (entry tip " + format(reach_m) +
+                    " m from the shoulder)";
     return nullptr;
   }
   if (!least_singular) {
@@ -379,8 +418,9 @@ const Candidate* choose_candidate(const std::vector<Candidate>& candidates, cons
   }
   if (!best) {
     result.error = PlanError::kSingular;
-    result.reason = "every branch within the limits passes a singularity: best smallest singular value " +
-                    format(least_singular->min_sigma) + " < " + format(m.min_singular_value);
+    result.reason =
+        "every branch within the limits passes a singularity: best smallest singular value " +
+        format(least_singular->min_sigma) + " < " + format(m.min_singular_value);
     return nullptr;
   }
   return best;
@@ -394,7 +434,8 @@ void sample_approach(const Intervention& in, const Candidate& best, PlannedPath&
   path.report.approach_duration_s = approach_s;
   for (int k = 0; k < approach_steps; ++k) {
     JointVector qd, qdd;
-    const JointVector q = quintic(in.home_q_rad, best.q_entry, k * kTs / approach_s, &qd, &qdd, approach_s);
+    const JointVector q =
+        quintic(in.home_q_rad, best.q_entry, k * kTs / approach_s, &qd, &qdd, approach_s);
     path.samples.push_back(joint_sample(q, qd, qdd, in.flange_to_tip));
     path.phases.push_back(Phase::kApproach);
   }
@@ -407,7 +448,8 @@ void sample_approach(const Intervention& in, const Candidate& best, PlannedPath&
 }
 
 // The feed along the needle axis (CLIK integrated by RK4) and the dwell at the goal.
-void sample_feed(const Intervention& in, const Candidate& best, const Eigen::Matrix3d& rotation, PlannedPath& path) {
+void sample_feed(const Intervention& in, const Candidate& best, const Eigen::Matrix3d& rotation,
+                 PlannedPath& path) {
   const JointVector zero = JointVector::Zero();
   const Eigen::Vector3d& entry = path.entry_position_m;
   const Eigen::Vector3d& axis = path.needle_axis;
@@ -417,15 +459,14 @@ void sample_feed(const Intervention& in, const Candidate& best, const Eigen::Mat
   {
     const double ramp_s = profile.duration_s() - in.insertion_depth_m / profile.cruise_speed_m_s();
     const double duration_s = feed_steps * kTs;
-    profile = FeedProfile(in.insertion_depth_m, in.insertion_depth_m / (duration_s - ramp_s), ramp_s);
+    profile =
+        FeedProfile(in.insertion_depth_m, in.insertion_depth_m / (duration_s - ramp_s), ramp_s);
   }
   path.report.feed_speed_m_s = profile.cruise_speed_m_s();
   path.report.insertion_duration_s = feed_steps * kTs;
   const std::size_t feed_begin = path.samples.size();
   JointVector q = best.q_entry;
-  auto desired_at = [&](double t) {
-    return Pose{rotation, entry + profile.position_m(t) * axis};
-  };
+  auto desired_at = [&](double t) { return Pose{rotation, entry + profile.position_m(t) * axis}; };
   auto rate_at = [&](const JointVector& qq, double t) {
     return feed_rate(qq, desired_at(t), profile.speed_m_s(t) * axis, in.flange_to_tip);
   };
@@ -453,7 +494,8 @@ void sample_feed(const Intervention& in, const Candidate& best, const Eigen::Mat
   }
   // qdd of the feed: central differences of qd (second order; qd is the exact ODE rate).
   for (std::size_t i = feed_begin; i + 1 < path.samples.size(); ++i)
-    path.samples[i].qdd_rad_s2 = (path.samples[i + 1].qd_rad_s - path.samples[i - 1].qd_rad_s) / (2.0 * kTs);
+    path.samples[i].qdd_rad_s2 =
+        (path.samples[i + 1].qd_rad_s - path.samples[i - 1].qd_rad_s) / (2.0 * kTs);
   const int dwell_goal_steps = whole_samples(in.dwell_at_goal_s);
   const clik::PathSample at_goal = path.samples.back();
   for (int k = 0; k < dwell_goal_steps; ++k) {

@@ -24,7 +24,12 @@
 
 namespace needle::path {
 
-enum class Phase : std::uint8_t { kApproach = 0, kDwellAtEntry = 1, kInsertion = 2, kDwellAtGoal = 3 };
+enum class Phase : std::uint8_t {
+  kApproach = 0,
+  kDwellAtEntry = 1,
+  kInsertion = 2,
+  kDwellAtGoal = 3
+};
 const char* phase_name(Phase phase);
 
 enum class PlanError : std::uint8_t {
@@ -35,7 +40,7 @@ enum class PlanError : std::uint8_t {
   kSingular,           // every feasible path comes closer to a singularity than the threshold
   kVelocityLimit,      // approach too short / feed too fast for the velocity limits (with margin)
   kAccelerationLimit,
-  kInaccurate,         // the sampled joint path misses the planned pose (should never happen)
+  kInaccurate,  // the sampled joint path misses the planned pose (should never happen)
 };
 const char* plan_error_name(PlanError error);
 
@@ -74,7 +79,8 @@ struct PlanResult {
   bool ok() const { return error == PlanError::kNone; }
 };
 
-PlanResult plan_path(const Intervention& intervention, const PlannerMargins& margins = PlannerMargins{});
+PlanResult plan_path(const Intervention& intervention,
+                     const PlannerMargins& margins = PlannerMargins{});
 
 // Needle-tip rotation with z along `axis` and the given roll about it (x = base x projected
 // into the plane normal to the axis, or base y when the axis is vertical-ish... see .cpp).

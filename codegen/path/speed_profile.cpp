@@ -30,21 +30,24 @@ FeedProfile::FeedProfile(double length_m, double cruise_speed_m_s, double ramp_s
 double FeedProfile::position_m(double t) const {
   t = std::clamp(t, 0.0, duration_s_);
   if (t < ramp_s_) return speed_ * ramp_s_ * smoothstep_integral(t / ramp_s_);
-  if (t > duration_s_ - ramp_s_) return length_m_ - speed_ * ramp_s_ * smoothstep_integral((duration_s_ - t) / ramp_s_);
+  if (t > duration_s_ - ramp_s_)
+    return length_m_ - speed_ * ramp_s_ * smoothstep_integral((duration_s_ - t) / ramp_s_);
   return speed_ * ramp_s_ * 0.5 + speed_ * (t - ramp_s_);
 }
 
 double FeedProfile::speed_m_s(double t) const {
   t = std::clamp(t, 0.0, duration_s_);
   if (t < ramp_s_) return speed_ * quintic_smoothstep(t / ramp_s_).value;
-  if (t > duration_s_ - ramp_s_) return speed_ * quintic_smoothstep((duration_s_ - t) / ramp_s_).value;
+  if (t > duration_s_ - ramp_s_)
+    return speed_ * quintic_smoothstep((duration_s_ - t) / ramp_s_).value;
   return speed_;
 }
 
 double FeedProfile::acceleration_m_s2(double t) const {
   t = std::clamp(t, 0.0, duration_s_);
   if (t < ramp_s_) return speed_ / ramp_s_ * quintic_smoothstep(t / ramp_s_).first;
-  if (t > duration_s_ - ramp_s_) return -speed_ / ramp_s_ * quintic_smoothstep((duration_s_ - t) / ramp_s_).first;
+  if (t > duration_s_ - ramp_s_)
+    return -speed_ / ramp_s_ * quintic_smoothstep((duration_s_ - t) / ramp_s_).first;
   return 0.0;
 }
 

@@ -36,7 +36,8 @@ std::string shown(const std::string& text) {
   return text.substr(0, kShown) + "... (" + std::to_string(text.size()) + " bytes)";
 }
 
-double parse_number(const std::string& text, const std::string& source, int line, const std::string& column) {
+double parse_number(const std::string& text, const std::string& source, int line,
+                    const std::string& column) {
   double value = 0.0;
   const char* begin = text.data();
   const char* end = text.data() + text.size();
@@ -44,7 +45,8 @@ double parse_number(const std::string& text, const std::string& source, int line
   if (text.empty() || result.ec != std::errc() || result.ptr != end) {
     throw TraceError(source, line, "column " + column + ": '" + shown(text) + "' is not a number");
   }
-  if (!std::isfinite(value)) throw TraceError(source, line, "column " + column + ": value is not finite");
+  if (!std::isfinite(value))
+    throw TraceError(source, line, "column " + column + ": value is not finite");
   return value;
 }
 
@@ -57,7 +59,8 @@ std::string shortest(double v) {
 }  // namespace
 
 double Trace::value(std::size_t row, int axis) const {
-  return axis < 3 ? position_mm[row][static_cast<std::size_t>(axis)] : abc_deg[row][static_cast<std::size_t>(axis - 3)];
+  return axis < 3 ? position_mm[row][static_cast<std::size_t>(axis)]
+                  : abc_deg[row][static_cast<std::size_t>(axis - 3)];
 }
 
 const char* Trace::axis_name(int axis) { return axis >= 0 && axis < 6 ? kAxisNames[axis] : "?"; }
@@ -87,37 +90,49 @@ Trace parse_trace(std::istream& in, const std::string& source_name) {
         if (name == "t_s") column = kTimeColumn;
         for (int a = 0; a < 6; ++a)
           if (name == kAxisNames[a]) column = a;
-        if (column < 0) throw TraceError(source_name, line, "bad header: unknown column '" + shown(name) + "' (expected t_s,x_mm,y_mm,z_mm[,a_deg,b_deg,c_deg])");
-        if (seen[column]) throw TraceError(source_name, line, "bad header: column '" + shown(name) + "' twice");
+        if (column < 0)
+          throw TraceError(source_name, line,
+                           "bad header: unknown column '" + shown(name) +
+                               "' (expected t_s,x_mm,y_mm,z_mm[,a_deg,b_deg,c_deg])");
+        if (seen[column])
+          throw TraceError(source_name, line, "bad header: column '" + shown(name) + "' twice");
         seen[column] = true;
         column_of_field.push_back(column);
       }
       if (!seen[kTimeColumn] || !seen[0] || !seen[1] || !seen[2]) {
         throw TraceError(source_name, line, "bad header: t_s, x_mm, y_mm and z_mm are required");
       }
-      const int angles = static_cast<int>(seen[3]) + static_cast<int>(seen[4]) + static_cast<int>(seen[5]);
-      if (angles != 0 && angles != 3) throw TraceError(source_name, line, "bad header: a_deg, b_deg, c_deg come together");
+      const int angles =
+          static_cast<int>(seen[3]) + static_cast<int>(seen[4]) + static_cast<int>(seen[5]);
+      if (angles != 0 && angles != 3)
+        throw TraceError(source_name, line, "bad header: a_deg, b_deg, c_deg come together");
       trace.has_angles = angles == 3;
       have_header = true;
       continue;
     }
     if (fields.size() != column_of_field.size()) {
-      throw TraceError(source_name, line, "expected " + std::to_string(column_of_field.size()) + " fields, found " +
-                                              std::to_string(fields.size()));
+      throw TraceError(source_name, line,
+                       "expected " + std::to_string(column_of_field.size()) + " fields, found " +
+                           std::to_string(fields.size()));
     }
     double t = 0.0;
     std::array<double, 3> position{};
     std::array<double, 3> abc{};
     for (std::size_t f = 0; f < fields.size(); ++f) {
       const int column = column_of_field[f];
-      const double v = parse_number(fields[f], source_name, line, column == kTimeColumn ? "t_s" : kAxisNames[column]);
-      if (column == kTimeColumn) t = v;
-      else if (column < 3) position[static_cast<std::size_t>(column)] = v;
-      else abc[static_cast<std::size_t>(column - 3)] = v;
+      const double v = parse_number(fields[f], source_name, line,
+                                    column == kTimeColumn ? "t_s" : kAxisNames[column]);
+      if (column == kTimeColumn)
+        t = v;
+      else if (column < 3)
+        position[static_cast<std::size_t>(column)] = v;
+      else
+        abc[static_cast<std::size_t>(column - 3)] = v;
     }
     if (!trace.t_s.empty() && !(t > trace.t_s.back())) {
-      throw TraceError(source_name, line, "time " + shortest(t) + " s does not increase (previous " +
-                                              shortest(trace.t_s.back()) + " s)");
+      throw TraceError(source_name, line,
+                       "time " + shortest(t) + " s does not increase (previous " +
+                           shortest(trace.t_s.back()) + " s)");
     }
     trace.t_s.push_back(t);
     trace.position_mm.push_back(position);

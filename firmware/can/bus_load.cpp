@@ -8,18 +8,19 @@ struct FrameBits {
   std::uint8_t bit[19 + 64 + 15] = {};
   int count = 0;
   void push(std::uint32_t value, int width) {
-    for (int i = width - 1; i >= 0; --i) bit[count++] = static_cast<std::uint8_t>((value >> i) & 1u);
+    for (int i = width - 1; i >= 0; --i)
+      bit[count++] = static_cast<std::uint8_t>((value >> i) & 1u);
   }
 };
 
 FrameBits header_and_data(const CanFrame& frame) {
   FrameBits bits;
   const int length = frame.length <= kMaxDataLength ? frame.length : kMaxDataLength;
-  bits.push(0, 1);                 // SOF (dominant)
-  bits.push(frame.id & 0x7FF, 11);  // identifier
-  bits.push(0, 1);                 // RTR: data frame
-  bits.push(0, 1);                 // IDE: standard
-  bits.push(0, 1);                 // r0
+  bits.push(0, 1);                   // SOF (dominant)
+  bits.push(frame.id & 0x7FF, 11);   // identifier
+  bits.push(0, 1);                   // RTR: data frame
+  bits.push(0, 1);                   // IDE: standard
+  bits.push(0, 1);                   // r0
   bits.push(frame.length & 0xF, 4);  // DLC
   for (int i = 0; i < length; ++i) bits.push(frame.data[static_cast<std::size_t>(i)], 8);
   return bits;

@@ -11,7 +11,9 @@ namespace needle::can {
 // Without stuff bits: 47 + 8n.
 constexpr int frame_bits_nominal(int length) { return 47 + 8 * length; }
 // Worst case: one stuff bit per 4 bits after the first 5 of the stuffed region.
-constexpr int frame_bits_worst_case(int length) { return frame_bits_nominal(length) + (34 + 8 * length - 1) / 4; }
+constexpr int frame_bits_worst_case(int length) {
+  return frame_bits_nominal(length) + (34 + 8 * length - 1) / 4;
+}
 
 // The exact length of this frame on the wire: its stuffed region (with its real CRC-15) stuffed
 // bit by bit, plus the fixed tail.

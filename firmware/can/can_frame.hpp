@@ -10,8 +10,8 @@ inline constexpr std::uint32_t kMaxStandardId = 0x7FF;
 inline constexpr std::uint8_t kMaxDataLength = 8;
 
 struct CanFrame {
-  std::uint32_t id = 0;                       // 11-bit COB-ID
-  std::uint8_t length = 0;                    // DLC, 0..8
+  std::uint32_t id = 0;                             // 11-bit COB-ID
+  std::uint8_t length = 0;                          // DLC, 0..8
   std::array<std::uint8_t, kMaxDataLength> data{};  // bytes beyond `length` are zero
 
   friend bool operator==(const CanFrame& a, const CanFrame& b) {

@@ -92,26 +92,28 @@ inline constexpr std::uint8_t kPdoTransmissionTypeSub = 2;
 inline constexpr std::uint32_t kPdoCobIdInvalid = 0x80000000u;  // bit 31: PDO disabled
 inline constexpr std::uint8_t kTransmissionSyncEvery = 1;       // synchronous, every SYNC
 // Mapping entry: (index << 16) | (sub << 8) | length in bits.
-inline constexpr std::uint32_t mapping_entry(std::uint16_t index, std::uint8_t sub, std::uint8_t bits) {
+inline constexpr std::uint32_t mapping_entry(std::uint16_t index, std::uint8_t sub,
+                                             std::uint8_t bits) {
   return (static_cast<std::uint32_t>(index) << 16) | (static_cast<std::uint32_t>(sub) << 8) | bits;
 }
 }  // namespace od
 
 // Emergency error codes (CiA 301 table 21, CiA 402 annex) the needle nodes raise.
 namespace emcy {
-inline constexpr std::uint16_t kNoError = 0x0000;           // error reset
+inline constexpr std::uint16_t kNoError = 0x0000;  // error reset
 inline constexpr std::uint16_t kGenericError = 0x1000;
 inline constexpr std::uint16_t kContinuousOverCurrent = 0x2310;
 inline constexpr std::uint16_t kCanOverrun = 0x8110;
 inline constexpr std::uint16_t kCanErrorPassive = 0x8120;
-inline constexpr std::uint16_t kHeartbeatError = 0x8130;    // life guard / heartbeat consumer
+inline constexpr std::uint16_t kHeartbeatError = 0x8130;  // life guard / heartbeat consumer
 inline constexpr std::uint16_t kRecoveredFromBusOff = 0x8140;
 inline constexpr std::uint16_t kPdoLengthError = 0x8210;
-inline constexpr std::uint16_t kProtocolError = 0x8200;     // E2E counter/CRC failures (byte 3 says which)
+inline constexpr std::uint16_t kProtocolError =
+    0x8200;  // E2E counter/CRC failures (byte 3 says which)
 inline constexpr std::uint16_t kFollowingError = 0x8611;
-inline constexpr std::uint16_t kPositionLimit = 0xFF01;     // manufacturer specific: software limit
-inline constexpr std::uint16_t kCommandTimeout = 0xFF02;    // manufacturer specific: no fresh command
-inline constexpr std::uint16_t kSyncTimeout = 0xFF03;       // manufacturer specific: no SYNC in time
+inline constexpr std::uint16_t kPositionLimit = 0xFF01;   // manufacturer specific: software limit
+inline constexpr std::uint16_t kCommandTimeout = 0xFF02;  // manufacturer specific: no fresh command
+inline constexpr std::uint16_t kSyncTimeout = 0xFF03;     // manufacturer specific: no SYNC in time
 }  // namespace emcy
 
 }  // namespace needle::can::cia301

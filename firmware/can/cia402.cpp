@@ -4,15 +4,24 @@ namespace needle::can::cia402 {
 
 const char* to_string(DriveState state) {
   switch (state) {
-    case DriveState::kNotReadyToSwitchOn: return "not ready to switch on";
-    case DriveState::kSwitchOnDisabled: return "switch on disabled";
-    case DriveState::kReadyToSwitchOn: return "ready to switch on";
-    case DriveState::kSwitchedOn: return "switched on";
-    case DriveState::kOperationEnabled: return "operation enabled";
-    case DriveState::kQuickStopActive: return "quick stop active";
-    case DriveState::kFaultReactionActive: return "fault reaction active";
-    case DriveState::kFault: return "fault";
-    case DriveState::kUnknown: break;
+    case DriveState::kNotReadyToSwitchOn:
+      return "not ready to switch on";
+    case DriveState::kSwitchOnDisabled:
+      return "switch on disabled";
+    case DriveState::kReadyToSwitchOn:
+      return "ready to switch on";
+    case DriveState::kSwitchedOn:
+      return "switched on";
+    case DriveState::kOperationEnabled:
+      return "operation enabled";
+    case DriveState::kQuickStopActive:
+      return "quick stop active";
+    case DriveState::kFaultReactionActive:
+      return "fault reaction active";
+    case DriveState::kFault:
+      return "fault";
+    case DriveState::kUnknown:
+      break;
   }
   return "unknown";
 }
@@ -34,25 +43,35 @@ DriveState decode_statusword(std::uint16_t statusword) {
 
 std::uint16_t statusword_bits(DriveState state) {
   switch (state) {
-    case DriveState::kNotReadyToSwitchOn: return 0x0000;
-    case DriveState::kSwitchOnDisabled: return 0x0040;
-    case DriveState::kReadyToSwitchOn: return 0x0021;
-    case DriveState::kSwitchedOn: return 0x0023;
-    case DriveState::kOperationEnabled: return 0x0027;
-    case DriveState::kQuickStopActive: return 0x0007;
-    case DriveState::kFaultReactionActive: return 0x000F;
-    case DriveState::kFault: return 0x0008;
-    case DriveState::kUnknown: break;
+    case DriveState::kNotReadyToSwitchOn:
+      return 0x0000;
+    case DriveState::kSwitchOnDisabled:
+      return 0x0040;
+    case DriveState::kReadyToSwitchOn:
+      return 0x0021;
+    case DriveState::kSwitchedOn:
+      return 0x0023;
+    case DriveState::kOperationEnabled:
+      return 0x0027;
+    case DriveState::kQuickStopActive:
+      return 0x0007;
+    case DriveState::kFaultReactionActive:
+      return 0x000F;
+    case DriveState::kFault:
+      return 0x0008;
+    case DriveState::kUnknown:
+      break;
   }
   return 0x0048;  // fault + switch-on-disabled: undefined by CiA 402
 }
 
 DeviceCommand decode_controlword(std::uint16_t controlword) {
   // Bits 7, 3, 2, 1, 0 (CiA 402 table "command coding"); 'x' bits masked out.
-  if ((controlword & 0x0082) == 0x0000) return DeviceCommand::kDisableVoltage;   // 0xx0x
-  if ((controlword & 0x0086) == 0x0002) return DeviceCommand::kQuickStop;        // 0x01x
-  if ((controlword & 0x0087) == 0x0006) return DeviceCommand::kShutdown;         // 0x110
-  if ((controlword & 0x008F) == 0x0007) return DeviceCommand::kSwitchOn;         // 00111 (= disable operation)
+  if ((controlword & 0x0082) == 0x0000) return DeviceCommand::kDisableVoltage;  // 0xx0x
+  if ((controlword & 0x0086) == 0x0002) return DeviceCommand::kQuickStop;       // 0x01x
+  if ((controlword & 0x0087) == 0x0006) return DeviceCommand::kShutdown;        // 0x110
+  if ((controlword & 0x008F) == 0x0007)
+    return DeviceCommand::kSwitchOn;  // 00111 (= disable operation)
   if ((controlword & 0x008F) == 0x000F) return DeviceCommand::kEnableOperation;  // 01111
   if ((controlword & 0x0080) == 0x0080) return DeviceCommand::kFaultReset;       // 1xxxx
   return DeviceCommand::kNone;
@@ -70,12 +89,17 @@ std::uint16_t controlword_toward(DriveState current, DriveState target, bool fau
   }
   // Toward operation enabled: 2 (shutdown), 3 (switch on), 4 (enable operation).
   switch (current) {
-    case DriveState::kSwitchOnDisabled: return cw::kCmdShutdown;
-    case DriveState::kReadyToSwitchOn: return cw::kCmdSwitchOn;
+    case DriveState::kSwitchOnDisabled:
+      return cw::kCmdShutdown;
+    case DriveState::kReadyToSwitchOn:
+      return cw::kCmdSwitchOn;
     case DriveState::kSwitchedOn:
-    case DriveState::kOperationEnabled: return cw::kCmdEnableOperation;
-    case DriveState::kQuickStopActive: return cw::kCmdDisableVoltage;  // 12, then up again
-    default: return cw::kCmdDisableVoltage;
+    case DriveState::kOperationEnabled:
+      return cw::kCmdEnableOperation;
+    case DriveState::kQuickStopActive:
+      return cw::kCmdDisableVoltage;  // 12, then up again
+    default:
+      return cw::kCmdDisableVoltage;
   }
 }
 

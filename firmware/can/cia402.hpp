@@ -15,21 +15,22 @@ inline constexpr std::uint16_t kModesOfOperation = 0x6060;
 inline constexpr std::uint16_t kModesOfOperationDisplay = 0x6061;
 inline constexpr std::uint16_t kPositionActualValue = 0x6064;
 inline constexpr std::uint16_t kVelocityActualValue = 0x606C;
-inline constexpr std::uint16_t kTargetTorque = 0x6071;      // per mille of rated torque (not used on the bus)
-inline constexpr std::uint16_t kMaxTorque = 0x6072;         // per mille of rated torque
+inline constexpr std::uint16_t kTargetTorque =
+    0x6071;  // per mille of rated torque (not used on the bus)
+inline constexpr std::uint16_t kMaxTorque = 0x6072;  // per mille of rated torque
 inline constexpr std::uint16_t kTorqueActualValue = 0x6077;
 inline constexpr std::uint16_t kTargetPosition = 0x607A;
 inline constexpr std::uint16_t kMotorRatedTorque = 0x6076;  // mNm
 // Manufacturer-specific objects of the needle drives (finer units than the profile's, see
 // hal/dbc/PROTOCOL.md "Scaling"): all INTEGER, fixed units.
-inline constexpr std::uint16_t kTargetTorqueMilliNm = 0x2071;       // INTEGER24, 0.001 Nm
-inline constexpr std::uint16_t kTorqueActualCentiNm = 0x2077;       // INTEGER16, 0.01 Nm
-inline constexpr std::uint16_t kTargetPositionMicroRad = 0x207A;    // INTEGER32, 1e-6 rad
-inline constexpr std::uint16_t kPositionActualMicroRad = 0x2064;    // INTEGER32, 1e-6 rad
+inline constexpr std::uint16_t kTargetTorqueMilliNm = 0x2071;         // INTEGER24, 0.001 Nm
+inline constexpr std::uint16_t kTorqueActualCentiNm = 0x2077;         // INTEGER16, 0.01 Nm
+inline constexpr std::uint16_t kTargetPositionMicroRad = 0x207A;      // INTEGER32, 1e-6 rad
+inline constexpr std::uint16_t kPositionActualMicroRad = 0x2064;      // INTEGER32, 1e-6 rad
 inline constexpr std::uint16_t kVelocityActualMilliRadPerS = 0x206C;  // INTEGER16, 1e-3 rad/s
-inline constexpr std::uint16_t kE2eCounter = 0x2F00;                // UNSIGNED8, SYNC counter echo
-inline constexpr std::uint16_t kE2eCrc = 0x2F01;                    // UNSIGNED8, CRC-8H2F
-inline constexpr std::uint16_t kMaxTorqueCentiNm = 0x2072;          // UNSIGNED16, 0.01 Nm
+inline constexpr std::uint16_t kE2eCounter = 0x2F00;        // UNSIGNED8, SYNC counter echo
+inline constexpr std::uint16_t kE2eCrc = 0x2F01;            // UNSIGNED8, CRC-8H2F
+inline constexpr std::uint16_t kMaxTorqueCentiNm = 0x2072;  // UNSIGNED16, 0.01 Nm
 // UNSIGNED32, write-only, pre-operational only: the master's session identity that keys the
 // commands' CRC (hal/dbc/PROTOCOL.md, "Master identity"); never 0.
 inline constexpr std::uint16_t kMasterSessionIdentity = 0x2010;

@@ -304,8 +304,10 @@ CodecStatus decode(const CanFrame& frame, SdoResponse& m) {
 
 // The two drive commands share one shape: controlword, one setpoint, sync counter; their CRC is
 // keyed by the master's session identity.
-static_assert(layout::kDriveTorqueCommand.session_keyed && layout::kDrivePositionCommand.session_keyed);
-static_assert(!layout::kDriveMotionFeedback.session_keyed && !layout::kDriveStatusFeedback.session_keyed);
+static_assert(layout::kDriveTorqueCommand.session_keyed &&
+              layout::kDrivePositionCommand.session_keyed);
+static_assert(!layout::kDriveMotionFeedback.session_keyed &&
+              !layout::kDriveStatusFeedback.session_keyed);
 
 template <typename Command>
 CodecStatus encode_command(const FrameLayout<4>& command, const Command& m, double setpoint,
@@ -320,7 +322,9 @@ CodecStatus decode_command(const FrameLayout<4>& command, MessageKind kind, cons
                            Command& m, std::uint32_t identity) {
   return sc::unpack(
       command, kind, frame,
-      [&m](std::uint8_t node, const Values4& v) { m = {node, u16(v[0]), v[1], u8(v[2])}; },
+      [&m](std::uint8_t node, const Values4& v) {
+        m = {node, u16(v[0]), v[1], u8(v[2])};
+      },
       identity);
 }
 
@@ -335,8 +339,8 @@ CodecStatus encode(const DrivePositionCommand& m, CanFrame& frame, std::uint32_t
   return encode_command(layout::kDrivePositionCommand, m, m.target_position_rad, frame, identity);
 }
 CodecStatus decode(const CanFrame& frame, DrivePositionCommand& m, std::uint32_t identity) {
-  return decode_command(layout::kDrivePositionCommand, MessageKind::kDrivePositionCommand, frame,
-                        m, identity);
+  return decode_command(layout::kDrivePositionCommand, MessageKind::kDrivePositionCommand, frame, m,
+                        identity);
 }
 
 CodecStatus encode(const DriveMotionFeedback& m, CanFrame& frame) {

@@ -15,14 +15,14 @@ namespace needle::can {
 
 enum class CodecStatus : std::uint8_t {
   kOk,
-  kUnknownId,        // identifier not on the needle bus
-  kWrongKind,        // identifier of another message type than the decoder's
+  kUnknownId,  // identifier not on the needle bus
+  kWrongKind,  // identifier of another message type than the decoder's
   kWrongLength,
   kBadCrc,
-  kOutOfRange,       // value outside the protocol range (bus_layout.hpp `limit`)
-  kNotFinite,        // NaN or infinity handed to an encoder
+  kOutOfRange,  // value outside the protocol range (bus_layout.hpp `limit`)
+  kNotFinite,   // NaN or infinity handed to an encoder
   kReservedBitsSet,
-  kUnknownCommand,   // NMT/SDO command byte or NMT state not defined
+  kUnknownCommand,  // NMT/SDO command byte or NMT state not defined
   kCount
 };
 const char* to_string(CodecStatus status);
@@ -62,8 +62,10 @@ CodecStatus encode(const SdoRequest& message, CanFrame& frame);
 CodecStatus encode(const SdoResponse& message, CanFrame& frame);
 // The commands' CRC is keyed by the master's session identity (firmware/can/e2e.hpp; 0: none,
 // the plain CRC, which a drive that learned an identity refuses).
-CodecStatus encode(const DriveTorqueCommand& message, CanFrame& frame, std::uint32_t session_identity = 0);
-CodecStatus encode(const DrivePositionCommand& message, CanFrame& frame, std::uint32_t session_identity = 0);
+CodecStatus encode(const DriveTorqueCommand& message, CanFrame& frame,
+                   std::uint32_t session_identity = 0);
+CodecStatus encode(const DrivePositionCommand& message, CanFrame& frame,
+                   std::uint32_t session_identity = 0);
 CodecStatus encode(const DriveMotionFeedback& message, CanFrame& frame);
 CodecStatus encode(const DriveStatusFeedback& message, CanFrame& frame);
 CodecStatus encode(const TrackerHeader& message, CanFrame& frame);
@@ -77,8 +79,10 @@ CodecStatus decode(const CanFrame& frame, HeartbeatMessage& message);
 CodecStatus decode(const CanFrame& frame, EmergencyMessage& message);
 CodecStatus decode(const CanFrame& frame, SdoRequest& message);
 CodecStatus decode(const CanFrame& frame, SdoResponse& message);
-CodecStatus decode(const CanFrame& frame, DriveTorqueCommand& message, std::uint32_t session_identity = 0);
-CodecStatus decode(const CanFrame& frame, DrivePositionCommand& message, std::uint32_t session_identity = 0);
+CodecStatus decode(const CanFrame& frame, DriveTorqueCommand& message,
+                   std::uint32_t session_identity = 0);
+CodecStatus decode(const CanFrame& frame, DrivePositionCommand& message,
+                   std::uint32_t session_identity = 0);
 CodecStatus decode(const CanFrame& frame, DriveMotionFeedback& message);
 CodecStatus decode(const CanFrame& frame, DriveStatusFeedback& message);
 CodecStatus decode(const CanFrame& frame, TrackerHeader& message);
@@ -95,7 +99,8 @@ struct RejectCounters {
   // identifier (a rogue node, spoofing). An identical repeat is a benign duplicate (stale).
   std::uint32_t conflicting = 0;
   void count(CodecStatus status) {
-    if (status != CodecStatus::kOk && status < CodecStatus::kCount) ++by_status[static_cast<int>(status)];
+    if (status != CodecStatus::kOk && status < CodecStatus::kCount)
+      ++by_status[static_cast<int>(status)];
   }
   std::uint32_t of(CodecStatus status) const { return by_status[static_cast<int>(status)]; }
   std::uint32_t total() const {

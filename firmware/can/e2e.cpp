@@ -15,7 +15,8 @@ std::uint8_t crc8_h2f_update(std::uint8_t crc, std::uint8_t byte) {
 std::uint8_t start(std::uint32_t session_identity) {
   std::uint8_t crc = 0xFF;
   if (session_identity == 0) return crc;
-  for (int i = 0; i < 4; ++i) crc = crc8_h2f_update(crc, static_cast<std::uint8_t>(session_identity >> (8 * i)));
+  for (int i = 0; i < 4; ++i)
+    crc = crc8_h2f_update(crc, static_cast<std::uint8_t>(session_identity >> (8 * i)));
   return crc;
 }
 
@@ -33,8 +34,9 @@ std::uint8_t frame_crc(const CanFrame& frame, std::uint32_t session_identity) {
   std::uint8_t crc = start(session_identity);
   crc = crc8_h2f_update(crc, static_cast<std::uint8_t>(frame.id & 0xFF));
   crc = crc8_h2f_update(crc, static_cast<std::uint8_t>((frame.id >> 8) & 0x07));
-  const std::uint8_t protected_bytes =
-      frame.length >= 1 && frame.length <= kMaxDataLength ? static_cast<std::uint8_t>(frame.length - 1) : 0;
+  const std::uint8_t protected_bytes = frame.length >= 1 && frame.length <= kMaxDataLength
+                                           ? static_cast<std::uint8_t>(frame.length - 1)
+                                           : 0;
   for (std::uint8_t i = 0; i < protected_bytes; ++i) crc = crc8_h2f_update(crc, frame.data[i]);
   return static_cast<std::uint8_t>(crc ^ 0xFF);
 }

@@ -46,7 +46,7 @@ struct SdoResponse {
   Kind kind = Kind::kDownloadAck;
   std::uint16_t index = 0;
   std::uint8_t subindex = 0;
-  std::uint8_t size = 0;   // upload: 1..4 bytes
+  std::uint8_t size = 0;    // upload: 1..4 bytes
   std::uint32_t value = 0;  // upload data or abort code
 };
 
@@ -86,7 +86,7 @@ struct DriveStatusFeedback {
 
 // Tracker pose sample, sent as four frames that share `sequence` (firmware/can/codec.hpp).
 namespace tracker_flags {
-inline constexpr std::uint8_t kPoseValid = 1u << 0;    // the tracker computed a pose
+inline constexpr std::uint8_t kPoseValid = 1u << 0;       // the tracker computed a pose
 inline constexpr std::uint8_t kPartlyOccluded = 1u << 1;  // some markers hidden (pose still valid)
 inline constexpr std::uint8_t kDefined = kPoseValid | kPartlyOccluded;
 }  // namespace tracker_flags

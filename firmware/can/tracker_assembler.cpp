@@ -33,11 +33,28 @@ bool TrackerAssembler::on_frame(const CanFrame& frame, TrackerSample& sample) {
   TrackerPositionZQw zqw;
   TrackerQuaternionXyz qxyz;
   switch (kind) {
-    case MessageKind::kTrackerHeader: status = decode(frame, header); sequence = header.sequence; part = 0; break;
-    case MessageKind::kTrackerPositionXy: status = decode(frame, xy); sequence = xy.sequence; part = 1; break;
-    case MessageKind::kTrackerPositionZQw: status = decode(frame, zqw); sequence = zqw.sequence; part = 2; break;
-    case MessageKind::kTrackerQuaternionXyz: status = decode(frame, qxyz); sequence = qxyz.sequence; part = 3; break;
-    default: break;
+    case MessageKind::kTrackerHeader:
+      status = decode(frame, header);
+      sequence = header.sequence;
+      part = 0;
+      break;
+    case MessageKind::kTrackerPositionXy:
+      status = decode(frame, xy);
+      sequence = xy.sequence;
+      part = 1;
+      break;
+    case MessageKind::kTrackerPositionZQw:
+      status = decode(frame, zqw);
+      sequence = zqw.sequence;
+      part = 2;
+      break;
+    case MessageKind::kTrackerQuaternionXyz:
+      status = decode(frame, qxyz);
+      sequence = qxyz.sequence;
+      part = 3;
+      break;
+    default:
+      break;
   }
   if (status != CodecStatus::kOk) {
     counters_.rejects.count(status == CodecStatus::kWrongKind ? CodecStatus::kUnknownId : status);
@@ -65,8 +82,14 @@ bool TrackerAssembler::on_frame(const CanFrame& frame, TrackerSample& sample) {
       partial_.partly_occluded = (header.flags & tracker_flags::kPartlyOccluded) != 0;
       partial_.fit_rms_m = header.fit_rms_m;
       break;
-    case 1: partial_.position_m[0] = xy.x_m; partial_.position_m[1] = xy.y_m; break;
-    case 2: partial_.position_m[2] = zqw.z_m; partial_.quaternion_wxyz[0] = zqw.qw; break;
+    case 1:
+      partial_.position_m[0] = xy.x_m;
+      partial_.position_m[1] = xy.y_m;
+      break;
+    case 2:
+      partial_.position_m[2] = zqw.z_m;
+      partial_.quaternion_wxyz[0] = zqw.qw;
+      break;
     default:
       partial_.quaternion_wxyz[1] = qxyz.qx;
       partial_.quaternion_wxyz[2] = qxyz.qy;

@@ -18,15 +18,15 @@ struct TrackerSample {
   bool pose_valid = false;
   bool partly_occluded = false;
   double fit_rms_m = 0.0;
-  std::array<double, 3> position_m{};           // x, y, z
+  std::array<double, 3> position_m{};                 // x, y, z
   std::array<double, 4> quaternion_wxyz{1, 0, 0, 0};  // normalised after validation
 };
 
 struct TrackerCounters {
-  RejectCounters rejects;             // per-frame decode failures, duplicates (stale), gaps
-  std::uint32_t samples = 0;          // complete, valid-format samples delivered
-  std::uint32_t incomplete = 0;       // samples abandoned because a frame was missing
-  std::uint32_t bad_quaternion = 0;   // |q| not 1 within tolerance on a valid pose
+  RejectCounters rejects;            // per-frame decode failures, duplicates (stale), gaps
+  std::uint32_t samples = 0;         // complete, valid-format samples delivered
+  std::uint32_t incomplete = 0;      // samples abandoned because a frame was missing
+  std::uint32_t bad_quaternion = 0;  // |q| not 1 within tolerance on a valid pose
   std::uint32_t timestamp_not_increasing = 0;
 };
 
@@ -45,7 +45,7 @@ class TrackerAssembler {
 
   TrackerCounters counters_;
   TrackerSample partial_;
-  std::uint8_t parts_ = 0;  // bit i: frame i of the sample received
+  std::uint8_t parts_ = 0;             // bit i: frame i of the sample received
   CanFrame partial_frames_[4] = {};    // the frames taken for the sample being assembled
   CanFrame delivered_frames_[4] = {};  // those of the last delivered sample
   bool have_last_ = false;

@@ -31,15 +31,17 @@ Eigen::Vector3d saturated(const Eigen::Vector3d& v, double max_norm) {
   return norm > max_norm ? Eigen::Vector3d(v * (max_norm / norm)) : v;
 }
 
-PointEvaluation evaluate(const ClikParameters& p, const JointVector& q, const CartesianReference& reference,
-                         const PathSample& path, SingularValue mode) {
+PointEvaluation evaluate(const ClikParameters& p, const JointVector& q,
+                         const CartesianReference& reference, const PathSample& path,
+                         SingularValue mode) {
   const robot::ToolKinematics kinematics = robot::tool_kinematics(q, p.flange_to_tool);
   const Eigen::Vector3d position_error = reference.position_m - kinematics.pose.position_m;
   const Eigen::Vector3d orientation_error =
       robot::orientation_error_rad(reference.rotation, kinematics.pose.rotation);
 
   CartesianVector r;
-  r.head<3>() = reference.velocity_m_s + p.position_gain_1_s * saturated(position_error, p.max_position_error_m);
+  r.head<3>() = reference.velocity_m_s +
+                p.position_gain_1_s * saturated(position_error, p.max_position_error_m);
   r.tail<3>() = reference.angular_velocity_rad_s +
                 p.orientation_gain_1_s * saturated(orientation_error, p.max_orientation_error_rad);
   const JointVector z = path.qd_rad_s + p.nullspace_posture_gain_1_s * (path.q_rad - q);
@@ -97,9 +99,11 @@ void record(int k, const PointEvaluation& e, HorizonDiagnostics& d) {
   d.damping[i] = e.damping;
   d.max_position_error_m = std::fmax(d.max_position_error_m, e.position_error_m);
   d.max_orientation_error_rad = std::fmax(d.max_orientation_error_rad, e.orientation_error_rad);
-  if (e.singular_value_exact) d.smallest_singular_value = std::fmin(d.smallest_singular_value, e.min_singular_value);
+  if (e.singular_value_exact)
+    d.smallest_singular_value = std::fmin(d.smallest_singular_value, e.min_singular_value);
   d.max_damping = std::fmax(d.max_damping, e.damping);
-  d.max_linear_velocity_shortfall_m_s = std::fmax(d.max_linear_velocity_shortfall_m_s, e.linear_shortfall_m_s);
+  d.max_linear_velocity_shortfall_m_s =
+      std::fmax(d.max_linear_velocity_shortfall_m_s, e.linear_shortfall_m_s);
   d.max_angular_velocity_shortfall_rad_s =
       std::fmax(d.max_angular_velocity_shortfall_rad_s, e.angular_shortfall_rad_s);
   d.damped = d.damped || e.damping > 0.0;
@@ -112,7 +116,9 @@ HorizonDiagnostics empty_diagnostics() {
   return d;
 }
 
-bool finite_and_within(const Eigen::Vector3d& v, double max_norm) { return v.allFinite() && v.norm() <= max_norm; }
+bool finite_and_within(const Eigen::Vector3d& v, double max_norm) {
+  return v.allFinite() && v.norm() <= max_norm;
+}
 
 }  // namespace
 
@@ -120,8 +126,10 @@ bool is_valid_path_window(const ClikParameters& p, const PathWindow& path) {
   for (const PathSample& s : path) {
     if (!robot::check_position(p.limits, s.q_rad).ok()) return false;
     if (!s.qd_rad_s.allFinite() || !s.qdd_rad_s2.allFinite()) return false;
-    if (!s.tool_velocity_m_s.allFinite() || !s.tool_angular_velocity_rad_s.allFinite()) return false;
-    if (!robot::is_valid_pose(robot::Pose{s.tool_rotation, s.tool_position_m}, p.rotation_orthonormality_tolerance))
+    if (!s.tool_velocity_m_s.allFinite() || !s.tool_angular_velocity_rad_s.allFinite())
+      return false;
+    if (!robot::is_valid_pose(robot::Pose{s.tool_rotation, s.tool_position_m},
+                              p.rotation_orthonormality_tolerance))
       return false;
   }
   return true;
@@ -134,24 +142,25 @@ bool is_valid_motion(const ClikParameters& p, const PredictedTargetMotion& motio
     if (!finite_and_within(mean.head<3>().transpose(), p.max_target_displacement_m)) return false;
     if (!finite_and_within(mean.tail<3>().transpose(), p.max_target_rotation_rad)) return false;
     if (!finite_and_within(rate.head<3>().transpose(), p.max_target_speed_m_s)) return false;
-    if (!finite_and_within(rate.tail<3>().transpose(), p.max_target_rotation_rate_rad_s)) return false;
+    if (!finite_and_within(rate.tail<3>().transpose(), p.max_target_rotation_rate_rad_s))
+      return false;
   }
   return true;
 }
 
-ClikStatus generate_horizon(const ClikParameters& p, const JointVector& q_start, const PathWindow& path,
-                            const PredictedTargetMotion& motion, HorizonReference& reference,
-                            HorizonDiagnostics& diagnostics) {
-  if (!is_valid(p) || !robot::check_position(p.limits, q_start).ok() || !is_valid_path_window(p, path) ||
-      !is_valid_motion(p, motion)) {
+ClikStatus generate_horizon(const ClikParameters& p, const JointVector& q_start,
+                            const PathWindow& path, const PredictedTargetMotion& motion,
+                            HorizonReference& reference, HorizonDiagnostics& diagnostics) {
+  if (!is_valid(p) || !robot::check_position(p.limits, q_start).ok() ||
+      !is_valid_path_window(p, path) || !is_valid_motion(p, motion)) {
     return ClikStatus::kInvalidInput;
   }
 
   std::array<CartesianReference, kHorizonPoints> targets;
   for (int k = 0; k < kHorizonPoints; ++k) {
     targets[static_cast<std::size_t>(k)] =
-        compose_reference(path[static_cast<std::size_t>(k)], p.goal_position_m, motion.mean.row(k).transpose(),
-                          motion.rate.row(k).transpose());
+        compose_reference(path[static_cast<std::size_t>(k)], p.goal_position_m,
+                          motion.mean.row(k).transpose(), motion.rate.row(k).transpose());
   }
 
   HorizonDiagnostics d = empty_diagnostics();
@@ -166,15 +175,18 @@ ClikStatus generate_horizon(const ClikParameters& p, const JointVector& q_start,
     const auto next = static_cast<std::size_t>(k + 1);
     JointVector q_next = q + kTs * current.qd_rad_s;
     for (int pass = 0; pass < p.corrector_iterations; ++pass) {
-      const PointEvaluation predicted = evaluate(p, q_next, targets[next], path[next], SingularValue::kWhenDamped);
+      const PointEvaluation predicted =
+          evaluate(p, q_next, targets[next], path[next], SingularValue::kWhenDamped);
       q_next = q + (0.5 * kTs) * (current.qd_rad_s + predicted.qd_rad_s);
     }
     d.position_clamped = clamp_to_position_limits(p, q_next) || d.position_clamped;
-    const SingularValue mode = k + 1 == kHorizonSteps ? SingularValue::kExact : SingularValue::kWhenDamped;
+    const SingularValue mode =
+        k + 1 == kHorizonSteps ? SingularValue::kExact : SingularValue::kWhenDamped;
     const PointEvaluation following = evaluate(p, q_next, targets[next], path[next], mode);
     record(k + 1, following, d);
 
-    const JointVector model_gap = q_next - q - (0.5 * kTs) * (current.qd_rad_s + following.qd_rad_s);
+    const JointVector model_gap =
+        q_next - q - (0.5 * kTs) * (current.qd_rad_s + following.qd_rad_s);
     d.model_residual_rad = std::fmax(d.model_residual_rad, model_gap.cwiseAbs().maxCoeff());
     reference.q_rad.row(k + 1) = q_next.transpose();
     reference.qd_rad_s.row(k + 1) = following.qd_rad_s.transpose();
@@ -184,7 +196,8 @@ ClikStatus generate_horizon(const ClikParameters& p, const JointVector& q_start,
   }
 
   diagnostics = d;
-  return (d.damped || d.velocity_scaled || d.position_clamped) ? ClikStatus::kAccuracyLoss : ClikStatus::kOk;
+  return (d.damped || d.velocity_scaled || d.position_clamped) ? ClikStatus::kAccuracyLoss
+                                                               : ClikStatus::kOk;
 }
 
 HorizonGenerator::HorizonGenerator(const ClikParameters& parameters) : parameters_(parameters) {}
@@ -199,25 +212,31 @@ bool HorizonGenerator::reset(const JointVector& q_start) {
 }
 
 ClikStatus HorizonGenerator::generate(const PathWindow& path, const PredictedTargetMotion& motion,
-                                      HorizonReference& reference, HorizonDiagnostics& diagnostics) {
+                                      HorizonReference& reference,
+                                      HorizonDiagnostics& diagnostics) {
   if (!started_) return ClikStatus::kNotStarted;
-  const ClikStatus status = generate_horizon(parameters_, next_start_q_rad_, path, motion, reference, diagnostics);
+  const ClikStatus status =
+      generate_horizon(parameters_, next_start_q_rad_, path, motion, reference, diagnostics);
   if (status == ClikStatus::kInvalidInput) return status;
 
-  const CartesianReference reference0 = compose_reference(path[0], parameters_.goal_position_m,
-                                                          motion.mean.row(0).transpose(), motion.rate.row(0).transpose());
+  const CartesianReference reference0 =
+      compose_reference(path[0], parameters_.goal_position_m, motion.mean.row(0).transpose(),
+                        motion.rate.row(0).transpose());
   if (has_previous_) {
-    diagnostics.start_jump_q_rad = (reference.q_rad.row(0).transpose() - next_start_q_rad_).cwiseAbs().maxCoeff();
+    diagnostics.start_jump_q_rad =
+        (reference.q_rad.row(0).transpose() - next_start_q_rad_).cwiseAbs().maxCoeff();
     diagnostics.start_jump_qd_rad_s =
         (reference.qd_rad_s.row(0).transpose() - previous_qd1_rad_s_).cwiseAbs().maxCoeff();
-    diagnostics.start_reference_change_m = (reference0.position_m - previous_reference1_.position_m).norm();
+    diagnostics.start_reference_change_m =
+        (reference0.position_m - previous_reference1_.position_m).norm();
     diagnostics.start_reference_change_rad =
         robot::orientation_error_rad(reference0.rotation, previous_reference1_.rotation).norm();
   }
   next_start_q_rad_ = reference.q_rad.row(1).transpose();
   previous_qd1_rad_s_ = reference.qd_rad_s.row(1).transpose();
-  previous_reference1_ = compose_reference(path[1], parameters_.goal_position_m, motion.mean.row(1).transpose(),
-                                           motion.rate.row(1).transpose());
+  previous_reference1_ =
+      compose_reference(path[1], parameters_.goal_position_m, motion.mean.row(1).transpose(),
+                        motion.rate.row(1).transpose());
   has_previous_ = true;
   return status;
 }

@@ -9,8 +9,8 @@
 // squares (damped_least_squares.hpp) and the loss of accuracy is reported.
 //
 // Integration: Heun / trapezoid at h = Ts over the kHorizonPoints points,
-//   q~ = q_k + h qd_k,  q_{k+1} = q_k + h/2 (qd_k + f(q~, t_{k+1})),  qd_{k+1} = f(q_{k+1}, t_{k+1}),
-//   qdd_k = (qd_{k+1} - qd_k) / h,
+//   q~ = q_k + h qd_k,  q_{k+1} = q_k + h/2 (qd_k + f(q~, t_{k+1})),  qd_{k+1} = f(q_{k+1},
+//   t_{k+1}), qdd_k = (qd_{k+1} - qd_k) / h,
 // so (q_r, qd_r, qdd_r) satisfy the MPC's integrator chain (see HorizonReference). Cost:
 // 1 + 30 (1 + corrector_iterations) kinematics + DLS evaluations.
 //

@@ -7,8 +7,9 @@
 namespace needle::clik {
 
 DampedSolution solve_damped_least_squares(const robot::Jacobian& jacobian, const CartesianVector& r,
-                                          const robot::JointVector& z, double singular_value_threshold,
-                                          double max_damping, SingularValue mode) {
+                                          const robot::JointVector& z,
+                                          double singular_value_threshold, double max_damping,
+                                          SingularValue mode) {
   using Matrix6 = Eigen::Matrix<double, 6, 6>;
   const Matrix6 jjt = jacobian * jacobian.transpose();
   const double threshold2 = singular_value_threshold * singular_value_threshold;
@@ -30,7 +31,8 @@ DampedSolution solve_damped_least_squares(const robot::Jacobian& jacobian, const
     const double sigma2_min = eigen.eigenvalues()(0) > 0.0 ? eigen.eigenvalues()(0) : 0.0;
     solution.min_singular_value = std::sqrt(sigma2_min);
     solution.singular_value_exact = true;
-    if (sigma2_min < threshold2) lambda2 = max_damping * max_damping * (1.0 - sigma2_min / threshold2);
+    if (sigma2_min < threshold2)
+      lambda2 = max_damping * max_damping * (1.0 - sigma2_min / threshold2);
   }
   solution.damping = std::sqrt(lambda2);
 

@@ -30,7 +30,8 @@ struct DampedSolution {
 };
 
 DampedSolution solve_damped_least_squares(const robot::Jacobian& jacobian, const CartesianVector& r,
-                                          const robot::JointVector& z, double singular_value_threshold,
-                                          double max_damping, SingularValue mode = SingularValue::kExact);
+                                          const robot::JointVector& z,
+                                          double singular_value_threshold, double max_damping,
+                                          SingularValue mode = SingularValue::kExact);
 
 }  // namespace needle::clik

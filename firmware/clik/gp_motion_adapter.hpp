@@ -17,7 +17,8 @@ namespace needle::clik {
 
 // False (motion untouched) if the prediction is not finite, its step is not kSamplePeriod_s or
 // the rotation is not a rotation.
-bool motion_from_gp_prediction(const gp::HorizonPrediction& prediction, const Eigen::Matrix3d& tracker_to_base_rotation,
+bool motion_from_gp_prediction(const gp::HorizonPrediction& prediction,
+                               const Eigen::Matrix3d& tracker_to_base_rotation,
                                PredictedTargetMotion& motion);
 
 }  // namespace needle::clik

@@ -2,7 +2,8 @@
 
 namespace needle::clik {
 
-bool fill_path_window(const PathSample* samples, std::size_t count, std::size_t start, PathWindow& window) {
+bool fill_path_window(const PathSample* samples, std::size_t count, std::size_t start,
+                      PathWindow& window) {
   if (samples == nullptr || count == 0 || start >= count) return false;
   for (std::size_t k = 0; k < window.size(); ++k) {
     const std::size_t index = start + k;

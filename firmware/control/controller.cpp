@@ -28,30 +28,48 @@ bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
 
 const char* describe(ConfigError error) {
   switch (error) {
-    case ConfigError::kNone: return "ok";
-    case ConfigError::kNoPath: return "no path samples";
-    case ConfigError::kPathIndices: return "insertion indices not inside the path (start < end < samples)";
-    case ConfigError::kClikParameters: return "CLIK parameters invalid";
-    case ConfigError::kPredictor: return "GP predictor configuration invalid";
-    case ConfigError::kModel: return "controller dynamics model not physically consistent";
-    case ConfigError::kDelay: return "actuation_delay_cycles must be 0 or 1";
-    case ConfigError::kTuning: return "blend time, observer gain or limits out of range";
-    case ConfigError::kMpcSolver: return "mpc_solver is not a known MPC solver";
+    case ConfigError::kNone:
+      return "ok";
+    case ConfigError::kNoPath:
+      return "no path samples";
+    case ConfigError::kPathIndices:
+      return "insertion indices not inside the path (start < end < samples)";
+    case ConfigError::kClikParameters:
+      return "CLIK parameters invalid";
+    case ConfigError::kPredictor:
+      return "GP predictor configuration invalid";
+    case ConfigError::kModel:
+      return "controller dynamics model not physically consistent";
+    case ConfigError::kDelay:
+      return "actuation_delay_cycles must be 0 or 1";
+    case ConfigError::kTuning:
+      return "blend time, observer gain or limits out of range";
+    case ConfigError::kMpcSolver:
+      return "mpc_solver is not a known MPC solver";
   }
   return "unknown";
 }
 
 const char* stage_name(Stage stage) {
   switch (stage) {
-    case Stage::kRead: return "read";
-    case Stage::kGpUpdate: return "gp_update";
-    case Stage::kGpPredict: return "gp_predict";
-    case Stage::kPath: return "path";
-    case Stage::kClik: return "clik";
-    case Stage::kMpc: return "mpc";
-    case Stage::kTorque: return "torque";
-    case Stage::kSupervisor: return "supervisor_write";
-    case Stage::kCount: break;
+    case Stage::kRead:
+      return "read";
+    case Stage::kGpUpdate:
+      return "gp_update";
+    case Stage::kGpPredict:
+      return "gp_predict";
+    case Stage::kPath:
+      return "path";
+    case Stage::kClik:
+      return "clik";
+    case Stage::kMpc:
+      return "mpc";
+    case Stage::kTorque:
+      return "torque";
+    case Stage::kSupervisor:
+      return "supervisor_write";
+    case Stage::kCount:
+      break;
   }
   return "unknown";
 }
@@ -65,15 +83,18 @@ ConfigError Controller::configure(const ControllerConfig& config) {
         config.insertion_end_index < config.path_samples))
     return ConfigError::kPathIndices;
   if (!clik::is_valid(config.clik)) return ConfigError::kClikParameters;
-  const robot::DynamicsParameters* model = config.model != nullptr ? config.model : &robot::med7_cad_parameters();
+  const robot::DynamicsParameters* model =
+      config.model != nullptr ? config.model : &robot::med7_cad_parameters();
   if (!robot::is_physically_consistent(*model)) return ConfigError::kModel;
-  if (config.actuation_delay_cycles < 0 || config.actuation_delay_cycles > 1) return ConfigError::kDelay;
+  if (config.actuation_delay_cycles < 0 || config.actuation_delay_cycles > 1)
+    return ConfigError::kDelay;
   if (!(config.motion_blend_s >= kTs && config.motion_blend_s <= 60.0) ||
       !(config.disturbance_observer_gain >= 0.0 && config.disturbance_observer_gain <= 1.0) ||
       !(config.max_disturbance_rad_s2 >= 0.0 && config.max_disturbance_rad_s2 <= 1000.0) ||
       !(config.tracker_latency_s >= 0.0 && config.tracker_latency_s <= 1.0) ||
       !(config.reference_smoothing_s >= 0.0 && config.reference_smoothing_s <= 1.0) ||
-      !(config.supervisor.max_prediction_std_mm > 0.0 && config.supervisor.max_prediction_std_mm <= 100.0) ||
+      !(config.supervisor.max_prediction_std_mm > 0.0 &&
+        config.supervisor.max_prediction_std_mm <= 100.0) ||
       !(config.tracker_outlier_gate_sigma >= 0.0 && config.tracker_outlier_gate_sigma <= 1e6) ||
       config.max_missing_feedback_cycles < 0)
     return ConfigError::kTuning;
@@ -133,7 +154,8 @@ void Controller::read_tracker(double now_s, ControllerIo& io) {
     g.abc_deg = gp::abc_deg_from_rotation(sample.rotation);
     g.valid = sample.valid;
     if (g.valid && config_.tracker_outlier_gate_sigma > 0.0) {
-      const gp::Coordinates c = gp::relative_coordinates(config_.predictor.goal, gp::TrackedPose{g.position_mm, g.abc_deg});
+      const gp::Coordinates c = gp::relative_coordinates(config_.predictor.goal,
+                                                         gp::TrackedPose{g.position_mm, g.abc_deg});
       const double z = gate_.position_residual_sigma(predictor_, g.t_s, c);
       if (!(z <= config_.tracker_outlier_gate_sigma)) {  // NaN too
         ++account.rejected_outlier;
@@ -144,28 +166,43 @@ void Controller::read_tracker(double now_s, ControllerIo& io) {
     }
     const gp::SampleVerdict verdict = predictor_.add_sample(g);
     switch (verdict) {
-      case gp::SampleVerdict::kAccepted: ++account.used; break;
-      case gp::SampleVerdict::kFlaggedInvalid: ++account.rejected_flagged_invalid; break;
-      case gp::SampleVerdict::kNotFinite: ++account.rejected_not_finite; break;
-      case gp::SampleVerdict::kOutOfRange: ++account.rejected_out_of_range; break;
-      case gp::SampleVerdict::kNotIncreasing: ++account.rejected_not_increasing; break;
-      case gp::SampleVerdict::kNotConfigured: ++account.rejected_other; break;
+      case gp::SampleVerdict::kAccepted:
+        ++account.used;
+        break;
+      case gp::SampleVerdict::kFlaggedInvalid:
+        ++account.rejected_flagged_invalid;
+        break;
+      case gp::SampleVerdict::kNotFinite:
+        ++account.rejected_not_finite;
+        break;
+      case gp::SampleVerdict::kOutOfRange:
+        ++account.rejected_out_of_range;
+        break;
+      case gp::SampleVerdict::kNotIncreasing:
+        ++account.rejected_not_increasing;
+        break;
+      case gp::SampleVerdict::kNotConfigured:
+        ++account.rejected_other;
+        break;
     }
     if (verdict != gp::SampleVerdict::kAccepted) continue;
     ++tel.tracker_accepted;
     tel.new_sample = true;
     tel.last_sample_t_s = sample.t_s;
-    last_measurement_ = gp::relative_coordinates(config_.predictor.goal, gp::TrackedPose{g.position_mm, g.abc_deg});
+    last_measurement_ =
+        gp::relative_coordinates(config_.predictor.goal, gp::TrackedPose{g.position_mm, g.abc_deg});
     have_sample_ = true;
     if (predictor_.has_innovation()) {
       const double m = max_abs(predictor_.last_innovation());
       // A NaN is kept, not masked, and not replaced by a later sample's finite value.
-      if (!std::isnan(tel.max_abs_innovation) && !(m <= tel.max_abs_innovation)) tel.max_abs_innovation = m;
+      if (!std::isnan(tel.max_abs_innovation) && !(m <= tel.max_abs_innovation))
+        tel.max_abs_innovation = m;
     }
     // A sample stamped t arrives at or after t + latency: the largest (t + latency - arrival)
     // seen is the tracker clock's offset against ours (0 when both count SYNC time).
     const double offset = sample.t_s + config_.tracker_latency_s - now_s;
-    clock_offset_s_ = have_clock_offset_ ? std::fmax(clock_offset_s_ - kClockOffsetLeak_s, offset) : offset;
+    clock_offset_s_ =
+        have_clock_offset_ ? std::fmax(clock_offset_s_ - kClockOffsetLeak_s, offset) : offset;
     have_clock_offset_ = true;
   }
   tracking_age_ = tel.tracker_accepted > 0 ? 0 : tracking_age_ + 1;
@@ -178,7 +215,8 @@ void Controller::drive_supervision_inputs(const JointMeasurements& m, Supervisor
   if (!m.drive_states_known) return;
   for (int j = 0; j < kJoints; ++j) {
     const DriveState s = m.drive_state[j];
-    in.drive_fault = in.drive_fault || s == DriveState::kFault || s == DriveState::kFaultReactionActive;
+    in.drive_fault =
+        in.drive_fault || s == DriveState::kFault || s == DriveState::kFaultReactionActive;
     in.drive_quick_stop = in.drive_quick_stop || s == DriveState::kQuickStopActive;
   }
 }
@@ -271,7 +309,8 @@ void Controller::sense_joints(ControllerIo& io, ControllerCycle& c) {
       c.following_error_rad_s = kTs * max_abs(innovation);
       if (config_.disturbance_observer_gain > 0.0) {
         disturbance_ += config_.disturbance_observer_gain * innovation;
-        disturbance_ = disturbance_.cwiseMax(-config_.max_disturbance_rad_s2).cwiseMin(config_.max_disturbance_rad_s2);
+        disturbance_ = disturbance_.cwiseMax(-config_.max_disturbance_rad_s2)
+                           .cwiseMin(config_.max_disturbance_rad_s2);
       }
     }
     missing_feedback_ = 0;
@@ -309,7 +348,8 @@ void Controller::predict(double now_s, ControllerCycle& c) {
     // axis. A cycle that just inserted a tracker sample (the costliest cycle) carries the value of
     // the cycle before, unless that is kMaxVarianceAgeCycles old: the variance before a sample is
     // the larger one, so the carried value errs on the cautious side.
-    const bool fresh_variance = !telemetry_.new_sample || variance_age_cycles_ >= kMaxVarianceAgeCycles;
+    const bool fresh_variance =
+        !telemetry_.new_sample || variance_age_cycles_ >= kMaxVarianceAgeCycles;
     predictor_.predict_horizon(horizon_start_tracker_s, prediction_,
                                fresh_variance ? gp::variance_at(kHorizonSteps) : 0u);
     if (fresh_variance) {
@@ -356,20 +396,24 @@ void Controller::generate_reference(ControllerCycle& c) {
       c.clik_status = generator_.generate(window_, motion_, reference_, diagnostics_);
     }
   }
-  c.reference_ok = c.clik_status == clik::ClikStatus::kOk || c.clik_status == clik::ClikStatus::kAccuracyLoss;
+  c.reference_ok =
+      c.clik_status == clik::ClikStatus::kOk || c.clik_status == clik::ClikStatus::kAccuracyLoss;
   if (!c.reference_ok) {
     fallback_reference(c.q_plan_rad);
-    generator_ = clik::HorizonGenerator(config_.clik);  // re-start from the measured state next cycle
+    generator_ =
+        clik::HorizonGenerator(config_.clik);  // re-start from the measured state next cycle
   }
 
   // Composed reference for the measurement time: this horizon's point 0 without actuation
   // delay, the previous horizon's point 0 with one cycle of delay.
-  const clik::CartesianReference current_reference = clik::compose_reference(
-      window_[0], config_.clik.goal_position_m, motion_.mean.row(0).transpose(), motion_.rate.row(0).transpose());
+  const clik::CartesianReference current_reference =
+      clik::compose_reference(window_[0], config_.clik.goal_position_m,
+                              motion_.mean.row(0).transpose(), motion_.rate.row(0).transpose());
   const clik::CartesianReference& reference_now =
       config_.actuation_delay_cycles == 0 ? current_reference : previous_reference_;
   c.reference_valid = config_.actuation_delay_cycles == 0 || have_previous_reference_;
-  c.reference_path_index = config_.actuation_delay_cycles == 0 ? progress_.index() : previous_path_index_;
+  c.reference_path_index =
+      config_.actuation_delay_cycles == 0 ? progress_.index() : previous_path_index_;
   if (c.reference_valid && c.state_known) {
     c.reference_position_m = reference_now.position_m;
     c.reference_rotation = reference_now.rotation;
@@ -391,7 +435,8 @@ void Controller::solve(ControllerCycle& c) {
   }
   ur_ = reference_.qdd_rad_s2;
   c.solved = mpc_.step(x, xr_, ur_);
-  c.mpc_status_injected = injected_cap_cycles_ > 0 && c.solved.status == mpc::SolveStatus::kConverged;
+  c.mpc_status_injected =
+      injected_cap_cycles_ > 0 && c.solved.status == mpc::SolveStatus::kConverged;
   if (injected_cap_cycles_ > 0) {
     --injected_cap_cycles_;
     if (c.mpc_status_injected) c.solved.status = mpc::SolveStatus::kIterationCap;
@@ -416,7 +461,8 @@ void Controller::supervise(ControllerCycle& c) {
   in.drives_enabled = c.m.drives_enabled;
   in.gp_window_filled = predictor_.ready();
   // A gated outlier is evidence against the prediction too: it counts as a suspect sample.
-  in.new_tracker_sample = (tel.new_sample && predictor_.has_innovation()) || tel.tracker_outliers > 0;
+  in.new_tracker_sample =
+      (tel.new_sample && predictor_.has_innovation()) || tel.tracker_outliers > 0;
   in.innovation = tel.max_abs_innovation;
   in.prediction_std_mm = c.have_prediction ? max_abs(prediction_150ms_std_.head<3>()) : 0.0;
   in.tracking_age_cycles = tracking_age_;
@@ -430,8 +476,9 @@ void Controller::supervise(ControllerCycle& c) {
   // Before the first measurement there is nothing to generate from (kNotStarted): no verdict.
   in.reference_failed = c.clik_status != clik::ClikStatus::kNotStarted && !c.reference_ok;
   in.reference_error_mm = c.reference_ok ? diagnostics_.max_position_error_m * 1e3 : 0.0;
-  in.heartbeat_lost = c.health.heartbeat_lost ||
-                      missing_feedback_ > static_cast<std::uint32_t>(config_.max_missing_feedback_cycles);
+  in.heartbeat_lost =
+      c.health.heartbeat_lost ||
+      missing_feedback_ > static_cast<std::uint32_t>(config_.max_missing_feedback_cycles);
   in.drive_emergency = c.health.drive_emergency;
   in.bus_off = c.health.bus_off;
   in.rogue_sender = c.health.rogue_sender;
@@ -463,8 +510,9 @@ void Controller::carry_over(const ControllerCycle& c) {
   applied_qdd_[0] = c.qdd_linearised;
   applied_valid_[0] = actuating && !c.torque_clipped;
   if (!actuating) disturbance_.setZero();
-  path_motion_ = !c.out.advance_path ? PathMotion::kHold
-                                     : (c.out.reverse_path ? PathMotion::kReverse : PathMotion::kForward);
+  path_motion_ = !c.out.advance_path
+                     ? PathMotion::kHold
+                     : (c.out.reverse_path ? PathMotion::kReverse : PathMotion::kForward);
   follow_prediction_ = c.out.follow_prediction;
   motion_blend_ = std::fmin(1.0, std::fmax(0.0, motion_blend_ + c.blend_rate_per_s * kTs));
 }

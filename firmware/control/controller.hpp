@@ -113,7 +113,8 @@ class Controller {
   robot::JointVector last_q_rad_ = robot::JointVector::Zero();
   robot::JointVector last_qd_rad_s_ = robot::JointVector::Zero();
   robot::JointVector last_qdd_command_ = robot::JointVector::Zero();  // u of the last cycle
-  robot::JointVector applied_qdd_[2] = {robot::JointVector::Zero(), robot::JointVector::Zero()};  // linearised qdd, newest first
+  robot::JointVector applied_qdd_[2] = {
+      robot::JointVector::Zero(), robot::JointVector::Zero()};  // linearised qdd, newest first
   bool applied_valid_[2] = {false, false};
   robot::JointVector disturbance_ = robot::JointVector::Zero();
   std::uint32_t missing_feedback_ = 0;

@@ -17,8 +17,9 @@ struct ControllerConfig {
   // Planned path (kSamplePeriod_s apart): approach, dwell at entry, insertion, dwell at goal.
   const clik::PathSample* path = nullptr;
   std::size_t path_samples = 0;
-  std::size_t insertion_start_index = 0;  // first feed sample: the approach (and dwell) is done here
-  std::size_t insertion_end_index = 0;    // first sample at the goal: the insertion is done here
+  std::size_t insertion_start_index =
+      0;                                // first feed sample: the approach (and dwell) is done here
+  std::size_t insertion_end_index = 0;  // first sample at the goal: the insertion is done here
 
   clik::ClikParameters clik;            // goal_position_m, flange_to_tool, limits
   gp::MotionPredictorConfig predictor;  // hyperparameters, p_goal in the tracker (= base) frame

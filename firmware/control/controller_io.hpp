@@ -17,7 +17,7 @@ struct JointMeasurements {
   robot::JointVector q_rad = robot::JointVector::Zero();
   robot::JointVector qd_rad_s = robot::JointVector::Zero();
   robot::JointVector torque_Nm = robot::JointVector::Zero();  // joint torque sensors
-  bool complete = false;        // every drive's feedback of this cycle arrived and passed its checks
+  bool complete = false;  // every drive's feedback of this cycle arrived and passed its checks
   bool drives_enabled = false;  // every drive in Operation enabled (following torque commands)
   // Each drive's last validated statusword state (CiA 402), when the host reads it; hosts that
   // report only drives_enabled leave drive_states_known false.
@@ -40,7 +40,7 @@ struct BusHealth {
   // Two senders on one identifier: a frame with the counter of one already taken but other
   // content (can::RejectCounters::conflicting, drives' TPDOs or the tracker's frames).
   bool rogue_sender = false;
-  std::uint64_t frames_lost = 0; // cumulative: missing feedback, decode rejects, receive overflow
+  std::uint64_t frames_lost = 0;  // cumulative: missing feedback, decode rejects, receive overflow
   // The last command was not sent whole (port refused a frame, or a value was refused and the
   // drives were sent "quick stop" instead).
   bool command_not_sent = false;

@@ -16,7 +16,8 @@ double OutlierGate::position_residual_sigma(const gp::MotionPredictor& predictor
     const double variance = scratch_.latent_variance(0) + axis.kernel().noise_variance();
     const double residual = coordinates(i) - scratch_.mean(0);
     // A non-finite prediction or variance cannot vouch for the sample: reject it (infinity).
-    if (!std::isfinite(residual) || !(variance > 0.0) || !std::isfinite(variance)) return std::numeric_limits<double>::infinity();
+    if (!std::isfinite(residual) || !(variance > 0.0) || !std::isfinite(variance))
+      return std::numeric_limits<double>::infinity();
     const double z = std::fabs(residual) / std::sqrt(variance);
     if (z > worst) worst = z;
   }

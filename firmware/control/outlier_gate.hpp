@@ -15,7 +15,8 @@ class OutlierGate {
  public:
   // Largest |y - mean| / sqrt(latent variance + noise variance) over the position axes x, y, z
   // of `coordinates` (relative to p_goal) at tracker time t_s; 0 while the window is not full.
-  double position_residual_sigma(const gp::MotionPredictor& predictor, double t_s, const gp::Coordinates& coordinates);
+  double position_residual_sigma(const gp::MotionPredictor& predictor, double t_s,
+                                 const gp::Coordinates& coordinates);
 
  private:
   gp::AxisPrediction scratch_{};  // one point used; static storage in the controller

@@ -12,8 +12,8 @@
 namespace needle::control {
 
 struct MotionBlend {
-  double first = 1.0;          // s at horizon point 0
-  double rate_per_s = 0.0;     // ds/dt (sign: fading in > 0, out < 0)
+  double first = 1.0;       // s at horizon point 0
+  double rate_per_s = 0.0;  // ds/dt (sign: fading in > 0, out < 0)
 };
 
 // GP coordinates (mm, deg) -> SI (m, rad).

@@ -14,7 +14,8 @@ void PredictionSmoother::set_time_constant(double tau_s) {
 
 void PredictionSmoother::apply(gp::HorizonPrediction& prediction) {
   if (tau_s_ <= 0.0) return;
-  offset_ = have_previous_ ? gp::Coordinates(previous_point1_ - prediction.mean.col(0)) : gp::Coordinates::Zero();
+  offset_ = have_previous_ ? gp::Coordinates(previous_point1_ - prediction.mean.col(0))
+                           : gp::Coordinates::Zero();
   if (!offset_.allFinite()) offset_.setZero();  // never carry a NaN into the next cycles
   prediction.mean.noalias() += offset_ * decay_;
   prediction.mean_rate.noalias() -= (offset_ / tau_s_) * decay_;

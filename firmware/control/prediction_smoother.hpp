@@ -18,7 +18,8 @@ namespace needle::control {
 
 class PredictionSmoother {
  public:
-  // tau_s > 0: time constant of the fade; <= 0 switches the smoother off (prediction passed through).
+  // tau_s > 0: time constant of the fade; <= 0 switches the smoother off (prediction passed
+  // through).
   explicit PredictionSmoother(double tau_s = 0.0) { set_time_constant(tau_s); }
   void set_time_constant(double tau_s);
   // Forgets the last cycle: the next prediction is taken as it is.
@@ -32,7 +33,8 @@ class PredictionSmoother {
  private:
   double tau_s_ = 0.0;
   // exp(-k Ts / tau) per horizon point.
-  Eigen::Matrix<double, 1, kHorizonPoints> decay_ = Eigen::Matrix<double, 1, kHorizonPoints>::Ones();
+  Eigen::Matrix<double, 1, kHorizonPoints> decay_ =
+      Eigen::Matrix<double, 1, kHorizonPoints>::Ones();
   bool have_previous_ = false;
   gp::Coordinates previous_point1_ = gp::Coordinates::Zero();
   gp::Coordinates offset_ = gp::Coordinates::Zero();

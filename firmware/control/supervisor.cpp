@@ -4,46 +4,80 @@ namespace needle::control {
 
 const char* mode_name(Mode mode) {
   switch (mode) {
-    case Mode::kStartup: return "startup";
-    case Mode::kApproach: return "approach";
-    case Mode::kInsertion: return "insertion";
-    case Mode::kHold: return "hold";
-    case Mode::kRetract: return "retract";
-    case Mode::kFaultStop: return "fault_stop";
+    case Mode::kStartup:
+      return "startup";
+    case Mode::kApproach:
+      return "approach";
+    case Mode::kInsertion:
+      return "insertion";
+    case Mode::kHold:
+      return "hold";
+    case Mode::kRetract:
+      return "retract";
+    case Mode::kFaultStop:
+      return "fault_stop";
   }
   return "unknown";
 }
 
 const char* reason_name(Reason reason) {
   switch (reason) {
-    case Reason::kNone: return "none";
-    case Reason::kReady: return "ready";
-    case Reason::kApproachDone: return "approach_done";
-    case Reason::kInsertionComplete: return "insertion_complete";
-    case Reason::kPredictionUntrusted: return "prediction_untrusted";
-    case Reason::kPredictionUncertain: return "prediction_uncertain";
-    case Reason::kTrackingStale: return "tracking_stale";
-    case Reason::kMpcIterationCap: return "mpc_iteration_cap";
-    case Reason::kMpcInfeasible: return "mpc_infeasible";
-    case Reason::kMpcStateRowsViolated: return "mpc_state_rows_violated";
-    case Reason::kTrustRestored: return "trust_restored";
-    case Reason::kHoldTooLong: return "hold_too_long";
-    case Reason::kRetractRequested: return "retract_requested";
-    case Reason::kRetractDone: return "retract_done";
-    case Reason::kHeartbeatLost: return "heartbeat_lost";
-    case Reason::kDriveEmergency: return "drive_emergency";
-    case Reason::kBusOff: return "bus_off";
-    case Reason::kJointLimit: return "joint_limit";
-    case Reason::kNonFiniteData: return "non_finite_data";
-    case Reason::kRogueSender: return "rogue_sender";
-    case Reason::kReferenceUnreachable: return "reference_unreachable";
-    case Reason::kDriveFault: return "drive_fault";
-    case Reason::kDriveQuickStop: return "drive_quick_stop";
-    case Reason::kDriveDisabled: return "drive_disabled";
-    case Reason::kFollowingError: return "following_error";
-    case Reason::kDeadlineMiss: return "deadline_miss";
-    case Reason::kCommandNotSent: return "command_not_sent";
-    case Reason::kTipErrorTooLarge: return "tip_error_too_large";
+    case Reason::kNone:
+      return "none";
+    case Reason::kReady:
+      return "ready";
+    case Reason::kApproachDone:
+      return "approach_done";
+    case Reason::kInsertionComplete:
+      return "insertion_complete";
+    case Reason::kPredictionUntrusted:
+      return "prediction_untrusted";
+    case Reason::kPredictionUncertain:
+      return "prediction_uncertain";
+    case Reason::kTrackingStale:
+      return "tracking_stale";
+    case Reason::kMpcIterationCap:
+      return "mpc_iteration_cap";
+    case Reason::kMpcInfeasible:
+      return "mpc_infeasible";
+    case Reason::kMpcStateRowsViolated:
+      return "mpc_state_rows_violated";
+    case Reason::kTrustRestored:
+      return "trust_restored";
+    case Reason::kHoldTooLong:
+      return "hold_too_long";
+    case Reason::kRetractRequested:
+      return "retract_requested";
+    case Reason::kRetractDone:
+      return "retract_done";
+    case Reason::kHeartbeatLost:
+      return "heartbeat_lost";
+    case Reason::kDriveEmergency:
+      return "drive_emergency";
+    case Reason::kBusOff:
+      return "bus_off";
+    case Reason::kJointLimit:
+      return "joint_limit";
+    case Reason::kNonFiniteData:
+      return "non_finite_data";
+    case Reason::kRogueSender:
+      return "rogue_sender";
+    case Reason::kReferenceUnreachable:
+      return "reference_unreachable";
+    case Reason::kDriveFault:
+      return "drive_fault";
+    case Reason::kDriveQuickStop:
+      return "drive_quick_stop";
+    case Reason::kDriveDisabled:
+      return "drive_disabled";
+    case Reason::kFollowingError:
+      return "following_error";
+    case Reason::kDeadlineMiss:
+      return "deadline_miss";
+    case Reason::kCommandNotSent:
+      return "command_not_sent";
+    case Reason::kTipErrorTooLarge:
+      return "tip_error_too_large";
   }
   return "unknown";
 }
@@ -87,7 +121,8 @@ Reason Supervisor::fault_reason(const SupervisorInputs& in) const {
   if (mode_ != Mode::kStartup) {
     if (in.drive_quick_stop) return Reason::kDriveQuickStop;
     if (!in.drives_enabled) return Reason::kDriveDisabled;
-    if (!(in.following_error_rad_s <= config_.max_following_error_rad_s)) return Reason::kFollowingError;  // NaN too
+    if (!(in.following_error_rad_s <= config_.max_following_error_rad_s))
+      return Reason::kFollowingError;  // NaN too
   }
   return Reason::kNone;
 }
@@ -104,9 +139,12 @@ Reason Supervisor::distrust_reason(const SupervisorInputs& in) {
 
   if (in.tracking_age_cycles > config_.tracking_stale_cycles) return Reason::kTrackingStale;
   if (innovation_strikes_ >= config_.innovation_strikes) return Reason::kPredictionUntrusted;
-  if (!(in.prediction_std_mm <= config_.max_prediction_std_mm)) return Reason::kPredictionUncertain;  // NaN too
-  if (in.reference_failed || !(in.reference_error_mm <= config_.max_reference_error_mm)) return Reason::kReferenceUnreachable;
-  if (mode_ == Mode::kInsertion && !(in.tip_error_mm <= config_.max_tip_error_mm)) return Reason::kTipErrorTooLarge;
+  if (!(in.prediction_std_mm <= config_.max_prediction_std_mm))
+    return Reason::kPredictionUncertain;  // NaN too
+  if (in.reference_failed || !(in.reference_error_mm <= config_.max_reference_error_mm))
+    return Reason::kReferenceUnreachable;
+  if (mode_ == Mode::kInsertion && !(in.tip_error_mm <= config_.max_tip_error_mm))
+    return Reason::kTipErrorTooLarge;
   if (in.mpc_infeasible) return Reason::kMpcInfeasible;
   if (in.mpc_state_rows_violated) return Reason::kMpcStateRowsViolated;
   if (mpc_cap_strikes_ >= config_.mpc_cap_strikes) return Reason::kMpcIterationCap;
@@ -157,7 +195,8 @@ SupervisorOutputs Supervisor::step(const SupervisorInputs& in) {
         // The path is fixed for the intervention: a part of it that CLIK could not follow
         // will not become reachable by waiting (and holding, the window no longer looks
         // ahead at it), so that hold never resumes by itself: retract after max_hold_cycles.
-        const bool resumable = hold_reason_ != Reason::kReferenceUnreachable && hold_reason_ != Reason::kTipErrorTooLarge;
+        const bool resumable = hold_reason_ != Reason::kReferenceUnreachable &&
+                               hold_reason_ != Reason::kTipErrorTooLarge;
         if (distrust != Reason::kNone && distrust != last_cause_) {
           // Same mode, new cause: logged as a transition; a latched cause is kept.
           if (resumable) hold_reason_ = distrust;
@@ -182,14 +221,15 @@ SupervisorOutputs Supervisor::step(const SupervisorInputs& in) {
   SupervisorOutputs out;
   out.mode = mode_;
   out.drives_enabled = mode_ != Mode::kFaultStop;
-  out.advance_path = mode_ == Mode::kApproach || mode_ == Mode::kInsertion || mode_ == Mode::kRetract;
+  out.advance_path =
+      mode_ == Mode::kApproach || mode_ == Mode::kInsertion || mode_ == Mode::kRetract;
   out.reverse_path = mode_ == Mode::kRetract;
   // The predicted motion is followed while it is trusted, also when holding at the goal.
-  out.follow_prediction = mode_ != Mode::kStartup && mode_ != Mode::kFaultStop &&
-                          distrust != Reason::kTrackingStale &&
-                          distrust != Reason::kPredictionUntrusted &&
-                          !(mode_ == Mode::kHold && (hold_reason_ == Reason::kTrackingStale ||
-                                                     hold_reason_ == Reason::kPredictionUntrusted));
+  out.follow_prediction =
+      mode_ != Mode::kStartup && mode_ != Mode::kFaultStop && distrust != Reason::kTrackingStale &&
+      distrust != Reason::kPredictionUntrusted &&
+      !(mode_ == Mode::kHold &&
+        (hold_reason_ == Reason::kTrackingStale || hold_reason_ == Reason::kPredictionUntrusted));
   return out;
 }
 

@@ -57,8 +57,8 @@ const char* reason_name(Reason reason);
 
 // Thresholds; all times in control cycles of Ts.
 struct SupervisorConfig {
-  double innovation_threshold = 4.0;         // |standardised innovation| above this is suspect
-  std::uint32_t innovation_strikes = 3;      // consecutive suspect samples before holding
+  double innovation_threshold = 4.0;     // |standardised innovation| above this is suspect
+  std::uint32_t innovation_strikes = 3;  // consecutive suspect samples before holding
   // The prediction's own uncertainty (latent std at the horizon's end, largest position axis):
   // it grows while no sample arrives; 1 mm is ten times the tracker noise.
   double max_prediction_std_mm = 1.0;
@@ -68,7 +68,7 @@ struct SupervisorConfig {
   // CLIK's largest Cartesian error of its joint reference against the composed path (the joint
   // limits or the reach stop it): nominally micrometres; beyond this the path cannot be followed.
   double max_reference_error_mm = 5.0;
-  std::uint32_t max_hold_cycles = 2000;      // 10 s in an unplanned hold: retract
+  std::uint32_t max_hold_cycles = 2000;  // 10 s in an unplanned hold: retract
   // Largest |measured - expected| joint velocity after one cycle, expected from the last
   // measurement (of the cycle before) and the acceleration commanded for that cycle
   // (firmware/control/controller.cpp). Measured (tests/fault/README.md): fault-free insertion
@@ -88,19 +88,20 @@ struct SupervisorConfig {
 struct SupervisorInputs {
   bool drives_enabled = false;
   bool gp_window_filled = false;
-  bool new_tracker_sample = false;       // a valid sample entered the GP this cycle
-  double innovation = 0.0;               // standardised innovation of that sample
-  double prediction_std_mm = 0.0;        // latent std of the 150 ms prediction (0: none yet)
-  std::uint32_t tracking_age_cycles = 0; // cycles since the last valid tracker sample
+  bool new_tracker_sample = false;        // a valid sample entered the GP this cycle
+  double innovation = 0.0;                // standardised innovation of that sample
+  double prediction_std_mm = 0.0;         // latent std of the 150 ms prediction (0: none yet)
+  std::uint32_t tracking_age_cycles = 0;  // cycles since the last valid tracker sample
   bool approach_done = false;
   bool insertion_done = false;
   bool retract_done = false;
   bool retract_requested = false;
   bool mpc_iteration_cap = false;
   bool mpc_infeasible = false;
-  bool mpc_state_rows_violated = false;  // fast-gradient solver: its input-box solution is not admissible
-  bool reference_failed = false;     // CLIK produced no valid reference this cycle
-  double reference_error_mm = 0.0;   // CLIK's largest position error over the horizon
+  bool mpc_state_rows_violated =
+      false;                      // fast-gradient solver: its input-box solution is not admissible
+  bool reference_failed = false;  // CLIK produced no valid reference this cycle
+  double reference_error_mm = 0.0;  // CLIK's largest position error over the horizon
   bool heartbeat_lost = false;
   bool drive_emergency = false;
   bool bus_off = false;
@@ -109,21 +110,21 @@ struct SupervisorInputs {
   bool non_finite_data = false;
   // Drive supervision from every drive's statusword of this cycle (drives_enabled above: every
   // drive in Operation enabled).
-  bool drive_fault = false;       // some drive in Fault or Fault reaction active
-  bool drive_quick_stop = false;  // some drive in Quick stop active
+  bool drive_fault = false;            // some drive in Fault or Fault reaction active
+  bool drive_quick_stop = false;       // some drive in Quick stop active
   double following_error_rad_s = 0.0;  // NaN: motion not known, counts as too large
-  bool deadline_missed = false;   // the previous cycle finished after its deadline
-  bool command_not_sent = false;  // the previous cycle's command did not go out whole
-  double tip_error_mm = 0.0;      // measured tip vs its reference (NaN: unknown, too large)
+  bool deadline_missed = false;        // the previous cycle finished after its deadline
+  bool command_not_sent = false;       // the previous cycle's command did not go out whole
+  double tip_error_mm = 0.0;           // measured tip vs its reference (NaN: unknown, too large)
 };
 
 // What the loop does this cycle.
 struct SupervisorOutputs {
   Mode mode = Mode::kStartup;
-  bool advance_path = false;      // path time moves on (approach, insertion, retract)
-  bool reverse_path = false;      // path time runs backwards (retract)
-  bool follow_prediction = false; // reference displaced by the GP's predicted target motion
-  bool drives_enabled = false;    // false only in fault stop (brakes on, torque off)
+  bool advance_path = false;       // path time moves on (approach, insertion, retract)
+  bool reverse_path = false;       // path time runs backwards (retract)
+  bool follow_prediction = false;  // reference displaced by the GP's predicted target motion
+  bool drives_enabled = false;     // false only in fault stop (brakes on, torque off)
 };
 
 struct Transition {

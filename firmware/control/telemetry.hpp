@@ -37,8 +37,8 @@ struct TrackerAccounting {
   std::uint64_t rejected_outlier = 0;          // outside the innovation gate (outlier_gate.hpp)
   std::uint64_t rejected_other = 0;            // predictor not configured
   std::uint64_t rejected() const {
-    return rejected_not_finite + rejected_flagged_invalid + rejected_out_of_range + rejected_not_increasing +
-           rejected_outlier + rejected_other;
+    return rejected_not_finite + rejected_flagged_invalid + rejected_out_of_range +
+           rejected_not_increasing + rejected_outlier + rejected_other;
   }
 };
 
@@ -77,7 +77,7 @@ struct Telemetry {
   int tracker_samples = 0;  // arrived this cycle
   int tracker_accepted = 0;
   bool new_sample = false;
-  double last_sample_t_s = 0.0;                        // tracker clock
+  double last_sample_t_s = 0.0;                                // tracker clock
   gp::Coordinates last_measurement = gp::Coordinates::Zero();  // mm / deg relative to p_goal
   double max_abs_innovation = 0.0;  // of accepted samples and of those the gate rejected
   int tracker_outliers = 0;         // samples the innovation gate rejected this cycle
@@ -86,20 +86,21 @@ struct Telemetry {
   bool gp_ready = false;
   double tracker_clock_offset_s = 0.0;
   // Prediction for horizon point N (150 ms after the first horizon point), relative to p_goal.
-  double prediction_target_t_s = 0.0;  // tracker clock
+  double prediction_target_t_s = 0.0;                              // tracker clock
   gp::Coordinates prediction_150ms = gp::Coordinates::Zero();      // mm / deg
   gp::Coordinates prediction_150ms_std = gp::Coordinates::Zero();  // latent std, mm / deg
-  gp::Coordinates smoother_offset = gp::Coordinates::Zero();  // reference - GP mean at point 0, mm / deg
+  gp::Coordinates smoother_offset =
+      gp::Coordinates::Zero();  // reference - GP mean at point 0, mm / deg
   bool prediction_valid = false;
 
   // Reference generation and MPC.
   clik::ClikStatus clik_status = clik::ClikStatus::kNotStarted;
   double clik_max_position_error_m = 0.0;
-  robot::JointVector q_ref_rad = robot::JointVector::Zero();   // horizon point 0
+  robot::JointVector q_ref_rad = robot::JointVector::Zero();  // horizon point 0
   robot::JointVector qd_ref_rad_s = robot::JointVector::Zero();
   mpc::SolveStatus mpc_status = mpc::SolveStatus::kInvalidInput;  // as the supervisor saw it
   bool mpc_status_injected = false;  // overridden by Controller::inject_mpc_iteration_cap
-  int mpc_iterations = 0;  // worst joint's Newton iterations
+  int mpc_iterations = 0;            // worst joint's Newton iterations
   robot::JointVector qdd_command_rad_s2 = robot::JointVector::Zero();
   robot::JointVector disturbance_rad_s2 = robot::JointVector::Zero();
 

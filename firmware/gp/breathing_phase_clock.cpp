@@ -7,7 +7,7 @@ namespace {
 
 constexpr double kMinIntervalRatio = 0.75;  // accepted crossing interval / current estimate
 constexpr double kMaxIntervalRatio = 1.33;
-constexpr double kMinPeriodRatio = 0.5;     // estimate / p_ref, hard bounds
+constexpr double kMinPeriodRatio = 0.5;  // estimate / p_ref, hard bounds
 constexpr double kMaxPeriodRatio = 2.0;
 // A gap longer than this fraction of the period breaks the crossing bookkeeping: a crossing
 // interpolated across it would be guesswork.
@@ -21,16 +21,17 @@ PhaseClockConfigError validate(const PhaseClockConfig& c) {
     return PhaseClockConfigError::kPeriod;
   }
   if (c.reference_axis < 0 || c.reference_axis > 5) return PhaseClockConfigError::kAxis;
-  if (!std::isfinite(c.mean_time_constant_s) || c.mean_time_constant_s < 0.0 || c.mean_time_constant_s > 600.0) {
+  if (!std::isfinite(c.mean_time_constant_s) || c.mean_time_constant_s < 0.0 ||
+      c.mean_time_constant_s > 600.0) {
     return PhaseClockConfigError::kTimeConstant;
   }
   if (!std::isfinite(c.prefilter_time_constant_s) || c.prefilter_time_constant_s < 0.0 ||
-      c.prefilter_time_constant_s > 1.0 || !std::isfinite(c.estimate_gain) || !(c.estimate_gain > 0.0) ||
-      c.estimate_gain > 1.0) {
+      c.prefilter_time_constant_s > 1.0 || !std::isfinite(c.estimate_gain) ||
+      !(c.estimate_gain > 0.0) || c.estimate_gain > 1.0) {
     return PhaseClockConfigError::kTimeConstant;
   }
-  if (!std::isfinite(c.hysteresis_fraction) || c.hysteresis_fraction < 0.0 || c.hysteresis_fraction > 1.0 ||
-      !std::isfinite(c.min_hysteresis) || c.min_hysteresis < 0.0) {
+  if (!std::isfinite(c.hysteresis_fraction) || c.hysteresis_fraction < 0.0 ||
+      c.hysteresis_fraction > 1.0 || !std::isfinite(c.min_hysteresis) || c.min_hysteresis < 0.0) {
     return PhaseClockConfigError::kHysteresis;
   }
   return PhaseClockConfigError::kNone;
@@ -38,7 +39,8 @@ PhaseClockConfigError validate(const PhaseClockConfig& c) {
 
 void BreathingPhaseClock::configure(const PhaseClockConfig& config) {
   config_ = config;
-  if (enabled() && config_.mean_time_constant_s <= 0.0) config_.mean_time_constant_s = 2.0 * config_.reference_period_s;
+  if (enabled() && config_.mean_time_constant_s <= 0.0)
+    config_.mean_time_constant_s = 2.0 * config_.reference_period_s;
   reset();
 }
 
@@ -75,11 +77,15 @@ double BreathingPhaseClock::observe(double t_s, double reference_value) {
   // Running mean and variance (exponentially weighted, irregular sampling); until the weights
   // have built up, the plain average of all samples so far (no start-up bias towards sample 1).
   ++samples_;
-  const double alpha = std::fmax(1.0 - std::exp(-dt_s / config_.mean_time_constant_s), 1.0 / static_cast<double>(samples_));
+  const double alpha = std::fmax(1.0 - std::exp(-dt_s / config_.mean_time_constant_s),
+                                 1.0 / static_cast<double>(samples_));
   const double deviation_from_old_mean = reference_value - mean_;
   mean_ += alpha * deviation_from_old_mean;
-  variance_ = (1.0 - alpha) * (variance_ + alpha * deviation_from_old_mean * deviation_from_old_mean);
-  const double beta = config_.prefilter_time_constant_s > 0.0 ? 1.0 - std::exp(-dt_s / config_.prefilter_time_constant_s) : 1.0;
+  variance_ =
+      (1.0 - alpha) * (variance_ + alpha * deviation_from_old_mean * deviation_from_old_mean);
+  const double beta = config_.prefilter_time_constant_s > 0.0
+                          ? 1.0 - std::exp(-dt_s / config_.prefilter_time_constant_s)
+                          : 1.0;
   filtered_ += beta * (reference_value - filtered_);
   const double value = filtered_ - mean_;
 
@@ -87,7 +93,8 @@ double BreathingPhaseClock::observe(double t_s, double reference_value) {
     // Too long a gap: start the crossing bookkeeping afresh.
     armed_up_ = armed_down_ = have_up_ = have_down_ = pending_up_ = pending_down_ = false;
   } else {
-    const double threshold = std::fmax(config_.hysteresis_fraction * std::sqrt(variance_), config_.min_hysteresis);
+    const double threshold =
+        std::fmax(config_.hysteresis_fraction * std::sqrt(variance_), config_.min_hysteresis);
     // Mean crossings inside a swing (the last one counts: noise may cross back and forth).
     if (value_last_ < 0.0 && value >= 0.0 && armed_up_) {
       pending_up_ = true;

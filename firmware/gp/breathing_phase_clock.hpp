@@ -27,15 +27,16 @@
 namespace needle::gp {
 
 struct PhaseClockConfig {
-  double reference_period_s = 0.0;   // p_ref; 0 disables the clock (s = t)
-  int reference_axis = 0;            // coordinate that drives it (0..5)
-  double mean_time_constant_s = 0.0; // running mean/variance; 0: 2 p_ref (ripple ~8 % of the swing)
+  double reference_period_s = 0.0;  // p_ref; 0 disables the clock (s = t)
+  int reference_axis = 0;           // coordinate that drives it (0..5)
+  double mean_time_constant_s =
+      0.0;                           // running mean/variance; 0: 2 p_ref (ripple ~8 % of the swing)
   double hysteresis_fraction = 0.2;  // arm threshold as a fraction of the running std ...
   double min_hysteresis = 0.0;       // ... but at least this (the axis unit): ~5 noise sd
   // Low-pass on the reference value before crossing detection: its delay is the same at both
   // ends of an interval and cancels, its noise reduction sharpens the crossing times.
   double prefilter_time_constant_s = 0.06;
-  double estimate_gain = 0.5;        // p_est += gain (interval - p_est) per accepted interval
+  double estimate_gain = 0.5;  // p_est += gain (interval - p_est) per accepted interval
 };
 
 enum class PhaseClockConfigError { kNone, kPeriod, kAxis, kTimeConstant, kHysteresis };
@@ -77,8 +78,8 @@ class BreathingPhaseClock {
   double variance_ = 0.0;
   double period_s_ = 0.0;
   double rate_ = 1.0;
-  bool armed_up_ = false;    // went below -h since the last upward swing
-  bool armed_down_ = false;  // went above +h since the last downward swing
+  bool armed_up_ = false;                           // went below -h since the last upward swing
+  bool armed_down_ = false;                         // went above +h since the last downward swing
   bool pending_up_ = false, pending_down_ = false;  // a mean crossing inside the current swing
   double pending_up_s_ = 0.0, pending_down_s_ = 0.0;
   bool have_up_ = false, have_down_ = false;

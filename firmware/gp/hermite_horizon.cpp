@@ -9,8 +9,10 @@ std::uint32_t knot_variance_mask(std::uint32_t point_mask, std::uint32_t& off_kn
   off_knot = 0;
   for (int k = 0; k < kHorizonPoints; ++k) {
     if ((point_mask & variance_at(k)) == 0) continue;
-    if (k % kHorizonKnotStride == 0) knots |= variance_at(k / kHorizonKnotStride);
-    else off_knot |= variance_at(k);
+    if (k % kHorizonKnotStride == 0)
+      knots |= variance_at(k / kHorizonKnotStride);
+    else
+      off_knot |= variance_at(k);
   }
   return knots;
 }
@@ -25,9 +27,11 @@ void interpolate_horizon(const AxisPrediction& knots, double step_s, AxisPredict
       const double s = static_cast<double>(r) / kHorizonKnotStride;
       const double s2 = s * s, s3 = s2 * s;
       const int k = j * kHorizonKnotStride + r;
-      out.mean(k) = (2 * s3 - 3 * s2 + 1) * m0 + (s3 - 2 * s2 + s) * d0 + (-2 * s3 + 3 * s2) * m1 + (s3 - s2) * d1;
-      out.mean_rate(k) =
-          ((6 * s2 - 6 * s) * m0 + (3 * s2 - 4 * s + 1) * d0 + (-6 * s2 + 6 * s) * m1 + (3 * s2 - 2 * s) * d1) / h;
+      out.mean(k) = (2 * s3 - 3 * s2 + 1) * m0 + (s3 - 2 * s2 + s) * d0 + (-2 * s3 + 3 * s2) * m1 +
+                    (s3 - s2) * d1;
+      out.mean_rate(k) = ((6 * s2 - 6 * s) * m0 + (3 * s2 - 4 * s + 1) * d0 +
+                          (-6 * s2 + 6 * s) * m1 + (3 * s2 - 2 * s) * d1) /
+                         h;
     }
   }
   for (int j = 0; j < kHorizonKnots; ++j) {

@@ -20,7 +20,8 @@ PredictorConfigResult MotionPredictor::configure(const MotionPredictorConfig& co
     result.error = PredictorConfigError::kWindowSize;
     return result;
   }
-  if (!std::isfinite(config.min_spacing_s) || config.min_spacing_s < 0.0 || config.min_spacing_s > 10.0) {
+  if (!std::isfinite(config.min_spacing_s) || config.min_spacing_s < 0.0 ||
+      config.min_spacing_s > 10.0) {
     result.error = PredictorConfigError::kSpacing;
     return result;
   }
@@ -28,8 +29,8 @@ PredictorConfigResult MotionPredictor::configure(const MotionPredictorConfig& co
     result.error = PredictorConfigError::kGoal;
     return result;
   }
-  if (!(config.max_offset_mm > 0.0) || !std::isfinite(config.max_offset_mm) || !(config.max_rotation_deg > 0.0) ||
-      !(config.max_rotation_deg <= 90.0)) {
+  if (!(config.max_offset_mm > 0.0) || !std::isfinite(config.max_offset_mm) ||
+      !(config.max_rotation_deg > 0.0) || !(config.max_rotation_deg <= 90.0)) {
     result.error = PredictorConfigError::kLimits;
     return result;
   }
@@ -39,8 +40,8 @@ PredictorConfigResult MotionPredictor::configure(const MotionPredictorConfig& co
   }
   clock_.configure(config.phase_clock);
   for (int i = 0; i < kGpOutputs; ++i) {
-    axes_[static_cast<std::size_t>(i)].configure(config.axes[static_cast<std::size_t>(i)], config.window_samples,
-                                                 config.min_spacing_s);
+    axes_[static_cast<std::size_t>(i)].configure(config.axes[static_cast<std::size_t>(i)],
+                                                 config.window_samples, config.min_spacing_s);
   }
   config_ = config;
   configured_ = true;
@@ -65,7 +66,8 @@ SampleVerdict MotionPredictor::reject(SampleVerdict verdict) {
 SampleVerdict MotionPredictor::add_sample(const TrackerSample& sample) {
   if (!configured_) return reject(SampleVerdict::kNotConfigured);
   if (!sample.valid) return reject(SampleVerdict::kFlaggedInvalid);
-  if (!std::isfinite(sample.t_s) || !sample.position_mm.allFinite() || !sample.abc_deg.allFinite()) {
+  if (!std::isfinite(sample.t_s) || !sample.position_mm.allFinite() ||
+      !sample.abc_deg.allFinite()) {
     return reject(SampleVerdict::kNotFinite);
   }
   TrackedPose pose;
@@ -77,10 +79,12 @@ SampleVerdict MotionPredictor::add_sample(const TrackerSample& sample) {
 SampleVerdict MotionPredictor::add_coordinates(double t_s, const Coordinates& coordinates) {
   if (!configured_) return reject(SampleVerdict::kNotConfigured);
   if (!std::isfinite(t_s) || !coordinates.allFinite()) return reject(SampleVerdict::kNotFinite);
-  if (coordinates.head<3>().norm() > config_.max_offset_mm || coordinates.tail<3>().norm() > config_.max_rotation_deg) {
+  if (coordinates.head<3>().norm() > config_.max_offset_mm ||
+      coordinates.tail<3>().norm() > config_.max_rotation_deg) {
     return reject(SampleVerdict::kOutOfRange);
   }
-  if (window_size() > 0 && !(t_s > newest_sample_time_s())) return reject(SampleVerdict::kNotIncreasing);
+  if (window_size() > 0 && !(t_s > newest_sample_time_s()))
+    return reject(SampleVerdict::kNotIncreasing);
 
   // All axes share time stamps and policy, so they accept and drop the same samples.
   const double s = clock_.observe(t_s, coordinates(config_.phase_clock.reference_axis));
@@ -97,7 +101,8 @@ SampleVerdict MotionPredictor::add_coordinates(double t_s, const Coordinates& co
   return SampleVerdict::kAccepted;
 }
 
-void MotionPredictor::predict_horizon(double t_first_s, HorizonPrediction& out, std::uint32_t variance_mask) const {
+void MotionPredictor::predict_horizon(double t_first_s, HorizonPrediction& out,
+                                      std::uint32_t variance_mask) const {
   out.t_first_s = t_first_s;
   out.step_s = kSamplePeriod_s;
   // The GPs run in phase time: points ds = rate Ts apart, rates scaled back by ds/dt.
@@ -128,10 +133,13 @@ void MotionPredictor::predict_horizon(double t_first_s, HorizonPrediction& out, 
 
 Coordinates MotionPredictor::window_log_likelihood() const {
   Coordinates out;
-  for (int i = 0; i < kGpOutputs; ++i) out(i) = axes_[static_cast<std::size_t>(i)].log_marginal_likelihood();
+  for (int i = 0; i < kGpOutputs; ++i)
+    out(i) = axes_[static_cast<std::size_t>(i)].log_marginal_likelihood();
   return out;
 }
 
-double MotionPredictor::newest_sample_time_s() const { return window_size() > 0 ? newest_t_s_ : -1e300; }
+double MotionPredictor::newest_sample_time_s() const {
+  return window_size() > 0 ? newest_t_s_ : -1e300;
+}
 
 }  // namespace needle::gp

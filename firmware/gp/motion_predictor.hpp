@@ -9,10 +9,9 @@
 // variance) tells the supervisor whether the motion still follows the model.
 //
 // About 1 MB: allocate it statically (or on the heap at start-up), never on a thread stack.
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
-
-#include <Eigen/Core>
 
 #include "firmware/common/dimensions.hpp"
 #include "firmware/gp/breathing_phase_clock.hpp"
@@ -25,9 +24,10 @@ namespace needle::gp {
 
 struct MotionPredictorConfig {
   std::array<QuasiPeriodicHyperparameters, kGpOutputs> axes;  // x, y, z in mm; rx, ry, rz in deg
-  int window_samples = kGpWindow;  // n_D
-  double min_spacing_s = 0.050;    // bin width: 200 bins then span >= 10 s, 2.5 breaths (sliding_window_gp.hpp)
-  TrackedPose goal;                // p_goal in the tracker frame
+  int window_samples = kGpWindow;                             // n_D
+  double min_spacing_s =
+      0.050;         // bin width: 200 bins then span >= 10 s, 2.5 breaths (sliding_window_gp.hpp)
+  TrackedPose goal;  // p_goal in the tracker frame
   double max_offset_mm = 100.0;    // samples farther from p_goal are rejected
   double max_rotation_deg = 45.0;  // relative rotations larger than this are rejected
   // predict_horizon(): exact GP at knots every kHorizonKnotStride points, cubic Hermite between
@@ -38,7 +38,15 @@ struct MotionPredictorConfig {
   PhaseClockConfig phase_clock;
 };
 
-enum class PredictorConfigError { kNone, kAxisHyperparameters, kWindowSize, kSpacing, kGoal, kLimits, kPhaseClock };
+enum class PredictorConfigError {
+  kNone,
+  kAxisHyperparameters,
+  kWindowSize,
+  kSpacing,
+  kGoal,
+  kLimits,
+  kPhaseClock
+};
 
 struct PredictorConfigResult {
   PredictorConfigError error = PredictorConfigError::kNone;
@@ -54,7 +62,14 @@ struct TrackerSample {
   bool valid = false;  // the tracker's own validity flag (marker visible, fit residual ok)
 };
 
-enum class SampleVerdict { kAccepted, kNotConfigured, kFlaggedInvalid, kNotFinite, kOutOfRange, kNotIncreasing };
+enum class SampleVerdict {
+  kAccepted,
+  kNotConfigured,
+  kFlaggedInvalid,
+  kNotFinite,
+  kOutOfRange,
+  kNotIncreasing
+};
 
 struct HorizonPrediction {
   double t_first_s = 0.0;

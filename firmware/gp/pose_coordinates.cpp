@@ -11,7 +11,8 @@ constexpr double kRadPerDeg = 1.0 / kDegPerRad;
 
 Eigen::Matrix3d rotation_from_abc_deg(const Eigen::Vector3d& abc_deg) {
   const Eigen::Vector3d abc = abc_deg * kRadPerDeg;
-  return (Eigen::AngleAxisd(abc.x(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(abc.y(), Eigen::Vector3d::UnitY()) *
+  return (Eigen::AngleAxisd(abc.x(), Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(abc.y(), Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(abc.z(), Eigen::Vector3d::UnitX()))
       .toRotationMatrix();
 }
@@ -46,14 +47,16 @@ Eigen::Matrix3d rotation_from_vector_deg(const Eigen::Vector3d& rotation_vector_
 Coordinates relative_coordinates(const TrackedPose& goal, const TrackedPose& pose) {
   Coordinates out;
   out.head<3>() = pose.position_mm - goal.position_mm;
-  out.tail<3>() = rotation_vector_deg(rotation_from_abc_deg(pose.abc_deg) * rotation_from_abc_deg(goal.abc_deg).transpose());
+  out.tail<3>() = rotation_vector_deg(rotation_from_abc_deg(pose.abc_deg) *
+                                      rotation_from_abc_deg(goal.abc_deg).transpose());
   return out;
 }
 
 TrackedPose pose_from_coordinates(const TrackedPose& goal, const Coordinates& coordinates) {
   TrackedPose pose;
   pose.position_mm = goal.position_mm + coordinates.head<3>();
-  pose.abc_deg = abc_deg_from_rotation(rotation_from_vector_deg(coordinates.tail<3>()) * rotation_from_abc_deg(goal.abc_deg));
+  pose.abc_deg = abc_deg_from_rotation(rotation_from_vector_deg(coordinates.tail<3>()) *
+                                       rotation_from_abc_deg(goal.abc_deg));
   return pose;
 }
 

@@ -21,11 +21,12 @@ struct QuasiPeriodicHyperparameters {
 enum class HyperparameterError {
   kNone,
   kNotFinite,
-  kSignalVarianceOutOfRange,   // not in (0, 1e8]
-  kLengthScaleOutOfRange,      // not in [1e-3, 1e6] s
+  kSignalVarianceOutOfRange,       // not in (0, 1e8]
+  kLengthScaleOutOfRange,          // not in [1e-3, 1e6] s
   kPeriodicLengthScaleOutOfRange,  // not in [1e-2, 1e3]
-  kPeriodOutOfRange,           // not in [1e-2, 1e4] s
-  kNoiseVarianceOutOfRange,    // not in [1e-8 c, 1e8]: below, the window matrix is too ill-conditioned
+  kPeriodOutOfRange,               // not in [1e-2, 1e4] s
+  kNoiseVarianceOutOfRange,        // not in [1e-8 c, 1e8]: below, the window matrix is too
+                                   // ill-conditioned
 };
 
 // Checks that the hyperparameters are finite and inside the ranges the predictor is built for.
@@ -53,7 +54,7 @@ class QuasiPeriodicKernel {
     return -tau_s * inv_l2_ - rate_coefficient_ * sin_half_phase * cos_half_phase;
   }
 
-  double prior_variance() const { return h_.signal_variance; }   // k(0)
+  double prior_variance() const { return h_.signal_variance; }  // k(0)
   double noise_variance() const { return h_.noise_variance; }
   double half_phase_per_s() const { return half_phase_per_s_; }  // pi / p
   const QuasiPeriodicHyperparameters& hyperparameters() const { return h_; }

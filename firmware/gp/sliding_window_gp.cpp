@@ -10,16 +10,19 @@ using ConstMap = Eigen::Map<const Eigen::VectorXd>;
 using ArrayMap = Eigen::Map<Eigen::ArrayXd>;  // a view: no allocation
 constexpr double kLogTwoPi = 1.83787706640934548356;
 
-double dot(const double* a, const double* b, int n) { return n <= 0 ? 0.0 : ConstMap(a, n).dot(ConstMap(b, n)); }
+double dot(const double* a, const double* b, int n) {
+  return n <= 0 ? 0.0 : ConstMap(a, n).dot(ConstMap(b, n));
+}
 }  // namespace
 
-WindowConfigError SlidingWindowGp::configure(const QuasiPeriodicHyperparameters& h, int window_samples,
-                                             double min_spacing_s) {
+WindowConfigError SlidingWindowGp::configure(const QuasiPeriodicHyperparameters& h,
+                                             int window_samples, double min_spacing_s) {
   configured_ = false;
   reset();
   if (validate(h) != HyperparameterError::kNone) return WindowConfigError::kHyperparameters;
   if (window_samples < 2 || window_samples > kGpWindow) return WindowConfigError::kWindowSize;
-  if (!std::isfinite(min_spacing_s) || min_spacing_s < 0.0 || min_spacing_s > 10.0) return WindowConfigError::kSpacing;
+  if (!std::isfinite(min_spacing_s) || min_spacing_s < 0.0 || min_spacing_s > 10.0)
+    return WindowConfigError::kSpacing;
   kernel_ = QuasiPeriodicKernel(h);
   window_samples_ = window_samples;
   min_spacing_s_ = min_spacing_s;
@@ -139,8 +142,8 @@ void SlidingWindowGp::refresh_solution() {
   factor_.backward_solve(alpha_);
 }
 
-void SlidingWindowGp::predict(double t_first_s, double step_s, int count, std::uint32_t variance_mask,
-                              AxisPrediction& out) const {
+void SlidingWindowGp::predict(double t_first_s, double step_s, int count,
+                              std::uint32_t variance_mask, AxisPrediction& out) const {
   const int n = factor_.size();
   const int points = std::clamp(count, 0, kHorizonPoints);
   const double nan = std::numeric_limits<double>::quiet_NaN();

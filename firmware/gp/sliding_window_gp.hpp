@@ -18,9 +18,8 @@
 // Mean: constant window mean m (as the oracles), subtracted before regression, added back.
 //
 // The object is large (~175 kB): allocate it statically, never on a thread stack.
-#include <cstdint>
-
 #include <Eigen/Core>
+#include <cstdint>
 
 #include "firmware/common/dimensions.hpp"
 #include "firmware/gp/quasi_periodic_kernel.hpp"
@@ -30,14 +29,16 @@ namespace needle::gp {
 
 // Posterior at up to kHorizonPoints equally spaced times.
 struct AxisPrediction {
-  Eigen::Matrix<double, kHorizonPoints, 1> mean;             // unit
-  Eigen::Matrix<double, kHorizonPoints, 1> mean_rate;        // d mean / dt, unit/s (analytic)
-  Eigen::Matrix<double, kHorizonPoints, 1> latent_variance;  // unit^2, noise excluded; NaN where not requested
+  Eigen::Matrix<double, kHorizonPoints, 1> mean;       // unit
+  Eigen::Matrix<double, kHorizonPoints, 1> mean_rate;  // d mean / dt, unit/s (analytic)
+  Eigen::Matrix<double, kHorizonPoints, 1>
+      latent_variance;  // unit^2, noise excluded; NaN where not requested
 };
 
 // Bit k of a variance mask asks for the latent variance at point k (each costs one O(n^2) solve).
 inline constexpr std::uint32_t variance_at(int point) { return std::uint32_t{1} << point; }
-inline constexpr std::uint32_t kVarianceFirstAndLast = variance_at(0) | variance_at(kHorizonPoints - 1);
+inline constexpr std::uint32_t kVarianceFirstAndLast =
+    variance_at(0) | variance_at(kHorizonPoints - 1);
 inline constexpr std::uint32_t kVarianceAllPoints = (std::uint32_t{1} << kHorizonPoints) - 1;
 
 // What happened to one sample offered to insert().
@@ -45,8 +46,8 @@ struct InsertOutcome {
   bool inserted = false;
   bool has_innovation = false;  // false for the first sample of an empty window
   // Of the entry appended (the sample, or the bin it joined, against the window without that bin).
-  double residual = 0.0;        // y - predicted mean, unit
-  double innovation = 0.0;      // residual / predictive std (incl. noise): ~N(0,1) if the model fits
+  double residual = 0.0;    // y - predicted mean, unit
+  double innovation = 0.0;  // residual / predictive std (incl. noise): ~N(0,1) if the model fits
   bool variance_clamped = false;  // round-off pushed the new diagonal below the noise floor
 };
 
@@ -55,7 +56,8 @@ enum class WindowConfigError { kNone, kHyperparameters, kWindowSize, kSpacing };
 class SlidingWindowGp {
  public:
   // window_samples in [2, kGpWindow]; min_spacing_s finite and >= 0.
-  WindowConfigError configure(const QuasiPeriodicHyperparameters& h, int window_samples, double min_spacing_s);
+  WindowConfigError configure(const QuasiPeriodicHyperparameters& h, int window_samples,
+                              double min_spacing_s);
   bool configured() const { return configured_; }
   void reset();
 
@@ -67,7 +69,8 @@ class SlidingWindowGp {
   InsertOutcome insert(double t_s, double y, double stamp_s);
 
   // Posterior at t_first_s + k step_s, k < count (count <= kHorizonPoints).
-  void predict(double t_first_s, double step_s, int count, std::uint32_t variance_mask, AxisPrediction& out) const;
+  void predict(double t_first_s, double step_s, int count, std::uint32_t variance_mask,
+               AxisPrediction& out) const;
 
   // Log marginal likelihood of the centred window under the frozen hyperparameters.
   double log_marginal_likelihood() const;

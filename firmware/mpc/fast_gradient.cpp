@@ -21,8 +21,8 @@ double worst_row_excess(const HorizonRows& rows, const HorizonRows& limit) {
 
 }  // namespace
 
-void solve_box_qp_fgm(const JointProblem& p, const HorizonInputs& start, int iterations, FgmResult& out,
-                      double* trace_objective) {
+void solve_box_qp_fgm(const JointProblem& p, const HorizonInputs& start, int iterations,
+                      FgmResult& out, double* trace_objective) {
   const double a = p.input_limit;
   const double step = 1.0 / generated::kHessianLipschitz;
   const double momentum = generated::kFgmMomentum;  // (sqrt L - sqrt mu) / (sqrt L + sqrt mu)
@@ -49,7 +49,8 @@ void solve_box_qp_fgm(const JointProblem& p, const HorizonInputs& start, int ite
   out.iterations = iterations < 1 ? 1 : iterations;
 }
 
-void solve_joint_fgm(int joint, const JointProblem& p, const JointWarmStart& warm, JointSolution& out) {
+void solve_joint_fgm(int joint, const JointProblem& p, const JointWarmStart& warm,
+                     JointSolution& out) {
   // The certified count of this joint's box (a joint out of range: the largest count).
   const int iterations = joint >= 0 && joint < kJoints ? generated::kFgmCertifiedIterations[joint]
                                                        : generated::kFgmCertifiedIterationsMax;
@@ -67,8 +68,10 @@ void solve_joint_fgm(int joint, const JointProblem& p, const JointWarmStart& war
   out.suboptimality_bound = generated::kFgmSuboptimality;
   out.newton_iterations = fgm.iterations;
   out.outer_iterations = 0;
-  if (!(violation <= generated::kPrimalTolerance)) out.status = SolveStatus::kStateRowsViolated;  // NaN too
-  else out.status = p.softened ? SolveStatus::kStateConstraintsSoftened : SolveStatus::kConverged;
+  if (!(violation <= generated::kPrimalTolerance))
+    out.status = SolveStatus::kStateRowsViolated;  // NaN too
+  else
+    out.status = p.softened ? SolveStatus::kStateConstraintsSoftened : SolveStatus::kConverged;
 }
 
 }  // namespace needle::mpc

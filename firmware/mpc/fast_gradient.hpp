@@ -24,8 +24,8 @@ struct FgmResult {
 // Runs exactly `iterations` gradient steps (>= 1) from `start` (projected onto the box).
 // `trace_objective`, if given, receives V after each step (entry k for step k + 1) so that tests
 // can find the first step below a tolerance; it must hold `iterations` entries.
-void solve_box_qp_fgm(const JointProblem& p, const HorizonInputs& start, int iterations, FgmResult& out,
-                      double* trace_objective = nullptr);
+void solve_box_qp_fgm(const JointProblem& p, const HorizonInputs& start, int iterations,
+                      FgmResult& out, double* trace_objective = nullptr);
 
 // Joint `joint`'s QP by exactly generated::kFgmCertifiedIterations[joint] gradient steps from the
 // warm start (the certificate covers any start in the box; zero when the warm start is invalid).
@@ -36,6 +36,7 @@ void solve_box_qp_fgm(const JointProblem& p, const HorizonInputs& start, int ite
 //  - otherwise kStateRowsViolated: the box optimum is not admissible (a state row or a braking
 //    row is active), and the supervisor must not take it as a command of full quality.
 // suboptimality_bound = kFgmSuboptimality (a priori, for the box QP); multipliers are zero.
-void solve_joint_fgm(int joint, const JointProblem& p, const JointWarmStart& warm, JointSolution& out);
+void solve_joint_fgm(int joint, const JointProblem& p, const JointWarmStart& warm,
+                     JointSolution& out);
 
 }  // namespace needle::mpc

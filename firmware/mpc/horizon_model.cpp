@@ -15,7 +15,8 @@ void forced_rows(const HorizonInputs& u, HorizonRows& rows) {
     rows(2 * k) = q;
     rows(2 * k + 1) = qd;
   }
-  for (int e = 0; e < kBrakingRows; ++e) rows(kStageRows + e) = q + generated::kBrakingLookahead_s[e] * qd;
+  for (int e = 0; e < kBrakingRows; ++e)
+    rows(kStageRows + e) = q + generated::kBrakingLookahead_s[e] * qd;
 }
 
 void adjoint_rows(const HorizonRows& a, HorizonInputs& g) {
@@ -34,26 +35,31 @@ void adjoint_rows(const HorizonRows& a, HorizonInputs& g) {
   }
 }
 
-void objective_gradient(const JointProblem& p, const HorizonInputs& u, HorizonRows& rows, HorizonInputs& g) {
+void objective_gradient(const JointProblem& p, const HorizonInputs& u, HorizonRows& rows,
+                        HorizonInputs& g) {
   forced_rows(u, rows);
   rows += p.free_response;
   HorizonRows a;
   for (int i = 0; i < kStateRows; ++i) a(i) = 2.0 * p.row_weight(i) * (rows(i) - p.reference(i));
   adjoint_rows(a, g);
-  for (int k = 0; k < kN; ++k) g(k) += 2.0 * generated::kInputWeight * (u(k) - p.input_reference(k));
+  for (int k = 0; k < kN; ++k)
+    g(k) += 2.0 * generated::kInputWeight * (u(k) - p.input_reference(k));
 }
 
 void linear_term(const JointProblem& p, HorizonInputs& f) {
   HorizonRows a;
-  for (int i = 0; i < kStateRows; ++i) a(i) = 2.0 * p.row_weight(i) * (p.free_response(i) - p.reference(i));
+  for (int i = 0; i < kStateRows; ++i)
+    a(i) = 2.0 * p.row_weight(i) * (p.free_response(i) - p.reference(i));
   adjoint_rows(a, f);
   for (int k = 0; k < kN; ++k) f(k) += 2.0 * generated::kInputWeight * (0.0 - p.input_reference(k));
 }
 
 double objective_value(const JointProblem& p, const HorizonInputs& u, const HorizonRows& rows) {
   double v = p.constant;
-  for (int i = 0; i < kStateRows; ++i) v += p.row_weight(i) * (rows(i) - p.reference(i)) * (rows(i) - p.reference(i));
-  for (int k = 0; k < kN; ++k) v += generated::kInputWeight * (u(k) - p.input_reference(k)) * (u(k) - p.input_reference(k));
+  for (int i = 0; i < kStateRows; ++i)
+    v += p.row_weight(i) * (rows(i) - p.reference(i)) * (rows(i) - p.reference(i));
+  for (int k = 0; k < kN; ++k)
+    v += generated::kInputWeight * (u(k) - p.input_reference(k)) * (u(k) - p.input_reference(k));
   return v;
 }
 

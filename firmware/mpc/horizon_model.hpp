@@ -13,7 +13,8 @@ void forced_rows(const HorizonInputs& u, HorizonRows& rows);
 void adjoint_rows(const HorizonRows& a, HorizonInputs& g);
 
 // grad V(U) and the rows s(U) of the plain objective (no constraint terms).
-void objective_gradient(const JointProblem& p, const HorizonInputs& u, HorizonRows& rows, HorizonInputs& g);
+void objective_gradient(const JointProblem& p, const HorizonInputs& u, HorizonRows& rows,
+                        HorizonInputs& g);
 
 // grad V(0) = f, the QP's linear term (rows at U = 0 are the free response): objective_gradient at
 // U = 0 without simulating zero inputs; the same numbers.

@@ -1,9 +1,9 @@
 #include "firmware/mpc/joint_qp.hpp"
 
+#include <cmath>
+
 #include "firmware/mpc/horizon_model.hpp"
 #include "firmware/mpc/qp_certificate.hpp"
-
-#include <cmath>
 
 namespace needle::mpc {
 namespace {
@@ -15,7 +15,6 @@ constexpr double kHalfTs2 = 0.5 * kTs * kTs;
 constexpr double kArmijo = 1e-4;
 constexpr double kKinkBand = 1e-9;
 constexpr int kMaxStalledSteps = 4;  // Newton steps without a new best value before handing over
-
 
 double clamp(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
 // std::fmax(acc, v) for a non-NaN accumulator (a NaN v is ignored, as by fmax), inlined: libm's
@@ -32,21 +31,22 @@ double row_entry(int row, int input) {
   const int k = row_stage(row);
   if (input > k) return 0.0;
   if (row >= kStageRows)
-    return gen::kGammaQ[k * kN + input] + gen::kBrakingLookahead_s[row - kStageRows] * gen::kGammaV[k * kN + input];
+    return gen::kGammaQ[k * kN + input] +
+           gen::kBrakingLookahead_s[row - kStageRows] * gen::kGammaV[k * kN + input];
   return (row % 2 == 0) ? gen::kGammaQ[k * kN + input] : gen::kGammaV[k * kN + input];
 }
 
 // Augmented Lagrangian of the state rows at U: value (without constants), gradient, rows.
 struct AlPoint {
   HorizonInputs u;
-  HorizonRows rows;       // s(U)
-  HorizonRows excess;     // z - Pi(z), z = s + y / rho
+  HorizonRows rows;    // s(U)
+  HorizonRows excess;  // z - Pi(z), z = s + y / rho
   HorizonInputs gradient;
   double value = 0.0;
 };
 
-void evaluate(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y, const HorizonInputs& u,
-              AlPoint& pt) {
+void evaluate(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y,
+              const HorizonInputs& u, AlPoint& pt) {
   pt.u = u;
   forced_rows(u, pt.rows);
   pt.rows += p.free_response;
@@ -137,7 +137,8 @@ bool cholesky_solve(double (&m)[kN][kN], int n, double (&rhs)[kN]) {
 // Householder QR of the n x m matrix A (n >= m), stored transposed (column c of A in row c of
 // `at`, so every loop below runs over contiguous memory): reflector j (unit 2-norm, entries
 // j..n-1) in row j of `reflector`, R in r_factor. False if a column is (numerically) dependent.
-bool householder_qr(double (&at)[kN][kN], int n, int m, double (&reflector)[kN][kN], double (&r_factor)[kN][kN]) {
+bool householder_qr(double (&at)[kN][kN], int n, int m, double (&reflector)[kN][kN],
+                    double (&r_factor)[kN][kN]) {
   double first_norm = 0.0;
   for (int j = 0; j < m; ++j) {
     const double* column = at[j];
@@ -195,8 +196,9 @@ HorizonInputs project_box(const HorizonInputs& u, double a) { return u.cwiseMax(
 // piecewise-linear, non-decreasing slope, or t_max when the slope stays negative. The slope at a
 // point is evaluated directly (not accumulated along the walk): phi'(t) = slope0 + t curvature_v
 // + sum_i rho_i (excess_i(t) - excess_i(0)) sd_i.
-double exact_ray_minimiser(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y, const AlPoint& pt,
-                           const HorizonRows& sd, double slope0, double curvature_v, double t_max) {
+double exact_ray_minimiser(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y,
+                           const AlPoint& pt, const HorizonRows& sd, double slope0,
+                           double curvature_v, double t_max) {
   double breakpoint[2 * kStateRows + 1];  // two per row and t_max
   int n_break = 0;
   for (int i = 0; i < kStateRows; ++i) {
@@ -229,7 +231,8 @@ double exact_ray_minimiser(const JointProblem& p, const HorizonRows& rho_rows, c
   // Find the first breakpoint with a positive slope by bisection over the sorted list (the slope
   // is non-decreasing), then the zero on the linear piece before it.
   if (!(slope(t_max) > 0.0)) return t_max;
-  int lo_b = -1, hi_b = n_break - 1;  // slope(breakpoint[lo_b]) <= 0 (lo_b = -1: t = 0), slope(hi_b) > 0
+  int lo_b = -1,
+      hi_b = n_break - 1;  // slope(breakpoint[lo_b]) <= 0 (lo_b = -1: t = 0), slope(hi_b) > 0
   double v_lo = slope0, v_hi = slope(t_max);
   while (hi_b - lo_b > 1) {
     const int mid = (lo_b + hi_b) / 2;
@@ -256,17 +259,20 @@ struct PenaltySums {
 constexpr double kTs4 = kTs * kTs * kTs * kTs;
 
 // One projected Newton step on the augmented Lagrangian; false if no descent was possible.
-bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y, AlPoint& pt,
-                           AlPoint& trial) {
+bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y,
+                           AlPoint& pt, AlPoint& trial) {
   const double a = p.input_limit;
   // Bounds that are (almost) active with the gradient pushing outwards stay fixed.
   double width = 0.0;
   for (int k = 0; k < kN; ++k)
-    width = max_of(width, std::fabs(pt.u(k) - clamp(pt.u(k) - pt.gradient(k) / gen::kHessianLipschitz, -a, a)));
+    width = max_of(
+        width,
+        std::fabs(pt.u(k) - clamp(pt.u(k) - pt.gradient(k) / gen::kHessianLipschitz, -a, a)));
   const double epsilon = std::fmin(0.01 * a, width);
   bool fixed[kN];
   for (int k = 0; k < kN; ++k)
-    fixed[k] = (pt.u(k) >= a - epsilon && pt.gradient(k) < 0.0) || (pt.u(k) <= -a + epsilon && pt.gradient(k) > 0.0);
+    fixed[k] = (pt.u(k) >= a - epsilon && pt.gradient(k) < 0.0) ||
+               (pt.u(k) <= -a + epsilon && pt.gradient(k) > 0.0);
   // Stage sums of the penalised rows' penalties (the face Hessian below). Rows on (or within
   // round-off of) their kink count as penalised: the exact ray search lands iterates on kinks,
   // and leaving such a row out made the next Newton step overshoot it and stall at a zero step.
@@ -275,7 +281,8 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, c
   for (int e = 0; e < kBrakingRows; ++e) {
     const int i = kStageRows + e;
     const double z = pt.rows(i) + y(i) / rho_rows(i);
-    const bool penalised = !(pt.excess(i) == 0.0 && std::fabs(z) < p.row_limit(i) * (1.0 - kKinkBand));
+    const bool penalised =
+        !(pt.excess(i) == 0.0 && std::fabs(z) < p.row_limit(i) * (1.0 - kKinkBand));
     penalty_sums.braking[e] = penalised ? rho_rows(i) : 0.0;
     any_braking = any_braking || penalised;
   }
@@ -389,15 +396,14 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, c
   return true;
 }
 
-
 // Exact solve on the active set the augmented Lagrangian has identified (bounds at the box,
 // rows with a non-zero multiplier estimate as equalities), accepted only if it passes the KKT
 // test: box and rows feasible, multipliers of the right sign, projected Lagrangian gradient small.
 //
 // Null-space method on the free inputs F with the m active rows A (m <= |F|): QR of A' = Q R,
-// u_F = Q (y1, y2) with R' y1 = t (the rows' targets) and (Q'H_FF Q)_22 y2 = (Q'r)_2 - (Q'H_FF Q)_21 y1,
-// then R lambda = Q1'(r - H_FF u_F). The position rows near the end of the horizon are nearly
-// dependent (q_k and q_{k+1} differ by Ts qd_k); a range-space (Schur complement A H^-1 A')
+// u_F = Q (y1, y2) with R' y1 = t (the rows' targets) and (Q'H_FF Q)_22 y2 = (Q'r)_2 - (Q'H_FF
+// Q)_21 y1, then R lambda = Q1'(r - H_FF u_F). The position rows near the end of the horizon are
+// nearly dependent (q_k and q_{k+1} differ by Ts qd_k); a range-space (Schur complement A H^-1 A')
 // solve squares their condition number and returned multipliers of the wrong sign and size.
 enum class PolishOutcome : std::uint8_t { kAccepted, kDependent, kRejected };
 
@@ -414,12 +420,14 @@ struct VelocityRuns {
   int count = 0;
 };
 
-void find_velocity_runs(const AlPoint& pt, const bool (&fixed)[kN], const bool (&dropped)[kStateRows],
-                        int first_free, VelocityRuns& runs) {
+void find_velocity_runs(const AlPoint& pt, const bool (&fixed)[kN],
+                        const bool (&dropped)[kStateRows], int first_free, VelocityRuns& runs) {
   for (int k = 0; k < kN; ++k) runs.zero_input[k] = false;
   for (int i = 0; i < kStateRows; ++i) runs.eliminated_row[i] = false;
   runs.count = 0;
-  auto active = [&](int stage) { return pt.excess(2 * stage + 1) != 0.0 && !dropped[2 * stage + 1]; };
+  auto active = [&](int stage) {
+    return pt.excess(2 * stage + 1) != 0.0 && !dropped[2 * stage + 1];
+  };
   for (int k = first_free; k < kN;) {
     if (!active(k)) {
       ++k;
@@ -427,7 +435,8 @@ void find_velocity_runs(const AlPoint& pt, const bool (&fixed)[kN], const bool (
     }
     const bool upper = pt.excess(2 * k + 1) > 0.0;
     int e = k;
-    while (e + 1 < kN && active(e + 1) && (pt.excess(2 * e + 3) > 0.0) == upper && !fixed[e + 1]) ++e;
+    while (e + 1 < kN && active(e + 1) && (pt.excess(2 * e + 3) > 0.0) == upper && !fixed[e + 1])
+      ++e;
     if (e > k) {
       for (int m = k + 1; m <= e; ++m) {
         runs.zero_input[m] = true;
@@ -445,7 +454,8 @@ void find_velocity_runs(const AlPoint& pt, const bool (&fixed)[kN], const bool (
 // gradient of the kept rows, input m = e..k+1 (zero, not at a bound) needs g_m = 0, and of the
 // run rows only stages >= m reach it (entry Ts), so lambda_m = -g_m / Ts from the last stage down;
 // the kept row k gives up their sum (the free inputs u_0..u_k see the run rows' sum, entry Ts).
-void recover_run_multipliers(const VelocityRuns& runs, HorizonRows& y, HorizonInputs& lagrangian_gradient) {
+void recover_run_multipliers(const VelocityRuns& runs, HorizonRows& y,
+                             HorizonInputs& lagrangian_gradient) {
   for (int r = 0; r < runs.count; ++r) {
     const int k = runs.first_stage[r];
     double sum = 0.0;
@@ -463,10 +473,12 @@ void recover_run_multipliers(const VelocityRuns& runs, HorizonRows& y, HorizonIn
 // One exact solve with the inputs marked in `fixed` held at their bounds and the rows with a
 // non-zero excess at pt, except the `dropped` ones, as equalities. On rejection, blocking_input
 // names a missing bound or wrong_sign_row a row whose multiplier has the wrong sign (else -1).
-PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_rows, const HorizonInputs& linear,
-                                  const AlPoint& pt, const bool (&fixed)[kN], const bool (&dropped)[kStateRows],
-                                  double tolerance, AlPoint& result, HorizonRows& y_out, int& blocking_input,
-                                  double& blocking_value, int& wrong_sign_row) {
+PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_rows,
+                                  const HorizonInputs& linear, const AlPoint& pt,
+                                  const bool (&fixed)[kN], const bool (&dropped)[kStateRows],
+                                  double tolerance, AlPoint& result, HorizonRows& y_out,
+                                  int& blocking_input, double& blocking_value,
+                                  int& wrong_sign_row) {
   blocking_input = -1;
   blocking_value = 0.0;
   wrong_sign_row = -1;
@@ -557,7 +569,8 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
         residual[r] = t;
       }
       if (n_null > 0) {
-        double (&reduced)[kN][kN] = qr;  // A is no longer needed: reuse its storage (stack on the M7)
+        double(&reduced)[kN][kN] =
+            qr;  // A is no longer needed: reuse its storage (stack on the M7)
         double y2[kN];
         for (int b = 0; b < n_null; ++b) {
           for (int c = 0; c <= b; ++c) {
@@ -621,7 +634,8 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
       for (int r = 0; r < n_free; ++r) q_rhs[r] = rhs[r];
       apply_reflectors_transposed(reflector, n_free, n_rows, q_rhs);
       if (n_null > 0) {
-        double (&reduced)[kN][kN] = qr;  // A is no longer needed: reuse its storage (stack on the M7)
+        double(&reduced)[kN][kN] =
+            qr;  // A is no longer needed: reuse its storage (stack on the M7)
         double y2[kN];
         for (int r = 0; r < n_null; ++r) {
           for (int c = 0; c <= r; ++c) reduced[r][c] = qhq[n_rows + r][n_rows + c];
@@ -709,7 +723,8 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
           lo = std::fmax(lo, bound);
       }
       // Complementarity: a pinned row strictly inside its limit must carry no multiplier.
-      consistent = lo <= hi && (std::fabs(rows(i)) >= p.row_limit(i) - gen::kPrimalTolerance || (lo <= 0.0 && 0.0 <= hi));
+      consistent = lo <= hi && (std::fabs(rows(i)) >= p.row_limit(i) - gen::kPrimalTolerance ||
+                                (lo <= 0.0 && 0.0 <= hi));
       const double lambda_i = clamp(0.0, lo, hi);
       y(i) = lambda_i;
       for (int k = 0; k <= row_stage(i); ++k) lagrangian_gradient(k) += lambda_i * row_entry(i, k);
@@ -724,8 +739,9 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
 
 // Exact solve on the active set the augmented Lagrangian has identified: inputs at the box
 // fixed, rows with a non-zero multiplier estimate as equalities.
-bool polish_active_set(const JointProblem& p, const HorizonRows& rho_rows, const HorizonInputs& linear,
-                       const AlPoint& pt, double tolerance, AlPoint& result, HorizonRows& y_out) {
+bool polish_active_set(const JointProblem& p, const HorizonRows& rho_rows,
+                       const HorizonInputs& linear, const AlPoint& pt, double tolerance,
+                       AlPoint& result, HorizonRows& y_out) {
   bool fixed[kN];
   for (int k = 0; k < kN; ++k) fixed[k] = std::fabs(pt.u(k)) >= p.input_limit;
   bool dropped[kStateRows];
@@ -740,8 +756,9 @@ bool polish_active_set(const JointProblem& p, const HorizonRows& rho_rows, const
   for (int attempt = 0; attempt < kN; ++attempt) {
     int blocking = -1, wrong_sign_row = -1;
     double blocking_value = 0.0;
-    const PolishOutcome outcome = solve_on_active_set(p, rho_rows, linear, base, fixed, dropped, tolerance, result,
-                                                      y_out, blocking, blocking_value, wrong_sign_row);
+    const PolishOutcome outcome =
+        solve_on_active_set(p, rho_rows, linear, base, fixed, dropped, tolerance, result, y_out,
+                            blocking, blocking_value, wrong_sign_row);
     if (outcome == PolishOutcome::kAccepted) return true;
     if (blocking >= 0) {
       fixed[blocking] = true;
@@ -759,9 +776,11 @@ bool polish_active_set(const JointProblem& p, const HorizonRows& rho_rows, const
 // x in joint j's terminal set X_f (README.md, "Terminal braking set").
 bool in_terminal_set(int joint, double q, double qd) {
   const double q_max = gen::kPositionLimit_rad[joint];
-  if (!(std::fabs(q) <= q_max && std::fabs(qd) <= gen::kVelocityLimit_rad_per_s[joint])) return false;
+  if (!(std::fabs(q) <= q_max && std::fabs(qd) <= gen::kVelocityLimit_rad_per_s[joint]))
+    return false;
   for (int e = 0; e < kBrakingRows; ++e)
-    if (!(std::fabs(q + gen::kBrakingLookahead_s[e] * qd) <= q_max + gen::kBrakingOffset_rad[joint * kBrakingRows + e]))
+    if (!(std::fabs(q + gen::kBrakingLookahead_s[e] * qd) <=
+          q_max + gen::kBrakingOffset_rad[joint * kBrakingRows + e]))
       return false;
   return true;
 }
@@ -777,7 +796,8 @@ void widen_for_braking(double q0_rad, double qd0_rad_per_s, JointProblem& p) {
   double q_brake = q0_rad, qd_brake = qd0_rad_per_s, q_excursion = 0.0;
   for (int k = 0; k < kN; ++k) {
     const bool towards_nearer_limit = qd_brake * q_brake > 0.0;
-    const double u_brake = clamp((towards_nearer_limit ? -2.0 : -1.0) * qd_brake / kTs, -p.input_limit, p.input_limit);
+    const double u_brake =
+        clamp((towards_nearer_limit ? -2.0 : -1.0) * qd_brake / kTs, -p.input_limit, p.input_limit);
     q_brake += kTs * qd_brake + kHalfTs2 * u_brake;
     qd_brake += kTs * u_brake;
     q_excursion = max_of(q_excursion, std::fabs(q_brake));
@@ -797,8 +817,9 @@ void widen_for_braking(double q0_rad, double qd0_rad_per_s, JointProblem& p) {
 
 }  // namespace
 
-JointProblem build_joint_problem(int joint, double q0_rad, double qd0_rad_per_s, const HorizonPoints& q_ref,
-                                 const HorizonPoints& qd_ref, const HorizonInputs& u_ref) {
+JointProblem build_joint_problem(int joint, double q0_rad, double qd0_rad_per_s,
+                                 const HorizonPoints& q_ref, const HorizonPoints& qd_ref,
+                                 const HorizonInputs& u_ref) {
   JointProblem p;
   const double q_max = gen::kPositionLimit_rad[joint];
   const double qd_max = gen::kVelocityLimit_rad_per_s[joint];
@@ -847,8 +868,10 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
   // Gradient of V at U = 0 is the QP's linear term f; it scales the stationarity tolerance.
   HorizonInputs linear;  // f of 0.5 U'HU + f'U
   detail::linear_term(p, linear);
-  const double tolerance = gen::kStationarityTolerance * std::fmax(1.0, linear.cwiseAbs().maxCoeff());
-  const Eigen::Map<const Eigen::Matrix<double, kN, kN, Eigen::RowMajor>> h_inverse(gen::kHessianInverse);
+  const double tolerance =
+      gen::kStationarityTolerance * std::fmax(1.0, linear.cwiseAbs().maxCoeff());
+  const Eigen::Map<const Eigen::Matrix<double, kN, kN, Eigen::RowMajor>> h_inverse(
+      gen::kHessianInverse);
   const HorizonInputs unconstrained = -(h_inverse * linear);
   out.newton_iterations = 0;
   out.outer_iterations = 0;
@@ -867,7 +890,8 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
       out.stationarity_residual = projected_gradient_norm(unconstrained, gradient, a) / tolerance *
                                   gen::kStationarityTolerance;
       out.objective = detail::objective_value(p, unconstrained, rows);
-      const QpCertificate certificate = certify_evaluated(p, out.inputs, out.multipliers, rows, gradient);
+      const QpCertificate certificate =
+          certify_evaluated(p, out.inputs, out.multipliers, rows, gradient);
       out.suboptimality_bound = certificate.suboptimality_bound;
       if (certificate_accepts(certificate, out.objective)) {
         out.status = p.softened ? SolveStatus::kStateConstraintsSoftened : SolveStatus::kConverged;
@@ -948,7 +972,8 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
   HorizonInputs final_gradient;
   objective_gradient(p, out.inputs, final_rows, final_gradient);
   out.objective = detail::objective_value(p, out.inputs, final_rows);
-  const QpCertificate certificate = certify_evaluated(p, out.inputs, out.multipliers, final_rows, final_gradient);
+  const QpCertificate certificate =
+      certify_evaluated(p, out.inputs, out.multipliers, final_rows, final_gradient);
   out.suboptimality_bound = certificate.suboptimality_bound;
   converged = converged && certificate_accepts(certificate, out.objective);
   if (!converged)

@@ -1,8 +1,9 @@
 #pragma once
 // One joint's condensed tracking QP and its solver (the 7 joints decouple).
 //
-// Decision U = (u_0..u_{N-1}); predicted rows s = (q_1, qd_1, ..., q_N, qd_N, b_0..b_{K-1}) = s0 + S U
-// with the terminal braking rows b_e = q_N + c_e qd_N (c_e generated, the same for every joint).
+// Decision U = (u_0..u_{N-1}); predicted rows s = (q_1, qd_1, ..., q_N, qd_N, b_0..b_{K-1}) = s0 +
+// S U with the terminal braking rows b_e = q_N + c_e qd_N (c_e generated, the same for every
+// joint).
 //   V(U) = sum_{k<N} |x_k - xr_k|_Q^2 + |u_k - ur_k|_R^2 + |x_N - xr_N|_Qf^2   (no factor 1/2)
 //   subject to |u_k| <= a (simple bounds), |s_i| <= m_i (general rows: k = 1..N, then the braking
 //   rows with m = q_max + d_e, which make x_N lie in a braking-invariant set, README.md).
@@ -41,17 +42,20 @@
 namespace needle::mpc {
 
 inline constexpr int kHorizon = generated::kHorizon;
-inline constexpr int kStageRows = 2 * kHorizon;                  // (q_k, qd_k), k = 1..N
-inline constexpr int kBrakingRows = generated::kBrakingRows;     // b_e = q_N + c_e qd_N
+inline constexpr int kStageRows = 2 * kHorizon;               // (q_k, qd_k), k = 1..N
+inline constexpr int kBrakingRows = generated::kBrakingRows;  // b_e = q_N + c_e qd_N
 inline constexpr int kStateRows = kStageRows + kBrakingRows;
-static_assert(kHorizon == needle::kHorizonSteps, "generated MPC constants do not match dimensions.hpp");
-static_assert(generated::kJoints == needle::kJoints, "generated MPC constants do not match dimensions.hpp");
+static_assert(kHorizon == needle::kHorizonSteps,
+              "generated MPC constants do not match dimensions.hpp");
+static_assert(generated::kJoints == needle::kJoints,
+              "generated MPC constants do not match dimensions.hpp");
 static_assert(generated::kSamplePeriod_s == needle::kSamplePeriod_s,
               "generated MPC constants do not match dimensions.hpp");
 
 using HorizonInputs = Eigen::Matrix<double, kHorizon, 1>;
-using HorizonRows = Eigen::Matrix<double, kStateRows, 1>;       // interleaved (q_k, qd_k), k = 1..N, then b_e
-using HorizonPoints = Eigen::Matrix<double, kHorizon + 1, 1>;   // k = 0..N
+using HorizonRows =
+    Eigen::Matrix<double, kStateRows, 1>;  // interleaved (q_k, qd_k), k = 1..N, then b_e
+using HorizonPoints = Eigen::Matrix<double, kHorizon + 1, 1>;  // k = 0..N
 
 enum class SolveStatus : std::uint8_t {
   kConverged = 0,                 // KKT residuals below tolerance and the duality-gap certificate
@@ -65,13 +69,13 @@ enum class SolveStatus : std::uint8_t {
 
 // The QP of one joint at one control step.
 struct JointProblem {
-  HorizonRows free_response;   // s0: rows with U = 0
-  HorizonRows reference;       // reference of each row
-  HorizonRows row_weight;      // Q (Qf at k = N) per row
-  HorizonRows row_limit;       // m_i (possibly widened, see softened)
+  HorizonRows free_response;  // s0: rows with U = 0
+  HorizonRows reference;      // reference of each row
+  HorizonRows row_weight;     // Q (Qf at k = N) per row
+  HorizonRows row_limit;      // m_i (possibly widened, see softened)
   HorizonInputs input_reference;
-  double input_limit = 0.0;    // a
-  double constant = 0.0;       // k = 0 state term (x_0 is fixed)
+  double input_limit = 0.0;  // a
+  double constant = 0.0;     // k = 0 state term (x_0 is fixed)
   bool softened = false;
 };
 
@@ -84,13 +88,14 @@ struct JointWarmStart {
 struct JointSolution {
   HorizonInputs inputs = HorizonInputs::Zero();
   HorizonRows multipliers = HorizonRows::Zero();  // of the state rows, sign: + on upper limits
-  double objective = 0.0;             // V(U) including the constant k = 0 term
-  double primal_residual = 0.0;       // max state-row violation (rad or rad/s)
-  double stationarity_residual = 0.0; // max |projected gradient of the Lagrangian|, relative
-  double suboptimality_bound = 0.0;   // duality-gap certificate: V(U) - V* <= this (qp_certificate.hpp)
-  int newton_iterations = 0;          // total inner iterations (0: unconstrained optimum; the
-                                      // fast-gradient solver: its gradient steps)
-  int outer_iterations = 0;           // multiplier updates
+  double objective = 0.0;                         // V(U) including the constant k = 0 term
+  double primal_residual = 0.0;                   // max state-row violation (rad or rad/s)
+  double stationarity_residual = 0.0;  // max |projected gradient of the Lagrangian|, relative
+  double suboptimality_bound =
+      0.0;                    // duality-gap certificate: V(U) - V* <= this (qp_certificate.hpp)
+  int newton_iterations = 0;  // total inner iterations (0: unconstrained optimum; the
+                              // fast-gradient solver: its gradient steps)
+  int outer_iterations = 0;   // multiplier updates
   SolveStatus status = SolveStatus::kIterationCap;
 };
 
@@ -99,8 +104,9 @@ struct JointSolution {
 constexpr int row_stage(int row) { return row < kStageRows ? row / 2 : kHorizon - 1; }
 
 // Builds joint j's problem; q_ref/qd_ref hold k = 0..N, u_ref k = 0..N-1.
-JointProblem build_joint_problem(int joint, double q0_rad, double qd0_rad_per_s, const HorizonPoints& q_ref,
-                                 const HorizonPoints& qd_ref, const HorizonInputs& u_ref);
+JointProblem build_joint_problem(int joint, double q0_rad, double qd0_rad_per_s,
+                                 const HorizonPoints& q_ref, const HorizonPoints& qd_ref,
+                                 const HorizonInputs& u_ref);
 
 // V(U) of a problem (with the constant term).
 double joint_objective(const JointProblem& problem, const HorizonInputs& inputs);

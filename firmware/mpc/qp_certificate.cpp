@@ -12,7 +12,8 @@ namespace {
 double max_of(double acc, double v) { return v > acc ? v : acc; }
 }  // namespace
 
-QpCertificate certify_solution(const JointProblem& p, const HorizonInputs& u, const HorizonRows& y) {
+QpCertificate certify_solution(const JointProblem& p, const HorizonInputs& u,
+                               const HorizonRows& y) {
   HorizonRows rows;
   HorizonInputs g;
   detail::objective_gradient(p, u, rows, g);
@@ -39,7 +40,8 @@ QpCertificate certify_evaluated(const JointProblem& p, const HorizonInputs& u, c
       c.max_row_violation = max_of(c.max_row_violation, std::fabs(rows(i)) - p.row_limit(i));
   } else {
     for (int i = 0; i < kStateRows; ++i) {
-      gap += std::fabs(y(i)) * p.row_limit(i) - y(i) * rows(i);  // complementarity, >= 0 if feasible
+      gap +=
+          std::fabs(y(i)) * p.row_limit(i) - y(i) * rows(i);  // complementarity, >= 0 if feasible
       magnitude += std::fabs(y(i)) * (p.row_limit(i) + std::fabs(rows(i)));
       c.max_row_violation = max_of(c.max_row_violation, std::fabs(rows(i)) - p.row_limit(i));
     }

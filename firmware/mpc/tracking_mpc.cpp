@@ -20,13 +20,15 @@ TrackingMpc g_controller;
 }  // namespace
 
 bool mpc_inputs_valid(const JointState& x, const ReferenceStates& xr, const ReferenceInputs& ur) {
-  return all_within(x.head<kJoints>(), kMaxAbsPosition_rad) && all_within(x.tail<kJoints>(), kMaxAbsVelocity_rad_per_s) &&
+  return all_within(x.head<kJoints>(), kMaxAbsPosition_rad) &&
+         all_within(x.tail<kJoints>(), kMaxAbsVelocity_rad_per_s) &&
          all_within(xr.leftCols<kJoints>(), kMaxAbsPosition_rad) &&
          all_within(xr.rightCols<kJoints>(), kMaxAbsVelocity_rad_per_s) &&
          all_within(ur, kMaxAbsAcceleration_rad_per_s2);
 }
 
-MpcStep TrackingMpc::step(const JointState& x, const ReferenceStates& xr, const ReferenceInputs& ur) {
+MpcStep TrackingMpc::step(const JointState& x, const ReferenceStates& xr,
+                          const ReferenceInputs& ur) {
   MpcStep result;
   if (!mpc_inputs_valid(x, xr, ur)) return result;
   result.status = SolveStatus::kConverged;
@@ -35,8 +37,10 @@ MpcStep TrackingMpc::step(const JointState& x, const ReferenceStates& xr, const 
     const JointProblem problem =
         build_joint_problem(j, x(j), x(kJoints + j), xr.col(j), xr.col(kJoints + j), ur.col(j));
     JointSolution& solution = solutions_[js];
-    if (solver_ == MpcSolver::kFastGradient) solve_joint_fgm(j, problem, warm_[js], solution);
-    else solve_joint(problem, warm_[js], solution);
+    if (solver_ == MpcSolver::kFastGradient)
+      solve_joint_fgm(j, problem, warm_[js], solution);
+    else
+      solve_joint(problem, warm_[js], solution);
     shift_into_warm_start(solution, warm_[js]);
     result.input(j) = solution.inputs(0);
     JointReport& report = result.joints[js];
@@ -47,8 +51,10 @@ MpcStep TrackingMpc::step(const JointState& x, const ReferenceStates& xr, const 
     report.stationarity_residual = solution.stationarity_residual;
     report.objective = solution.objective;
     report.suboptimality_bound = solution.suboptimality_bound;
-    if (static_cast<int>(solution.status) > static_cast<int>(result.status)) result.status = solution.status;
-    if (solution.newton_iterations > result.max_newton_iterations) result.max_newton_iterations = solution.newton_iterations;
+    if (static_cast<int>(solution.status) > static_cast<int>(result.status))
+      result.status = solution.status;
+    if (solution.newton_iterations > result.max_newton_iterations)
+      result.max_newton_iterations = solution.newton_iterations;
   }
   return result;
 }

@@ -14,8 +14,10 @@ namespace needle::mpc {
 
 using JointState = Eigen::Matrix<double, 2 * kJoints, 1>;  // (q_1..q_7, qd_1..qd_7)
 using JointInput = Eigen::Matrix<double, kJoints, 1>;      // qdd_1..qdd_7
-using ReferenceStates = Eigen::Matrix<double, kHorizon + 1, 2 * kJoints, Eigen::RowMajor>;  // xr_0..xr_N
-using ReferenceInputs = Eigen::Matrix<double, kHorizon, kJoints, Eigen::RowMajor>;          // ur_0..ur_{N-1}
+using ReferenceStates =
+    Eigen::Matrix<double, kHorizon + 1, 2 * kJoints, Eigen::RowMajor>;  // xr_0..xr_N
+using ReferenceInputs =
+    Eigen::Matrix<double, kHorizon, kJoints, Eigen::RowMajor>;  // ur_0..ur_{N-1}
 
 // Sanity ranges of the inputs: anything beyond is treated as corrupt data, not as a target.
 inline constexpr double kMaxAbsPosition_rad = 10.0;
@@ -24,10 +26,13 @@ inline constexpr double kMaxAbsAcceleration_rad_per_s2 = 1000.0;
 
 // Which per-joint solver TrackingMpc runs (README.md, Solver).
 enum class MpcSolver : std::uint8_t {
-  kNewton = 0,        // augmented Lagrangian + projected Newton + active-set polish (solve_joint)
-  kFastGradient = 1,  // a-priori certified FGM on the input box, state rows checked (solve_joint_fgm)
+  kNewton = 0,  // augmented Lagrangian + projected Newton + active-set polish (solve_joint)
+  kFastGradient =
+      1,  // a-priori certified FGM on the input box, state rows checked (solve_joint_fgm)
 };
-inline constexpr bool is_valid(MpcSolver s) { return s == MpcSolver::kNewton || s == MpcSolver::kFastGradient; }
+inline constexpr bool is_valid(MpcSolver s) {
+  return s == MpcSolver::kNewton || s == MpcSolver::kFastGradient;
+}
 
 struct JointReport {
   SolveStatus status = SolveStatus::kInvalidInput;
@@ -42,7 +47,7 @@ struct JointReport {
 struct MpcStep {
   JointInput input = JointInput::Zero();  // u_0 of each joint (zero if the inputs were invalid)
   SolveStatus status = SolveStatus::kInvalidInput;  // worst over the joints (largest value)
-  int max_newton_iterations = 0;  // worst joint this cycle
+  int max_newton_iterations = 0;                    // worst joint this cycle
   std::array<JointReport, kJoints> joints{};
 };
 
@@ -61,7 +66,9 @@ class TrackingMpc {
   void set_solver(MpcSolver solver);
   MpcSolver solver() const { return solver_; }
   // The full horizon solution of joint j from the last step (for logging and tests).
-  const JointSolution& last_solution(int joint) const { return solutions_[static_cast<std::size_t>(joint)]; }
+  const JointSolution& last_solution(int joint) const {
+    return solutions_[static_cast<std::size_t>(joint)];
+  }
 
  private:
   std::array<JointWarmStart, kJoints> warm_{};

@@ -54,7 +54,8 @@ JointVector rne(const DynamicsParameters& p, const JointVector& q, const JointVe
     const LinkTransform t = link_transform(p.joints[static_cast<std::size_t>(i)], q(i));
     transforms[i] = t;
     const Eigen::Matrix3d rt = t.rotation.transpose();
-    origin_acc = rt * (origin_acc + omega_dot.cross(t.origin_m) + omega.cross(omega.cross(t.origin_m)));
+    origin_acc =
+        rt * (origin_acc + omega_dot.cross(t.origin_m) + omega.cross(omega.cross(t.origin_m)));
     const Eigen::Vector3d omega_parent = rt * omega;
     const Eigen::Vector3d joint_rate = t.axis * qd(i);
     omega = omega_parent + joint_rate;
@@ -63,13 +64,14 @@ JointVector rne(const DynamicsParameters& p, const JointVector& q, const JointVe
     const LinkInertial& link = p.links[static_cast<std::size_t>(i)];
     const Eigen::Vector3d com = vec3(link.com_m);
     const Eigen::Matrix3d inertia = inertia_of(link);
-    const Eigen::Vector3d com_acc = origin_acc + omega_dot.cross(com) + omega.cross(omega.cross(com));
+    const Eigen::Vector3d com_acc =
+        origin_acc + omega_dot.cross(com) + omega.cross(omega.cross(com));
     link_force[i] = link.mass_kg * com_acc;
     link_moment[i] = inertia * omega_dot + omega.cross(inertia * omega) + com.cross(link_force[i]);
   }
 
   JointVector tau;
-  Eigen::Vector3d force = Eigen::Vector3d::Zero();   // exerted on link i+1 by link i, frame i+1
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();  // exerted on link i+1 by link i, frame i+1
   Eigen::Vector3d moment = Eigen::Vector3d::Zero();
   for (int i = kJoints - 1; i >= 0; --i) {
     Eigen::Vector3d child_force = Eigen::Vector3d::Zero();
@@ -123,7 +125,8 @@ JointVector coriolis_times_qd(const DynamicsParameters& parameters, const JointV
 }
 
 JointVector gravity_torque(const DynamicsParameters& parameters, const JointVector& q) {
-  return rne(parameters, q, JointVector::Zero(), JointVector::Zero(), vec3(parameters.gravity_m_s2));
+  return rne(parameters, q, JointVector::Zero(), JointVector::Zero(),
+             vec3(parameters.gravity_m_s2));
 }
 
 JointVector bias_torque(const DynamicsParameters& parameters, const JointVector& q,
@@ -145,8 +148,9 @@ JointMatrix mass_matrix(const DynamicsParameters& parameters, const JointVector&
     const Eigen::Vector3d& c = poses.com_m[j];
     mass += link.mass_kg;
     first_moment += link.mass_kg * c;
-    inertia_about_origin += poses.rotation[j] * inertia_of(link) * poses.rotation[j].transpose() +
-                            link.mass_kg * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+    inertia_about_origin +=
+        poses.rotation[j] * inertia_of(link) * poses.rotation[j].transpose() +
+        link.mass_kg * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
 
     const Eigen::Vector3d& z_j = poses.axis[j];
     const Eigen::Vector3d v_j = poses.origin_m[j].cross(z_j);
@@ -178,7 +182,8 @@ double kinetic_energy_J(const DynamicsParameters& parameters, const JointVector&
 
 JointMatrix mass_matrix_with_rotors(const DynamicsParameters& parameters, const JointVector& q) {
   JointMatrix m = mass_matrix(parameters, q);
-  for (int j = 0; j < kJoints; ++j) m(j, j) += parameters.rotor_inertia_kg_m2[static_cast<std::size_t>(j)];
+  for (int j = 0; j < kJoints; ++j)
+    m(j, j) += parameters.rotor_inertia_kg_m2[static_cast<std::size_t>(j)];
   return m;
 }
 

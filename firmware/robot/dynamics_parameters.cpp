@@ -18,8 +18,8 @@ bool plausible_inertia(const std::array<double, 6>& i) {
   for (double value : i)
     if (!std::isfinite(value)) return false;
   const double minor2 = ixx * iyy - ixy * ixy;
-  const double det = ixx * (iyy * izz - iyz * iyz) - ixy * (ixy * izz - iyz * ixz) +
-                     ixz * (ixy * iyz - iyy * ixz);
+  const double det =
+      ixx * (iyy * izz - iyz * iyz) - ixy * (ixy * izz - iyz * ixz) + ixz * (ixy * iyz - iyy * ixz);
   if (!(ixx > 0.0 && minor2 > 0.0 && det > 0.0)) return false;
   return ixx <= iyy + izz && iyy <= ixx + izz && izz <= ixx + iyy;
 }
@@ -28,7 +28,8 @@ bool orthonormal(const std::array<double, 9>& r) {
   for (int a = 0; a < 3; ++a) {
     for (int b = 0; b < 3; ++b) {
       double dot = 0.0;
-      for (int k = 0; k < 3; ++k) dot += r[static_cast<std::size_t>(3 * k + a)] * r[static_cast<std::size_t>(3 * k + b)];
+      for (int k = 0; k < 3; ++k)
+        dot += r[static_cast<std::size_t>(3 * k + a)] * r[static_cast<std::size_t>(3 * k + b)];
       if (!(std::abs(dot - (a == b ? 1.0 : 0.0)) <= 1e-12)) return false;
     }
   }
@@ -58,7 +59,8 @@ bool is_physically_consistent(const DynamicsParameters& p) {
       return false;
     if (!(p.friction.coulomb_Nm[k] >= 0.0 && std::isfinite(p.friction.coulomb_Nm[k]))) return false;
   }
-  if (!(p.friction.coulomb_smoothing_rad_s > 0.0 && std::isfinite(p.friction.coulomb_smoothing_rad_s)))
+  if (!(p.friction.coulomb_smoothing_rad_s > 0.0 &&
+        std::isfinite(p.friction.coulomb_smoothing_rad_s)))
     return false;
   return finite3(p.gravity_m_s2);
 }

@@ -25,8 +25,8 @@ struct JointFrame {
 
 struct LinkInertial {
   double mass_kg;
-  Vector3Data com_m;                      // centre of mass in the link frame
-  std::array<double, 6> inertia_kg_m2;    // ixx, ixy, ixz, iyy, iyz, izz about the COM (URDF order)
+  Vector3Data com_m;                    // centre of mass in the link frame
+  std::array<double, 6> inertia_kg_m2;  // ixx, ixy, ixz, iyy, iyz, izz about the COM (URDF order)
 };
 
 // tau_friction = viscous * qd + coulomb * tanh(qd / coulomb_smoothing_rad_s), per joint.
@@ -43,7 +43,7 @@ struct DynamicsParameters {
   // Motor rotor (+ gear) inertia reflected to the link side (gear ratio^2 * rotor inertia).
   JointData rotor_inertia_kg_m2;
   FrictionParameters friction;
-  Vector3Data gravity_m_s2;               // in the base frame; (0, 0, -9.81) for a floor mount
+  Vector3Data gravity_m_s2;  // in the base frame; (0, 0, -9.81) for a floor mount
 };
 
 // The controller's model: LBR Med 7 R800 CAD-derived inertial set (lbr-stack/lbr_fri_ros2_stack,

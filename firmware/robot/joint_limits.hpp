@@ -17,8 +17,8 @@ inline constexpr std::array<double, kJoints> kPositionLimit_rad = {
     170 * kDeg, 120 * kDeg, 170 * kDeg, 120 * kDeg, 170 * kDeg, 120 * kDeg, 175 * kDeg};
 inline constexpr std::array<double, kJoints> kVelocityLimit_rad_s = {
     98 * kDeg, 98 * kDeg, 100 * kDeg, 130 * kDeg, 140 * kDeg, 180 * kDeg, 180 * kDeg};
-inline constexpr std::array<double, kJoints> kAccelerationLimit_rad_s2 = {
-    8.65, 5.44, 5.69, 11.01, 11.78, 13.76, 13.17};
+inline constexpr std::array<double, kJoints> kAccelerationLimit_rad_s2 = {8.65,  5.44,  5.69, 11.01,
+                                                                          11.78, 13.76, 13.17};
 inline constexpr std::array<double, kJoints> kTorqueLimit_Nm = {176, 176, 110, 110, 110, 40, 40};
 }  // namespace lbr_med7
 

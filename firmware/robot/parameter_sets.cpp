@@ -1,7 +1,6 @@
 // Parameter sets of the LBR Med 7 R800 / LBR iiwa 7 R800 (tables copied from the public sources
 // named in dynamics_parameters.hpp; the same tables drive shared/oracles/lbr_kdl_oracle.py).
 #include "firmware/robot/dynamics_parameters.hpp"
-
 #include "firmware/robot/types.hpp"
 
 namespace needle::robot {
@@ -15,13 +14,13 @@ constexpr Vector3Data kFloorGravity_m_s2 = {0.0, 0.0, -9.81};
 
 // lbr_fri_ros2_stack joint frames (identical for its med7 and iiwa7 descriptions).
 constexpr std::array<JointFrame, kJoints> kLbrStackJoints = {{
-    {{0.0, 0.0, 0.1475}, kNoRpy, kIdentity, {0, 0, 1}},       // A1
-    {{0.0, -0.0105, 0.1925}, kNoRpy, kIdentity, {0, 1, 0}},   // A2
-    {{0.0, 0.0105, 0.2075}, kNoRpy, kIdentity, {0, 0, 1}},    // A3
-    {{0.0, 0.0105, 0.1925}, kNoRpy, kIdentity, {0, -1, 0}},   // A4
-    {{0.0, -0.0105, 0.2075}, kNoRpy, kIdentity, {0, 0, 1}},   // A5
-    {{0.0, -0.0707, 0.1925}, kNoRpy, kIdentity, {0, 1, 0}},   // A6
-    {{0.0, 0.0707, 0.091}, kNoRpy, kIdentity, {0, 0, 1}},     // A7
+    {{0.0, 0.0, 0.1475}, kNoRpy, kIdentity, {0, 0, 1}},      // A1
+    {{0.0, -0.0105, 0.1925}, kNoRpy, kIdentity, {0, 1, 0}},  // A2
+    {{0.0, 0.0105, 0.2075}, kNoRpy, kIdentity, {0, 0, 1}},   // A3
+    {{0.0, 0.0105, 0.1925}, kNoRpy, kIdentity, {0, -1, 0}},  // A4
+    {{0.0, -0.0105, 0.2075}, kNoRpy, kIdentity, {0, 0, 1}},  // A5
+    {{0.0, -0.0707, 0.1925}, kNoRpy, kIdentity, {0, 1, 0}},  // A6
+    {{0.0, 0.0707, 0.091}, kNoRpy, kIdentity, {0, 0, 1}},    // A7
 }};
 
 // Rz(pi) Rx(pi/2) = Ry(pi) Rx(-pi/2) and Rx(pi/2), written out exactly.
@@ -89,17 +88,29 @@ constexpr FrictionParameters kTruthFriction = {
 
 constexpr DynamicsParameters kMed7Cad = {
     "LBR Med 7 R800, CAD (lbr_fri_ros2_stack med7_description.xacro)",
-    kLbrStackJoints, kMed7Links, kModelRotorInertia_kg_m2, kModelFriction, kFloorGravity_m_s2,
+    kLbrStackJoints,
+    kMed7Links,
+    kModelRotorInertia_kg_m2,
+    kModelFriction,
+    kFloorGravity_m_s2,
 };
 
 constexpr DynamicsParameters kIiwa7IiwaStack = {
     "LBR iiwa 7 R800, IFL-CAMP iiwa_stack iiwa7.urdf",
-    kIiwaStackJoints, kIiwaStackLinks, kTruthRotorInertia_kg_m2, kTruthFriction, kFloorGravity_m_s2,
+    kIiwaStackJoints,
+    kIiwaStackLinks,
+    kTruthRotorInertia_kg_m2,
+    kTruthFriction,
+    kFloorGravity_m_s2,
 };
 
 constexpr DynamicsParameters kIiwa7LbrStack = {
     "LBR iiwa 7 R800, lbr_fri_ros2_stack iiwa7_description.xacro",
-    kLbrStackJoints, kIiwa7LbrStackLinks, kTruthRotorInertia_kg_m2, kTruthFriction, kFloorGravity_m_s2,
+    kLbrStackJoints,
+    kIiwa7LbrStackLinks,
+    kTruthRotorInertia_kg_m2,
+    kTruthFriction,
+    kFloorGravity_m_s2,
 };
 
 }  // namespace

@@ -23,7 +23,9 @@ Pose make_pose(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& position_
 bool is_valid_pose(const Pose& pose, double tolerance) {
   if (!pose.rotation.allFinite() || !pose.position_m.allFinite()) return false;
   const double orthonormality_error =
-      (pose.rotation.transpose() * pose.rotation - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+      (pose.rotation.transpose() * pose.rotation - Eigen::Matrix3d::Identity())
+          .cwiseAbs()
+          .maxCoeff();
   if (!(orthonormality_error <= tolerance)) return false;
   return std::abs(pose.rotation.determinant() - 1.0) <= tolerance;
 }

@@ -57,7 +57,8 @@ bool is_zyx_gimbal_locked(const Eigen::Vector3d& abc_rad) {
   return !(std::abs(std::cos(abc_rad(1))) >= kZyxGimbalCosineMin);
 }
 
-Eigen::Vector3d orientation_error_rad(const Eigen::Matrix3d& desired, const Eigen::Matrix3d& actual) {
+Eigen::Vector3d orientation_error_rad(const Eigen::Matrix3d& desired,
+                                      const Eigen::Matrix3d& actual) {
   const Eigen::Matrix3d error_rotation = desired * actual.transpose();
   const Eigen::AngleAxisd error{Eigen::Quaterniond(error_rotation)};
   return error.angle() * error.axis();

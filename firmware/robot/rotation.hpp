@@ -33,6 +33,7 @@ bool is_zyx_gimbal_locked(const Eigen::Vector3d& abc_rad);
 // Axis-angle vector e (|e| in [0, pi]) of the rotation that takes `actual` to `desired`, in the
 // base frame: desired = exp([e]x) * actual. Correct through the +-pi wrap of any Euler angle and
 // near a half-turn (computed via a quaternion, not via acos of the trace).
-Eigen::Vector3d orientation_error_rad(const Eigen::Matrix3d& desired, const Eigen::Matrix3d& actual);
+Eigen::Vector3d orientation_error_rad(const Eigen::Matrix3d& desired,
+                                      const Eigen::Matrix3d& actual);
 
 }  // namespace needle::robot

@@ -34,19 +34,23 @@ bool open_bus(const SessionOptions& o, LoggedBus& bus) {
   hal::SocketCanOptions so;
   so.interface = o.interface;
   so.filters = hal::needle_master_filters();
-  so.receive_buffer_bytes = 1 << 22;  // a loaded host must not overflow the queue (counted if it does)
+  so.receive_buffer_bytes =
+      1 << 22;  // a loaded host must not overflow the queue (counted if it does)
   std::string error;
   bus.socket = hal::SocketCanPort::open(so, &error);
   if (!bus.socket) {
-    std::fprintf(stderr, "needle_controller: cannot open %s: %s\n", o.interface.c_str(), error.c_str());
+    std::fprintf(stderr, "needle_controller: cannot open %s: %s\n", o.interface.c_str(),
+                 error.c_str());
     return false;
   }
   const bool lockstep = o.lockstep;
-  bus.log = std::make_unique<hal::CandumpLogPort>(*bus.socket, o.log_dir + "/bus.log", o.interface, [&bus, lockstep] {
-    if (lockstep) return static_cast<std::int64_t>(std::llround(bus.cycle_time_s * 1e6));
-    return static_cast<std::int64_t>(
-        std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
-  });
+  bus.log = std::make_unique<hal::CandumpLogPort>(
+      *bus.socket, o.log_dir + "/bus.log", o.interface, [&bus, lockstep] {
+        if (lockstep) return static_cast<std::int64_t>(std::llround(bus.cycle_time_s * 1e6));
+        return static_cast<std::int64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
+                                             std::chrono::system_clock::now().time_since_epoch())
+                                             .count());
+      });
   if (!lockstep) bus.log->use_receive_stamps();
   return true;
 }
@@ -65,7 +69,8 @@ hal::RobotInterfaceConfig robot_config(const SessionOptions& o) {
 class CycleClock {
  public:
   // start_s: cycle time already used (the master's clock must never go back).
-  explicit CycleClock(bool lockstep, double start_s = 0.0) : lockstep_(lockstep), start_s_(start_s) {
+  explicit CycleClock(bool lockstep, double start_s = 0.0)
+      : lockstep_(lockstep), start_s_(start_s) {
     if (!lockstep) timer_ = std::make_unique<hal::PeriodicTimer>(kTs);
     origin_ns_ = hal::monotonic_ns();
   }
@@ -99,8 +104,9 @@ nlohmann::json health_json(const hal::RobotHealth& h, const hal::PortCounters& p
 }
 
 void progress_line(const control::Telemetry& tel) {
-  std::fprintf(stderr, "\r[needle_controller] t = %6.2f s  %-10s  path %5zu  |tip-ref| %.4f mm  ", tel.t_s,
-               control::mode_name(tel.mode), tel.path_index, tel.tip_error_vs_reference_m * 1e3);
+  std::fprintf(stderr, "\r[needle_controller] t = %6.2f s  %-10s  path %5zu  |tip-ref| %.4f mm  ",
+               tel.t_s, control::mode_name(tel.mode), tel.path_index,
+               tel.tip_error_vs_reference_m * 1e3);
   std::fflush(stderr);
 }
 
@@ -109,11 +115,13 @@ struct StartUpWatch {
   bool drives_enabled = false, tracker_seen = false;
   std::string failure;
   double start_s = 0.0;
-  bool check(const SessionOptions& o, double now_s, const hal::RobotHealth& h, const control::Telemetry& tel) {
+  bool check(const SessionOptions& o, double now_s, const hal::RobotHealth& h,
+             const control::Telemetry& tel) {
     drives_enabled = drives_enabled || h.drives_enabled;
     tracker_seen = tracker_seen || tel.tracker_accounting.used > 0;
     if (!drives_enabled && now_s > start_s + o.enable_timeout_s) {
-      failure = "the drives did not reach Operation enabled within " + std::to_string(o.enable_timeout_s) + " s (states:";
+      failure = "the drives did not reach Operation enabled within " +
+                std::to_string(o.enable_timeout_s) + " s (states:";
       for (auto s : h.drive_state) failure += std::string(" ") + can::cia402::to_string(s);
       failure += "; a drive in Fault needs --acknowledge-faults)";
     } else if (!tracker_seen && now_s > start_s + o.tracker_timeout_s) {
@@ -135,7 +143,8 @@ double acknowledge_drive_faults(hal::RobotInterface& robot, bool lockstep) {
     robot.read(now_s, state);
     robot.write(hal::JointCommand{});
     bool reacting = false;
-    for (auto d : state.drive_state) reacting = reacting || d == can::cia402::DriveState::kFaultReactionActive;
+    for (auto d : state.drive_state)
+      reacting = reacting || d == can::cia402::DriveState::kFaultReactionActive;
     if (!reacting) break;
   }
   robot.acknowledge_faults();
@@ -150,24 +159,30 @@ void write_summary(const SessionOptions& o, nlohmann::json s) {
 
 }  // namespace
 
-int run_insertion(const ProductSetup& setup, const SessionOptions& o, const std::atomic<bool>& stop) {
+int run_insertion(const ProductSetup& setup, const SessionOptions& o,
+                  const std::atomic<bool>& stop) {
   std::filesystem::create_directories(o.log_dir);
   if (!o.lockstep) {
     const std::string warnings = hal::enter_real_time_scheduling(o.priority, o.cpu);
-    if (!warnings.empty()) std::fprintf(stderr, "needle_controller: warning: %s\n", warnings.c_str());
+    if (!warnings.empty())
+      std::fprintf(stderr, "needle_controller: warning: %s\n", warnings.c_str());
   }
   control::Controller& controller = control::controller_instance();
   const control::ConfigError config_error = controller.configure(setup.controller);
   if (config_error != control::ConfigError::kNone) {
-    std::fprintf(stderr, "needle_controller: configuration refused: %s\n", control::describe(config_error));
+    std::fprintf(stderr, "needle_controller: configuration refused: %s\n",
+                 control::describe(config_error));
     return kExitUsage;
   }
   LoggedBus bus;
   if (!open_bus(o, bus)) return kExitBus;
   hal::RobotInterface robot(*bus.log, robot_config(o));
   if (robot.start_up() != hal::HardwareReturn::kOk) {
-    std::fprintf(stderr, "needle_controller: CANopen start-up failed on %s (every node's boot-up within %.1f s, "
-                         "then its SDO configuration)\n", o.interface.c_str(), o.boot_timeout_s);
+    std::fprintf(
+        stderr,
+        "needle_controller: CANopen start-up failed on %s (every node's boot-up within %.1f s, "
+        "then its SDO configuration)\n",
+        o.interface.c_str(), o.boot_timeout_s);
     write_summary(o, {{"exit", "start-up failed"}});
     return kExitStartUp;
   }
@@ -188,7 +203,8 @@ int run_insertion(const ProductSetup& setup, const SessionOptions& o, const std:
     now_s = clock.next(k, lateness_us);
     bus.cycle_time_s = now_s;
     const hal::CycleResult r = hal::run_control_cycle(io, controller, now_s, &stage_clock);
-    if (clock.overrun()) controller.report_deadline_miss();  // k in a row: hold, then stop (supervisor)
+    if (clock.overrun())
+      controller.report_deadline_miss();  // k in a row: hold, then stop (supervisor)
     const control::Telemetry& tel = controller.telemetry();
     log.write({tel, r.compute_us, lateness_us, clock.overrun()});
     if (!watch.check(o, now_s, io.robot_health(), tel)) break;
@@ -202,9 +218,10 @@ int run_insertion(const ProductSetup& setup, const SessionOptions& o, const std:
   const control::Telemetry& tel = controller.telemetry();
   const bool fault_stop = tel.mode == control::Mode::kFaultStop;
   const std::string exit = !watch.failure.empty() ? "start-up: " + watch.failure
-                           : fault_stop           ? std::string("fault stop: ") + control::reason_name(tel.reason)
-                           : stop.load()          ? "stopped by signal"
-                                                  : "duration reached";
+                           : fault_stop
+                               ? std::string("fault stop: ") + control::reason_name(tel.reason)
+                           : stop.load() ? "stopped by signal"
+                                         : "duration reached";
   nlohmann::json s = health_json(robot.health(), bus.socket->counters());
   s["exit"] = exit;
   s["cycles"] = k;
@@ -214,27 +231,35 @@ int run_insertion(const ProductSetup& setup, const SessionOptions& o, const std:
   s["supervisor_final_reason"] = control::reason_name(tel.reason);
   s["transitions"] = transitions_json(controller.supervisor());
   write_summary(o, s);
-  std::fprintf(stderr, "needle_controller: %s after %llu cycles; final %s (%s); frames lost %llu, receive drops %llu\n",
+  std::fprintf(stderr,
+               "needle_controller: %s after %llu cycles; final %s (%s); frames lost %llu, receive "
+               "drops %llu\n",
                exit.c_str(), static_cast<unsigned long long>(k), control::mode_name(tel.mode),
-               control::reason_name(tel.reason), static_cast<unsigned long long>(s["frames_lost"].get<std::uint64_t>()),
+               control::reason_name(tel.reason),
+               static_cast<unsigned long long>(s["frames_lost"].get<std::uint64_t>()),
                static_cast<unsigned long long>(bus.socket->counters().rx_dropped));
   if (fault_stop && tel.reason == control::Reason::kDeadlineMiss)
     std::fprintf(stderr,
-                 "needle_controller: FAULT STOP: the control loop overran its %.0f ms period %u cycles in a row "
-                 "(drives braked). This host cannot keep the loop in real time now (cycles.csv: deadline_miss, "
-                 "lateness_us): unload it, allow SCHED_FIFO (root or CAP_SYS_NICE), or use --lockstep with a simulator.\n",
+                 "needle_controller: FAULT STOP: the control loop overran its %.0f ms period %u "
+                 "cycles in a row "
+                 "(drives braked). This host cannot keep the loop in real time now (cycles.csv: "
+                 "deadline_miss, "
+                 "lateness_us): unload it, allow SCHED_FIFO (root or CAP_SYS_NICE), or use "
+                 "--lockstep with a simulator.\n",
                  kTs * 1e3, setup.controller.supervisor.deadline_miss_stop_cycles);
   if (!watch.failure.empty()) return kExitStartUp;
   return tel.mode == control::Mode::kFaultStop ? kExitFaultStop : kExitOk;
 }
 
-int record_tracker(const SessionOptions& o, const RecordOptions& record, const std::atomic<bool>& stop) {
+int record_tracker(const SessionOptions& o, const RecordOptions& record,
+                   const std::atomic<bool>& stop) {
   std::filesystem::create_directories(o.log_dir);
   LoggedBus bus;
   if (!open_bus(o, bus)) return kExitBus;
   hal::RobotInterface robot(*bus.log, robot_config(o));
   if (robot.start_up() != hal::HardwareReturn::kOk) {
-    std::fprintf(stderr, "needle_controller record: CANopen start-up failed on %s\n", o.interface.c_str());
+    std::fprintf(stderr, "needle_controller record: CANopen start-up failed on %s\n",
+                 o.interface.c_str());
     return kExitStartUp;
   }
   robot.request_enable(false);  // the arm stays braked while the patient is recorded
@@ -244,8 +269,9 @@ int record_tracker(const SessionOptions& o, const RecordOptions& record, const s
   const Eigen::Matrix3d target_rotation = gp::rotation_from_abc_deg(record.target_abc_deg);
   codegen::Trace trace;
   trace.has_angles = true;
-  trace.comments.push_back(" needle_controller record on " + o.interface +
-                           ": tracker samples relative to the registered target pose (mm, KUKA A B C deg)");
+  trace.comments.push_back(
+      " needle_controller record on " + o.interface +
+      ": tracker samples relative to the registered target pose (mm, KUKA A B C deg)");
   const auto cycles = static_cast<std::uint64_t>(std::llround(o.duration_s / kTs));
   double now_s = 0.0;
   std::uint64_t invalid = 0;
@@ -263,7 +289,8 @@ int record_tracker(const SessionOptions& o, const RecordOptions& record, const s
         continue;
       }
       const Eigen::Vector3d d_mm = (m.position_m - record.target_position_m) * 1e3;
-      const Eigen::Vector3d abc = gp::abc_deg_from_rotation(m.rotation * target_rotation.transpose());
+      const Eigen::Vector3d abc =
+          gp::abc_deg_from_rotation(m.rotation * target_rotation.transpose());
       trace.t_s.push_back(m.t_s);
       trace.position_mm.push_back({d_mm(0), d_mm(1), d_mm(2)});
       trace.abc_deg.push_back({abc(0), abc(1), abc(2)});
@@ -272,13 +299,17 @@ int record_tracker(const SessionOptions& o, const RecordOptions& record, const s
   now_s += kTs;
   robot.shut_down(now_s);
   if (trace.size() < 2) {
-    std::fprintf(stderr, "needle_controller record: only %zu valid tracker samples: no trace written\n", trace.size());
+    std::fprintf(stderr,
+                 "needle_controller record: only %zu valid tracker samples: no trace written\n",
+                 trace.size());
     return kExitStartUp;
   }
   codegen::write_trace_file(trace, record.trace_file);
-  std::fprintf(stderr, "needle_controller record: %zu samples over %.1f s (%llu invalid or out of order) -> %s\n",
-               trace.size(), trace.t_s.back() - trace.t_s.front(), static_cast<unsigned long long>(invalid),
-               record.trace_file.c_str());
+  std::fprintf(
+      stderr,
+      "needle_controller record: %zu samples over %.1f s (%llu invalid or out of order) -> %s\n",
+      trace.size(), trace.t_s.back() - trace.t_s.front(), static_cast<unsigned long long>(invalid),
+      record.trace_file.c_str());
   write_summary(o, {{"exit", "recorded"}, {"samples", trace.size()}, {"invalid", invalid}});
   return kExitOk;
 }

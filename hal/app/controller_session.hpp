@@ -12,9 +12,8 @@
 // summary.json (health counters, supervisor transitions, exit reason).
 #include <atomic>
 #include <cstdint>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "hal/app/product_setup.hpp"
 
@@ -22,9 +21,9 @@ namespace needle::app {
 
 struct SessionOptions {
   std::string interface = "can0";
-  bool lockstep = false;    // the simulator advances one period per SYNC (lbr_sim --clock lockstep)
-  double duration_s = 40.0;  // cycle time to run for
-  std::string log_dir;       // required
+  bool lockstep = false;  // the simulator advances one period per SYNC (lbr_sim --clock lockstep)
+  double duration_s = 40.0;         // cycle time to run for
+  std::string log_dir;              // required
   double boot_timeout_s = 5.0;      // NMT boot-ups of every node
   double enable_timeout_s = 3.0;    // cycle time for every drive to reach Operation enabled
   double tracker_timeout_s = 3.0;   // cycle time for the first valid tracker sample
@@ -46,13 +45,16 @@ inline constexpr int kExitStartUp = 3;    // nodes did not boot / drives did not
 inline constexpr int kExitFaultStop = 4;  // the supervisor ended in fault stop
 
 // Returns the exit code; `stop` is set by the signal handler. Writes summary.json either way.
-int run_insertion(const ProductSetup& setup, const SessionOptions& options, const std::atomic<bool>& stop);
+int run_insertion(const ProductSetup& setup, const SessionOptions& options,
+                  const std::atomic<bool>& stop);
 
 struct RecordOptions {
-  Eigen::Vector3d target_position_m = Eigen::Vector3d::Zero();  // registered target (the path's goal)
+  Eigen::Vector3d target_position_m =
+      Eigen::Vector3d::Zero();  // registered target (the path's goal)
   Eigen::Vector3d target_abc_deg = Eigen::Vector3d::Zero();
   std::string trace_file;
 };
-int record_tracker(const SessionOptions& options, const RecordOptions& record, const std::atomic<bool>& stop);
+int record_tracker(const SessionOptions& options, const RecordOptions& record,
+                   const std::atomic<bool>& stop);
 
 }  // namespace needle::app

@@ -1,11 +1,11 @@
 // needle_controller: the product. The firmware's controller on a SocketCAN bus with seven CiA 402
 // drives and the tracker gateway (a robot on can0, or lbr_sim on vcan0):
-//   needle_controller --interface can0 --gp-params gp.json --path path.json --target-abc-deg 0 8 180 --log-dir run/
-//   needle_controller record --interface can0 --path path.json --target-abc-deg 0 8 180 --duration-s 70 --out trace.csv
+//   needle_controller --interface can0 --gp-params gp.json --path path.json --target-abc-deg 0 8
+//   180 --log-dir run/ needle_controller record --interface can0 --path path.json --target-abc-deg
+//   0 8 180 --duration-s 70 --out trace.csv
 // SIGINT / SIGTERM: controlled stop (drives disabled, holding brakes on). Exit codes: see
 // hal/app/controller_session.hpp.
 #include <CLI/CLI.hpp>
-
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -32,58 +32,92 @@ void install_signal_handlers() {
 }
 
 void add_bus_options(CLI::App& app, needle::app::SessionOptions& s) {
-  app.add_option("--interface", s.interface, "SocketCAN interface (can0 on the robot, vcan0 against lbr_sim)")
+  app.add_option("--interface", s.interface,
+                 "SocketCAN interface (can0 on the robot, vcan0 against lbr_sim)")
       ->capture_default_str();
-  app.add_flag("--lockstep", s.lockstep, "no real-time pacing: each cycle waits for the nodes (lbr_sim --clock lockstep)");
+  app.add_flag("--lockstep", s.lockstep,
+               "no real-time pacing: each cycle waits for the nodes (lbr_sim --clock lockstep)");
   app.add_option("--boot-timeout-s", s.boot_timeout_s, "NMT: every node's boot-up within this")
-      ->check(CLI::Range(0.1, 60.0))->capture_default_str();
-  app.add_option("--cpu", s.cpu, "pin the control thread to this CPU")->check(CLI::NonNegativeNumber);
-  app.add_option("--priority", s.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99))->capture_default_str();
-  app.add_option("--feedback-timeout-us", s.feedback_timeout_us, "real time: wait this long for the drives' feedback of a SYNC")
-      ->check(CLI::Range(500, 4500))->capture_default_str();
-  app.add_flag("--quiet", [&s](std::int64_t) { s.progress = false; }, "no progress line");
+      ->check(CLI::Range(0.1, 60.0))
+      ->capture_default_str();
+  app.add_option("--cpu", s.cpu, "pin the control thread to this CPU")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--priority", s.priority, "SCHED_FIFO priority")
+      ->check(CLI::Range(1, 99))
+      ->capture_default_str();
+  app.add_option("--feedback-timeout-us", s.feedback_timeout_us,
+                 "real time: wait this long for the drives' feedback of a SYNC")
+      ->check(CLI::Range(500, 4500))
+      ->capture_default_str();
+  app.add_flag(
+      "--quiet", [&s](std::int64_t) { s.progress = false; }, "no progress line");
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace needle::app;
-  CLI::App app{"needle_controller: GP-predictive MPC needle insertion on CiA 402 drives over SocketCAN.\n"
-               "Without a subcommand: runs the insertion. `record`: records the tracker (drives stay braked)."};
+  CLI::App app{
+      "needle_controller: GP-predictive MPC needle insertion on CiA 402 drives over SocketCAN.\n"
+      "Without a subcommand: runs the insertion. `record`: records the tracker (drives stay "
+      "braked)."};
   SessionOptions session;
   ProductFiles files;
   std::vector<double> abc;
   session.duration_s = 40.0;
   add_bus_options(app, session);
-  app.add_option("--gp-params", files.gp_parameters_file, "GP parameter file (gp_fit)")->check(CLI::ExistingFile);
-  app.add_option("--path", files.path_file, "planned path file (plan_path)")->check(CLI::ExistingFile);
-  app.add_option("--target-abc-deg", abc, "registered target orientation, KUKA A B C [deg] (3 values)")->expected(3);
-  app.add_option("--tracker-latency-s", files.tracker_latency_s, "tracker measurement latency")->capture_default_str();
-  app.add_flag("--reactive", files.reactive, "baseline: the last measurement instead of the GP prediction");
+  app.add_option("--gp-params", files.gp_parameters_file, "GP parameter file (gp_fit)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--path", files.path_file, "planned path file (plan_path)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--target-abc-deg", abc,
+                 "registered target orientation, KUKA A B C [deg] (3 values)")
+      ->expected(3);
+  app.add_option("--tracker-latency-s", files.tracker_latency_s, "tracker measurement latency")
+      ->capture_default_str();
+  app.add_flag("--reactive", files.reactive,
+               "baseline: the last measurement instead of the GP prediction");
   add_mpc_solver_option(app, files.mpc_solver);
-  app.add_option("--duration-s", session.duration_s, "run for this long")->check(CLI::Range(0.1, 7200.0))->capture_default_str();
+  app.add_option("--duration-s", session.duration_s, "run for this long")
+      ->check(CLI::Range(0.1, 7200.0))
+      ->capture_default_str();
   app.add_option("--log-dir", session.log_dir, "cycles.csv, bus.log (candump), summary.json");
-  app.add_option("--enable-timeout-s", session.enable_timeout_s, "drives in Operation enabled within this")
-      ->check(CLI::Range(0.05, 60.0))->capture_default_str();
-  app.add_option("--tracker-timeout-s", session.tracker_timeout_s, "a valid tracker sample within this")
-      ->check(CLI::Range(0.05, 60.0))->capture_default_str();
+  app.add_option("--enable-timeout-s", session.enable_timeout_s,
+                 "drives in Operation enabled within this")
+      ->check(CLI::Range(0.05, 60.0))
+      ->capture_default_str();
+  app.add_option("--tracker-timeout-s", session.tracker_timeout_s,
+                 "a valid tracker sample within this")
+      ->check(CLI::Range(0.05, 60.0))
+      ->capture_default_str();
   app.add_flag("--acknowledge-faults", session.acknowledge_faults,
                "reset drive faults at start-up (the operator checked the cause)");
 
-  CLI::App* record = app.add_subcommand("record", "record the tracker before the intervention (trace for gp_fit)");
+  CLI::App* record =
+      app.add_subcommand("record", "record the tracker before the intervention (trace for gp_fit)");
   SessionOptions rec_session;
   rec_session.duration_s = 70.0;
   RecordOptions rec;
   std::string rec_path;
   std::vector<double> rec_abc;
   add_bus_options(*record, rec_session);
-  record->add_option("--duration-s", rec_session.duration_s, "record for this long")->check(CLI::Range(1.0, 3600.0))
+  record->add_option("--duration-s", rec_session.duration_s, "record for this long")
+      ->check(CLI::Range(1.0, 3600.0))
       ->capture_default_str();
-  record->add_option("--out", rec.trace_file, "trace file to write (t_s,x_mm,y_mm,z_mm,a_deg,b_deg,c_deg)")->required();
-  record->add_option("--path", rec_path, "planned path file (its goal is the registered target position)")
-      ->check(CLI::ExistingFile)->required();
-  record->add_option("--target-abc-deg", rec_abc, "registered target orientation, KUKA A B C [deg]")->expected(3)->required();
-  record->add_option("--log-dir", rec_session.log_dir, "bus.log, summary.json (default: beside --out)");
+  record
+      ->add_option("--out", rec.trace_file,
+                   "trace file to write (t_s,x_mm,y_mm,z_mm,a_deg,b_deg,c_deg)")
+      ->required();
+  record
+      ->add_option("--path", rec_path,
+                   "planned path file (its goal is the registered target position)")
+      ->check(CLI::ExistingFile)
+      ->required();
+  record->add_option("--target-abc-deg", rec_abc, "registered target orientation, KUKA A B C [deg]")
+      ->expected(3)
+      ->required();
+  record->add_option("--log-dir", rec_session.log_dir,
+                     "bus.log, summary.json (default: beside --out)");
   CLI11_PARSE(app, argc, argv);
 
   install_signal_handlers();
@@ -93,7 +127,8 @@ int main(int argc, char** argv) {
       needle::path::PlannerMargins margins;
       std::string error;
       if (!needle::path::read_path_file(rec_path, path_only.path, margins, error)) {
-        std::fprintf(stderr, "needle_controller record: path file %s refused: %s\n", rec_path.c_str(), error.c_str());
+        std::fprintf(stderr, "needle_controller record: path file %s refused: %s\n",
+                     rec_path.c_str(), error.c_str());
         return kExitUsage;
       }
       rec.target_position_m = path_only.path.goal_position_m;
@@ -101,8 +136,11 @@ int main(int argc, char** argv) {
       if (rec_session.log_dir.empty()) rec_session.log_dir = rec.trace_file + ".log";
       return record_tracker(rec_session, rec, g_stop);
     }
-    if (files.gp_parameters_file.empty() || files.path_file.empty() || abc.size() != 3 || session.log_dir.empty()) {
-      std::fprintf(stderr, "needle_controller: --gp-params, --path, --target-abc-deg and --log-dir are required (--help)\n");
+    if (files.gp_parameters_file.empty() || files.path_file.empty() || abc.size() != 3 ||
+        session.log_dir.empty()) {
+      std::fprintf(stderr,
+                   "needle_controller: --gp-params, --path, --target-abc-deg and --log-dir are "
+                   "required (--help)\n");
       return kExitUsage;
     }
     files.target_abc_deg = Eigen::Vector3d(abc[0], abc[1], abc[2]);

@@ -4,9 +4,8 @@
 // checksummed) and the registration of the target (its nominal pose in the robot base frame,
 // the tracker is registered to it). Every problem is a std::runtime_error naming the file and
 // the reason; nothing half-loaded is ever used.
-#include <string>
-
 #include <Eigen/Core>
+#include <string>
 
 #include "codegen/gp/gp_parameter_file.hpp"
 #include "codegen/path/path_planner.hpp"
@@ -17,7 +16,8 @@ namespace needle::app {
 struct ProductFiles {
   std::string gp_parameters_file;
   std::string path_file;
-  Eigen::Vector3d target_abc_deg = Eigen::Vector3d::Zero();  // KUKA A, B, C of the target at planning
+  Eigen::Vector3d target_abc_deg =
+      Eigen::Vector3d::Zero();  // KUKA A, B, C of the target at planning
   double tracker_latency_s = 0.015;
   bool reactive = false;  // baseline: last measurement held instead of the GP prediction
   // Tuning (the in-process runner's defaults, sim_host/runner/run_setup.hpp).

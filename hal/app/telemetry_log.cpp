@@ -21,7 +21,8 @@ struct Column {
 template <typename Vec>
 void add_vector(std::vector<Column>& c, const std::string& prefix, int n, Vec Telemetry::*member) {
   for (int i = 0; i < n; ++i) {
-    c.push_back({prefix + std::to_string(i), [=](const LoggedCycle& l) { return (l.telemetry.*member)(i); },
+    c.push_back({prefix + std::to_string(i),
+                 [=](const LoggedCycle& l) { return (l.telemetry.*member)(i); },
                  [=](LoggedCycle& l, double v) { (l.telemetry.*member)(i) = v; }});
   }
 }
@@ -34,8 +35,13 @@ void add_scalar(std::vector<Column>& c, const std::string& name, T Telemetry::*m
 
 template <typename E>
 void add_enum(std::vector<Column>& c, const std::string& name, E Telemetry::*member) {
-  c.push_back({name, [=](const LoggedCycle& l) { return static_cast<double>(static_cast<int>(l.telemetry.*member)); },
-               [=](LoggedCycle& l, double v) { l.telemetry.*member = static_cast<E>(static_cast<int>(v)); }});
+  c.push_back({name,
+               [=](const LoggedCycle& l) {
+                 return static_cast<double>(static_cast<int>(l.telemetry.*member));
+               },
+               [=](LoggedCycle& l, double v) {
+                 l.telemetry.*member = static_cast<E>(static_cast<int>(v));
+               }});
 }
 
 const std::vector<Column>& columns() {
@@ -49,7 +55,8 @@ const std::vector<Column>& columns() {
     add_scalar(c, "reference_path_index", &Telemetry::reference_path_index);
     add_vector(c, "tip_m_", 3, &Telemetry::tip_position_m);
     for (int k = 0; k < 9; ++k) {
-      c.push_back({"tip_R" + std::to_string(k), [=](const LoggedCycle& l) { return l.telemetry.tip_rotation(k / 3, k % 3); },
+      c.push_back({"tip_R" + std::to_string(k),
+                   [=](const LoggedCycle& l) { return l.telemetry.tip_rotation(k / 3, k % 3); },
                    [=](LoggedCycle& l, double v) { l.telemetry.tip_rotation(k / 3, k % 3) = v; }});
     }
     add_vector(c, "ref_m_", 3, &Telemetry::reference_position_m);
@@ -73,8 +80,10 @@ const std::vector<Column>& columns() {
     add_vector(c, "q_rad_", 7, &Telemetry::q_rad);
     add_vector(c, "q_ref_rad_", 7, &Telemetry::q_ref_rad);
     add_vector(c, "tau_Nm_", 7, &Telemetry::torque_Nm);
-    c.push_back({"compute_us", [](const LoggedCycle& l) { return l.compute_us; }, [](LoggedCycle& l, double v) { l.compute_us = v; }});
-    c.push_back({"lateness_us", [](const LoggedCycle& l) { return l.lateness_us; }, [](LoggedCycle& l, double v) { l.lateness_us = v; }});
+    c.push_back({"compute_us", [](const LoggedCycle& l) { return l.compute_us; },
+                 [](LoggedCycle& l, double v) { l.compute_us = v; }});
+    c.push_back({"lateness_us", [](const LoggedCycle& l) { return l.lateness_us; },
+                 [](LoggedCycle& l, double v) { l.lateness_us = v; }});
     c.push_back({"deadline_miss", [](const LoggedCycle& l) { return l.deadline_miss ? 1.0 : 0.0; },
                  [](LoggedCycle& l, double v) { l.deadline_miss = v != 0.0; }});
     return c;
@@ -88,8 +97,9 @@ TelemetryLogWriter::TelemetryLogWriter(const std::string& path) {
   file_ = std::fopen(path.c_str(), "w");
   if (!file_) throw std::runtime_error(path + ": cannot open the cycle log for writing");
   std::setvbuf(file_, nullptr, _IOFBF, 1 << 20);
-  std::fprintf(file_, "# needle_controller cycle log: one row per control cycle; SI units, base frame; "
-                      "mode/reason/status as enum values (firmware/control/supervisor.hpp)\n");
+  std::fprintf(file_,
+               "# needle_controller cycle log: one row per control cycle; SI units, base frame; "
+               "mode/reason/status as enum values (firmware/control/supervisor.hpp)\n");
   bool first = true;
   for (const Column& c : columns()) {
     std::fprintf(file_, "%s%s", first ? "" : ",", c.name.c_str());
@@ -114,7 +124,8 @@ void TelemetryLogWriter::write(const LoggedCycle& cycle) {
 
 void TelemetryLogWriter::flush() { std::fflush(file_); }
 
-bool read_telemetry_log(const std::string& path, std::vector<LoggedCycle>& cycles, std::string& error) {
+bool read_telemetry_log(const std::string& path, std::vector<LoggedCycle>& cycles,
+                        std::string& error) {
   std::ifstream in(path);
   if (!in) {
     error = path + ": cannot open";
@@ -131,7 +142,8 @@ bool read_telemetry_log(const std::string& path, std::vector<LoggedCycle>& cycle
     if (order.empty()) {
       while (std::getline(ss, cell, ',')) {
         const Column* found = nullptr;
-        for (const Column& c : columns()) if (c.name == cell) found = &c;
+        for (const Column& c : columns())
+          if (c.name == cell) found = &c;
         if (!found) {
           error = path + ":" + std::to_string(line_no) + ": unknown column " + cell;
           return false;
@@ -139,7 +151,8 @@ bool read_telemetry_log(const std::string& path, std::vector<LoggedCycle>& cycle
         order.push_back(found);
       }
       if (order.size() != columns().size()) {
-        error = path + ": header has " + std::to_string(order.size()) + " of " + std::to_string(columns().size()) + " columns";
+        error = path + ": header has " + std::to_string(order.size()) + " of " +
+                std::to_string(columns().size()) + " columns";
         return false;
       }
       continue;
@@ -156,7 +169,8 @@ bool read_telemetry_log(const std::string& path, std::vector<LoggedCycle>& cycle
       order[i++]->set(cycle, v);
     }
     if (i != order.size()) {
-      error = path + ":" + std::to_string(line_no) + ": " + std::to_string(i) + " of " + std::to_string(order.size()) + " cells";
+      error = path + ":" + std::to_string(line_no) + ": " + std::to_string(i) + " of " +
+              std::to_string(order.size()) + " cells";
       return false;
     }
     cycles.push_back(cycle);

@@ -37,6 +37,7 @@ class TelemetryLogWriter {
 };
 
 // False with `error` naming the line on a malformed file.
-bool read_telemetry_log(const std::string& path, std::vector<LoggedCycle>& cycles, std::string& error);
+bool read_telemetry_log(const std::string& path, std::vector<LoggedCycle>& cycles,
+                        std::string& error);
 
 }  // namespace needle::app

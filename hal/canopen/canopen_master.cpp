@@ -48,7 +48,8 @@ double CanOpenMaster::heartbeat_age_s(std::uint8_t node) const {
 }
 
 bool CanOpenMaster::node_lost(std::uint8_t node) const {
-  const double period_ms = node == can::kTrackerNode ? config_.tracker_heartbeat_ms : config_.drive_heartbeat_ms;
+  const double period_ms =
+      node == can::kTrackerNode ? config_.tracker_heartbeat_ms : config_.drive_heartbeat_ms;
   return heartbeat_age_s(node) > config_.heartbeat_timeout_factor * period_ms * 1e-3;
 }
 
@@ -65,14 +66,18 @@ void CanOpenMaster::handle(const ReceivedFrame& rx) {
     case MessageKind::kHeartbeat: {
       can::HeartbeatMessage m;
       const CodecStatus s = can::decode(rx.frame, m);
-      if (s != CodecStatus::kOk) { counters_.rejects.count(s); return; }
+      if (s != CodecStatus::kOk) {
+        counters_.rejects.count(s);
+        return;
+      }
       if (m.node == can::kMasterNode) {  // a second master
         ++counters_.unexpected;
         ++counters_.foreign_commands;
         return;
       }
       NodeHealth& h = health_of(m.node);
-      if (m.state == NmtState::kBootUp && h.heard && h.state != NmtState::kBootUp) ++h.unexpected_boots;
+      if (m.state == NmtState::kBootUp && h.heard && h.state != NmtState::kBootUp)
+        ++h.unexpected_boots;
       h.heard = true;
       h.state = m.state;
       h.last_heartbeat_s = now_s_;
@@ -81,19 +86,27 @@ void CanOpenMaster::handle(const ReceivedFrame& rx) {
     case MessageKind::kEmergency: {
       can::EmergencyMessage m;
       const CodecStatus s = can::decode(rx.frame, m);
-      if (s != CodecStatus::kOk) { counters_.rejects.count(s); return; }
+      if (s != CodecStatus::kOk) {
+        counters_.rejects.count(s);
+        return;
+      }
       NodeHealth& h = health_of(m.node);
       h.last_emcy_code = m.error_code;
       h.last_error_register = m.error_register;
       // "No error" (error reset) is no emergency: counted apart.
-      if (m.error_code == can::cia301::emcy::kNoError) ++h.emcy_reset_count;
-      else ++h.emcy_count;
+      if (m.error_code == can::cia301::emcy::kNoError)
+        ++h.emcy_reset_count;
+      else
+        ++h.emcy_count;
       return;
     }
     case MessageKind::kSdoResponse: {
       can::SdoResponse m;
       const CodecStatus s = can::decode(rx.frame, m);
-      if (s != CodecStatus::kOk) { counters_.rejects.count(s); return; }
+      if (s != CodecStatus::kOk) {
+        counters_.rejects.count(s);
+        return;
+      }
       if (pending_sdo_ && m.node == pending_sdo_->node && m.index == pending_sdo_->index &&
           m.subindex == pending_sdo_->subindex) {
         sdo_answer_ = m;
@@ -103,7 +116,9 @@ void CanOpenMaster::handle(const ReceivedFrame& rx) {
       return;
     }
     case MessageKind::kDriveMotionFeedback:
-    case MessageKind::kDriveStatusFeedback: handle_feedback(rx, address.kind); return;
+    case MessageKind::kDriveStatusFeedback:
+      handle_feedback(rx, address.kind);
+      return;
     case MessageKind::kTrackerHeader:
     case MessageKind::kTrackerPositionXy:
     case MessageKind::kTrackerPositionZQw:
@@ -115,11 +130,14 @@ void CanOpenMaster::handle(const ReceivedFrame& rx) {
         --tracker_size_;
         ++counters_.tracker_overflow;
       }
-      tracker_queue_[static_cast<std::size_t>((tracker_head_ + tracker_size_) % kTrackerQueue)] = sample;
+      tracker_queue_[static_cast<std::size_t>((tracker_head_ + tracker_size_) % kTrackerQueue)] =
+          sample;
       ++tracker_size_;
       return;
     }
-    case MessageKind::kUnknown: counters_.rejects.count(CodecStatus::kUnknownId); return;
+    case MessageKind::kUnknown:
+      counters_.rejects.count(CodecStatus::kUnknownId);
+      return;
     default:  // NMT, SYNC, RPDO, SDO requests: the master's own identifiers, from another sender
       ++counters_.unexpected;
       ++counters_.foreign_commands;
@@ -143,8 +161,10 @@ void CanOpenMaster::handle_feedback(const ReceivedFrame& rx, MessageKind kind) {
   const bool is_motion = kind == MessageKind::kDriveMotionFeedback;
   const bool already = is_motion ? fb.motion_fresh : fb.status_fresh;
   const can::CanFrame& taken = is_motion ? fb.motion_frame : fb.status_frame;
-  const std::uint8_t taken_counter = is_motion ? fb.motion_counter : fb.status_counter;  // SYNC counters are 1..240
-  if (taken_counter != 0 && counter == taken_counter && rx.frame != taken) {  // two senders, one identifier
+  const std::uint8_t taken_counter =
+      is_motion ? fb.motion_counter : fb.status_counter;  // SYNC counters are 1..240
+  if (taken_counter != 0 && counter == taken_counter &&
+      rx.frame != taken) {  // two senders, one identifier
     ++counters_.rejects.conflicting;
     return;
   }
@@ -216,7 +236,8 @@ bool CanOpenMaster::transfer(const can::SdoRequest& request, can::SdoResponse& r
 }
 
 bool CanOpenMaster::sdo_write(std::uint8_t node, const SdoWrite& write, std::uint32_t* abort_code) {
-  can::SdoRequest request{node, can::SdoRequest::Kind::kDownload, write.index, write.subindex, write.size, write.value};
+  can::SdoRequest request{
+      node, can::SdoRequest::Kind::kDownload, write.index, write.subindex, write.size, write.value};
   can::SdoResponse response;
   if (!transfer(request, response)) return false;
   if (response.kind == can::SdoResponse::Kind::kAbort) {
@@ -226,8 +247,8 @@ bool CanOpenMaster::sdo_write(std::uint8_t node, const SdoWrite& write, std::uin
   return response.kind == can::SdoResponse::Kind::kDownloadAck;
 }
 
-bool CanOpenMaster::sdo_read(std::uint8_t node, std::uint16_t index, std::uint8_t subindex, std::uint32_t& value,
-                             std::uint32_t* abort_code) {
+bool CanOpenMaster::sdo_read(std::uint8_t node, std::uint16_t index, std::uint8_t subindex,
+                             std::uint32_t& value, std::uint32_t* abort_code) {
   can::SdoRequest request{node, can::SdoRequest::Kind::kUpload, index, subindex, 0, 0};
   can::SdoResponse response;
   if (!transfer(request, response)) return false;
@@ -247,7 +268,8 @@ bool CanOpenMaster::reset_communication_and_wait_boot(double timeout_s) {
   send_nmt(can::cia301::NmtCommand::kResetCommunication, 0);
   const double deadline = wall_s() + timeout_s;
   auto all_booted = [&] {
-    for (const NodeHealth& h : health_) if (!h.heard) return false;
+    for (const NodeHealth& h : health_)
+      if (!h.heard) return false;
     return true;
   };
   while (!all_booted()) {
@@ -271,7 +293,9 @@ bool CanOpenMaster::write_session_identity() {
     bool refused = false;
     for (int j = 0; j < kJoints && !refused; ++j) {
       std::uint32_t abort = 0;
-      if (sdo_write(can::node_of_joint(j), {can::cia402::od::kMasterSessionIdentity, 0, 4, identity}, &abort)) continue;
+      if (sdo_write(can::node_of_joint(j),
+                    {can::cia402::od::kMasterSessionIdentity, 0, 4, identity}, &abort))
+        continue;
       if (abort != can::cia301::sdo::kAbortValueRange) return false;
       refused = true;
     }
@@ -296,8 +320,8 @@ bool CanOpenMaster::configure_nodes() {
     DriveConfigurationParameters p;
     p.mode = config_.mode;
     p.heartbeat_producer_ms = config_.drive_heartbeat_ms;
-    p.master_heartbeat_timeout_ms =
-        static_cast<std::uint16_t>(std::lround(config_.heartbeat_timeout_factor * config_.master_heartbeat_ms));
+    p.master_heartbeat_timeout_ms = static_cast<std::uint16_t>(
+        std::lround(config_.heartbeat_timeout_factor * config_.master_heartbeat_ms));
     p.master_node = can::kMasterNode;
     p.max_torque_Nm = config_.max_torque_Nm[static_cast<std::size_t>(j)];
     for (const SdoWrite& w : drive_configuration(node, p)) {
@@ -321,7 +345,9 @@ void CanOpenMaster::begin_cycle(double now_s) {
   now_s_ = now_s;
   if (now_s_ + 1e-9 >= next_master_heartbeat_s_) {
     can::CanFrame hb;
-    if (can::encode(can::HeartbeatMessage{can::kMasterNode, NmtState::kOperational}, hb) == CodecStatus::kOk) send(hb);
+    if (can::encode(can::HeartbeatMessage{can::kMasterNode, NmtState::kOperational}, hb) ==
+        CodecStatus::kOk)
+      send(hb);
     next_master_heartbeat_s_ = now_s_ + config_.master_heartbeat_ms * 1e-3;
   }
   sync_counter_ = can::cia301::next_sync_counter(sync_counter_);
@@ -334,7 +360,8 @@ void CanOpenMaster::begin_cycle(double now_s) {
 bool CanOpenMaster::await_feedback(std::int64_t timeout_us) {
   const double deadline = wall_s() + timeout_us * 1e-6;
   auto complete = [&] {
-    for (const DriveFeedback& fb : feedback_) if (!fb.motion_fresh || !fb.status_fresh) return false;
+    for (const DriveFeedback& fb : feedback_)
+      if (!fb.motion_fresh || !fb.status_fresh) return false;
     return true;
   };
   for (;;) {
@@ -345,12 +372,14 @@ bool CanOpenMaster::await_feedback(std::int64_t timeout_us) {
     if (left <= 0) break;
     port_.wait_readable(left);
   }
-  for (const DriveFeedback& fb : feedback_) counters_.missing_feedback += (fb.motion_fresh ? 0 : 1) + (fb.status_fresh ? 0 : 1);
+  for (const DriveFeedback& fb : feedback_)
+    counters_.missing_feedback += (fb.motion_fresh ? 0 : 1) + (fb.status_fresh ? 0 : 1);
   return false;
 }
 
 bool CanOpenMaster::all_drives_in(DriveState state) const {
-  for (const DriveFeedback& fb : feedback_) if (!fb.status_fresh || fb.state != state) return false;
+  for (const DriveFeedback& fb : feedback_)
+    if (!fb.status_fresh || fb.state != state) return false;
   return true;
 }
 
@@ -365,7 +394,8 @@ bool CanOpenMaster::send_commands(const JointCommand& command) {
   for (int j = 0; j < kJoints; ++j) {
     const auto i = static_cast<std::size_t>(j);
     const double value = torque_mode ? command.torque_Nm[i] : command.position_rad[i];
-    if (!std::isfinite(value) || (torque_mode && !(std::fabs(value) <= config_.max_torque_Nm[i]))) values_ok = false;
+    if (!std::isfinite(value) || (torque_mode && !(std::fabs(value) <= config_.max_torque_Nm[i])))
+      values_ok = false;
   }
   if (!values_ok) target_ = DriveState::kQuickStopActive;
   std::array<can::CanFrame, kJoints> frames;
@@ -373,26 +403,36 @@ bool CanOpenMaster::send_commands(const JointCommand& command) {
     const auto i = static_cast<std::size_t>(j);
     DriveFeedback& fb = feedback_[i];
     fb.status_missing_cycles = fb.status_fresh ? 0 : fb.status_missing_cycles + 1;
-    const bool state_known = fb.status_fresh || (fb.status_counter != 0 && fb.status_missing_cycles <= kMaxStatusMissingCycles);
+    const bool state_known =
+        fb.status_fresh ||
+        (fb.status_counter != 0 && fb.status_missing_cycles <= kMaxStatusMissingCycles);
     const DriveState state = state_known ? fb.state : DriveState::kUnknown;
     const bool resetting = fault_reset_cycles_ > 0 && fault_reset_phase_;
-    const std::uint16_t controlword = values_ok ? can::cia402::controlword_toward(state, target_, resetting)
-                                                : can::cia402::cw::kCmdQuickStop;
-    const bool enabled = values_ok && state == DriveState::kOperationEnabled && target_ == DriveState::kOperationEnabled;
+    const std::uint16_t controlword =
+        values_ok ? can::cia402::controlword_toward(state, target_, resetting)
+                  : can::cia402::cw::kCmdQuickStop;
+    const bool enabled = values_ok && state == DriveState::kOperationEnabled &&
+                         target_ == DriveState::kOperationEnabled;
     const std::uint8_t node = can::node_of_joint(j);
     CodecStatus s;
     if (torque_mode) {
       const double torque = enabled ? command.torque_Nm[i] : 0.0;
-      s = can::encode(can::DriveTorqueCommand{node, controlword, torque, sync_counter_}, frames[i], session_identity_);
+      s = can::encode(can::DriveTorqueCommand{node, controlword, torque, sync_counter_}, frames[i],
+                      session_identity_);
     } else {
       const double position = enabled ? command.position_rad[i] : fb.position_rad;
-      s = can::encode(can::DrivePositionCommand{node, controlword, position, sync_counter_}, frames[i], session_identity_);
+      s = can::encode(can::DrivePositionCommand{node, controlword, position, sync_counter_},
+                      frames[i], session_identity_);
     }
     if (s != CodecStatus::kOk) {  // beyond the protocol's range: quick stop, zero torque
       values_ok = false;
       target_ = DriveState::kQuickStopActive;
-      s = torque_mode ? can::encode(can::DriveTorqueCommand{node, can::cia402::cw::kCmdQuickStop, 0.0, sync_counter_}, frames[i], session_identity_)
-                      : can::encode(can::DrivePositionCommand{node, can::cia402::cw::kCmdQuickStop, fb.position_rad, sync_counter_}, frames[i], session_identity_);
+      s = torque_mode ? can::encode(can::DriveTorqueCommand{node, can::cia402::cw::kCmdQuickStop,
+                                                            0.0, sync_counter_},
+                                    frames[i], session_identity_)
+                      : can::encode(can::DrivePositionCommand{node, can::cia402::cw::kCmdQuickStop,
+                                                              fb.position_rad, sync_counter_},
+                                    frames[i], session_identity_);
       if (s != CodecStatus::kOk) return false;
     }
   }

@@ -68,15 +68,15 @@ struct NodeHealth {
 };
 
 struct MasterCounters {
-  can::RejectCounters rejects;          // decode/E2E failures, stale and duplicate feedback
-  std::uint64_t unexpected = 0;         // frames a master must never receive (another master?)
+  can::RejectCounters rejects;   // decode/E2E failures, stale and duplicate feedback
+  std::uint64_t unexpected = 0;  // frames a master must never receive (another master?)
   // Of those, frames on the master's own identifiers (SYNC, NMT, RPDOs, SDO requests, its
   // heartbeat): the port never returns the master's own frames, so another sender is on the bus.
   std::uint64_t foreign_commands = 0;
-  std::uint64_t missing_feedback = 0;   // TPDOs absent at the feedback deadline
+  std::uint64_t missing_feedback = 0;  // TPDOs absent at the feedback deadline
   std::uint64_t sdo_timeouts = 0;
   std::uint64_t sdo_aborts = 0;
-  std::uint64_t tracker_overflow = 0;   // samples dropped because read() did not drain them
+  std::uint64_t tracker_overflow = 0;  // samples dropped because read() did not drain them
   std::uint64_t tx_failures = 0;
   std::uint64_t cycles = 0;
 };

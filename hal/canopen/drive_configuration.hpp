@@ -24,7 +24,8 @@ struct DriveConfigurationParameters {
   double max_torque_Nm = 0.0;  // 0: keep the drive's rated value
 };
 
-std::vector<SdoWrite> drive_configuration(std::uint8_t node, const DriveConfigurationParameters& parameters);
+std::vector<SdoWrite> drive_configuration(std::uint8_t node,
+                                          const DriveConfigurationParameters& parameters);
 
 // The tracker gateway: heartbeat producer time only (its PDO layout is fixed).
 std::vector<SdoWrite> tracker_configuration(std::uint16_t heartbeat_producer_ms);

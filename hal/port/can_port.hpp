@@ -27,14 +27,14 @@ const char* to_string(BusState state);
 struct PortCounters {
   std::uint64_t tx_frames = 0;
   std::uint64_t rx_frames = 0;
-  std::uint64_t tx_would_block = 0;     // EAGAIN
-  std::uint64_t tx_no_buffers = 0;      // ENOBUFS
+  std::uint64_t tx_would_block = 0;  // EAGAIN
+  std::uint64_t tx_no_buffers = 0;   // ENOBUFS
   std::uint64_t tx_refused_bus_off = 0;
-  std::uint64_t tx_errors = 0;          // other send errors
-  std::uint64_t rx_errors = 0;          // failed receive calls
-  std::uint64_t rx_dropped = 0;         // frames the kernel/bus dropped for a full receive queue
-  std::uint64_t rx_error_frames = 0;    // CAN error frames seen
-  std::uint64_t rx_foreign = 0;         // extended, remote or FD frames (not on the needle bus)
+  std::uint64_t tx_errors = 0;        // other send errors
+  std::uint64_t rx_errors = 0;        // failed receive calls
+  std::uint64_t rx_dropped = 0;       // frames the kernel/bus dropped for a full receive queue
+  std::uint64_t rx_error_frames = 0;  // CAN error frames seen
+  std::uint64_t rx_foreign = 0;       // extended, remote or FD frames (not on the needle bus)
   std::uint64_t bus_off_events = 0;
   std::uint64_t restarts = 0;
 };

@@ -7,8 +7,10 @@
 
 namespace needle::hal {
 
-std::string format_candump_line(std::int64_t timestamp_us, const std::string& interface, const can::CanFrame& frame) {
-  const std::int64_t seconds = timestamp_us >= 0 ? timestamp_us / 1000000 : -((-timestamp_us + 999999) / 1000000);
+std::string format_candump_line(std::int64_t timestamp_us, const std::string& interface,
+                                const can::CanFrame& frame) {
+  const std::int64_t seconds =
+      timestamp_us >= 0 ? timestamp_us / 1000000 : -((-timestamp_us + 999999) / 1000000);
   const std::int64_t micros = timestamp_us - seconds * 1000000;
   char head[64];
   std::snprintf(head, sizeof head, "(%010" PRId64 ".%06" PRId64 ") ", seconds, micros);
@@ -25,12 +27,15 @@ std::string format_candump_line(std::int64_t timestamp_us, const std::string& in
   return line;
 }
 
-bool parse_candump_line(const std::string& line, std::int64_t& timestamp_us, std::string& interface, can::CanFrame& frame) {
+bool parse_candump_line(const std::string& line, std::int64_t& timestamp_us, std::string& interface,
+                        can::CanFrame& frame) {
   long long seconds = 0, micros = 0;
   char iface[32] = {0};
   char payload[64] = {0};
   int consumed = 0;
-  if (std::sscanf(line.c_str(), "(%lld.%6lld) %31s %63s%n", &seconds, &micros, iface, payload, &consumed) != 4) return false;
+  if (std::sscanf(line.c_str(), "(%lld.%6lld) %31s %63s%n", &seconds, &micros, iface, payload,
+                  &consumed) != 4)
+    return false;
   if (static_cast<std::size_t>(consumed) != line.size()) return false;
   const std::string p = payload;
   const auto hash = p.find('#');

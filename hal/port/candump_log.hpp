@@ -14,16 +14,19 @@
 
 namespace needle::hal {
 
-std::string format_candump_line(std::int64_t timestamp_us, const std::string& interface, const can::CanFrame& frame);
+std::string format_candump_line(std::int64_t timestamp_us, const std::string& interface,
+                                const can::CanFrame& frame);
 // Parses one line (for tests and replay tools); false on anything malformed.
-bool parse_candump_line(const std::string& line, std::int64_t& timestamp_us, std::string& interface, can::CanFrame& frame);
+bool parse_candump_line(const std::string& line, std::int64_t& timestamp_us, std::string& interface,
+                        can::CanFrame& frame);
 
 class CandumpLogPort final : public hal::CanPort {
  public:
   // clock_us: the stamp of every logged frame, sent or received (simulated time in lockstep, so
   // logs are reproducible; wall clock in real time). Throws std::runtime_error if `path` cannot
   // be opened.
-  CandumpLogPort(hal::CanPort& inner, const std::string& path, std::string interface, std::function<std::int64_t()> clock_us);
+  CandumpLogPort(hal::CanPort& inner, const std::string& path, std::string interface,
+                 std::function<std::int64_t()> clock_us);
   ~CandumpLogPort() override;
 
   hal::SendResult send(const can::CanFrame& frame) override;  // logged if it was sent

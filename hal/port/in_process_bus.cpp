@@ -37,7 +37,8 @@ class InProcessBus::Port final : public CanPort {
 
   bool wait_readable(std::int64_t timeout_us) override {
     std::unique_lock<std::mutex> lock(bus_.mutex_);
-    return bus_.readable_.wait_for(lock, std::chrono::microseconds(timeout_us), [&] { return !queue_.empty(); });
+    return bus_.readable_.wait_for(lock, std::chrono::microseconds(timeout_us),
+                                   [&] { return !queue_.empty(); });
   }
 
   BusState bus_state() const override {
@@ -91,7 +92,8 @@ void InProcessBus::force_bus_off() {
 
 std::int64_t InProcessBus::now_ns() const {
   if (clock_ns_) return clock_ns_();
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
 

@@ -5,16 +5,20 @@
 namespace needle::hal {
 
 std::uint64_t frames_lost(const RobotHealth& h) {
-  return h.master.missing_feedback + h.master.rejects.total() + h.master.tracker_overflow + h.master.tx_failures +
-         h.port.rx_dropped + h.port.tx_would_block + h.port.tx_no_buffers + h.port.tx_errors + h.tracker.incomplete;
+  return h.master.missing_feedback + h.master.rejects.total() + h.master.tracker_overflow +
+         h.master.tx_failures + h.port.rx_dropped + h.port.tx_would_block + h.port.tx_no_buffers +
+         h.port.tx_errors + h.tracker.incomplete;
 }
 
-control::TrackerMeasurement tracker_measurement(const std::array<double, 3>& p, const std::array<double, 4>& q_wxyz,
-                                                double t_s, bool valid) {
+control::TrackerMeasurement tracker_measurement(const std::array<double, 3>& p,
+                                                const std::array<double, 4>& q_wxyz, double t_s,
+                                                bool valid) {
   control::TrackerMeasurement m;
   m.t_s = t_s;
   m.position_m = Eigen::Vector3d(p[0], p[1], p[2]);
-  m.rotation = Eigen::Quaterniond(q_wxyz[0], q_wxyz[1], q_wxyz[2], q_wxyz[3]).normalized().toRotationMatrix();
+  m.rotation = Eigen::Quaterniond(q_wxyz[0], q_wxyz[1], q_wxyz[2], q_wxyz[3])
+                   .normalized()
+                   .toRotationMatrix();
   m.valid = valid;
   return m;
 }
@@ -33,7 +37,8 @@ bool CanControllerIo::begin_cycle(double now_s) {
   m.complete = state.complete;
   m.drives_enabled = health_.drives_enabled;
   m.drive_states_known = true;
-  for (int j = 0; j < kJoints; ++j) m.drive_state[j] = health_.drive_state[static_cast<std::size_t>(j)];
+  for (int j = 0; j < kJoints; ++j)
+    m.drive_state[j] = health_.drive_state[static_cast<std::size_t>(j)];
   buffer_.set_joints(m, fresh);
   take_tracker_samples();
   judge_bus_health();
@@ -44,11 +49,15 @@ void CanControllerIo::take_tracker_samples() {
   can::TrackerSample s;
   while (robot_.next_tracker_sample(s)) {
     // Unwrap the 32-bit microsecond stamp.
-    if (!have_stamp_) stamp_s_ = s.timestamp_us * 1e-6;
-    else stamp_s_ += static_cast<double>(static_cast<std::uint32_t>(s.timestamp_us - last_stamp_us_)) * 1e-6;
+    if (!have_stamp_)
+      stamp_s_ = s.timestamp_us * 1e-6;
+    else
+      stamp_s_ +=
+          static_cast<double>(static_cast<std::uint32_t>(s.timestamp_us - last_stamp_us_)) * 1e-6;
     have_stamp_ = true;
     last_stamp_us_ = s.timestamp_us;
-    buffer_.push_tracker_sample(tracker_measurement(s.position_m, s.quaternion_wxyz, stamp_s_, s.pose_valid));
+    buffer_.push_tracker_sample(
+        tracker_measurement(s.position_m, s.quaternion_wxyz, stamp_s_, s.pose_valid));
   }
 }
 
@@ -56,10 +65,11 @@ void CanControllerIo::judge_bus_health() {
   control::BusHealth bh;
   bh.bus_off = health_.bus_state == BusState::kBusOff;
   bh.heartbeat_lost = !health_.all_nodes_alive;
-  bh.rogue_sender = health_.master.rejects.conflicting > 0 || health_.tracker.rejects.conflicting > 0 ||
-                    health_.master.foreign_commands > 0;
+  bh.rogue_sender = health_.master.rejects.conflicting > 0 ||
+                    health_.tracker.rejects.conflicting > 0 || health_.master.foreign_commands > 0;
   std::uint32_t emcy = 0;
-  for (int n = 0; n <= kJoints; ++n) emcy += health_.emcy_count[static_cast<std::size_t>(n)];  // drives and the tracker
+  for (int n = 0; n <= kJoints; ++n)
+    emcy += health_.emcy_count[static_cast<std::size_t>(n)];  // drives and the tracker
   bh.drive_emergency = emcy > emcy_seen_;
   emcy_seen_ = emcy;
   bh.frames_lost = frames_lost(health_);

@@ -34,7 +34,9 @@ class CanControllerIo final : public CycleIo {
 
   // ---- ControllerIo (called by step) ----
   bool read_joints(control::JointMeasurements& out) override { return buffer_.read_joints(out); }
-  bool next_tracker_sample(control::TrackerMeasurement& out) override { return buffer_.next_tracker_sample(out); }
+  bool next_tracker_sample(control::TrackerMeasurement& out) override {
+    return buffer_.next_tracker_sample(out);
+  }
   control::BusHealth health() override { return buffer_.health(); }
   void write(const control::TorqueCommand& command) override { buffer_.write(command); }
 
@@ -56,6 +58,7 @@ class CanControllerIo final : public CycleIo {
 
 // A tracker sample's pose as the controller takes it (rotation matrix from the unit quaternion).
 control::TrackerMeasurement tracker_measurement(const std::array<double, 3>& position_m,
-                                                const std::array<double, 4>& quaternion_wxyz, double t_s, bool valid);
+                                                const std::array<double, 4>& quaternion_wxyz,
+                                                double t_s, bool valid);
 
 }  // namespace needle::hal

@@ -16,7 +16,8 @@ std::int64_t monotonic_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
 }
 
-PeriodicTimer::PeriodicTimer(double period_s) : period_ns_(static_cast<std::int64_t>(std::llround(period_s * 1e9))) {
+PeriodicTimer::PeriodicTimer(double period_s)
+    : period_ns_(static_cast<std::int64_t>(std::llround(period_s * 1e9))) {
   next_ns_ = monotonic_ns() + period_ns_;
 }
 
@@ -38,14 +39,17 @@ std::string enter_real_time_scheduling(int priority, int cpu) {
     CPU_ZERO(&set);
     CPU_SET(cpu, &set);
     if (sched_setaffinity(0, sizeof(set), &set) != 0)
-      warnings += "CPU affinity " + std::to_string(cpu) + " not permitted (" + std::strerror(errno) + "). ";
+      warnings +=
+          "CPU affinity " + std::to_string(cpu) + " not permitted (" + std::strerror(errno) + "). ";
   }
   sched_param sp{};
   sp.sched_priority = priority;
   if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
-    warnings += std::string("SCHED_FIFO not permitted (") + std::strerror(errno) + "): running with normal priority. ";
+    warnings += std::string("SCHED_FIFO not permitted (") + std::strerror(errno) +
+                "): running with normal priority. ";
   if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
-    warnings += std::string("mlockall not permitted (") + std::strerror(errno) + "): pages may fault. ";
+    warnings +=
+        std::string("mlockall not permitted (") + std::strerror(errno) + "): pages may fault. ";
   return warnings;
 }
 

@@ -17,7 +17,8 @@ HardwareReturn RobotInterface::start_up() {
   // 0x08000022 on the mode of operation); after the reset it is disabled, braked, at power-on.
   master_.send_nmt(can::cia301::NmtCommand::kResetNode, 0);
   master_.pump(kResetNodeSettle_us);
-  if (!master_.reset_communication_and_wait_boot(config_.boot_timeout_s)) return HardwareReturn::kError;
+  if (!master_.reset_communication_and_wait_boot(config_.boot_timeout_s))
+    return HardwareReturn::kError;
   if (!master_.configure_nodes()) return HardwareReturn::kError;
   master_.send_nmt(can::cia301::NmtCommand::kStart, 0);
   started_ = true;

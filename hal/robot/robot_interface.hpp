@@ -1,6 +1,7 @@
 #pragma once
 // The hardware interface the control loop uses, modelled on ros2_control's SystemInterface:
-//   start_up()  ~ on_configure + on_activate of the bus: NMT reset node, boot, SDO configuration, NMT start,
+//   start_up()  ~ on_configure + on_activate of the bus: NMT reset node, boot, SDO configuration,
+//   NMT start,
 //                 cyclic exchange running (drives still disabled);
 //   read()      sends SYNC k and returns the joint states sampled at it, and tracker samples;
 //   write()     sends the commands answering SYNC k;
@@ -63,7 +64,9 @@ class RobotInterface {
   HardwareReturn start_up();
   HardwareReturn read(double now_s, JointState& state);
   HardwareReturn write(const JointCommand& command);
-  bool next_tracker_sample(can::TrackerSample& sample) { return master_.pop_tracker_sample(sample); }
+  bool next_tracker_sample(can::TrackerSample& sample) {
+    return master_.pop_tracker_sample(sample);
+  }
   void request_enable(bool enable);
   // Resets drive faults (a deliberate decision of the supervisor; faults never reset themselves).
   void acknowledge_faults() { master_.request_fault_reset(); }

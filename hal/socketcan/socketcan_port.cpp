@@ -35,8 +35,10 @@ SendResult classify_send_errno(int error_number) {
     case EWOULDBLOCK:
 #endif
       return SendResult::kWouldBlock;
-    case ENOBUFS: return SendResult::kNoBuffers;
-    default: return SendResult::kError;
+    case ENOBUFS:
+      return SendResult::kNoBuffers;
+    default:
+      return SendResult::kError;
   }
 }
 
@@ -45,8 +47,8 @@ std::vector<CanIdFilter> needle_master_filters() {
   std::vector<CanIdFilter> filters;
   // EMCY 0x081-0x087, TPDO1 0x181-0x187, TPDO2 0x281-0x287, SDO responses 0x581-0x587,
   // heartbeats 0x701-0x707: one filter per function code and the 8-node block 0..7.
-  for (std::uint32_t base : {cia301::kEmcyBase, cia301::kTpdo1Base, cia301::kTpdo2Base, cia301::kSdoTxBase,
-                             cia301::kHeartbeatBase}) {
+  for (std::uint32_t base : {cia301::kEmcyBase, cia301::kTpdo1Base, cia301::kTpdo2Base,
+                             cia301::kSdoTxBase, cia301::kHeartbeatBase}) {
     filters.push_back({base, 0x7F8});  // nodes 0..7 (0 is never sent by a node)
     filters.push_back({base + kTrackerNode, 0x7FF});
   }
@@ -66,8 +68,9 @@ std::vector<CanIdFilter> needle_master_filters() {
 
 namespace {
 constexpr int kBatchFrames = 32;
-constexpr std::size_t kControlBytes =
-    CMSG_SPACE(sizeof(scm_timestamping)) + CMSG_SPACE(sizeof(timespec)) + CMSG_SPACE(sizeof(std::uint32_t)) + 64;
+constexpr std::size_t kControlBytes = CMSG_SPACE(sizeof(scm_timestamping)) +
+                                      CMSG_SPACE(sizeof(timespec)) +
+                                      CMSG_SPACE(sizeof(std::uint32_t)) + 64;
 }  // namespace
 
 struct SocketCanPort::ReceiveBatch {
@@ -88,11 +91,14 @@ struct SocketCanPort::SendQueue {
 };
 
 SocketCanPort::SocketCanPort(SocketCanOptions options)
-    : options_(std::move(options)), rx_(std::make_unique<ReceiveBatch>()), tx_(std::make_unique<SendQueue>()) {}
+    : options_(std::move(options)),
+      rx_(std::make_unique<ReceiveBatch>()),
+      tx_(std::make_unique<SendQueue>()) {}
 
 SocketCanPort::~SocketCanPort() { close_socket(); }
 
-std::unique_ptr<SocketCanPort> SocketCanPort::open(const SocketCanOptions& options, std::string* error) {
+std::unique_ptr<SocketCanPort> SocketCanPort::open(const SocketCanOptions& options,
+                                                   std::string* error) {
   std::unique_ptr<SocketCanPort> port(new SocketCanPort(options));
   if (!port->open_socket(error)) return nullptr;
   return port;
@@ -108,7 +114,8 @@ void SocketCanPort::close_socket() {
 bool SocketCanPort::open_socket(std::string* error) {
   auto fail = [&](const char* what) {
     const int saved = errno;
-    if (error) *error = std::string(what) + " on " + options_.interface + ": " + std::strerror(saved);
+    if (error)
+      *error = std::string(what) + " on " + options_.interface + ": " + std::strerror(saved);
     close_socket();
     return false;
   };
@@ -124,12 +131,13 @@ bool SocketCanPort::open_socket(std::string* error) {
       raw[i].can_id = options_.filters[i].id & CAN_SFF_MASK;
       raw[i].can_mask = (options_.filters[i].mask & CAN_SFF_MASK) | CAN_EFF_FLAG | CAN_RTR_FLAG;
     }
-    if (setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, raw.data(), static_cast<socklen_t>(raw.size() * sizeof(can_filter))) != 0) {
+    if (setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, raw.data(),
+                   static_cast<socklen_t>(raw.size() * sizeof(can_filter))) != 0) {
       return fail("CAN_RAW_FILTER");
     }
   }
-  const can_err_mask_t error_mask = CAN_ERR_TX_TIMEOUT | CAN_ERR_CRTL | CAN_ERR_BUSOFF | CAN_ERR_RESTARTED |
-                                    CAN_ERR_PROT | CAN_ERR_ACK | CAN_ERR_TRX;
+  const can_err_mask_t error_mask = CAN_ERR_TX_TIMEOUT | CAN_ERR_CRTL | CAN_ERR_BUSOFF |
+                                    CAN_ERR_RESTARTED | CAN_ERR_PROT | CAN_ERR_ACK | CAN_ERR_TRX;
   if (setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &error_mask, sizeof(error_mask)) != 0) {
     return fail("CAN_RAW_ERR_FILTER");
   }
@@ -139,9 +147,10 @@ bool SocketCanPort::open_socket(std::string* error) {
   }
   const int one = 1;
   if (setsockopt(fd_, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof(one)) != 0) return fail("SO_RXQ_OVFL");
-  const int stamping = SOF_TIMESTAMPING_RX_SOFTWARE | SOF_TIMESTAMPING_SOFTWARE | SOF_TIMESTAMPING_RX_HARDWARE |
-                       SOF_TIMESTAMPING_RAW_HARDWARE;
-  timestamping_ = setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPING_OLD, &stamping, sizeof(stamping)) == 0;
+  const int stamping = SOF_TIMESTAMPING_RX_SOFTWARE | SOF_TIMESTAMPING_SOFTWARE |
+                       SOF_TIMESTAMPING_RX_HARDWARE | SOF_TIMESTAMPING_RAW_HARDWARE;
+  timestamping_ =
+      setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPING_OLD, &stamping, sizeof(stamping)) == 0;
   if (!timestamping_ && setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &one, sizeof(one)) != 0) {
     return fail("SO_TIMESTAMPNS");
   }
@@ -196,9 +205,15 @@ SendResult SocketCanPort::send(const can::CanFrame& frame) {
 void SocketCanPort::count_send_failure(int error_number) {
   last_os_error_ = std::strerror(error_number);
   switch (classify_send_errno(error_number)) {
-    case SendResult::kWouldBlock: ++counters_.tx_would_block; break;
-    case SendResult::kNoBuffers: ++counters_.tx_no_buffers; break;
-    default: ++counters_.tx_errors; break;
+    case SendResult::kWouldBlock:
+      ++counters_.tx_would_block;
+      break;
+    case SendResult::kNoBuffers:
+      ++counters_.tx_no_buffers;
+      break;
+    default:
+      ++counters_.tx_errors;
+      break;
   }
 }
 
@@ -227,7 +242,8 @@ void SocketCanPort::send_queue() {
       counters_.tx_frames += static_cast<std::uint64_t>(sent);
       done += sent;
     } else {
-      count_send_failure(sent < 0 ? errno : EIO);  // this frame is lost, as a failed send() would be
+      count_send_failure(sent < 0 ? errno
+                                  : EIO);  // this frame is lost, as a failed send() would be
       ++done;
     }
   }
@@ -249,10 +265,13 @@ void SocketCanPort::handle_error_frame(std::uint32_t can_id, const std::uint8_t*
   }
   if ((can_id & CAN_ERR_CRTL) != 0 && state_ != BusState::kBusOff) {
     const std::uint8_t c = data[1];
-    if ((c & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE)) != 0) state_ = BusState::kErrorPassive;
-    else if ((c & (CAN_ERR_CRTL_RX_WARNING | CAN_ERR_CRTL_TX_WARNING)) != 0) state_ = BusState::kErrorWarning;
+    if ((c & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE)) != 0)
+      state_ = BusState::kErrorPassive;
+    else if ((c & (CAN_ERR_CRTL_RX_WARNING | CAN_ERR_CRTL_TX_WARNING)) != 0)
+      state_ = BusState::kErrorWarning;
 #ifdef CAN_ERR_CRTL_ACTIVE
-    else if ((c & CAN_ERR_CRTL_ACTIVE) != 0) state_ = BusState::kErrorActive;
+    else if ((c & CAN_ERR_CRTL_ACTIVE) != 0)
+      state_ = BusState::kErrorActive;
 #endif
     if ((c & CAN_ERR_CRTL_RX_OVERFLOW) != 0) ++counters_.rx_dropped;  // controller FIFO overrun
   }
@@ -297,7 +316,8 @@ bool SocketCanPort::receive(ReceivedFrame& out) {
       if (c->cmsg_type == SO_TIMESTAMPING_OLD) {
         scm_timestamping ts;
         std::memcpy(&ts, CMSG_DATA(c), sizeof(ts));
-        const timespec& chosen = (ts.ts[2].tv_sec != 0 || ts.ts[2].tv_nsec != 0) ? ts.ts[2] : ts.ts[0];
+        const timespec& chosen =
+            (ts.ts[2].tv_sec != 0 || ts.ts[2].tv_nsec != 0) ? ts.ts[2] : ts.ts[0];
         stamp_ns = static_cast<std::int64_t>(chosen.tv_sec) * 1000000000LL + chosen.tv_nsec;
       } else if (c->cmsg_type == SO_TIMESTAMPNS) {
         timespec ts;

@@ -37,9 +37,9 @@ std::vector<CanIdFilter> needle_master_filters();
 
 // What the last error frame said (linux/can/error.h classes).
 struct ErrorFrameInfo {
-  std::uint32_t error_class = 0;  // CAN_ERR_* bits of the identifier
-  std::uint8_t controller = 0;    // data[1]: CAN_ERR_CRTL_* bits
-  std::uint8_t protocol = 0;      // data[2]: CAN_ERR_PROT_* bits
+  std::uint32_t error_class = 0;    // CAN_ERR_* bits of the identifier
+  std::uint8_t controller = 0;      // data[1]: CAN_ERR_CRTL_* bits
+  std::uint8_t protocol = 0;        // data[2]: CAN_ERR_PROT_* bits
   std::uint8_t tx_error_count = 0;  // data[6]
   std::uint8_t rx_error_count = 0;  // data[7]
 };

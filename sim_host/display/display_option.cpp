@@ -14,9 +14,11 @@ namespace needle::display {
 
 class DisplaySession {
  public:
-  DisplaySession(const DisplayOptions& options, const runner::RunSetup& setup, double pace, double linger_s)
+  DisplaySession(const DisplayOptions& options, const runner::RunSetup& setup, double pace,
+                 double linger_s)
       : server(options),
-        builder(setup.path.samples, setup.path.goal_position_m, setup.insertion_start_index, setup.insertion_end_index),
+        builder(setup.path.samples, setup.path.goal_position_m, setup.insertion_start_index,
+                setup.insertion_end_index),
         pacer(pace),
         linger_s_(linger_s) {}
   ~DisplaySession() {
@@ -39,19 +41,25 @@ void DisplaySessionDeleter::operator()(DisplaySession* session) const { delete s
 
 void add_display_options(CLI::App& app, DisplayCli& cli) {
   app.add_option("--display", cli.port,
-                 "serve the operator display (read-only page + server-sent events) on this TCP port, 0 = any free port")
+                 "serve the operator display (read-only page + server-sent events) on this TCP "
+                 "port, 0 = any free port")
       ->check(CLI::Range(0, 65535));
-  app.add_option("--display-address", cli.address, "address the display binds to")->capture_default_str();
+  app.add_option("--display-address", cli.address, "address the display binds to")
+      ->capture_default_str();
   app.add_option("--display-pace", cli.pace,
-                 "with --display and --lockstep: simulated seconds per wall-clock second (0 = as fast as possible)")
+                 "with --display and --lockstep: simulated seconds per wall-clock second (0 = as "
+                 "fast as possible)")
       ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
-  app.add_option("--display-linger-s", cli.linger_s, "keep serving the display this long after the runs end")
+  app.add_option("--display-linger-s", cli.linger_s,
+                 "keep serving the display this long after the runs end")
       ->check(CLI::Range(0.0, 3600.0));
-  app.add_option("--display-www", cli.www_dir, "folder of the page (default: the build's sim_host/display/www)");
+  app.add_option("--display-www", cli.www_dir,
+                 "folder of the page (default: the build's sim_host/display/www)");
 }
 
-DisplayHandle start_display(const DisplayCli& cli, const runner::RunSetup& setup, runner::LoopOptions& loop) {
+DisplayHandle start_display(const DisplayCli& cli, const runner::RunSetup& setup,
+                            runner::LoopOptions& loop) {
   if (cli.port < 0) return nullptr;
   DisplayOptions options;
   options.address = cli.address;
@@ -61,8 +69,9 @@ DisplayHandle start_display(const DisplayCli& cli, const runner::RunSetup& setup
   const control::SupervisorConfig& sup = setup.controller.supervisor;
   nlohmann::json limits = nlohmann::json::array();
   for (double l : robot::lbr_med7::kPositionLimit_rad) limits.push_back(l * 180.0 / robot::kPi);
-  const Eigen::Vector3d insertion = setup.path.samples.at(setup.insertion_end_index).tool_position_m -
-                                    setup.path.samples.at(setup.insertion_start_index).tool_position_m;
+  const Eigen::Vector3d insertion =
+      setup.path.samples.at(setup.insertion_end_index).tool_position_m -
+      setup.path.samples.at(setup.insertion_start_index).tool_position_m;
   options.page_config = {{"innovation_threshold", sup.innovation_threshold},
                          {"tracking_stale_ms", sup.tracking_stale_cycles * 5.0},
                          {"joint_limits_deg", limits},
@@ -72,9 +81,10 @@ DisplayHandle start_display(const DisplayCli& cli, const runner::RunSetup& setup
                          {"lockstep", loop.lockstep},
                          {"pace", loop.lockstep ? cli.pace : 1.0},
                          {"gp", setup.gp_source}};
-  DisplayHandle session(new DisplaySession(options, setup, loop.lockstep ? cli.pace : 0.0, cli.linger_s));
-  std::fprintf(stderr, "needle_insertion: operator display at http://%s:%d/\n", options.address.c_str(),
-               session->server.port());
+  DisplayHandle session(
+      new DisplaySession(options, setup, loop.lockstep ? cli.pace : 0.0, cli.linger_s));
+  std::fprintf(stderr, "needle_insertion: operator display at http://%s:%d/\n",
+               options.address.c_str(), session->server.port());
   DisplaySession* s = session.get();
   loop.on_cycle = [s](const control::Telemetry& tel, const runner::CycleContext& context) {
     if (tel.t_s < s->last_t_s) ++s->run;  // the next run (reactive baseline) starts again at 0
@@ -87,7 +97,8 @@ DisplayHandle start_display(const DisplayCli& cli, const runner::RunSetup& setup
   return session;
 }
 
-void add_display_summary(DisplaySession& session, const std::string& out_dir, nlohmann::json& summary) {
+void add_display_summary(DisplaySession& session, const std::string& out_dir,
+                         nlohmann::json& summary) {
   session.server.flush();
   summary["display"] = session.server.stats();
   std::ofstream(out_dir + "/summary.json") << summary.dump(2) << '\n';

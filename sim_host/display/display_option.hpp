@@ -2,11 +2,10 @@
 // needle_insertion's operator display options: --display PORT, --display-address ADDR,
 // --display-pace X. Starting the display hooks it into the loop's on_cycle (publish the
 // cycle, then pace a lockstep run); the display's counters go into summary.json.
-#include <memory>
-#include <string>
-
 #include <CLI/CLI.hpp>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "sim_host/runner/closed_loop.hpp"
 #include "sim_host/runner/run_setup.hpp"
@@ -30,9 +29,11 @@ struct DisplaySessionDeleter {
 using DisplayHandle = std::unique_ptr<DisplaySession, DisplaySessionDeleter>;
 
 // Null when no --display was given. Prints the page's address on stderr. `setup` must outlive it.
-DisplayHandle start_display(const DisplayCli& cli, const runner::RunSetup& setup, runner::LoopOptions& loop);
+DisplayHandle start_display(const DisplayCli& cli, const runner::RunSetup& setup,
+                            runner::LoopOptions& loop);
 
 // Lets the display catch up, adds summary["display"] and rewrites out_dir/summary.json.
-void add_display_summary(DisplaySession& session, const std::string& out_dir, nlohmann::json& summary);
+void add_display_summary(DisplaySession& session, const std::string& out_dir,
+                         nlohmann::json& summary);
 
 }  // namespace needle::display

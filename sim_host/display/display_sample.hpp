@@ -9,17 +9,17 @@ namespace needle::display {
 
 struct DisplaySample {
   std::uint64_t cycle = 0;
-  std::uint32_t run = 0;         // counts the runs of one process (predictive, reactive baseline)
-  double t_s = 0.0;              // controller time
-  double truth_t_s = 0.0;        // simulator (tracker) time of the measurement
+  std::uint32_t run = 0;   // counts the runs of one process (predictive, reactive baseline)
+  double t_s = 0.0;        // controller time
+  double truth_t_s = 0.0;  // simulator (tracker) time of the measurement
   std::int64_t publish_wall_ms = 0;  // CLOCK_REALTIME when the loop published it (alarm latency)
 
-  std::uint8_t mode = 0;         // control::Mode
-  std::uint8_t reason = 0;       // control::Reason
+  std::uint8_t mode = 0;    // control::Mode
+  std::uint8_t reason = 0;  // control::Reason
   bool follow_prediction = false;
   bool gp_ready = false;
   bool prediction_valid = false;
-  bool new_sample = false;       // a tracker measurement arrived this cycle
+  bool new_sample = false;  // a tracker measurement arrived this cycle
 
   // Needle tip errors and depth along the planned insertion axis.
   double err_ref_mm = 0.0, err_ref_deg = 0.0;
@@ -32,7 +32,7 @@ struct DisplaySample {
   double prediction_target_t_s = 0.0;  // tracker clock
   double prediction_mm[3] = {};
   double prediction_std_mm[3] = {};
-  double innovation = 0.0;       // standardised, largest |.| of this cycle's samples
+  double innovation = 0.0;  // standardised, largest |.| of this cycle's samples
 
   std::uint32_t tracking_age_cycles = 0;
   int tracker_samples = 0, tracker_accepted = 0;

@@ -19,7 +19,9 @@ using Clock = std::chrono::steady_clock;
 
 std::string read_file(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
-  if (!f) throw std::runtime_error("display: cannot read " + path + " (is the page built? target needle_display_page)");
+  if (!f)
+    throw std::runtime_error("display: cannot read " + path +
+                             " (is the page built? target needle_display_page)");
   std::ostringstream s;
   s << f.rdbuf();
   return s.str();
@@ -32,7 +34,8 @@ void harden(httplib::Response& res) {
   res.set_header("X-Content-Type-Options", "nosniff");
   res.set_header("X-Frame-Options", "DENY");
   res.set_header("Content-Security-Policy",
-                 "default-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' data:; form-action 'none'");
+                 "default-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' data:; "
+                 "form-action 'none'");
 }
 
 // The display runs beside a SCHED_FIFO control loop and must never compete with it: its
@@ -75,10 +78,12 @@ DisplayServer::DisplayServer(const DisplayOptions& options)
   server_->set_keep_alive_max_count(20);
   server_->set_payload_max_length(4096);  // GET only: no request body is ever needed
   set_up_routes();
-  port_ = options_.port == 0 ? server_->bind_to_any_port(options_.address)
-                             : (server_->bind_to_port(options_.address, options_.port) ? options_.port : -1);
+  port_ = options_.port == 0
+              ? server_->bind_to_any_port(options_.address)
+              : (server_->bind_to_port(options_.address, options_.port) ? options_.port : -1);
   if (port_ <= 0)
-    throw std::runtime_error("display: cannot listen on " + options_.address + ":" + std::to_string(options_.port));
+    throw std::runtime_error("display: cannot listen on " + options_.address + ":" +
+                             std::to_string(options_.port));
   server_thread_ = std::thread([this] {
     run_at_normal_priority();  // before the worker pool is created: the workers inherit it
     server_->listen_after_bind();
@@ -100,7 +105,8 @@ DisplayServer::~DisplayServer() {
 void DisplayServer::set_up_routes() {
   // Read-only: every method but GET/HEAD is refused before routing; no route changes state.
   server_->set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
-    if (req.method == "GET" || req.method == "HEAD") return httplib::Server::HandlerResponse::Unhandled;
+    if (req.method == "GET" || req.method == "HEAD")
+      return httplib::Server::HandlerResponse::Unhandled;
     ++requests_rejected_;
     harden(res);
     res.status = 405;
@@ -130,7 +136,8 @@ void DisplayServer::set_up_routes() {
       return;
     }
     ++clients_total_;
-    for (int n = clients_.load(), m = clients_max_.load(); n > m && !clients_max_.compare_exchange_weak(m, n);) {
+    for (int n = clients_.load(), m = clients_max_.load();
+         n > m && !clients_max_.compare_exchange_weak(m, n);) {
     }
     struct Client {
       bool config_sent = false;
@@ -149,7 +156,8 @@ void DisplayServer::set_up_routes() {
           std::uint64_t skipped = 0;
           const FrameStream::Wait got =
               stream_->next(client->seq, client->frame, skipped, std::chrono::milliseconds(500));
-          client_frames_skipped_ += skipped;  // live: a slow client's skips show while it is attached
+          client_frames_skipped_ +=
+              skipped;  // live: a slow client's skips show while it is attached
           switch (got) {
             case FrameStream::Wait::kFrame:
               client->message = "data: " + client->frame + "\n\n";
@@ -167,7 +175,8 @@ void DisplayServer::set_up_routes() {
 }
 
 void DisplayServer::display_loop() {
-  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / options_.frame_rate_hz));
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(1.0 / options_.frame_rate_hz));
   Clock::time_point next_frame = Clock::now();
   bool pending = false;
   DisplaySample sample;
@@ -192,10 +201,12 @@ void DisplayServer::display_loop() {
 }
 
 void DisplayServer::flush(double timeout_s) {
-  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(timeout_s));
   while (Clock::now() < deadline && consumed_.load() < ring_->pushed())
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // > one frame period and the idle poll
+  std::this_thread::sleep_for(
+      std::chrono::milliseconds(50));  // > one frame period and the idle poll
 }
 
 nlohmann::json DisplayServer::stats() const {

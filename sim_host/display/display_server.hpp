@@ -6,10 +6,9 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
-
-#include <nlohmann/json.hpp>
 
 #include "sim_host/display/display_sample.hpp"
 #include "sim_host/display/spsc_ring.hpp"

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <nlohmann/json.hpp>
 
 #include "firmware/control/supervisor.hpp"
@@ -13,7 +12,7 @@ namespace needle::display {
 namespace {
 
 constexpr std::size_t kTransitionsKept = 8;
-constexpr std::size_t kPendingMax = 256;   // > 150 ms of cycles
+constexpr std::size_t kPendingMax = 256;      // > 150 ms of cycles
 constexpr double kMatchTolerance_s = 0.0026;  // half a cycle, as the run recorder matches
 
 std::int64_t realtime_ms() {
@@ -25,7 +24,9 @@ std::int64_t realtime_ms() {
 nlohmann::json vec3(const double (&v)[3]) { return nlohmann::json::array({v[0], v[1], v[2]}); }
 
 const char* mode_of(std::uint8_t m) { return control::mode_name(static_cast<control::Mode>(m)); }
-const char* reason_of(std::uint8_t r) { return control::reason_name(static_cast<control::Reason>(r)); }
+const char* reason_of(std::uint8_t r) {
+  return control::reason_name(static_cast<control::Reason>(r));
+}
 
 }  // namespace
 
@@ -40,10 +41,12 @@ bool DisplayState::add(const DisplaySample& s) {
     accepted_in_window_ = 0;
     have_now_prediction_ = false;
   }
-  const bool changed = !have_sample_ || new_run || s.mode != latest_.mode || s.reason != latest_.reason;
+  const bool changed =
+      !have_sample_ || new_run || s.mode != latest_.mode || s.reason != latest_.reason;
   if (changed) {
     const std::uint8_t from = have_sample_ && !new_run ? latest_.mode : s.mode;
-    transitions_.push_back({++transition_count_, s.cycle, s.run, s.t_s, from, s.mode, s.reason, s.publish_wall_ms});
+    transitions_.push_back(
+        {++transition_count_, s.cycle, s.run, s.t_s, from, s.mode, s.reason, s.publish_wall_ms});
     if (transitions_.size() > kTransitionsKept) transitions_.pop_front();
     mode_since_t_s_ = s.t_s;
   }
@@ -62,8 +65,10 @@ bool DisplayState::add(const DisplaySample& s) {
     }
     pending_.push_back(p);
   }
-  while (!pending_.empty() && pending_.front().target_t_s < s.truth_t_s - kMatchTolerance_s) pending_.pop_front();
-  if (!pending_.empty() && std::fabs(pending_.front().target_t_s - s.truth_t_s) <= kMatchTolerance_s) {
+  while (!pending_.empty() && pending_.front().target_t_s < s.truth_t_s - kMatchTolerance_s)
+    pending_.pop_front();
+  if (!pending_.empty() &&
+      std::fabs(pending_.front().target_t_s - s.truth_t_s) <= kMatchTolerance_s) {
     now_prediction_ = pending_.front();
     have_now_prediction_ = true;
   }
@@ -109,7 +114,8 @@ std::string DisplayState::frame(std::uint64_t ring_dropped) {
   f["tracking_age_ms"] = static_cast<double>(s.tracking_age_cycles) * 5.0;
   const double span_s = tracker_window_.empty() ? 0.0 : s.t_s - tracker_window_.front().t_s;
   const double expected = span_s * tracker_rate_hz_;
-  f["dropout_rate"] = expected >= 1.0 ? std::clamp(1.0 - accepted_in_window_ / expected, 0.0, 1.0) : 0.0;
+  f["dropout_rate"] =
+      expected >= 1.0 ? std::clamp(1.0 - accepted_in_window_ / expected, 0.0, 1.0) : 0.0;
   f["bus"] = {{"ok", !s.bus_off && !s.heartbeat_lost && !s.drive_emergency},
               {"bus_off", s.bus_off},
               {"heartbeat_lost", s.heartbeat_lost},
@@ -120,8 +126,14 @@ std::string DisplayState::frame(std::uint64_t ring_dropped) {
   f["step_us_peak"] = step_us_peak_;
   nlohmann::json tr = nlohmann::json::array();
   for (const Transition& t : transitions_)
-    tr.push_back({{"id", t.id}, {"run", t.run}, {"cycle", t.cycle}, {"t_s", t.t_s}, {"from", mode_of(t.from)},
-                  {"to", mode_of(t.to)}, {"reason", reason_of(t.reason)}, {"wall_ms", t.wall_ms}});
+    tr.push_back({{"id", t.id},
+                  {"run", t.run},
+                  {"cycle", t.cycle},
+                  {"t_s", t.t_s},
+                  {"from", mode_of(t.from)},
+                  {"to", mode_of(t.to)},
+                  {"reason", reason_of(t.reason)},
+                  {"wall_ms", t.wall_ms}});
   f["transitions"] = std::move(tr);
   f["display_dropped"] = ring_dropped;
   innovation_peak_ = 0.0;

@@ -46,9 +46,9 @@ class DisplayState {
   std::deque<Transition> transitions_;  // newest last, a few kept
   std::uint64_t transition_count_ = 0;
   double mode_since_t_s_ = 0.0;
-  std::deque<Prediction> pending_;   // predictions waiting for their target time
+  std::deque<Prediction> pending_;  // predictions waiting for their target time
   bool have_now_prediction_ = false;
-  Prediction now_prediction_{};     // made ~150 ms ago for the latest sample's time
+  Prediction now_prediction_{};  // made ~150 ms ago for the latest sample's time
   std::deque<TrackerCycle> tracker_window_;
   int accepted_in_window_ = 0;
 };

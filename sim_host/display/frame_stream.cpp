@@ -16,7 +16,8 @@ void FrameStream::publish(std::string frame) {
 FrameStream::Wait FrameStream::next(std::uint64_t& seq, std::string& frame, std::uint64_t& skipped,
                                     std::chrono::milliseconds timeout) {
   std::unique_lock<std::mutex> lock(mutex_);
-  if (!changed_.wait_for(lock, timeout, [&] { return closed_ || seq_ > seq; })) return Wait::kTimeout;
+  if (!changed_.wait_for(lock, timeout, [&] { return closed_ || seq_ > seq; }))
+    return Wait::kTimeout;
   if (closed_) return Wait::kClosed;
   if (seq != 0) skipped += seq_ - seq - 1;
   seq = seq_;

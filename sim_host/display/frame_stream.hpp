@@ -18,7 +18,8 @@ class FrameStream {
   void publish(std::string frame);
   // seq: number of the last frame this client sent (0: none); updated with the one returned.
   // skipped: incremented by the frames this client never saw.
-  Wait next(std::uint64_t& seq, std::string& frame, std::uint64_t& skipped, std::chrono::milliseconds timeout);
+  Wait next(std::uint64_t& seq, std::string& frame, std::uint64_t& skipped,
+            std::chrono::milliseconds timeout);
   void close();
   std::uint64_t published() const;
 

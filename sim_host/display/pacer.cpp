@@ -12,8 +12,9 @@ void Pacer::wait(double sim_t_s) {
     origin_wall_ = std::chrono::steady_clock::now();
     return;
   }
-  const auto due = origin_wall_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                      std::chrono::duration<double>((sim_t_s - origin_sim_s_) / rate_));
+  const auto due =
+      origin_wall_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                         std::chrono::duration<double>((sim_t_s - origin_sim_s_) / rate_));
   std::this_thread::sleep_until(due);
 }
 

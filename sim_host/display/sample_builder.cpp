@@ -23,9 +23,13 @@ std::int64_t realtime_ms() {
 
 }  // namespace
 
-SampleBuilder::SampleBuilder(const std::vector<clik::PathSample>& path, const Eigen::Vector3d& goal_position_m,
-                             std::size_t insertion_start, std::size_t insertion_end)
-    : path_(path), goal_position_m_(goal_position_m), entry_m_(Eigen::Vector3d::Zero()), axis_(Eigen::Vector3d::UnitZ()) {
+SampleBuilder::SampleBuilder(const std::vector<clik::PathSample>& path,
+                             const Eigen::Vector3d& goal_position_m, std::size_t insertion_start,
+                             std::size_t insertion_end)
+    : path_(path),
+      goal_position_m_(goal_position_m),
+      entry_m_(Eigen::Vector3d::Zero()),
+      axis_(Eigen::Vector3d::UnitZ()) {
   if (!path_.empty()) {
     const std::size_t s = std::min(insertion_start, path_.size() - 1);
     const std::size_t e = std::min(insertion_end, path_.size() - 1);
@@ -36,7 +40,8 @@ SampleBuilder::SampleBuilder(const std::vector<clik::PathSample>& path, const Ei
 }
 
 DisplaySample SampleBuilder::build(const control::Telemetry& tel, double truth_t_s,
-                                   const sim::TargetTrackerSource* truth, const control::BusHealth& bus) const {
+                                   const sim::TargetTrackerSource* truth,
+                                   const control::BusHealth& bus) const {
   DisplaySample s;
   s.cycle = tel.cycle;
   s.t_s = tel.t_s;
@@ -65,12 +70,14 @@ DisplaySample SampleBuilder::build(const control::Telemetry& tel, double truth_t
     const robot::Pose& goal = truth->goal();
     gp::Coordinates motion_si;
     motion_si.head<3>() = target.position_m - goal.position_m;
-    motion_si.tail<3>() = gp::rotation_vector_deg(target.rotation * goal.rotation.transpose()) * (robot::kPi / 180.0);
+    motion_si.tail<3>() =
+        gp::rotation_vector_deg(target.rotation * goal.rotation.transpose()) * (robot::kPi / 180.0);
     const std::size_t index = std::min(tel.reference_path_index, path_.size() - 1);
     const clik::CartesianReference tip =
         clik::compose_reference(path_[index], goal_position_m_, motion_si, gp::Coordinates::Zero());
     s.err_truth_mm = (tel.tip_position_m - tip.position_m).norm() * 1e3;
-    s.err_truth_deg = robot::orientation_error_rad(tip.rotation, tel.tip_rotation).norm() * kRadToDeg;
+    s.err_truth_deg =
+        robot::orientation_error_rad(tip.rotation, tel.tip_rotation).norm() * kRadToDeg;
     for (int a = 0; a < 3; ++a) s.truth_motion_mm[a] = motion_si(a) * 1e3;
   }
 
@@ -89,8 +96,9 @@ DisplaySample SampleBuilder::build(const control::Telemetry& tel, double truth_t
   s.drive_emergency = bus.drive_emergency;
   s.frames_lost = bus.frames_lost;
   for (int j = 0; j < kJoints; ++j)
-    s.joint_margin_deg[j] =
-        (robot::lbr_med7::kPositionLimit_rad[static_cast<std::size_t>(j)] - std::fabs(tel.q_rad(j))) * kRadToDeg;
+    s.joint_margin_deg[j] = (robot::lbr_med7::kPositionLimit_rad[static_cast<std::size_t>(j)] -
+                             std::fabs(tel.q_rad(j))) *
+                            kRadToDeg;
   s.mpc_iterations = tel.mpc_iterations;
   s.step_us = static_cast<double>(tel.total_ns) * 1e-3;
   return s;

@@ -19,8 +19,8 @@ class SampleBuilder {
                 std::size_t insertion_start, std::size_t insertion_end);
 
   // truth may be null (no simulator): the truth figures stay zero.
-  DisplaySample build(const control::Telemetry& tel, double truth_t_s, const sim::TargetTrackerSource* truth,
-                      const control::BusHealth& bus) const;
+  DisplaySample build(const control::Telemetry& tel, double truth_t_s,
+                      const sim::TargetTrackerSource* truth, const control::BusHealth& bus) const;
 
  private:
   const std::vector<clik::PathSample>& path_;

@@ -12,7 +12,8 @@ namespace needle::display {
 
 template <typename T, std::size_t Capacity>
 class SpscRing {
-  static_assert(Capacity >= 2 && (Capacity & (Capacity - 1)) == 0, "capacity must be a power of two");
+  static_assert(Capacity >= 2 && (Capacity & (Capacity - 1)) == 0,
+                "capacity must be a power of two");
   static_assert(std::is_trivially_copyable<T>::value, "elements are copied as plain data");
 
  public:

@@ -35,8 +35,9 @@ struct BreathingConfig {
   double drift_mm_per_min = 0.0;                         // on every position axis
   double noise_sd_mm = 0.1;
   bool with_angles = false;
-  std::array<double, 3> base_abc_deg{30.0, 0.0, 180.0};      // needle pointing down: C at the wrap
-  std::array<double, 3> angle_amplitude_deg{0.5, 0.3, 0.8};  // added to A, B, C with the breathing shape
+  std::array<double, 3> base_abc_deg{30.0, 0.0, 180.0};  // needle pointing down: C at the wrap
+  std::array<double, 3> angle_amplitude_deg{0.5, 0.3,
+                                            0.8};  // added to A, B, C with the breathing shape
   double angle_noise_sd_deg = 0.01;
   std::uint64_t seed = 1;
 };

@@ -16,15 +16,21 @@ int main(int argc, char** argv) {
   app.add_option("--truth", truth_path, "noise-free trace at every tick (CSV)");
   app.add_option("--duration-s", c.duration_s, "length")->capture_default_str();
   app.add_option("--rate-hz", c.sample_rate_hz, "tracker rate")->capture_default_str();
-  app.add_option("--jitter-s", c.timestamp_jitter_s, "time-stamp jitter (uniform +-)")->capture_default_str();
-  app.add_option("--dropout", c.dropout_probability, "dropout probability per sample")->capture_default_str();
+  app.add_option("--jitter-s", c.timestamp_jitter_s, "time-stamp jitter (uniform +-)")
+      ->capture_default_str();
+  app.add_option("--dropout", c.dropout_probability, "dropout probability per sample")
+      ->capture_default_str();
   app.add_option("--period-s", c.period_s, "breathing period tau")->capture_default_str();
   app.add_option("--lujan-n", c.lujan_exponent_n, "exponent n of cos^(2n)")->capture_default_str();
-  app.add_option("--period-variation", c.period_variation, "relative sd of the period")->capture_default_str();
-  app.add_option("--amplitude-variation", c.amplitude_variation, "relative sd of the amplitude")->capture_default_str();
-  app.add_option("--variation-time-s", c.variation_time_scale_s, "time scale of the variations")->capture_default_str();
+  app.add_option("--period-variation", c.period_variation, "relative sd of the period")
+      ->capture_default_str();
+  app.add_option("--amplitude-variation", c.amplitude_variation, "relative sd of the amplitude")
+      ->capture_default_str();
+  app.add_option("--variation-time-s", c.variation_time_scale_s, "time scale of the variations")
+      ->capture_default_str();
   bool ornstein_uhlenbeck = false;
-  app.add_flag("--ou-variation", ornstein_uhlenbeck, "Ornstein-Uhlenbeck variations (default: Gaussian-smoothed noise)");
+  app.add_flag("--ou-variation", ornstein_uhlenbeck,
+               "Ornstein-Uhlenbeck variations (default: Gaussian-smoothed noise)");
   app.add_option("--amplitude-mm", c.amplitude_mm, "amplitude b of x, y, z (three values)");
   app.add_option("--phase-rad", c.phase_rad, "phase lag of x, y, z (three values)");
   app.add_option("--drift-mm-per-min", c.drift_mm_per_min, "linear drift")->capture_default_str();
@@ -37,7 +43,8 @@ int main(int argc, char** argv) {
     const needle::sim::BreathingTraces traces = needle::sim::generate_breathing(c);
     needle::codegen::write_trace_file(traces.measured, out_path);
     if (!truth_path.empty()) needle::codegen::write_trace_file(traces.truth, truth_path);
-    std::printf("wrote %zu samples (%zu ticks) to %s\n", traces.measured.size(), traces.truth.size(), out_path.c_str());
+    std::printf("wrote %zu samples (%zu ticks) to %s\n", traces.measured.size(),
+                traces.truth.size(), out_path.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "breathing_trace: %s\n", e.what());
     return 1;

@@ -52,15 +52,26 @@ void CanOpenNode::reset_communication(double now_s) {
 void CanOpenNode::handle_nmt(const can::NmtMessage& m, double now_s) {
   if (m.node != 0 && m.node != node_) return;
   const NmtState before = nmt_;
-  if (before == NmtState::kOperational && m.command != NmtCommand::kStart && m.command != NmtCommand::kResetNode) {
+  if (before == NmtState::kOperational && m.command != NmtCommand::kStart &&
+      m.command != NmtCommand::kResetNode) {
     on_leave_operational(now_s);  // reset node is a power-on reset: disabled and braked anyway
   }
   switch (m.command) {
-    case NmtCommand::kStart: nmt_ = NmtState::kOperational; break;
-    case NmtCommand::kStop: nmt_ = NmtState::kStopped; break;
-    case NmtCommand::kEnterPreOperational: nmt_ = NmtState::kPreOperational; break;
-    case NmtCommand::kResetNode: power_on(now_s); return;
-    case NmtCommand::kResetCommunication: reset_communication(now_s); return;
+    case NmtCommand::kStart:
+      nmt_ = NmtState::kOperational;
+      break;
+    case NmtCommand::kStop:
+      nmt_ = NmtState::kStopped;
+      break;
+    case NmtCommand::kEnterPreOperational:
+      nmt_ = NmtState::kPreOperational;
+      break;
+    case NmtCommand::kResetNode:
+      power_on(now_s);
+      return;
+    case NmtCommand::kResetCommunication:
+      reset_communication(now_s);
+      return;
   }
   // The state change is announced at once (in addition to the periodic heartbeat).
   if (nmt_ != before && producer_heartbeat_ms_ != 0) send_heartbeat();
@@ -95,10 +106,15 @@ bool CanOpenNode::on_frame(const can::CanFrame& frame, double now_s) {
       const can::CodecStatus s = can::decode(frame, m);
       if (s != can::CodecStatus::kOk) {
         counters_.rejects.count(s);
-        can::SdoResponse abort{node_, can::SdoResponse::Kind::kAbort, static_cast<std::uint16_t>(frame.data[1] | (frame.data[2] << 8)),
-                               frame.data[3], 0, sdo::kAbortUnknownCommand};
+        can::SdoResponse abort{node_,
+                               can::SdoResponse::Kind::kAbort,
+                               static_cast<std::uint16_t>(frame.data[1] | (frame.data[2] << 8)),
+                               frame.data[3],
+                               0,
+                               sdo::kAbortUnknownCommand};
         can::CanFrame out;
-        if (nmt_ != NmtState::kStopped && can::encode(abort, out) == can::CodecStatus::kOk) send(out);
+        if (nmt_ != NmtState::kStopped && can::encode(abort, out) == can::CodecStatus::kOk)
+          send(out);
         return true;
       }
       if (nmt_ != NmtState::kStopped) handle_sdo(m);
@@ -123,7 +139,8 @@ bool CanOpenNode::on_frame(const can::CanFrame& frame, double now_s) {
       if (address.node != node_) return false;
       if (nmt_ != NmtState::kOperational) return true;  // PDOs are ignored outside operational
       return on_process_data(frame, now_s);
-    default: return false;
+    default:
+      return false;
   }
 }
 
@@ -133,17 +150,20 @@ void CanOpenNode::on_time(double now_s) {
     next_heartbeat_s_ = now_s + producer_heartbeat_ms_ * 1e-3;
   }
   const std::uint32_t timeout_ms = consumer_heartbeat_ & 0xFFFF;
-  if (master_heard_ && !master_lost_ && timeout_ms != 0 && now_s - master_last_s_ > timeout_ms * 1e-3) {
+  if (master_heard_ && !master_lost_ && timeout_ms != 0 &&
+      now_s - master_last_s_ > timeout_ms * 1e-3) {
     master_lost_ = true;
     ++counters_.master_heartbeat_timeouts;
-    send_emcy(can::cia301::emcy::kHeartbeatError, static_cast<std::uint8_t>((consumer_heartbeat_ >> 16) & 0x7F));
+    send_emcy(can::cia301::emcy::kHeartbeatError,
+              static_cast<std::uint8_t>((consumer_heartbeat_ >> 16) & 0x7F));
     on_master_heartbeat_lost(now_s);
   }
   if (nmt_ == NmtState::kOperational) on_clock(now_s);
 }
 
 void CanOpenNode::handle_sdo(const can::SdoRequest& request) {
-  can::SdoResponse response{node_, can::SdoResponse::Kind::kDownloadAck, request.index, request.subindex, 0, 0};
+  can::SdoResponse response{
+      node_, can::SdoResponse::Kind::kDownloadAck, request.index, request.subindex, 0, 0};
   std::uint32_t abort = 0;
   if (request.kind == can::SdoRequest::Kind::kUpload) {
     std::uint32_t value = 0;
@@ -165,19 +185,41 @@ void CanOpenNode::handle_sdo(const can::SdoRequest& request) {
   if (can::encode(response, out) == can::CodecStatus::kOk) send(out);
 }
 
-std::uint32_t CanOpenNode::read_object(std::uint16_t index, std::uint8_t sub, std::uint32_t& value, std::uint8_t& size) {
-  if (index == od::kDeviceType && sub == 0) { value = device_type(); size = 4; return 0; }
-  if (index == od::kErrorRegister && sub == 0) { value = error_register(); size = 1; return 0; }
-  if (index == od::kProducerHeartbeatTime && sub == 0) { value = producer_heartbeat_ms_; size = 2; return 0; }
+std::uint32_t CanOpenNode::read_object(std::uint16_t index, std::uint8_t sub, std::uint32_t& value,
+                                       std::uint8_t& size) {
+  if (index == od::kDeviceType && sub == 0) {
+    value = device_type();
+    size = 4;
+    return 0;
+  }
+  if (index == od::kErrorRegister && sub == 0) {
+    value = error_register();
+    size = 1;
+    return 0;
+  }
+  if (index == od::kProducerHeartbeatTime && sub == 0) {
+    value = producer_heartbeat_ms_;
+    size = 2;
+    return 0;
+  }
   if (index == od::kConsumerHeartbeatTime) {
-    if (sub == 0) { value = 1; size = 1; return 0; }
-    if (sub == 1) { value = consumer_heartbeat_; size = 4; return 0; }
+    if (sub == 0) {
+      value = 1;
+      size = 1;
+      return 0;
+    }
+    if (sub == 1) {
+      value = consumer_heartbeat_;
+      size = 4;
+      return 0;
+    }
     return sdo::kAbortNoSubindex;
   }
   return sdo::kAbortNoObject;
 }
 
-std::uint32_t CanOpenNode::write_object(std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size) {
+std::uint32_t CanOpenNode::write_object(std::uint16_t index, std::uint8_t sub, std::uint32_t value,
+                                        std::uint8_t size) {
   if (index == od::kDeviceType || index == od::kErrorRegister) return sdo::kAbortReadOnly;
   if (index == od::kProducerHeartbeatTime) {
     if (sub != 0) return sdo::kAbortNoSubindex;
@@ -189,7 +231,8 @@ std::uint32_t CanOpenNode::write_object(std::uint16_t index, std::uint8_t sub, s
   if (index == od::kConsumerHeartbeatTime) {
     if (sub != 1) return sub == 0 ? sdo::kAbortReadOnly : sdo::kAbortNoSubindex;
     if (size != 4) return sdo::kAbortLengthMismatch;
-    if ((value >> 24) != 0 || ((value >> 16) & 0xFF) > can::cia301::kMaxNodeId) return sdo::kAbortValueRange;
+    if ((value >> 24) != 0 || ((value >> 16) & 0xFF) > can::cia301::kMaxNodeId)
+      return sdo::kAbortValueRange;
     consumer_heartbeat_ = value;
     master_heard_ = master_lost_ = false;
     return 0;

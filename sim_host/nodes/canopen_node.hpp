@@ -12,8 +12,8 @@
 namespace needle::sim {
 
 struct NodeCounters {
-  can::RejectCounters rejects;         // frames for this node that failed decoding or E2E checks
-  std::uint32_t missed_commands = 0;   // SYNC periods without a fresh command (drives)
+  can::RejectCounters rejects;        // frames for this node that failed decoding or E2E checks
+  std::uint32_t missed_commands = 0;  // SYNC periods without a fresh command (drives)
   std::uint32_t emcy_sent = 0;
   std::uint32_t sdo_aborts = 0;
   std::uint32_t master_heartbeat_timeouts = 0;
@@ -41,8 +41,10 @@ class CanOpenNode {
 
  protected:
   // Object dictionary of the derived node; return 0 or an SDO abort code.
-  virtual std::uint32_t read_object(std::uint16_t index, std::uint8_t sub, std::uint32_t& value, std::uint8_t& size);
-  virtual std::uint32_t write_object(std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size);
+  virtual std::uint32_t read_object(std::uint16_t index, std::uint8_t sub, std::uint32_t& value,
+                                    std::uint8_t& size);
+  virtual std::uint32_t write_object(std::uint16_t index, std::uint8_t sub, std::uint32_t value,
+                                     std::uint8_t size);
   virtual void on_sync(std::uint8_t /*counter*/, double /*now_s*/) {}
   virtual bool on_process_data(const can::CanFrame& /*frame*/, double /*now_s*/) { return false; }
   virtual void on_reset_communication() {}

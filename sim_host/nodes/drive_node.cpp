@@ -14,8 +14,12 @@ namespace od402 = can::cia402::od;
 using can::cia402::DriveState;
 using can::cia402::ModeOfOperation;
 
-DriveNode::DriveNode(std::uint8_t node, hal::CanPort& port, DrivePlant& plant, DriveParameters parameters)
-    : CanOpenNode(node, port), joint_(can::joint_of_node(node)), plant_(plant), parameters_(parameters) {
+DriveNode::DriveNode(std::uint8_t node, hal::CanPort& port, DrivePlant& plant,
+                     DriveParameters parameters)
+    : CanOpenNode(node, port),
+      joint_(can::joint_of_node(node)),
+      plant_(plant),
+      parameters_(parameters) {
   on_reset_application();
   on_reset_communication();
 }
@@ -24,7 +28,8 @@ void DriveNode::on_reset_application() {
   machine_ = can::cia402::DriveStateMachine{};
   machine_.power_on();
   mode_ = ModeOfOperation::kNone;
-  max_torque_cNm_ = static_cast<std::uint16_t>(std::lround(parameters_.max_torque_Nm / can::scale::kTorque_Nm));
+  max_torque_cNm_ =
+      static_cast<std::uint16_t>(std::lround(parameters_.max_torque_Nm / can::scale::kTorque_Nm));
   faulted_ = false;
   applied_torque_Nm_ = 0.0;
   brake_engaged_ = true;
@@ -53,51 +58,96 @@ void DriveNode::on_reset_communication() {
 std::uint8_t DriveNode::error_register() const { return faulted_ ? 0x01 : 0x00; }
 
 DriveNode::PdoState* DriveNode::pdo_by_communication(std::uint16_t index) {
-  for (PdoState& p : pdos_) if (p.layout->communication_index == index) return &p;
+  for (PdoState& p : pdos_)
+    if (p.layout->communication_index == index) return &p;
   return nullptr;
 }
 DriveNode::PdoState* DriveNode::pdo_by_mapping(std::uint16_t index) {
-  for (PdoState& p : pdos_) if (p.layout->mapping_index == index) return &p;
+  for (PdoState& p : pdos_)
+    if (p.layout->mapping_index == index) return &p;
   return nullptr;
 }
 
 bool DriveNode::pdo_active(const PdoState& p) const {
   if ((p.cob_id & od301::kPdoCobIdInvalid) != 0) return false;
   if (p.count != p.layout->entry_count) return false;
-  for (int i = 0; i < p.count; ++i) if (p.entries[i] != p.layout->entries[i]) return false;
+  for (int i = 0; i < p.count; ++i)
+    if (p.entries[i] != p.layout->entries[i]) return false;
   return true;
 }
 
-std::uint32_t DriveNode::read_object(std::uint16_t index, std::uint8_t sub, std::uint32_t& value, std::uint8_t& size) {
+std::uint32_t DriveNode::read_object(std::uint16_t index, std::uint8_t sub, std::uint32_t& value,
+                                     std::uint8_t& size) {
   if (PdoState* p = pdo_by_communication(index)) {
-    if (sub == 0) { value = 2; size = 1; return 0; }
-    if (sub == od301::kPdoCobIdSub) { value = p->cob_id; size = 4; return 0; }
-    if (sub == od301::kPdoTransmissionTypeSub) { value = p->transmission_type; size = 1; return 0; }
+    if (sub == 0) {
+      value = 2;
+      size = 1;
+      return 0;
+    }
+    if (sub == od301::kPdoCobIdSub) {
+      value = p->cob_id;
+      size = 4;
+      return 0;
+    }
+    if (sub == od301::kPdoTransmissionTypeSub) {
+      value = p->transmission_type;
+      size = 1;
+      return 0;
+    }
     return sdo::kAbortNoSubindex;
   }
   if (PdoState* p = pdo_by_mapping(index)) {
-    if (sub == 0) { value = p->count; size = 1; return 0; }
-    if (sub <= can::kMaxMappingEntries) { value = p->entries[sub - 1]; size = 4; return 0; }
-    return sdo::kAbortNoSubindex;
-  }
-  if (index == od402::kMasterSessionIdentity) return sdo::kAbortWriteOnly;  // a secret read back is none
-  if (sub != 0) return index == od301::kConsumerHeartbeatTime ? CanOpenNode::read_object(index, sub, value, size)
-                                                               : sdo::kAbortNoSubindex;
-  switch (index) {
-    case od301::kSyncCounterOverflow: value = can::cia301::kSyncCounterOverflow; size = 1; return 0;
-    case od402::kModesOfOperation: value = static_cast<std::uint8_t>(mode_); size = 1; return 0;
-    case od402::kModesOfOperationDisplay: value = static_cast<std::uint8_t>(mode_); size = 1; return 0;
-    case od402::kStatusword: value = machine_.statusword(); size = 2; return 0;
-    case od402::kMaxTorqueCentiNm: value = max_torque_cNm_; size = 2; return 0;
-    case od402::kPositionActualMicroRad:
-      value = static_cast<std::uint32_t>(static_cast<std::int32_t>(std::lround(plant_.read(joint_).position_rad / can::scale::kPosition_rad)));
+    if (sub == 0) {
+      value = p->count;
+      size = 1;
+      return 0;
+    }
+    if (sub <= can::kMaxMappingEntries) {
+      value = p->entries[sub - 1];
       size = 4;
       return 0;
-    default: return CanOpenNode::read_object(index, sub, value, size);
+    }
+    return sdo::kAbortNoSubindex;
+  }
+  if (index == od402::kMasterSessionIdentity)
+    return sdo::kAbortWriteOnly;  // a secret read back is none
+  if (sub != 0)
+    return index == od301::kConsumerHeartbeatTime
+               ? CanOpenNode::read_object(index, sub, value, size)
+               : sdo::kAbortNoSubindex;
+  switch (index) {
+    case od301::kSyncCounterOverflow:
+      value = can::cia301::kSyncCounterOverflow;
+      size = 1;
+      return 0;
+    case od402::kModesOfOperation:
+      value = static_cast<std::uint8_t>(mode_);
+      size = 1;
+      return 0;
+    case od402::kModesOfOperationDisplay:
+      value = static_cast<std::uint8_t>(mode_);
+      size = 1;
+      return 0;
+    case od402::kStatusword:
+      value = machine_.statusword();
+      size = 2;
+      return 0;
+    case od402::kMaxTorqueCentiNm:
+      value = max_torque_cNm_;
+      size = 2;
+      return 0;
+    case od402::kPositionActualMicroRad:
+      value = static_cast<std::uint32_t>(static_cast<std::int32_t>(
+          std::lround(plant_.read(joint_).position_rad / can::scale::kPosition_rad)));
+      size = 4;
+      return 0;
+    default:
+      return CanOpenNode::read_object(index, sub, value, size);
   }
 }
 
-std::uint32_t DriveNode::write_object(std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size) {
+std::uint32_t DriveNode::write_object(std::uint16_t index, std::uint8_t sub, std::uint32_t value,
+                                      std::uint8_t size) {
   const bool pre_operational = nmt_state() == can::cia301::NmtState::kPreOperational;
   if (PdoState* p = pdo_by_communication(index)) {
     if (sub == 0) return sdo::kAbortReadOnly;
@@ -106,13 +156,15 @@ std::uint32_t DriveNode::write_object(std::uint16_t index, std::uint8_t sub, std
       const bool enabling = (value & od301::kPdoCobIdInvalid) == 0;
       // The needle drives keep the predefined COB-IDs; a valid PDO must be disabled first.
       if ((value & 0x7FF) != p->layout->cob_base + node()) return sdo::kAbortValueRange;
-      if (enabling && (p->cob_id & od301::kPdoCobIdInvalid) == 0 && value != p->cob_id) return sdo::kAbortValueRange;
+      if (enabling && (p->cob_id & od301::kPdoCobIdInvalid) == 0 && value != p->cob_id)
+        return sdo::kAbortValueRange;
       p->cob_id = value & (od301::kPdoCobIdInvalid | 0x7FF);
       return 0;
     }
     if (sub == od301::kPdoTransmissionTypeSub) {
       if (size != 1) return sdo::kAbortLengthMismatch;
-      if (value != od301::kTransmissionSyncEvery) return sdo::kAbortValueRange;  // synchronous, every SYNC
+      if (value != od301::kTransmissionSyncEvery)
+        return sdo::kAbortValueRange;  // synchronous, every SYNC
       p->transmission_type = static_cast<std::uint8_t>(value);
       return 0;
     }
@@ -120,12 +172,14 @@ std::uint32_t DriveNode::write_object(std::uint16_t index, std::uint8_t sub, std
   }
   if (PdoState* p = pdo_by_mapping(index)) {
     if (!pre_operational) return sdo::kAbortDeviceState;
-    if ((p->cob_id & od301::kPdoCobIdInvalid) == 0) return sdo::kAbortDeviceState;  // disable the PDO first
+    if ((p->cob_id & od301::kPdoCobIdInvalid) == 0)
+      return sdo::kAbortDeviceState;  // disable the PDO first
     if (sub == 0) {
       if (size != 1) return sdo::kAbortLengthMismatch;
       if (value > p->layout->entry_count) return sdo::kAbortPdoLengthExceeded;
       for (std::uint32_t i = 0; i < value; ++i) {
-        if (p->entries[i] != p->layout->entries[i]) return sdo::kAbortCannotMap;  // only the codec's layout
+        if (p->entries[i] != p->layout->entries[i])
+          return sdo::kAbortCannotMap;  // only the codec's layout
       }
       p->count = static_cast<std::uint8_t>(value);
       return 0;
@@ -152,7 +206,8 @@ std::uint32_t DriveNode::write_object(std::uint16_t index, std::uint8_t sub, std
   if (index == od402::kMaxTorqueCentiNm) {
     if (sub != 0) return sdo::kAbortNoSubindex;
     if (size != 2) return sdo::kAbortLengthMismatch;
-    if (value * can::scale::kTorque_Nm > parameters_.max_torque_Nm + 1e-9) return sdo::kAbortValueRange;
+    if (value * can::scale::kTorque_Nm > parameters_.max_torque_Nm + 1e-9)
+      return sdo::kAbortValueRange;
     max_torque_cNm_ = static_cast<std::uint16_t>(value);
     return 0;
   }
@@ -160,20 +215,23 @@ std::uint32_t DriveNode::write_object(std::uint16_t index, std::uint8_t sub, std
     if (size != 1) return sdo::kAbortLengthMismatch;
     return value == can::cia301::kSyncCounterOverflow ? 0 : sdo::kAbortValueRange;
   }
-  if (index == od402::kStatusword || index == od402::kModesOfOperationDisplay || index == od402::kPositionActualMicroRad) {
+  if (index == od402::kStatusword || index == od402::kModesOfOperationDisplay ||
+      index == od402::kPositionActualMicroRad) {
     return sdo::kAbortReadOnly;
   }
   return CanOpenNode::write_object(index, sub, value, size);
 }
 
-std::uint32_t DriveNode::write_session_identity(std::uint8_t sub, std::uint32_t value, std::uint8_t size) {
+std::uint32_t DriveNode::write_session_identity(std::uint8_t sub, std::uint32_t value,
+                                                std::uint8_t size) {
   if (sub != 0) return sdo::kAbortNoSubindex;
   if (size != 4) return sdo::kAbortLengthMismatch;
   if (nmt_state() != can::cia301::NmtState::kPreOperational) return sdo::kAbortDeviceState;
   // 0 is "none"; an identity with the seed of the one held would let the previous master's
   // commands pass: the master draws another.
   if (value == 0) return sdo::kAbortValueRange;
-  if (session_identity_ != 0 && can::e2e::identity_seed(value) == can::e2e::identity_seed(session_identity_)) {
+  if (session_identity_ != 0 &&
+      can::e2e::identity_seed(value) == can::e2e::identity_seed(session_identity_)) {
     return sdo::kAbortValueRange;
   }
   session_identity_ = value;
@@ -183,7 +241,8 @@ std::uint32_t DriveNode::write_session_identity(std::uint8_t sub, std::uint32_t 
 void DriveNode::refuse_unauthenticated(double now_s) {
   counters_.rejects.count(can::CodecStatus::kBadCrc);
   ++unauthenticated_commands_;
-  if (now_s - last_unauthenticated_s_ <= kUnauthenticatedWindowPeriods * parameters_.period_s + 1e-9) {
+  if (now_s - last_unauthenticated_s_ <=
+      kUnauthenticatedWindowPeriods * parameters_.period_s + 1e-9) {
     fault(can::cia301::emcy::kProtocolError, kUnauthenticatedCommandDetail);
   }
   last_unauthenticated_s_ = now_s;
@@ -193,7 +252,8 @@ bool DriveNode::on_process_data(const can::CanFrame& frame, double now_s) {
   const bool torque_frame = can::classify(frame.id).kind == can::MessageKind::kDriveTorqueCommand;
   const PdoState& pdo = pdos_[torque_frame ? 0 : 1];
   if (!pdo_active(pdo)) {
-    counters_.rejects.count(can::CodecStatus::kWrongKind);  // a PDO this drive was not configured for
+    counters_.rejects.count(
+        can::CodecStatus::kWrongKind);  // a PDO this drive was not configured for
     return true;
   }
   std::uint16_t controlword = 0;
@@ -203,8 +263,10 @@ bool DriveNode::on_process_data(const can::CanFrame& frame, double now_s) {
   if (torque_frame) {
     can::DriveTorqueCommand m;
     status = can::decode(frame, m, session_identity_);
-    if (status == can::CodecStatus::kOk && std::fabs(m.target_torque_Nm) > max_torque_cNm_ * can::scale::kTorque_Nm + 1e-9) {
-      status = can::CodecStatus::kOutOfRange;  // beyond this axis's configured limit: not clipped, refused
+    if (status == can::CodecStatus::kOk &&
+        std::fabs(m.target_torque_Nm) > max_torque_cNm_ * can::scale::kTorque_Nm + 1e-9) {
+      status = can::CodecStatus::kOutOfRange;  // beyond this axis's configured limit: not clipped,
+                                               // refused
     }
     controlword = m.controlword;
     target = m.target_torque_Nm;
@@ -216,7 +278,8 @@ bool DriveNode::on_process_data(const can::CanFrame& frame, double now_s) {
     target = m.target_position_rad;
     counter = m.sync_counter;
   }
-  if (session_identity_ == 0 && status == can::CodecStatus::kOk) status = can::CodecStatus::kBadCrc;  // no identity learned
+  if (session_identity_ == 0 && status == can::CodecStatus::kOk)
+    status = can::CodecStatus::kBadCrc;  // no identity learned
   if (status == can::CodecStatus::kBadCrc) {
     refuse_unauthenticated(now_s);
     return true;
@@ -238,7 +301,8 @@ bool DriveNode::on_process_data(const can::CanFrame& frame, double now_s) {
   }
   accepted_frame_ = frame;
   if (commanded_once_ && counter != can::cia301::next_sync_counter(last_command_counter_)) {
-    const int distance = (counter - last_command_counter_ + can::cia301::kSyncCounterOverflow) % can::cia301::kSyncCounterOverflow;
+    const int distance = (counter - last_command_counter_ + can::cia301::kSyncCounterOverflow) %
+                         can::cia301::kSyncCounterOverflow;
     counters_.rejects.sequence_gaps += static_cast<std::uint32_t>(distance > 0 ? distance - 1 : 0);
   }
   accept_command(controlword, target, counter);
@@ -255,7 +319,9 @@ void DriveNode::accept_command(std::uint16_t controlword, double target, std::ui
 }
 
 void DriveNode::fault(std::uint16_t emcy_code, std::uint8_t detail) {
-  if (machine_.state() == DriveState::kFault || machine_.state() == DriveState::kFaultReactionActive) return;
+  if (machine_.state() == DriveState::kFault ||
+      machine_.state() == DriveState::kFaultReactionActive)
+    return;
   machine_.raise_fault();
   faulted_ = true;
   send_emcy(emcy_code, detail);
@@ -288,17 +354,21 @@ void DriveNode::step_state_machine() {
 }
 
 void DriveNode::on_leave_operational(double /*now_s*/) {
-  if (machine_.follows_command() || machine_.braking()) fault(can::cia301::emcy::kProtocolError, kLeftOperationalDetail);
+  if (machine_.follows_command() || machine_.braking())
+    fault(can::cia301::emcy::kProtocolError, kLeftOperationalDetail);
 }
 
 bool DriveNode::sync_in_sequence(std::uint8_t counter) {
   if (last_sync_ == 0) return true;
-  if (counter == last_sync_) {  // a duplicate (or a second producer repeating it): not acted on twice
+  if (counter ==
+      last_sync_) {  // a duplicate (or a second producer repeating it): not acted on twice
     ++counters_.rejects.stale;
     return false;
   }
-  const int ahead = (counter - last_sync_ + can::cia301::kSyncCounterOverflow) % can::cia301::kSyncCounterOverflow;
-  if (ahead >= can::cia301::kSyncCounterOverflow - kSyncBacklog) {  // behind the last: a second SYNC producer
+  const int ahead = (counter - last_sync_ + can::cia301::kSyncCounterOverflow) %
+                    can::cia301::kSyncCounterOverflow;
+  if (ahead >= can::cia301::kSyncCounterOverflow -
+                   kSyncBacklog) {  // behind the last: a second SYNC producer
     ++counters_.rejects.conflicting;
     fault(can::cia301::emcy::kProtocolError, kSyncOutOfSequenceDetail);
     return false;
@@ -331,7 +401,8 @@ void DriveNode::actuate() {
   // off); braking with the motor alone lets gravity pull the arm down for up to
   // kMaxBrakingCycles (measured in tests/fault/test_fault_campaign.cpp: 14..31 mm of tip motion
   // after a drive fault). Quick stop (the master's request) brakes with the motor.
-  const bool brake = machine_.brake_applied() || machine_.state() == DriveState::kFaultReactionActive;
+  const bool brake =
+      machine_.brake_applied() || machine_.state() == DriveState::kFaultReactionActive;
   if (brake) torque = 0.0;
   applied_torque_Nm_ = torque;
   brake_engaged_ = brake;
@@ -342,7 +413,8 @@ void DriveNode::actuate() {
 void DriveNode::on_sync(std::uint8_t counter, double now_s) {
   if (!sync_in_sequence(counter)) return;
   last_sync_s_ = now_s;
-  const bool expecting = pdo_active(pdos_[mode_ == ModeOfOperation::kCyclicSynchronousPosition ? 1 : 0]);
+  const bool expecting =
+      pdo_active(pdos_[mode_ == ModeOfOperation::kCyclicSynchronousPosition ? 1 : 0]);
   if (have_command_) {
     missed_in_row_ = 0;
     const DriveState before = machine_.state();
@@ -364,16 +436,18 @@ void DriveNode::on_sync(std::uint8_t counter, double now_s) {
   const JointMeasurement m = plant_.read(joint_);
   can::CanFrame f;
   if (pdo_active(pdos_[2])) {
-    if (can::encode(can::DriveMotionFeedback{node(), m.position_rad, m.velocity_rad_s, counter}, f) == can::CodecStatus::kOk) {
+    if (can::encode(can::DriveMotionFeedback{node(), m.position_rad, m.velocity_rad_s, counter},
+                    f) == can::CodecStatus::kOk) {
       send(f);
     } else {
       fault(can::cia301::emcy::kPositionLimit, 0);  // beyond what the protocol can report
     }
   }
   if (pdo_active(pdos_[3]) &&
-      can::encode(can::DriveStatusFeedback{node(), machine_.statusword(), m.torque_Nm, static_cast<std::int8_t>(mode_),
-                                           error_register(), counter},
-                  f) == can::CodecStatus::kOk) {
+      can::encode(
+          can::DriveStatusFeedback{node(), machine_.statusword(), m.torque_Nm,
+                                   static_cast<std::int8_t>(mode_), error_register(), counter},
+          f) == can::CodecStatus::kOk) {
     send(f);
   }
   last_sync_ = counter;

@@ -36,9 +36,9 @@ namespace needle::sim {
 
 struct DriveParameters {
   double max_torque_Nm = robot::lbr_med7::kTorqueLimit_Nm[0];  // 0x2072 default: A1, the largest
-  double position_kp_Nm_rad = 2000.0;    // CSP: the drive's own position loop
+  double position_kp_Nm_rad = 2000.0;                          // CSP: the drive's own position loop
   double position_kd_Nm_s_rad = 60.0;
-  double brake_kd_Nm_s_rad = 50.0;       // quick stop / fault reaction damping
+  double brake_kd_Nm_s_rad = 50.0;  // quick stop / fault reaction damping
   double at_rest_rad_s = 1e-3;
   double period_s = kSamplePeriod_s;  // the SYNC period the drive expects (0x1006)
   // 10 periods without SYNC / without an accepted command in Operation enabled: fault. Long
@@ -87,8 +87,10 @@ class DriveNode final : public CanOpenNode {
   std::uint32_t unauthenticated_commands() const { return unauthenticated_commands_; }
 
  protected:
-  std::uint32_t read_object(std::uint16_t index, std::uint8_t sub, std::uint32_t& value, std::uint8_t& size) override;
-  std::uint32_t write_object(std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size) override;
+  std::uint32_t read_object(std::uint16_t index, std::uint8_t sub, std::uint32_t& value,
+                            std::uint8_t& size) override;
+  std::uint32_t write_object(std::uint16_t index, std::uint8_t sub, std::uint32_t value,
+                             std::uint8_t size) override;
   void on_sync(std::uint8_t counter, double now_s) override;
   bool on_process_data(const can::CanFrame& frame, double now_s) override;
   void on_reset_communication() override;
@@ -102,7 +104,7 @@ class DriveNode final : public CanOpenNode {
  private:
   struct PdoState {
     const can::PdoMapping* layout;
-    std::uint32_t cob_id;            // with bit 31 = invalid
+    std::uint32_t cob_id;  // with bit 31 = invalid
     std::uint8_t transmission_type;
     std::uint8_t count;
     std::uint32_t entries[can::kMaxMappingEntries];
@@ -126,12 +128,12 @@ class DriveNode final : public CanOpenNode {
   std::uint16_t max_torque_cNm_ = 0;
   PdoState pdos_[4];  // RPDO1, RPDO2, TPDO1, TPDO2
 
-  std::uint8_t last_sync_ = 0;          // counter of the last SYNC (0: none yet)
-  bool have_command_ = false;           // a fresh command for the current period was accepted
+  std::uint8_t last_sync_ = 0;  // counter of the last SYNC (0: none yet)
+  bool have_command_ = false;   // a fresh command for the current period was accepted
   std::uint8_t last_command_counter_ = 0;
-  can::CanFrame accepted_frame_{};      // this period's command, as received
+  can::CanFrame accepted_frame_{};  // this period's command, as received
   std::uint16_t command_controlword_ = 0;
-  double command_target_ = 0.0;         // Nm (CST) or rad (CSP)
+  double command_target_ = 0.0;  // Nm (CST) or rad (CSP)
   bool commanded_once_ = false;
   int missed_in_row_ = 0;
   int braking_cycles_ = 0;

@@ -4,11 +4,10 @@
 
 namespace needle::sim {
 
-DecoupledJointPlant::DecoupledJointPlant() {
-  brake_.fill(true);
-}
+DecoupledJointPlant::DecoupledJointPlant() { brake_.fill(true); }
 
-DecoupledJointPlant::DecoupledJointPlant(const std::array<Joint, kJoints>& joints) : joints_(joints) {
+DecoupledJointPlant::DecoupledJointPlant(const std::array<Joint, kJoints>& joints)
+    : joints_(joints) {
   brake_.fill(true);
 }
 
@@ -16,7 +15,9 @@ void DecoupledJointPlant::apply_torque(int joint, double torque_Nm) {
   torque_[static_cast<std::size_t>(joint)] = torque_Nm;
 }
 
-void DecoupledJointPlant::set_brake(int joint, bool engaged) { brake_[static_cast<std::size_t>(joint)] = engaged; }
+void DecoupledJointPlant::set_brake(int joint, bool engaged) {
+  brake_[static_cast<std::size_t>(joint)] = engaged;
+}
 
 JointMeasurement DecoupledJointPlant::read(int joint) const {
   const auto j = static_cast<std::size_t>(joint);

@@ -10,21 +10,25 @@ namespace needle::sim {
 
 std::array<DriveParameters, kJoints> lbr_drive_parameters() {
   std::array<DriveParameters, kJoints> p{};
-  for (std::size_t j = 0; j < p.size(); ++j) p[j].max_torque_Nm = robot::lbr_med7::kTorqueLimit_Nm[j];
+  for (std::size_t j = 0; j < p.size(); ++j)
+    p[j].max_torque_Nm = robot::lbr_med7::kTorqueLimit_Nm[j];
   return p;
 }
 
-NodeHost::NodeHost(hal::CanPort& port, DrivePlant& plant, TrackerSource& tracker_source, NodeHostConfig config)
+NodeHost::NodeHost(hal::CanPort& port, DrivePlant& plant, TrackerSource& tracker_source,
+                   NodeHostConfig config)
     : port_(port), plant_(plant), config_(config) {
   for (int j = 0; j < kJoints; ++j) {
-    drives_[static_cast<std::size_t>(j)] =
-        std::make_unique<DriveNode>(can::node_of_joint(j), port_, plant_, config_.drives[static_cast<std::size_t>(j)]);
+    drives_[static_cast<std::size_t>(j)] = std::make_unique<DriveNode>(
+        can::node_of_joint(j), port_, plant_, config_.drives[static_cast<std::size_t>(j)]);
   }
   tracker_ = std::make_unique<TrackerNode>(port_, tracker_source, config_.tracker_rate_hz);
   wall_origin_s_ = wall_s();
   unix_minus_steady_s_ =
-      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() - wall_origin_s_;
-  batch_unix_us_ = static_cast<std::int64_t>(std::llround((wall_origin_s_ + unix_minus_steady_s_) * 1e6));
+      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() -
+      wall_origin_s_;
+  batch_unix_us_ =
+      static_cast<std::int64_t>(std::llround((wall_origin_s_ + unix_minus_steady_s_) * 1e6));
 }
 
 double NodeHost::wall_s() const {

@@ -37,7 +37,8 @@ struct HostCounters {
 
 class NodeHost {
  public:
-  NodeHost(hal::CanPort& port, DrivePlant& plant, TrackerSource& tracker_source, NodeHostConfig config);
+  NodeHost(hal::CanPort& port, DrivePlant& plant, TrackerSource& tracker_source,
+           NodeHostConfig config);
 
   void power_on();
   // Waits up to timeout_us for frames and handles all that are waiting. Returns false if none came.

@@ -3,7 +3,6 @@
 // Lockstep: node time advances one period per SYNC (deterministic, fine inside User-Mode Linux).
 // Exits after --idle-exit-s without any frame, or on SIGINT/SIGTERM; prints its counters.
 #include <CLI/CLI.hpp>
-
 #include <csignal>
 #include <cstdio>
 #include <string>
@@ -25,8 +24,10 @@ int main(int argc, char** argv) {
   std::string clock = "lockstep";
   double idle_exit_s = 5.0;
   app.add_option("--interface", interface, "CAN interface");
-  app.add_option("--clock", clock, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
-  app.add_option("--idle-exit-s", idle_exit_s, "exit after this long without frames")->check(CLI::PositiveNumber);
+  app.add_option("--clock", clock, "lockstep | realtime")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--idle-exit-s", idle_exit_s, "exit after this long without frames")
+      ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
 
   std::signal(SIGINT, on_signal);
@@ -64,10 +65,11 @@ int main(int argc, char** argv) {
     rejected += host.drive(j).counters().rejects.total();
     missed += host.drive(j).counters().missed_commands;
   }
-  std::printf("needle_sim_nodes: frames=%llu syncs=%llu unexpected=%llu rejected=%llu missed_commands=%llu "
-              "tracker_samples=%u sim_time_s=%.3f\n",
-              static_cast<unsigned long long>(c.frames), static_cast<unsigned long long>(c.syncs),
-              static_cast<unsigned long long>(c.unexpected), static_cast<unsigned long long>(rejected),
-              static_cast<unsigned long long>(missed), host.tracker().samples_sent(), host.now_s());
+  std::printf(
+      "needle_sim_nodes: frames=%llu syncs=%llu unexpected=%llu rejected=%llu missed_commands=%llu "
+      "tracker_samples=%u sim_time_s=%.3f\n",
+      static_cast<unsigned long long>(c.frames), static_cast<unsigned long long>(c.syncs),
+      static_cast<unsigned long long>(c.unexpected), static_cast<unsigned long long>(rejected),
+      static_cast<unsigned long long>(missed), host.tracker().samples_sent(), host.now_s());
   return 0;
 }

@@ -49,12 +49,19 @@ void TrackerNode::produce(double now_s) {
     if (pose.partly_occluded) flags |= can::tracker_flags::kPartlyOccluded;
     can::CanFrame f[4];
     const auto stamp = static_cast<std::uint32_t>(
-        static_cast<std::uint64_t>(std::llround(std::fmax(0.0, t + pose.timestamp_shift_s) * 1e6)) & 0xFFFFFFFFu);
-    bool ok = can::encode(can::TrackerHeader{stamp, flags, pose.fit_rms_m, seq}, f[0]) == can::CodecStatus::kOk;
-    ok = ok && can::encode(can::TrackerPositionXy{pose.position_m[0], pose.position_m[1], seq}, f[1]) == can::CodecStatus::kOk;
-    ok = ok && can::encode(can::TrackerPositionZQw{pose.position_m[2], pose.quaternion_wxyz[0], seq}, f[2]) == can::CodecStatus::kOk;
-    ok = ok && can::encode(can::TrackerQuaternionXyz{pose.quaternion_wxyz[1], pose.quaternion_wxyz[2],
-                                                     pose.quaternion_wxyz[3], seq}, f[3]) == can::CodecStatus::kOk;
+        static_cast<std::uint64_t>(std::llround(std::fmax(0.0, t + pose.timestamp_shift_s) * 1e6)) &
+        0xFFFFFFFFu);
+    bool ok = can::encode(can::TrackerHeader{stamp, flags, pose.fit_rms_m, seq}, f[0]) ==
+              can::CodecStatus::kOk;
+    ok = ok && can::encode(can::TrackerPositionXy{pose.position_m[0], pose.position_m[1], seq},
+                           f[1]) == can::CodecStatus::kOk;
+    ok =
+        ok && can::encode(can::TrackerPositionZQw{pose.position_m[2], pose.quaternion_wxyz[0], seq},
+                          f[2]) == can::CodecStatus::kOk;
+    ok = ok &&
+         can::encode(can::TrackerQuaternionXyz{pose.quaternion_wxyz[1], pose.quaternion_wxyz[2],
+                                               pose.quaternion_wxyz[3], seq},
+                     f[3]) == can::CodecStatus::kOk;
     if (ok) {
       for (int i = 0; i < 4; ++i) {
         send(f[i]);

@@ -37,7 +37,8 @@ class TrackerSource {
 // Sinusoidal breathing along z around a fixed pose: z = z0 + a sin(2 pi t / T).
 class SinusoidalBreathing final : public TrackerSource {
  public:
-  SinusoidalBreathing(double amplitude_m = 0.005, double period_s = 4.0) : amplitude_m_(amplitude_m), period_s_(period_s) {}
+  SinusoidalBreathing(double amplitude_m = 0.005, double period_s = 4.0)
+      : amplitude_m_(amplitude_m), period_s_(period_s) {}
   TrackerPose pose(double t_s) override;
 
  private:

@@ -21,21 +21,26 @@ struct NamedConfiguration {
 void print_configuration(const NamedConfiguration& c, const needle::robot::Pose& flange_to_tip) {
   const JointVector q_rad = c.q_deg * (needle::robot::kPi / 180.0);
   const needle::robot::Pose tip = needle::robot::tool_pose(q_rad, flange_to_tip);
-  const Eigen::Vector3d abc_deg = needle::robot::euler_zyx_abc_rad(tip.rotation) * (180.0 / needle::robot::kPi);
+  const Eigen::Vector3d abc_deg =
+      needle::robot::euler_zyx_abc_rad(tip.rotation) * (180.0 / needle::robot::kPi);
   const auto jacobian = needle::robot::geometric_jacobian(q_rad, flange_to_tip);
   Eigen::JacobiSVD<needle::robot::Jacobian> svd(jacobian);
   const auto& sigma = svd.singularValues();
   int rank = 0;
   for (int i = 0; i < sigma.size(); ++i) rank += sigma(i) > 1e-9 ? 1 : 0;
-  const JointVector g_model = needle::robot::gravity_torque(needle::robot::med7_cad_parameters(), q_rad);
-  const JointVector g_truth = needle::robot::gravity_torque(needle::robot::iiwa7_parameters(), q_rad);
+  const JointVector g_model =
+      needle::robot::gravity_torque(needle::robot::med7_cad_parameters(), q_rad);
+  const JointVector g_truth =
+      needle::robot::gravity_torque(needle::robot::iiwa7_parameters(), q_rad);
 
   std::printf("\n%s  q = [", c.name);
   for (int j = 0; j < 7; ++j) std::printf("%s%.0f", j ? ", " : "", c.q_deg(j));
   std::printf("] deg\n");
-  std::printf("  needle tip  p = (%.4f, %.4f, %.4f) m   A,B,C = (%.2f, %.2f, %.2f) deg\n", tip.position_m.x(),
-              tip.position_m.y(), tip.position_m.z(), abc_deg.x(), abc_deg.y(), abc_deg.z());
-  std::printf("  Jacobian    rank %d, smallest singular value %.2e, largest %.3f\n", rank, sigma(5), sigma(0));
+  std::printf("  needle tip  p = (%.4f, %.4f, %.4f) m   A,B,C = (%.2f, %.2f, %.2f) deg\n",
+              tip.position_m.x(), tip.position_m.y(), tip.position_m.z(), abc_deg.x(), abc_deg.y(),
+              abc_deg.z());
+  std::printf("  Jacobian    rank %d, smallest singular value %.2e, largest %.3f\n", rank, sigma(5),
+              sigma(0));
   std::printf("  gravity Nm  model (Med 7 CAD) [");
   for (int j = 0; j < 7; ++j) std::printf("%s%7.2f", j ? " " : "", g_model(j));
   std::printf("]\n              truth (iiwa 7)    [");
@@ -50,7 +55,9 @@ int main() {
   needle::robot::Pose flange_to_tip = needle::robot::identity_pose();
   flange_to_tip.position_m = Eigen::Vector3d(0.0, 0.0, 0.150);
 
-  std::printf("KUKA LBR Med 7 R800 model: standard DH, a_i = 0, d = (0.340, 0, 0.400, 0, 0.400, 0, 0.126) m\n");
+  std::printf(
+      "KUKA LBR Med 7 R800 model: standard DH, a_i = 0, d = (0.340, 0, 0.400, 0, 0.400, 0, 0.126) "
+      "m\n");
   std::printf("needle tip 150 mm beyond the flange along its z axis\n");
   const NamedConfiguration configurations[] = {
       {"home, needle down", (JointVector() << 0, 30, 0, -90, 0, 60, 0).finished()},
@@ -62,7 +69,8 @@ int main() {
 
   const auto& limits = needle::robot::lbr_med7_limits();
   std::printf("\nlimits  position deg [");
-  for (int j = 0; j < 7; ++j) std::printf("%s%.0f", j ? " " : "", limits.position_rad(j) * 180.0 / needle::robot::kPi);
+  for (int j = 0; j < 7; ++j)
+    std::printf("%s%.0f", j ? " " : "", limits.position_rad(j) * 180.0 / needle::robot::kPi);
   std::printf("]  torque Nm [");
   for (int j = 0; j < 7; ++j) std::printf("%s%.0f", j ? " " : "", limits.torque_Nm(j));
   std::printf("]\n");

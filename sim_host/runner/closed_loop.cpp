@@ -15,10 +15,10 @@
 #include "firmware/control/controller.hpp"
 #include "hal/app/supervisor_json.hpp"
 #include "hal/port/in_process_bus.hpp"
-#include "hal/robot/robot_interface.hpp"
 #include "hal/robot/can_controller_io.hpp"
 #include "hal/robot/control_cycle.hpp"
 #include "hal/robot/real_time.hpp"
+#include "hal/robot/robot_interface.hpp"
 #include "sim_host/runner/direct_plant_io.hpp"
 #include "sim_host/runner/run_recorder.hpp"
 #include "sim_host/sim/simulator.hpp"
@@ -35,10 +35,13 @@ using hal::monotonic_ns;
 using hal::MonotonicClock;
 using hal::PeriodicTimer;
 
-void progress_line(const LoopOptions& options, const control::Telemetry& tel, double err_ref_max_mm) {
-  std::fprintf(stderr, "\r[%s] t = %6.2f s  %-10s  path %5zu  |tip-ref| %.4f mm (max so far %.4f)  mpc it %2d   ",
-               options.label.c_str(), tel.t_s, control::mode_name(tel.mode), tel.path_index,
-               tel.tip_error_vs_reference_m * 1e3, err_ref_max_mm, tel.mpc_iterations);
+void progress_line(const LoopOptions& options, const control::Telemetry& tel,
+                   double err_ref_max_mm) {
+  std::fprintf(
+      stderr,
+      "\r[%s] t = %6.2f s  %-10s  path %5zu  |tip-ref| %.4f mm (max so far %.4f)  mpc it %2d   ",
+      options.label.c_str(), tel.t_s, control::mode_name(tel.mode), tel.path_index,
+      tel.tip_error_vs_reference_m * 1e3, err_ref_max_mm, tel.mpc_iterations);
   std::fflush(stderr);
 }
 
@@ -48,13 +51,14 @@ void write_transitions(const std::string& out_dir, const control::Supervisor& su
   const control::TransitionLog& log = supervisor.log();
   for (int i = 0; i < log.size(); ++i) {
     const control::Transition& t = log.at(i);
-    f << t.cycle << ' ' << static_cast<double>(t.cycle) * kTs << ' ' << control::mode_name(t.from) << " -> "
-      << control::mode_name(t.to) << " (" << control::reason_name(t.reason) << ")\n";
+    f << t.cycle << ' ' << static_cast<double>(t.cycle) * kTs << ' ' << control::mode_name(t.from)
+      << " -> " << control::mode_name(t.to) << " (" << control::reason_name(t.reason) << ")\n";
   }
 }
 
 // ---- direct: plant and tracker in this thread, no bus ---------------------------------------
-nlohmann::json run_direct(RunSetup& setup, const LoopOptions& options, control::Controller& controller) {
+nlohmann::json run_direct(RunSetup& setup, const LoopOptions& options,
+                          control::Controller& controller) {
   const sim::Scenario& scenario = setup.scenario;
   robot::DynamicsParameters truth = sim::parameters_of(scenario.parameter_set);
   if (!scenario.friction) {
@@ -63,11 +67,13 @@ nlohmann::json run_direct(RunSetup& setup, const LoopOptions& options, control::
   }
   sim::RigidBodyPlant plant(truth, scenario.plant);
   sim::PlantState initial;
-  for (int j = 0; j < kJoints; ++j) initial.q_rad(j) = scenario.initial_q_deg[static_cast<std::size_t>(j)] * robot::kPi / 180.0;
+  for (int j = 0; j < kJoints; ++j)
+    initial.q_rad(j) = scenario.initial_q_deg[static_cast<std::size_t>(j)] * robot::kPi / 180.0;
   plant.set_state(initial);
   sim::TargetTrackerSource tracker(sim::scenario_motion(scenario), scenario.goal, scenario.tracker);
   const SourceTruth target_truth(tracker);
-  RunRecorder recorder(options.out_dir, setup.path.samples, setup.path.goal_position_m, target_truth);
+  RunRecorder recorder(options.out_dir, setup.path.samples, setup.path.goal_position_m,
+                       target_truth);
   if (!options.write_run_csv) recorder.disable_csv();
   DirectPlantIo io(plant, tracker, kTs, scenario.tracker.rate_hz);
   MonotonicClock clock;
@@ -76,11 +82,14 @@ nlohmann::json run_direct(RunSetup& setup, const LoopOptions& options, control::
   double err_ref_max_mm = 0.0;
   for (std::uint64_t k = 0; k < cycles; ++k) {
     const double now_s = static_cast<double>(k) * kTs;
-    const double compute_us = hal::run_control_cycle(io, controller, now_s, &clock, hooks).compute_us;
+    const double compute_us =
+        hal::run_control_cycle(io, controller, now_s, &clock, hooks).compute_us;
     const control::Telemetry& tel = controller.telemetry();
     recorder.record(tel, now_s, CycleTiming{compute_us, 0.0, false});
-    if (options.on_cycle) options.on_cycle(tel, CycleContext{now_s, &tracker, control::BusHealth{}});
-    if (recorder.insertion_started()) err_ref_max_mm = std::max(err_ref_max_mm, tel.tip_error_vs_reference_m * 1e3);
+    if (options.on_cycle)
+      options.on_cycle(tel, CycleContext{now_s, &tracker, control::BusHealth{}});
+    if (recorder.insertion_started())
+      err_ref_max_mm = std::max(err_ref_max_mm, tel.tip_error_vs_reference_m * 1e3);
     if (options.progress && k % 200 == 0) progress_line(options, tel, err_ref_max_mm);
   }
   if (options.progress) std::fprintf(stderr, "\n");
@@ -95,7 +104,8 @@ nlohmann::json run_direct(RunSetup& setup, const LoopOptions& options, control::
 }
 
 // ---- over CAN ----------------------------------------------------------------------------
-nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Controller& controller) {
+nlohmann::json run_can(RunSetup& setup, const LoopOptions& options,
+                       control::Controller& controller) {
   std::unique_ptr<hal::InProcessBus> bus;
   hal::CanPort* sim_port = nullptr;
   hal::CanPort* master_port = nullptr;
@@ -146,11 +156,13 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
   rc.period_s = kTs;
   rc.feedback_timeout_us = options.lockstep ? options.lockstep_feedback_timeout_us : 3000;
   hal::RobotInterface robot(*master_port, rc);
-  if (robot.start_up() != hal::HardwareReturn::kOk) throw std::runtime_error("CANopen start-up failed on " + std::string(bus_name(options.bus)));
+  if (robot.start_up() != hal::HardwareReturn::kOk)
+    throw std::runtime_error("CANopen start-up failed on " + std::string(bus_name(options.bus)));
   robot.request_enable(true);
 
   const SourceTruth target_truth(simulator.tracker());
-  RunRecorder recorder(options.out_dir, setup.path.samples, setup.path.goal_position_m, target_truth);
+  RunRecorder recorder(options.out_dir, setup.path.samples, setup.path.goal_position_m,
+                       target_truth);
   if (!options.write_run_csv) recorder.disable_csv();
   hal::CanControllerIo io(robot);
   io.set_enable_requested(true);
@@ -164,10 +176,13 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
   for (std::uint64_t k = 0; k < cycles; ++k) {
     double lateness_us = 0.0;
     if (timer) lateness_us = timer->wait();
-    const double now_s = options.lockstep ? static_cast<double>(k + 1) * kTs
-                                          : static_cast<double>(monotonic_ns() - wall_origin_ns) * 1e-9;
-    const double compute_us = hal::run_control_cycle(io, controller, now_s, &clock, hooks).compute_us;
-    // Node time of this SYNC (lockstep: written before its feedback, unchanged until the next SYNC).
+    const double now_s = options.lockstep
+                             ? static_cast<double>(k + 1) * kTs
+                             : static_cast<double>(monotonic_ns() - wall_origin_ns) * 1e-9;
+    const double compute_us =
+        hal::run_control_cycle(io, controller, now_s, &clock, hooks).compute_us;
+    // Node time of this SYNC (lockstep: written before its feedback, unchanged until the next
+    // SYNC).
     const double sim_time_s = simulator.now_s();
     const control::BusHealth& bh = io.bus_health();
     const bool miss = timer && timer->overrun();
@@ -175,7 +190,8 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
     const control::Telemetry& tel = controller.telemetry();
     recorder.record(tel, sim_time_s, CycleTiming{compute_us, lateness_us, miss});
     if (options.on_cycle) options.on_cycle(tel, CycleContext{sim_time_s, &simulator.tracker(), bh});
-    if (recorder.insertion_started()) err_ref_max_mm = std::max(err_ref_max_mm, tel.tip_error_vs_reference_m * 1e3);
+    if (recorder.insertion_started())
+      err_ref_max_mm = std::max(err_ref_max_mm, tel.tip_error_vs_reference_m * 1e3);
     if (options.progress && k % 200 == 0) progress_line(options, tel, err_ref_max_mm);
   }
   if (options.progress) std::fprintf(stderr, "\n");
@@ -198,16 +214,18 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
                            {"frames_lost", hal::frames_lost(health)},
                            {"missing_feedback", health.master.missing_feedback},
                            {"tracker_samples_received", health.tracker.samples},
-                           {"tracker_assembler", {{"incomplete", health.tracker.incomplete},
-                                                  {"stale", health.tracker.rejects.stale},
-                                                  {"conflicting", health.tracker.rejects.conflicting},
-                                                  {"sequence_gaps", health.tracker.rejects.sequence_gaps},
-                                                  {"timestamp_not_increasing", health.tracker.timestamp_not_increasing},
-                                                  {"bad_quaternion", health.tracker.bad_quaternion}}},
-                           {"master_rejects", {{"stale", health.master.rejects.stale},
-                                               {"conflicting", health.master.rejects.conflicting},
-                                               {"total", health.master.rejects.total()},
-                                               {"tracker_overflow", health.master.tracker_overflow}}},
+                           {"tracker_assembler",
+                            {{"incomplete", health.tracker.incomplete},
+                             {"stale", health.tracker.rejects.stale},
+                             {"conflicting", health.tracker.rejects.conflicting},
+                             {"sequence_gaps", health.tracker.rejects.sequence_gaps},
+                             {"timestamp_not_increasing", health.tracker.timestamp_not_increasing},
+                             {"bad_quaternion", health.tracker.bad_quaternion}}},
+                           {"master_rejects",
+                            {{"stale", health.master.rejects.stale},
+                             {"conflicting", health.master.rejects.conflicting},
+                             {"total", health.master.rejects.total()},
+                             {"tracker_overflow", health.master.tracker_overflow}}},
                            {"tracker_samples_sent", simulator.host().tracker().samples_sent()},
                            {"tracker_outliers_sent", simulator.tracker().outlier_count()},
                            {"tracker_samples_lost", simulator.tracker().lost_count()},
@@ -219,14 +237,19 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options, control::Con
 
 const char* bus_name(Bus bus) {
   switch (bus) {
-    case Bus::kDirect: return "direct";
-    case Bus::kInProcess: return "inproc";
-    case Bus::kVcan0: return "vcan0";
+    case Bus::kDirect:
+      return "direct";
+    case Bus::kInProcess:
+      return "inproc";
+    case Bus::kVcan0:
+      return "vcan0";
   }
   return "unknown";
 }
 
-std::string enter_real_time_scheduling(int priority) { return hal::enter_real_time_scheduling(priority); }
+std::string enter_real_time_scheduling(int priority) {
+  return hal::enter_real_time_scheduling(priority);
+}
 
 nlohmann::json run_closed_loop(RunSetup& setup, const LoopOptions& options) {
   std::filesystem::create_directories(options.out_dir);

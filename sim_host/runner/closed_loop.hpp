@@ -7,9 +7,8 @@
 // clock_nanosleep at Ts).
 #include <cstdint>
 #include <functional>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "firmware/control/controller_io.hpp"
 #include "firmware/control/telemetry.hpp"
@@ -23,18 +22,18 @@ const char* bus_name(Bus bus);
 
 // What the loop knows of a cycle besides the controller's telemetry (operator display).
 struct CycleContext {
-  double truth_t_s = 0.0;                          // simulator time of this cycle's measurement
-  const sim::TargetTrackerSource* truth = nullptr; // noise-free target (simulation only)
-  control::BusHealth bus;                          // as given to step() (direct: all healthy)
+  double truth_t_s = 0.0;                           // simulator time of this cycle's measurement
+  const sim::TargetTrackerSource* truth = nullptr;  // noise-free target (simulation only)
+  control::BusHealth bus;                           // as given to step() (direct: all healthy)
 };
 
 struct LoopOptions {
   Bus bus = Bus::kInProcess;
   bool lockstep = true;
   double duration_s = 40.0;
-  std::string out_dir;    // run.csv, summary.json, transitions.txt
-  bool progress = true;   // a status line on stderr every simulated second
-  std::string label;      // shown in the progress line ("predictive", "reactive")
+  std::string out_dir;   // run.csv, summary.json, transitions.txt
+  bool progress = true;  // a status line on stderr every simulated second
+  std::string label;     // shown in the progress line ("predictive", "reactive")
   // Lockstep: how long (wall time) read() waits for a SYNC's feedback before counting it
   // missing. Long by default (a loaded host must not fake losses); fault runs that lose frames on
   // purpose shorten it, since every lost feedback frame costs this much wall time.

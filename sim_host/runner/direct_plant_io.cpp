@@ -5,10 +5,13 @@
 namespace needle::runner {
 
 bool DirectPlantIo::begin_cycle(double now_s) {
-  while (static_cast<double>(next_sample_) * tracker_period_s_ + tracker_.latency_s() <= now_s + 1e-9) {
+  while (static_cast<double>(next_sample_) * tracker_period_s_ + tracker_.latency_s() <=
+         now_s + 1e-9) {
     const double t = static_cast<double>(next_sample_) * tracker_period_s_;
     const sim::TrackerPose pose = tracker_.pose(t);
-    if (!pose.lost) buffer_.push_tracker_sample(hal::tracker_measurement(pose.position_m, pose.quaternion_wxyz, t, pose.valid));
+    if (!pose.lost)
+      buffer_.push_tracker_sample(
+          hal::tracker_measurement(pose.position_m, pose.quaternion_wxyz, t, pose.valid));
     ++next_sample_;
   }
   control::JointMeasurements m;

@@ -14,14 +14,20 @@ namespace needle::runner {
 
 class DirectPlantIo final : public hal::CycleIo {
  public:
-  DirectPlantIo(sim::RigidBodyPlant& plant, sim::TargetTrackerSource& tracker, double period_s, double tracker_rate_hz)
-      : plant_(plant), tracker_(tracker), period_s_(period_s), tracker_period_s_(1.0 / tracker_rate_hz) {}
+  DirectPlantIo(sim::RigidBodyPlant& plant, sim::TargetTrackerSource& tracker, double period_s,
+                double tracker_rate_hz)
+      : plant_(plant),
+        tracker_(tracker),
+        period_s_(period_s),
+        tracker_period_s_(1.0 / tracker_rate_hz) {}
 
   bool begin_cycle(double now_s) override;
   void end_cycle() override;
 
   bool read_joints(control::JointMeasurements& out) override { return buffer_.read_joints(out); }
-  bool next_tracker_sample(control::TrackerMeasurement& out) override { return buffer_.next_tracker_sample(out); }
+  bool next_tracker_sample(control::TrackerMeasurement& out) override {
+    return buffer_.next_tracker_sample(out);
+  }
   control::BusHealth health() override { return buffer_.health(); }
   void write(const control::TorqueCommand& command) override { buffer_.write(command); }
 

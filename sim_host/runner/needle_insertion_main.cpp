@@ -1,16 +1,15 @@
 // needle_insertion: the main job. The firmware's controller drives the simulated LBR Med 7
 // through a 10 cm needle insertion while the target breathes, then the same run with the
 // reactive baseline (no prediction); writes summary.json, run.csv and the plots.
-#include <CLI/CLI.hpp>
+#include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-
-#include <unistd.h>
 
 #include "hal/app/mpc_solver_option.hpp"
 #include "sim_host/runner/closed_loop.hpp"
@@ -23,102 +22,132 @@ namespace {
 using namespace needle::runner;
 
 void print_result(const char* label, const nlohmann::json& s) {
-  std::printf("%-10s tip vs reference: max %.4f mm / %.5f deg | tip vs truth: rms %.4f mm, max %.4f mm, max %.4f deg | "
-              "GP 150 ms: rms %.4f mm | final %s (%s)\n",
-              label, s["tip_error_vs_reference_mm"]["max"].get<double>(), s["tip_error_vs_reference_deg"]["max"].get<double>(),
-              s["tip_error_vs_truth_mm"]["rms"].get<double>(), s["tip_error_vs_truth_mm"]["max"].get<double>(),
-              s["tip_error_vs_truth_deg"]["max"].get<double>(), s["gp_prediction_error_150ms_mm"]["rms"].get<double>(),
-              s["supervisor_final_state"].get<std::string>().c_str(), s["supervisor_final_reason"].get<std::string>().c_str());
+  std::printf(
+      "%-10s tip vs reference: max %.4f mm / %.5f deg | tip vs truth: rms %.4f mm, max %.4f mm, "
+      "max %.4f deg | "
+      "GP 150 ms: rms %.4f mm | final %s (%s)\n",
+      label, s["tip_error_vs_reference_mm"]["max"].get<double>(),
+      s["tip_error_vs_reference_deg"]["max"].get<double>(),
+      s["tip_error_vs_truth_mm"]["rms"].get<double>(),
+      s["tip_error_vs_truth_mm"]["max"].get<double>(),
+      s["tip_error_vs_truth_deg"]["max"].get<double>(),
+      s["gp_prediction_error_150ms_mm"]["rms"].get<double>(),
+      s["supervisor_final_state"].get<std::string>().c_str(),
+      s["supervisor_final_reason"].get<std::string>().c_str());
 }
 
 }  // namespace
 
 // Exit codes besides 0 (both runs ended in hold) and 1 (error before or during the run).
 constexpr int kExitNeverLeftStartup = 3;  // nothing measured
-constexpr int kExitFaultStop = 4;         // a run ended in a fault stop: results and plots still written
+constexpr int kExitFaultStop = 4;  // a run ended in a fault stop: results and plots still written
 
 int main(int argc, char** argv) {
   CLI::App app{
       "needle_insertion: GP-predictive MPC needle insertion on the simulated KUKA LBR Med 7 R800.\n"
-      "Runs the controller (firmware) against the simulator (sim_host) over the chosen bus, first with the GP\n"
-      "prediction, then the reactive baseline (last measurement held) into OUT/reactive/, and plots both.\n"
-      "Writes OUT/summary.json, OUT/run.csv, OUT/transitions.txt and PNG plots (python3-matplotlib)."};
+      "Runs the controller (firmware) against the simulator (sim_host) over the chosen bus, first "
+      "with the GP\n"
+      "prediction, then the reactive baseline (last measurement held) into OUT/reactive/, and "
+      "plots both.\n"
+      "Writes OUT/summary.json, OUT/run.csv, OUT/transitions.txt and PNG plots "
+      "(python3-matplotlib)."};
   std::string bus_name = "inproc";
   SetupOptions setup_options;
-  setup_options.scenario_file = std::string(NEEDLE_SOURCE_DIR) + "/sim_host/sim/scenarios/default.json";
+  setup_options.scenario_file =
+      std::string(NEEDLE_SOURCE_DIR) + "/sim_host/sim/scenarios/default.json";
   LoopOptions loop;
   loop.out_dir = "out";
-  bool lockstep = false, reactive_only = false, no_baseline = false, no_plots = false, quiet = false;
+  bool lockstep = false, reactive_only = false, no_baseline = false, no_plots = false,
+       quiet = false;
   std::uint64_t seed = 0;
   double insertion_speed = 0.01;
-  app.add_option("--bus", bus_name, "inproc: in-process CAN bus; vcan0: SocketCAN vcan0 (run inside with_vcan0.sh); "
-                                    "direct: no bus, plant called in-process")
+  app.add_option("--bus", bus_name,
+                 "inproc: in-process CAN bus; vcan0: SocketCAN vcan0 (run inside with_vcan0.sh); "
+                 "direct: no bus, plant called in-process")
       ->check(CLI::IsMember({"inproc", "vcan0", "direct"}))
       ->capture_default_str();
-  app.add_option("--scenario", setup_options.scenario_file, "simulator scenario JSON (sim_host/sim/scenarios/default.json)")
+  app.add_option("--scenario", setup_options.scenario_file,
+                 "simulator scenario JSON (sim_host/sim/scenarios/default.json)")
       ->check(CLI::ExistingFile)
       ->capture_default_str();
   app.add_option("--motion-trace", setup_options.motion_trace_file,
-                 "target motion from a trace file (project trace format: t_s,x_mm,y_mm,z_mm[,a_deg,b_deg,c_deg])")
+                 "target motion from a trace file (project trace format: "
+                 "t_s,x_mm,y_mm,z_mm[,a_deg,b_deg,c_deg])")
       ->check(CLI::ExistingFile);
   app.add_option("--out", loop.out_dir, "output folder")->capture_default_str();
-  app.add_flag("--lockstep", lockstep, "lockstep: the simulator advances one period per SYNC (deterministic); "
-                                       "default real time (clock_nanosleep, SCHED_FIFO + mlockall where permitted)");
-  app.add_option("--duration-s", loop.duration_s, "simulated duration (startup ~10 s (GP window fill), approach 9 s, insertion 11 s, hold)")
+  app.add_flag("--lockstep", lockstep,
+               "lockstep: the simulator advances one period per SYNC (deterministic); "
+               "default real time (clock_nanosleep, SCHED_FIFO + mlockall where permitted)");
+  app.add_option(
+         "--duration-s", loop.duration_s,
+         "simulated duration (startup ~10 s (GP window fill), approach 9 s, insertion 11 s, hold)")
       ->check(CLI::Range(0.1, 3600.0))
       ->capture_default_str();
-  auto* seed_option = app.add_option("--seed", seed, "random seed of the scenario (noise, dropouts, breathing variation)");
-  app.add_flag("--reactive", reactive_only, "run only the reactive baseline (GP replaced by the last measurement)");
+  auto* seed_option = app.add_option(
+      "--seed", seed, "random seed of the scenario (noise, dropouts, breathing variation)");
+  app.add_flag("--reactive", reactive_only,
+               "run only the reactive baseline (GP replaced by the last measurement)");
   app.add_flag("--no-baseline", no_baseline, "skip the reactive baseline run");
   app.add_flag("--no-plots", no_plots, "do not call plot_run.py");
   app.add_option("--gp-params", setup_options.gp_parameters_file,
                  "GP parameter file (codegen gp_fit); default: fit on a pre-operative recording")
       ->check(CLI::ExistingFile);
-  app.add_option("--intervention", setup_options.intervention_file, "intervention JSON for the path planner")
+  app.add_option("--intervention", setup_options.intervention_file,
+                 "intervention JSON for the path planner")
       ->check(CLI::ExistingFile);
-  app.add_option("--insertion-speed", insertion_speed, "feed speed [m/s] (10 cm in 10 s)")->check(CLI::Range(0.0005, 0.02))
+  app.add_option("--insertion-speed", insertion_speed, "feed speed [m/s] (10 cm in 10 s)")
+      ->check(CLI::Range(0.0005, 0.02))
       ->capture_default_str();
   app.add_option("--disturbance-observer", setup_options.disturbance_observer_gain,
                  "gain (0..1) of the acceleration disturbance observer, 0 = off")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
-  app.add_option("--reference-smoothing-s", setup_options.reference_smoothing_s,
-                 "time constant [s] over which each GP posterior update fades into the reference, 0 = off")
+  app.add_option(
+         "--reference-smoothing-s", setup_options.reference_smoothing_s,
+         "time constant [s] over which each GP posterior update fades into the reference, 0 = off")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   needle::app::add_mpc_solver_option(app, setup_options.mpc_solver);
   app.add_flag("--quiet", quiet, "no progress line");
 #ifdef NEEDLE_HAVE_DISPLAY
-  needle::display::DisplayCli display_cli;  // --display PORT [--display-address A] [--display-pace X]
+  needle::display::DisplayCli
+      display_cli;  // --display PORT [--display-address A] [--display-pace X]
   needle::display::add_display_options(app, display_cli);
 #endif
   CLI11_PARSE(app, argc, argv);
 
   try {
-    loop.bus = bus_name == "vcan0" ? Bus::kVcan0 : bus_name == "direct" ? Bus::kDirect : Bus::kInProcess;
+    loop.bus = bus_name == "vcan0"    ? Bus::kVcan0
+               : bus_name == "direct" ? Bus::kDirect
+                                      : Bus::kInProcess;
     loop.lockstep = lockstep || loop.bus == Bus::kDirect;
     loop.progress = !quiet;
     if (*seed_option) setup_options.seed = seed;
     setup_options.insertion_speed_m_s = insertion_speed;
     if (!loop.lockstep) {
       const std::string warnings = enter_real_time_scheduling();
-      if (!warnings.empty()) std::fprintf(stderr, "needle_insertion: warning: %s\n", warnings.c_str());
+      if (!warnings.empty())
+        std::fprintf(stderr, "needle_insertion: warning: %s\n", warnings.c_str());
     }
     std::fprintf(stderr, "needle_insertion: planning the path and fitting the GP ...\n");
     RunSetup setup;
     make_setup(setup_options, setup);
-    std::fprintf(stderr, "needle_insertion: path %zu samples (insertion %zu..%zu), GP %s, bus %s, %s, MPC %s\n",
-                 setup.path.samples.size(), setup.insertion_start_index, setup.insertion_end_index,
-                 setup.gp_source.c_str(), bus_name.c_str(), loop.lockstep ? "lockstep" : "real time",
-                 needle::app::mpc_solver_name(setup.controller.mpc_solver));
+    std::fprintf(
+        stderr,
+        "needle_insertion: path %zu samples (insertion %zu..%zu), GP %s, bus %s, %s, MPC %s\n",
+        setup.path.samples.size(), setup.insertion_start_index, setup.insertion_end_index,
+        setup.gp_source.c_str(), bus_name.c_str(), loop.lockstep ? "lockstep" : "real time",
+        needle::app::mpc_solver_name(setup.controller.mpc_solver));
 
 #ifdef NEEDLE_HAVE_DISPLAY
-    auto display = needle::display::start_display(display_cli, setup, loop);  // null without --display
+    auto display =
+        needle::display::start_display(display_cli, setup, loop);  // null without --display
 #endif
     nlohmann::json predictive, reactive;
     const std::string out = loop.out_dir;
     std::filesystem::create_directories(out);
-    needle::codegen::write_gp_parameters(out + "/gp_parameters.json", setup.gp);  // reuse with --gp-params
+    needle::codegen::write_gp_parameters(out + "/gp_parameters.json",
+                                         setup.gp);  // reuse with --gp-params
     if (!reactive_only) {
       loop.label = "predictive";
       setup.controller.reactive = false;
@@ -140,8 +169,10 @@ int main(int argc, char** argv) {
     // A run that never left start-up measured nothing: its tip errors of 0 are no result.
     for (const nlohmann::json* run : {&predictive, &reactive}) {
       if (!run->is_null() && (*run)["supervisor_final_state"].get<std::string>() == "startup") {
-        std::fprintf(stderr, "needle_insertion: error: the run never left start-up (drives not enabled or GP window not "
-                             "filled within --duration-s): no insertion, no tip error measured\n");
+        std::fprintf(stderr,
+                     "needle_insertion: error: the run never left start-up (drives not enabled or "
+                     "GP window not "
+                     "filled within --duration-s): no insertion, no tip error measured\n");
         return kExitNeverLeftStartup;
       }
     }
@@ -159,17 +190,22 @@ int main(int argc, char** argv) {
     if (!predictive.is_null() && !reactive.is_null()) {
       const double p = predictive["tip_error_vs_truth_mm"]["rms"].get<double>();
       const double r = reactive["tip_error_vs_truth_mm"]["rms"].get<double>();
-      predictive["reactive_baseline"] = {{"tip_error_vs_truth_mm", reactive["tip_error_vs_truth_mm"]},
-                                         {"tip_error_vs_truth_deg", reactive["tip_error_vs_truth_deg"]},
-                                         {"tip_error_vs_reference_mm", reactive["tip_error_vs_reference_mm"]},
-                                         {"rms_ratio_reactive_over_predictive", p > 0 ? r / p : 0.0}};
+      predictive["reactive_baseline"] = {
+          {"tip_error_vs_truth_mm", reactive["tip_error_vs_truth_mm"]},
+          {"tip_error_vs_truth_deg", reactive["tip_error_vs_truth_deg"]},
+          {"tip_error_vs_reference_mm", reactive["tip_error_vs_reference_mm"]},
+          {"rms_ratio_reactive_over_predictive", p > 0 ? r / p : 0.0}};
       std::ofstream(out + "/summary.json") << predictive.dump(2) << '\n';
       std::printf("reactive / predictive tip-vs-truth rms: %.2f\n", p > 0 ? r / p : 0.0);
     }
     if (!no_plots && !reactive_only) {
-      const std::string python = access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";  // Debian python: python3-matplotlib
-      const std::string cmd = python + " " + std::string(NEEDLE_SOURCE_DIR) + "/sim_host/runner/plot_run.py '" + out + "'";
-      if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "needle_insertion: warning: plotting failed (%s)\n", cmd.c_str());
+      const std::string python = access("/usr/bin/python3", X_OK) == 0
+                                     ? "/usr/bin/python3"
+                                     : "python3";  // Debian python: python3-matplotlib
+      const std::string cmd = python + " " + std::string(NEEDLE_SOURCE_DIR) +
+                              "/sim_host/runner/plot_run.py '" + out + "'";
+      if (std::system(cmd.c_str()) != 0)
+        std::fprintf(stderr, "needle_insertion: warning: plotting failed (%s)\n", cmd.c_str());
     }
     return exit_code;
   } catch (const std::exception& e) {

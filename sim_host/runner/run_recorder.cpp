@@ -27,7 +27,8 @@ double percentile(std::vector<double> v, double p) {
 }  // namespace
 
 nlohmann::json RunRecorder::Stat::json() const {
-  return {{"rms", n ? std::sqrt(sum_sq / static_cast<double>(n)) : 0.0}, {"max", max}, {"samples", n}};
+  return {
+      {"rms", n ? std::sqrt(sum_sq / static_cast<double>(n)) : 0.0}, {"max", max}, {"samples", n}};
 }
 
 RunRecorder::RunRecorder(const std::string& out_dir, const std::vector<clik::PathSample>& path,
@@ -36,16 +37,20 @@ RunRecorder::RunRecorder(const std::string& out_dir, const std::vector<clik::Pat
   if (!csv_) throw std::runtime_error("cannot write " + out_dir + "/run.csv");
   csv_ << "# needle_insertion run: one row per control cycle; positions in the robot base frame\n";
   csv_ << "t_s,in_insertion,mode,reason,path_index";
-  for (const char* a : {"x", "y", "z"}) csv_ << ",tip_" << a << "_mm,ref_" << a << "_mm,truth_" << a << "_mm";
+  for (const char* a : {"x", "y", "z"})
+    csv_ << ",tip_" << a << "_mm,ref_" << a << "_mm,truth_" << a << "_mm";
   csv_ << ",err_ref_mm,err_ref_deg,err_truth_mm,err_truth_deg";
   for (const char* a : {"x", "y", "z"})
-    csv_ << ",gp150_" << a << "_mm,gp150_std_" << a << "_mm,motion_truth_" << a << "_mm,meas_" << a << "_mm";
-  for (int j = 1; j <= kJoints; ++j) csv_ << ",q" << j << "_rad,qr" << j << "_rad,tau" << j << "_Nm";
+    csv_ << ",gp150_" << a << "_mm,gp150_std_" << a << "_mm,motion_truth_" << a << "_mm,meas_" << a
+         << "_mm";
+  for (int j = 1; j <= kJoints; ++j)
+    csv_ << ",q" << j << "_rad,qr" << j << "_rad,tau" << j << "_Nm";
   csv_ << ",mpc_iterations,mpc_status,clik_status,innovation,compute_us,lateness_us\n";
   csv_.precision(9);
 }
 
-void RunRecorder::record(const control::Telemetry& tel, double truth_t_s, const CycleTiming& timing) {
+void RunRecorder::record(const control::Telemetry& tel, double truth_t_s,
+                         const CycleTiming& timing) {
   ++cycles_;
   compute_us_.push_back(timing.compute_us);
   max_lateness_us_ = std::max(max_lateness_us_, timing.lateness_us);
@@ -60,27 +65,33 @@ void RunRecorder::record(const control::Telemetry& tel, double truth_t_s, const 
   const robot::Pose& goal = truth_.goal();
   gp::Coordinates motion_si;
   motion_si.head<3>() = target.position_m - goal.position_m;
-  motion_si.tail<3>() = gp::rotation_vector_deg(target.rotation * goal.rotation.transpose()) * (robot::kPi / 180.0);
+  motion_si.tail<3>() =
+      gp::rotation_vector_deg(target.rotation * goal.rotation.transpose()) * (robot::kPi / 180.0);
   const std::size_t index = std::min(tel.reference_path_index, path_.size() - 1);
   const clik::CartesianReference truth_tip =
       clik::compose_reference(path_[index], goal_position_m_, motion_si, gp::Coordinates::Zero());
   const double err_truth_mm = (tel.tip_position_m - truth_tip.position_m).norm() * 1e3;
-  const double err_truth_deg = robot::orientation_error_rad(truth_tip.rotation, tel.tip_rotation).norm() * kRadToDeg;
+  const double err_truth_deg =
+      robot::orientation_error_rad(truth_tip.rotation, tel.tip_rotation).norm() * kRadToDeg;
   const double err_ref_mm = tel.tip_error_vs_reference_m * 1e3;
   const double err_ref_deg = tel.tip_error_vs_reference_rad * kRadToDeg;
 
   // GP: the prediction made 150 ms ago for now (plot), and this cycle's prediction scored
   // against the truth at its target time.
   if (tel.prediction_valid && tel.gp_ready) {
-    pending_.push_back({tel.prediction_target_t_s, tel.prediction_150ms.head<3>(), tel.prediction_150ms_std.head<3>()});
+    pending_.push_back({tel.prediction_target_t_s, tel.prediction_150ms.head<3>(),
+                        tel.prediction_150ms_std.head<3>()});
     if (scoring_) {
       const robot::Pose future = truth_.truth_pose(tel.prediction_target_t_s);
-      gp_mm_.add((tel.prediction_150ms.head<3>() - (future.position_m - goal.position_m) * 1e3).norm());
+      gp_mm_.add(
+          (tel.prediction_150ms.head<3>() - (future.position_m - goal.position_m) * 1e3).norm());
     }
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  Eigen::Vector3d gp150 = Eigen::Vector3d::Constant(nan), gp150_std = Eigen::Vector3d::Constant(nan);
-  while (!pending_.empty() && pending_.front().target_t_s < truth_t_s - 0.0026) pending_.pop_front();
+  Eigen::Vector3d gp150 = Eigen::Vector3d::Constant(nan),
+                  gp150_std = Eigen::Vector3d::Constant(nan);
+  while (!pending_.empty() && pending_.front().target_t_s < truth_t_s - 0.0026)
+    pending_.pop_front();
   if (!pending_.empty() && std::fabs(pending_.front().target_t_s - truth_t_s) <= 0.0026) {
     gp150 = pending_.front().mean_mm;
     gp150_std = pending_.front().std_mm;
@@ -99,7 +110,8 @@ void RunRecorder::record(const control::Telemetry& tel, double truth_t_s, const 
   final_mode_ = tel.mode;
   final_reason_ = tel.reason;
   final_goal_distance_mm_ = err_truth_mm;
-  if (tel.mode != control::Mode::kHold || !scoring_) final_hold_mm_.clear();
+  if (tel.mode != control::Mode::kHold || !scoring_)
+    final_hold_mm_.clear();
   else {
     final_hold_mm_.push_back(err_truth_mm);
     if (final_hold_mm_.size() > kFinalHoldCycles) final_hold_mm_.pop_front();
@@ -114,12 +126,16 @@ void RunRecorder::record(const control::Telemetry& tel, double truth_t_s, const 
   csv_ << ',' << err_ref_mm << ',' << err_ref_deg << ',' << err_truth_mm << ',' << err_truth_deg;
   for (int a = 0; a < 3; ++a) {
     csv_ << ',' << gp150(a) << ',' << gp150_std(a) << ',' << motion_si(a) * 1e3 << ',';
-    if (tel.new_sample) csv_ << tel.last_measurement(a);
-    else csv_ << "nan";
+    if (tel.new_sample)
+      csv_ << tel.last_measurement(a);
+    else
+      csv_ << "nan";
   }
-  for (int j = 0; j < kJoints; ++j) csv_ << ',' << tel.q_rad(j) << ',' << tel.q_ref_rad(j) << ',' << tel.torque_Nm(j);
-  csv_ << ',' << tel.mpc_iterations << ',' << static_cast<int>(tel.mpc_status) << ',' << static_cast<int>(tel.clik_status)
-       << ',' << tel.max_abs_innovation << ',' << timing.compute_us << ',' << timing.lateness_us << '\n';
+  for (int j = 0; j < kJoints; ++j)
+    csv_ << ',' << tel.q_rad(j) << ',' << tel.q_ref_rad(j) << ',' << tel.torque_Nm(j);
+  csv_ << ',' << tel.mpc_iterations << ',' << static_cast<int>(tel.mpc_status) << ','
+       << static_cast<int>(tel.clik_status) << ',' << tel.max_abs_innovation << ','
+       << timing.compute_us << ',' << timing.lateness_us << '\n';
 }
 
 nlohmann::json RunRecorder::summary(const nlohmann::json& extra) const {
@@ -131,9 +147,11 @@ nlohmann::json RunRecorder::summary(const nlohmann::json& extra) const {
   s["gp_prediction_error_150ms_mm"] = gp_mm_.json();
   s["cycles"] = cycles_;
   s["deadline_misses"] = deadline_misses_;
-  s["cycle_compute_us"] = {{"median", percentile(compute_us_, 0.5)},
-                           {"p99", percentile(compute_us_, 0.99)},
-                           {"max", compute_us_.empty() ? 0.0 : *std::max_element(compute_us_.begin(), compute_us_.end())}};
+  s["cycle_compute_us"] = {
+      {"median", percentile(compute_us_, 0.5)},
+      {"p99", percentile(compute_us_, 0.99)},
+      {"max",
+       compute_us_.empty() ? 0.0 : *std::max_element(compute_us_.begin(), compute_us_.end())}};
   s["cycle_lateness_us_max"] = max_lateness_us_;
   s["mpc_iterations_max"] = mpc_iterations_max_;
   s["constraint_violations"] = constraint_violations_;
@@ -146,7 +164,8 @@ nlohmann::json RunRecorder::summary(const nlohmann::json& extra) const {
   s["final_hold_tip_to_goal_mm"] = hold.json();  // last 1 s in hold
   s["scoring_start_s"] = scoring_start_s_;
   s["joint_position_limits_deg"] = nlohmann::json::array();
-  for (double l : robot::lbr_med7::kPositionLimit_rad) s["joint_position_limits_deg"].push_back(l * 180.0 / robot::kPi);
+  for (double l : robot::lbr_med7::kPositionLimit_rad)
+    s["joint_position_limits_deg"].push_back(l * 180.0 / robot::kPi);
   for (auto it = extra.begin(); it != extra.end(); ++it) s[it.key()] = it.value();
   return s;
 }

@@ -6,10 +6,9 @@
 #include <cstdint>
 #include <deque>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "firmware/clik/clik_types.hpp"
 #include "firmware/control/telemetry.hpp"

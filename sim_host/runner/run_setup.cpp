@@ -11,7 +11,9 @@
 
 namespace needle::runner {
 
-std::string default_intervention_file() { return std::string(NEEDLE_SOURCE_DIR) + "/codegen/path/default_intervention.json"; }
+std::string default_intervention_file() {
+  return std::string(NEEDLE_SOURCE_DIR) + "/codegen/path/default_intervention.json";
+}
 
 namespace {
 
@@ -59,26 +61,35 @@ void make_setup(const SetupOptions& options, RunSetup& setup) {
       options.intervention_file.empty() ? default_intervention_file() : options.intervention_file;
   if (!path::read_intervention_file(intervention_file, intervention, error))
     throw std::runtime_error(intervention_file + ": " + error);
-  if (options.insertion_speed_m_s) intervention.intervention.insertion_speed_m_s = *options.insertion_speed_m_s;
-  if (options.approach_duration_s) intervention.intervention.approach_duration_s = *options.approach_duration_s;
-  if (options.dwell_at_entry_s) intervention.intervention.dwell_at_entry_s = *options.dwell_at_entry_s;
-  const double goal_mismatch_m = (intervention.intervention.goal_tip_position_m - scenario.goal.position_m).norm();
+  if (options.insertion_speed_m_s)
+    intervention.intervention.insertion_speed_m_s = *options.insertion_speed_m_s;
+  if (options.approach_duration_s)
+    intervention.intervention.approach_duration_s = *options.approach_duration_s;
+  if (options.dwell_at_entry_s)
+    intervention.intervention.dwell_at_entry_s = *options.dwell_at_entry_s;
+  const double goal_mismatch_m =
+      (intervention.intervention.goal_tip_position_m - scenario.goal.position_m).norm();
   if (goal_mismatch_m > 1e-6)
-    throw std::runtime_error("the intervention's goal (" + intervention_file + ") and the scenario's goal (" +
-                             scenario.source + ") differ by " + std::to_string(goal_mismatch_m) + " m");
+    throw std::runtime_error("the intervention's goal (" + intervention_file +
+                             ") and the scenario's goal (" + scenario.source + ") differ by " +
+                             std::to_string(goal_mismatch_m) + " m");
   for (int j = 0; j < kJoints; ++j) {
     const double home = intervention.intervention.home_q_rad(j);
     const double start = scenario.initial_q_deg[static_cast<std::size_t>(j)] * robot::kPi / 180.0;
     if (std::fabs(home - start) > 1e-6)
-      throw std::runtime_error("the path's home pose and the scenario's initial_q_deg differ on A" + std::to_string(j + 1));
+      throw std::runtime_error("the path's home pose and the scenario's initial_q_deg differ on A" +
+                               std::to_string(j + 1));
   }
   path::PlanResult plan = path::plan_path(intervention.intervention, intervention.margins);
-  if (!plan.ok()) throw std::runtime_error(intervention_file + ": path planning failed: " + plan.reason);
+  if (!plan.ok())
+    throw std::runtime_error(intervention_file + ": path planning failed: " + plan.reason);
   setup.path = std::move(plan.path);
   setup.insertion_start_index = setup.insertion_end_index = 0;
   for (std::size_t i = 0; i < setup.path.phases.size(); ++i) {
-    if (setup.path.phases[i] == path::Phase::kInsertion && setup.insertion_start_index == 0) setup.insertion_start_index = i;
-    if (setup.path.phases[i] == path::Phase::kDwellAtGoal && setup.insertion_end_index == 0) setup.insertion_end_index = i;
+    if (setup.path.phases[i] == path::Phase::kInsertion && setup.insertion_start_index == 0)
+      setup.insertion_start_index = i;
+    if (setup.path.phases[i] == path::Phase::kDwellAtGoal && setup.insertion_end_index == 0)
+      setup.insertion_end_index = i;
   }
   if (setup.insertion_start_index == 0 || setup.insertion_end_index <= setup.insertion_start_index)
     throw std::runtime_error("planned path has no insertion phase");
@@ -92,7 +103,8 @@ void make_setup(const SetupOptions& options, RunSetup& setup) {
     codegen::TraceFitOptions fit;
     fit.fit_s = std::min(60.0, recording.t_s.back() - recording.t_s.front());
     setup.gp = codegen::fit_trace(recording, fit).parameters;
-    setup.gp_source = "fitted on a " + std::to_string(static_cast<int>(fit.fit_s)) + " s pre-operative recording";
+    setup.gp_source =
+        "fitted on a " + std::to_string(static_cast<int>(fit.fit_s)) + " s pre-operative recording";
   }
 
   // ---- controller ----

@@ -15,11 +15,12 @@
 namespace needle::runner {
 
 struct SetupOptions {
-  std::string scenario_file;       // required
-  std::string motion_trace_file;   // replaces the scenario's motion by this trace (project format)
-  std::string intervention_file;   // default: codegen/path/default_intervention.json
+  std::string scenario_file;      // required
+  std::string motion_trace_file;  // replaces the scenario's motion by this trace (project format)
+  std::string intervention_file;  // default: codegen/path/default_intervention.json
   std::optional<double> insertion_speed_m_s = 0.01;  // 10 cm in 10 s; empty: the file's
-  std::optional<double> approach_duration_s;  // overrides of the intervention file (short test runs)
+  std::optional<double>
+      approach_duration_s;  // overrides of the intervention file (short test runs)
   std::optional<double> dwell_at_entry_s;
   std::string gp_parameters_file;  // empty: fit on a pre-operative recording
   std::optional<std::uint64_t> seed;
@@ -37,7 +38,7 @@ struct RunSetup {
   std::size_t insertion_start_index = 0;
   std::size_t insertion_end_index = 0;
   codegen::GpParameterSet gp;
-  std::string gp_source;  // "fitted on ..." / file name
+  std::string gp_source;                 // "fitted on ..." / file name
   control::ControllerConfig controller;  // controller.path points into path.samples
 };
 

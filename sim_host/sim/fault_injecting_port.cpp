@@ -8,15 +8,19 @@
 
 namespace needle::sim {
 
-FaultInjectingPort::FaultInjectingPort(hal::CanPort& inner, std::function<double()> clock_s, std::uint64_t seed)
+FaultInjectingPort::FaultInjectingPort(hal::CanPort& inner, std::function<double()> clock_s,
+                                       std::uint64_t seed)
     : inner_(inner), clock_s_(std::move(clock_s)), rng_(seed) {
   if (!clock_s_) throw std::invalid_argument("fault port: a clock is required");
 }
 
 std::size_t FaultInjectingPort::add_rule(const FrameFault& rule) {
-  if (!(rule.probability >= 0.0 && rule.probability <= 1.0)) throw std::invalid_argument("fault rule: probability must be in [0, 1]");
-  if (!(rule.start_s <= rule.end_s)) throw std::invalid_argument("fault rule: start_s must not be after end_s");
-  if (rule.action == FaultAction::kDelay && !(rule.delay_s > 0.0)) throw std::invalid_argument("fault rule: delay_s must be > 0");
+  if (!(rule.probability >= 0.0 && rule.probability <= 1.0))
+    throw std::invalid_argument("fault rule: probability must be in [0, 1]");
+  if (!(rule.start_s <= rule.end_s))
+    throw std::invalid_argument("fault rule: start_s must not be after end_s");
+  if (rule.action == FaultAction::kDelay && !(rule.delay_s > 0.0))
+    throw std::invalid_argument("fault rule: delay_s must be > 0");
   rules_.push_back(Rule{rule, 0});
   return rules_.size() - 1;
 }
@@ -44,7 +48,8 @@ void FaultInjectingPort::spoof_command_after_sync(const can::CanFrame& sync) {
   can::SyncMessage s;
   can::CanFrame rogue;
   if (spoof_command_node_ == 0 || can::decode(sync, s) != can::CodecStatus::kOk) return;
-  const can::DriveTorqueCommand m{spoof_command_node_, can::cia402::cw::kCmdEnableOperation, spoof_torque_Nm_, s.counter};
+  const can::DriveTorqueCommand m{spoof_command_node_, can::cia402::cw::kCmdEnableOperation,
+                                  spoof_torque_Nm_, s.counter};
   if (can::encode(m, rogue) != can::CodecStatus::kOk) return;  // plain CRC: no identity
   ++faults_.spoofed;
   duplicate_rx_.push_back(hal::ReceivedFrame{rogue, 0});  // the nodes get it first
@@ -56,7 +61,9 @@ void FaultInjectingPort::spoof_after_sync(const can::CanFrame& sync) {
   if (spoof_node_ == 0 || !have_tpdo1_[spoof_node_]) return;
   can::SyncMessage s;
   can::DriveMotionFeedback m;
-  if (can::decode(sync, s) != can::CodecStatus::kOk || can::decode(last_tpdo1_[spoof_node_], m) != can::CodecStatus::kOk) return;
+  if (can::decode(sync, s) != can::CodecStatus::kOk ||
+      can::decode(last_tpdo1_[spoof_node_], m) != can::CodecStatus::kOk)
+    return;
   m.sync_counter = s.counter;
   m.position_rad += spoof_offset_rad_;
   can::CanFrame rogue;
@@ -67,7 +74,8 @@ void FaultInjectingPort::spoof_after_sync(const can::CanFrame& sync) {
 
 bool FaultInjectingPort::silenced(std::uint8_t node) const { return node < 128 && silenced_[node]; }
 
-FaultInjectingPort::Verdict FaultInjectingPort::judge(can::CanFrame& frame, bool sending, double& delay_s) {
+FaultInjectingPort::Verdict FaultInjectingPort::judge(can::CanFrame& frame, bool sending,
+                                                      double& delay_s) {
   const double now = clock_s_();
   Verdict verdict = Verdict::kPass;
   for (Rule& r : rules_) {
@@ -80,10 +88,13 @@ FaultInjectingPort::Verdict FaultInjectingPort::judge(can::CanFrame& frame, bool
     if (f.probability < 1.0 && !(unit_(rng_) < f.probability)) continue;
     ++r.hits;
     switch (f.action) {
-      case FaultAction::kDrop: ++faults_.dropped; return Verdict::kDrop;
+      case FaultAction::kDrop:
+        ++faults_.dropped;
+        return Verdict::kDrop;
       case FaultAction::kCorrupt: {
         if (frame.length == 0) break;
-        const std::uint8_t byte = std::min<std::uint8_t>(f.corrupt_byte, static_cast<std::uint8_t>(frame.length - 1));
+        const std::uint8_t byte =
+            std::min<std::uint8_t>(f.corrupt_byte, static_cast<std::uint8_t>(frame.length - 1));
         frame.data[byte] ^= f.corrupt_xor;
         ++faults_.corrupted;
         break;
@@ -140,7 +151,8 @@ hal::SendResult FaultInjectingPort::send(const can::CanFrame& original) {
   can::CanFrame frame = original;
   double delay_s = 0.0;
   switch (judge(frame, true, delay_s)) {
-    case Verdict::kDrop: return hal::SendResult::kSent;  // lost on the wire: the sender cannot tell
+    case Verdict::kDrop:
+      return hal::SendResult::kSent;  // lost on the wire: the sender cannot tell
     case Verdict::kDelay: {
       const double due = clock_s_() + delay_s;
       hal::ReceivedFrame held{frame, 0};
@@ -154,7 +166,8 @@ hal::SendResult FaultInjectingPort::send(const can::CanFrame& original) {
       send_through(frame);
       return first;
     }
-    case Verdict::kPass: break;
+    case Verdict::kPass:
+      break;
   }
   return send_through(frame);
 }
@@ -177,7 +190,8 @@ bool FaultInjectingPort::receive(hal::ReceivedFrame& out) {
     if (!inner_.receive(rx)) return false;
     double delay_s = 0.0;
     switch (judge(rx.frame, false, delay_s)) {
-      case Verdict::kDrop: continue;
+      case Verdict::kDrop:
+        continue;
       case Verdict::kDelay: {
         const double due = now + delay_s;
         const auto at = std::upper_bound(held_rx_.begin(), held_rx_.end(), due,
@@ -185,8 +199,11 @@ bool FaultInjectingPort::receive(hal::ReceivedFrame& out) {
         held_rx_.insert(at, Held{due, rx});
         continue;
       }
-      case Verdict::kDuplicate: duplicate_rx_.push_back(rx); break;
-      case Verdict::kPass: break;
+      case Verdict::kDuplicate:
+        duplicate_rx_.push_back(rx);
+        break;
+      case Verdict::kPass:
+        break;
     }
     if (rx.frame.id == 0x080) spoof_after_sync(rx.frame);  // the rogue answers first
     out = rx;
@@ -202,7 +219,9 @@ bool FaultInjectingPort::wait_readable(std::int64_t timeout_us) {
   return inner_.wait_readable(timeout_us);
 }
 
-hal::BusState FaultInjectingPort::bus_state() const { return bus_off_ ? hal::BusState::kBusOff : inner_.bus_state(); }
+hal::BusState FaultInjectingPort::bus_state() const {
+  return bus_off_ ? hal::BusState::kBusOff : inner_.bus_state();
+}
 
 void FaultInjectingPort::force_bus_off() {
   if (!bus_off_) ++own_bus_off_events_;
@@ -229,7 +248,8 @@ hal::SendResult FaultInjectingPort::inject(const can::CanFrame& frame) {
   return send_through(frame);
 }
 
-hal::SendResult FaultInjectingPort::inject_emcy(std::uint8_t node, std::uint16_t error_code, std::uint8_t error_register) {
+hal::SendResult FaultInjectingPort::inject_emcy(std::uint8_t node, std::uint16_t error_code,
+                                                std::uint8_t error_register) {
   can::EmergencyMessage m;
   m.node = node;
   m.error_code = error_code;

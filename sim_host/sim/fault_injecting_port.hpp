@@ -29,14 +29,14 @@ enum class FaultAction : std::uint8_t { kDrop, kDelay, kCorrupt, kDuplicate };
 struct FrameFault {
   FaultAction action = FaultAction::kDrop;
   FaultDirection direction = FaultDirection::kBoth;
-  std::uint32_t id = 0;       // matches frames with (frame.id & mask) == (id & mask)
-  std::uint32_t mask = 0;     // 0: every frame
-  double probability = 1.0;   // per matching frame in the window
-  double start_s = 0.0;       // active for start_s <= t < end_s
+  std::uint32_t id = 0;      // matches frames with (frame.id & mask) == (id & mask)
+  std::uint32_t mask = 0;    // 0: every frame
+  double probability = 1.0;  // per matching frame in the window
+  double start_s = 0.0;      // active for start_s <= t < end_s
   double end_s = std::numeric_limits<double>::infinity();
-  std::int64_t max_count = -1;  // stop after this many hits (-1: no limit)
-  double delay_s = 0.0;       // kDelay: held back this long
-  std::uint8_t corrupt_byte = 0;     // kCorrupt: data[byte] ^= xor_mask (byte < length, else the last)
+  std::int64_t max_count = -1;    // stop after this many hits (-1: no limit)
+  double delay_s = 0.0;           // kDelay: held back this long
+  std::uint8_t corrupt_byte = 0;  // kCorrupt: data[byte] ^= xor_mask (byte < length, else the last)
   std::uint8_t corrupt_xor = 0x01;
 };
 
@@ -45,7 +45,7 @@ struct FaultCounters {
   std::uint64_t silenced = 0;  // frames of a silenced node not sent
   std::uint64_t injected = 0;  // frames put on the bus by inject()
   std::uint64_t refused_bus_off = 0;
-  std::uint64_t spoofed = 0;   // rogue frames sent by spoof_drive_feedback / spoof_drive_command
+  std::uint64_t spoofed = 0;  // rogue frames sent by spoof_drive_feedback / spoof_drive_command
 };
 
 class FaultInjectingPort final : public hal::CanPort {
@@ -63,7 +63,8 @@ class FaultInjectingPort final : public hal::CanPort {
   bool silenced(std::uint8_t node) const;
   // Puts a frame on the bus now, bypassing the rules (an intruder, a spurious EMCY).
   hal::SendResult inject(const can::CanFrame& frame);
-  hal::SendResult inject_emcy(std::uint8_t node, std::uint16_t error_code, std::uint8_t error_register);
+  hal::SendResult inject_emcy(std::uint8_t node, std::uint16_t error_code,
+                              std::uint8_t error_register);
   // A rogue node on drive `node`'s TPDO1 identifier (spoofing): at every SYNC the nodes receive,
   // before the real drive answers, it sends a well-formed TPDO1 (valid CRC, the SYNC's counter)
   // copying the drive's last one with the position moved by offset_rad. false stops it.

@@ -9,10 +9,9 @@
 // with the node time (and the wall time), whether its power stage follows the command and
 // whether its holding brake is applied (heartbeat-loss tests read the reaction from it).
 #include <CLI/CLI.hpp>
-
+#include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <chrono>
 #include <exception>
 #include <fstream>
 #include <memory>
@@ -38,7 +37,8 @@ class DriveEventLog {
  public:
   explicit DriveEventLog(const std::string& path) : out_(path) {
     if (!out_) throw std::runtime_error(path + ": cannot write");
-    out_ << "t_s,wall_s,joint,state,follows_command,braking,brake_applied,holding_brake,torque_off\n";
+    out_ << "t_s,wall_s,joint,state,follows_command,braking,brake_applied,holding_brake,torque_"
+            "off\n";
     out_.precision(9);
   }
   void poll(needle::sim::Simulator& sim) {
@@ -48,15 +48,17 @@ class DriveEventLog {
       const auto& m = drive.state_machine();
       const bool holding = sim.plant().brake_engaged(j);
       const bool torque_off = drive.applied_torque_Nm() == 0.0;
-      const int code = static_cast<int>(m.state()) * 16 + (m.follows_command() ? 8 : 0) + (m.brake_applied() ? 4 : 0) +
-                       (holding ? 2 : 0) + (torque_off ? 1 : 0);
+      const int code = static_cast<int>(m.state()) * 16 + (m.follows_command() ? 8 : 0) +
+                       (m.brake_applied() ? 4 : 0) + (holding ? 2 : 0) + (torque_off ? 1 : 0);
       if (code == last_[static_cast<std::size_t>(j)]) continue;
       last_[static_cast<std::size_t>(j)] = code;
       if (wall_s < 0.0)
-        wall_s = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+        wall_s = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
+                     .count();
       out_ << sim.now_s() << ',' << std::fixed << wall_s << std::defaultfloat << ',' << j + 1 << ','
-           << needle::can::cia402::to_string(m.state()) << ',' << m.follows_command() << ',' << m.braking() << ','
-           << m.brake_applied() << ',' << holding << ',' << torque_off << '\n';
+           << needle::can::cia402::to_string(m.state()) << ',' << m.follows_command() << ','
+           << m.braking() << ',' << m.brake_applied() << ',' << holding << ',' << torque_off
+           << '\n';
     }
   }
   void flush() { out_.flush(); }
@@ -81,12 +83,19 @@ int main(int argc, char** argv) {
   app.add_option("--bus,--interface", bus, "SocketCAN interface")->capture_default_str();
   app.add_option("--scenario", scenario_path, "scenario JSON")->capture_default_str();
   app.add_option("--seed", seed, "overrides the scenario's seed")->check(CLI::NonNegativeNumber);
-  app.add_option("--clock", clock, "lockstep | realtime")->check(CLI::IsMember({"lockstep", "realtime"}))->capture_default_str();
-  app.add_option("--log-dir", log_dir, "write bus.log (candump), joints.csv, tracker_truth.csv here");
-  app.add_option("--idle-exit-s", idle_exit_s, "exit after this long without frames")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--max-sim-s", max_sim_s, "exit after this much node time (0: no limit)")->check(CLI::NonNegativeNumber);
+  app.add_option("--clock", clock, "lockstep | realtime")
+      ->check(CLI::IsMember({"lockstep", "realtime"}))
+      ->capture_default_str();
+  app.add_option("--log-dir", log_dir,
+                 "write bus.log (candump), joints.csv, tracker_truth.csv here");
+  app.add_option("--idle-exit-s", idle_exit_s, "exit after this long without frames")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-sim-s", max_sim_s, "exit after this much node time (0: no limit)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--priority", priority,
-                 "realtime clock: SCHED_FIFO priority (0: normal scheduling); above the controller's, as real "
+                 "realtime clock: SCHED_FIFO priority (0: normal scheduling); above the "
+                 "controller's, as real "
                  "drives answer on their own hardware")
       ->check(CLI::Range(0, 99));
   CLI11_PARSE(app, argc, argv);
@@ -123,8 +132,10 @@ int main(int argc, char** argv) {
       if (!warnings.empty()) std::fprintf(stderr, "lbr_sim: %s\n", warnings.c_str());
     }
     simulator.power_on();
-    std::fprintf(stderr, "lbr_sim: %s on %s, %s clock, truth %s, seed %llu\n", scenario_path.c_str(), bus.c_str(),
-                 clock.c_str(), simulator.plant().parameters().name, static_cast<unsigned long long>(scenario.seed));
+    std::fprintf(stderr, "lbr_sim: %s on %s, %s clock, truth %s, seed %llu\n",
+                 scenario_path.c_str(), bus.c_str(), clock.c_str(),
+                 simulator.plant().parameters().name,
+                 static_cast<unsigned long long>(scenario.seed));
     std::unique_ptr<DriveEventLog> events;
     if (!log_dir.empty()) events = std::make_unique<DriveEventLog>(log_dir + "/drive_events.csv");
     double idle_s = 0.0;
@@ -141,21 +152,24 @@ int main(int argc, char** argv) {
     simulator.finish();
     if (events) events->flush();
     if (!log_dir.empty())
-      runner::write_truth_log(log_dir, simulator.tracker(), simulator.now_s() + 1.0, scenario_path, scenario.seed);
+      runner::write_truth_log(log_dir, simulator.tracker(), simulator.now_s() + 1.0, scenario_path,
+                              scenario.seed);
     const auto& c = simulator.host().counters();
     std::uint64_t rejected = 0, missed = 0;
     for (int j = 0; j < kJoints; ++j) {
       rejected += simulator.host().drive(j).counters().rejects.total();
       missed += simulator.host().drive(j).counters().missed_commands;
     }
-    std::printf("lbr_sim: frames=%llu syncs=%llu unexpected=%llu rejected=%llu missed_commands=%llu "
-                "tracker_samples=%u tracker_lost=%llu tracker_occluded=%llu saturated=%llu sim_time_s=%.3f\n",
-                static_cast<unsigned long long>(c.frames), static_cast<unsigned long long>(c.syncs),
-                static_cast<unsigned long long>(c.unexpected), static_cast<unsigned long long>(rejected),
-                static_cast<unsigned long long>(missed), simulator.host().tracker().samples_sent(),
-                static_cast<unsigned long long>(simulator.tracker().lost_count()),
-                static_cast<unsigned long long>(simulator.tracker().occluded_count()),
-                static_cast<unsigned long long>(simulator.plant().saturated_commands()), simulator.now_s());
+    std::printf(
+        "lbr_sim: frames=%llu syncs=%llu unexpected=%llu rejected=%llu missed_commands=%llu "
+        "tracker_samples=%u tracker_lost=%llu tracker_occluded=%llu saturated=%llu "
+        "sim_time_s=%.3f\n",
+        static_cast<unsigned long long>(c.frames), static_cast<unsigned long long>(c.syncs),
+        static_cast<unsigned long long>(c.unexpected), static_cast<unsigned long long>(rejected),
+        static_cast<unsigned long long>(missed), simulator.host().tracker().samples_sent(),
+        static_cast<unsigned long long>(simulator.tracker().lost_count()),
+        static_cast<unsigned long long>(simulator.tracker().occluded_count()),
+        static_cast<unsigned long long>(simulator.plant().saturated_commands()), simulator.now_s());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "lbr_sim: %s\n", e.what());
     return 1;

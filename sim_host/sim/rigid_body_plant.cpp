@@ -15,7 +15,8 @@ using robot::JointMatrix;
 using robot::JointVector;
 
 RigidBodyPlantConfig::RigidBodyPlantConfig() {
-  for (int j = 0; j < kJoints; ++j) torque_limit_Nm(j) = robot::lbr_med7::kTorqueLimit_Nm[static_cast<std::size_t>(j)];
+  for (int j = 0; j < kJoints; ++j)
+    torque_limit_Nm(j) = robot::lbr_med7::kTorqueLimit_Nm[static_cast<std::size_t>(j)];
 }
 
 double quantise_to_encoder(double q_rad, std::uint32_t counts_per_rev) {
@@ -23,17 +24,21 @@ double quantise_to_encoder(double q_rad, std::uint32_t counts_per_rev) {
   return std::round(q_rad * counts_per_rad) / counts_per_rad;
 }
 
-RigidBodyPlant::RigidBodyPlant(const robot::DynamicsParameters& parameters, RigidBodyPlantConfig config)
+RigidBodyPlant::RigidBodyPlant(const robot::DynamicsParameters& parameters,
+                               RigidBodyPlantConfig config)
     : parameters_(parameters), config_(config), rng_(config.seed) {
   if (!robot::is_physically_consistent(parameters_)) {
-    throw std::invalid_argument(std::string("rigid-body plant: parameter set '") + parameters_.name +
-                                "' is not physically consistent");
+    throw std::invalid_argument(std::string("rigid-body plant: parameter set '") +
+                                parameters_.name + "' is not physically consistent");
   }
   if (!(config_.integration_step_s > 0.0 && config_.integration_step_s <= 0.001)) {
-    throw std::invalid_argument("rigid-body plant: integration_step_s must be in (0, 1 ms] (>= 1 kHz)");
+    throw std::invalid_argument(
+        "rigid-body plant: integration_step_s must be in (0, 1 ms] (>= 1 kHz)");
   }
-  if (config_.encoder_counts_per_rev < 16) throw std::invalid_argument("rigid-body plant: encoder_counts_per_rev must be >= 16");
-  if (!(config_.torque_sensor_noise_sd_Nm >= 0.0)) throw std::invalid_argument("rigid-body plant: torque sensor noise must be >= 0");
+  if (config_.encoder_counts_per_rev < 16)
+    throw std::invalid_argument("rigid-body plant: encoder_counts_per_rev must be >= 16");
+  if (!(config_.torque_sensor_noise_sd_Nm >= 0.0))
+    throw std::invalid_argument("rigid-body plant: torque sensor noise must be >= 0");
   for (int j = 0; j < kJoints; ++j) {
     if (!(config_.torque_limit_Nm(j) > 0.0) || !std::isfinite(config_.torque_limit_Nm(j))) {
       throw std::invalid_argument("rigid-body plant: torque limits must be finite and > 0");
@@ -109,13 +114,16 @@ void RigidBodyPlant::update_measurements(double dt_s) {
   qdd_ = acceleration(state_);
   link_torque_Nm_ = robot::inverse_dynamics(parameters_, state_.q_rad, state_.qd_rad_s, qdd_);
   JointVector encoder;
-  for (int j = 0; j < kJoints; ++j) encoder(j) = quantise_to_encoder(state_.q_rad(j), config_.encoder_counts_per_rev);
-  velocity_measured_ = config_.velocity_from_encoder && dt_s > 0.0 ? JointVector((encoder - encoder_rad_) / dt_s)
-                                                                   : state_.qd_rad_s;
+  for (int j = 0; j < kJoints; ++j)
+    encoder(j) = quantise_to_encoder(state_.q_rad(j), config_.encoder_counts_per_rev);
+  velocity_measured_ = config_.velocity_from_encoder && dt_s > 0.0
+                           ? JointVector((encoder - encoder_rad_) / dt_s)
+                           : state_.qd_rad_s;
   encoder_rad_ = encoder;
   torque_measured_ = link_torque_Nm_;
   if (config_.torque_sensor_noise_sd_Nm > 0.0) {
-    for (int j = 0; j < kJoints; ++j) torque_measured_(j) += config_.torque_sensor_noise_sd_Nm * normal_(rng_);
+    for (int j = 0; j < kJoints; ++j)
+      torque_measured_(j) += config_.torque_sensor_noise_sd_Nm * normal_(rng_);
   }
 }
 
@@ -124,7 +132,8 @@ void RigidBodyPlant::set_state(const PlantState& state) {
   for (int j = 0; j < kJoints; ++j) {
     if (brake_[static_cast<std::size_t>(j)]) state_.qd_rad_s(j) = 0.0;
   }
-  for (int j = 0; j < kJoints; ++j) encoder_rad_(j) = quantise_to_encoder(state_.q_rad(j), config_.encoder_counts_per_rev);
+  for (int j = 0; j < kJoints; ++j)
+    encoder_rad_(j) = quantise_to_encoder(state_.q_rad(j), config_.encoder_counts_per_rev);
   update_measurements(0.0);
 }
 
@@ -135,7 +144,8 @@ JointMeasurement RigidBodyPlant::read(int joint) const {
 
 double RigidBodyPlant::total_energy_J() const {
   const JointMatrix m = robot::mass_matrix_with_rotors(parameters_, state_.q_rad);
-  return 0.5 * state_.qd_rad_s.dot(m * state_.qd_rad_s) + robot::potential_energy_J(parameters_, state_.q_rad);
+  return 0.5 * state_.qd_rad_s.dot(m * state_.qd_rad_s) +
+         robot::potential_energy_J(parameters_, state_.q_rad);
 }
 
 }  // namespace needle::sim

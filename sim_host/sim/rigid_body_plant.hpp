@@ -27,11 +27,12 @@ namespace needle::sim {
 struct RigidBodyPlantConfig {
   double integration_step_s = 0.0005;
   // 2^21 counts per joint revolution: 3.0 us-rad, 2.4 um at the LBR's 0.8 m reach (finer than a
-  // motor encoder of 2^14 counts behind the ~160:1 gear would not be; the protocol's LSB is 1 urad).
+  // motor encoder of 2^14 counts behind the ~160:1 gear would not be; the protocol's LSB is 1
+  // urad).
   std::uint32_t encoder_counts_per_rev = 1u << 21;
   bool velocity_from_encoder = false;
   double torque_sensor_noise_sd_Nm = 0.0;
-  robot::JointVector torque_limit_Nm;     // motor saturation (set from lbr_med7::kTorqueLimit_Nm)
+  robot::JointVector torque_limit_Nm;  // motor saturation (set from lbr_med7::kTorqueLimit_Nm)
   std::uint64_t seed = 1;
   RigidBodyPlantConfig();
 };
@@ -74,8 +75,8 @@ class RigidBodyPlant final : public DrivePlant {
   // Energy of the rigid bodies and rotors: 1/2 qd' (M + diag J_rotor) qd + potential [J].
   double total_energy_J() const;
   std::uint64_t substeps() const { return substeps_; }
-  std::uint64_t saturated_commands() const { return saturated_; }   // per joint and advance
-  std::uint64_t rejected_commands() const { return rejected_; }     // NaN/inf torques (applied as 0)
+  std::uint64_t saturated_commands() const { return saturated_; }  // per joint and advance
+  std::uint64_t rejected_commands() const { return rejected_; }    // NaN/inf torques (applied as 0)
   const robot::DynamicsParameters& parameters() const { return parameters_; }
   const RigidBodyPlantConfig& config() const { return config_; }
 

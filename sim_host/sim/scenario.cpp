@@ -3,10 +3,9 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
-
-#include <nlohmann/json.hpp>
 
 #include "firmware/robot/joint_limits.hpp"
 #include "firmware/robot/rotation.hpp"
@@ -20,7 +19,8 @@ constexpr double kDeg = robot::kPi / 180.0;
 // A JSON object whose keys are checked: get* mark keys as used, finish() rejects the rest.
 class Section {
  public:
-  Section(const json& j, std::string path, const std::string& source) : j_(j), path_(std::move(path)), source_(source) {
+  Section(const json& j, std::string path, const std::string& source)
+      : j_(j), path_(std::move(path)), source_(source) {
     if (!j_.is_object()) fail("", "expected an object");
   }
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
@@ -51,14 +51,19 @@ class Section {
     }
     return x;
   }
-  std::uint64_t integer(const std::string& key, std::uint64_t fallback, std::uint64_t lo, std::uint64_t hi) {
+  std::uint64_t integer(const std::string& key, std::uint64_t fallback, std::uint64_t lo,
+                        std::uint64_t hi) {
     const json* v = find(key);
     if (!v) return fallback;
-    if (!v->is_number_integer() || (v->is_number_integer() && !v->is_number_unsigned() && v->get<std::int64_t>() < 0)) {
-      fail(key, std::string("expected a non-negative integer, got ") + (v->is_number() ? "a negative or fractional number" : v->type_name()));
+    if (!v->is_number_integer() ||
+        (v->is_number_integer() && !v->is_number_unsigned() && v->get<std::int64_t>() < 0)) {
+      fail(key, std::string("expected a non-negative integer, got ") +
+                    (v->is_number() ? "a negative or fractional number" : v->type_name()));
     }
     const std::uint64_t x = v->get<std::uint64_t>();
-    if (x < lo || x > hi) fail(key, std::to_string(x) + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    if (x < lo || x > hi)
+      fail(key, std::to_string(x) + " is out of range [" + std::to_string(lo) + ", " +
+                    std::to_string(hi) + "]");
     return x;
   }
   bool boolean(const std::string& key, bool fallback) {
@@ -73,7 +78,8 @@ class Section {
     if (!v->is_string()) fail(key, std::string("expected a string, got ") + v->type_name());
     return v->get<std::string>();
   }
-  std::string choice(const std::string& key, const std::string& fallback, const std::vector<std::string>& options) {
+  std::string choice(const std::string& key, const std::string& fallback,
+                     const std::vector<std::string>& options) {
     const std::string s = string(key, fallback);
     for (const std::string& o : options)
       if (s == o) return s;
@@ -82,12 +88,15 @@ class Section {
     fail(key, "'" + s + "' is not one of " + list);
   }
   template <std::size_t N>
-  std::array<double, N> numbers(const std::string& key, const std::array<double, N>& fallback, double lo, double hi) {
+  std::array<double, N> numbers(const std::string& key, const std::array<double, N>& fallback,
+                                double lo, double hi) {
     const json* v = find(key);
     if (!v) return fallback;
-    if (!v->is_array() || v->size() != N) fail(key, "expected an array of " + std::to_string(N) + " numbers");
+    if (!v->is_array() || v->size() != N)
+      fail(key, "expected an array of " + std::to_string(N) + " numbers");
     std::array<double, N> out{};
-    for (std::size_t i = 0; i < N; ++i) out[i] = check_number((*v)[i], key + "[" + std::to_string(i) + "]", lo, hi);
+    for (std::size_t i = 0; i < N; ++i)
+      out[i] = check_number((*v)[i], key + "[" + std::to_string(i) + "]", lo, hi);
     return out;
   }
   // A hex string ("0x181") or a number.
@@ -105,9 +114,11 @@ class Section {
       } catch (const std::exception&) {
         used = 0;
       }
-      if (used == 0 || used != s.size()) fail(key, "'" + s + "' is not a number (write e.g. \"0x181\")");
+      if (used == 0 || used != s.size())
+        fail(key, "'" + s + "' is not a number (write e.g. \"0x181\")");
     } else {
-      fail(key, std::string("expected a hex string or a non-negative integer, got ") + v->type_name());
+      fail(key,
+           std::string("expected a hex string or a non-negative integer, got ") + v->type_name());
     }
     if (x > hi) fail(key, std::to_string(x) + " is above " + std::to_string(hi));
     return static_cast<std::uint32_t>(x);
@@ -134,16 +145,21 @@ class Section {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 void read_plant(Section s, Scenario& out) {
-  const std::string set = s.choice("parameter_set", "iiwa7", {"iiwa7", "iiwa7_lbr_stack", "med7_cad"});
-  out.parameter_set = set == "iiwa7" ? ParameterSet::kIiwa7 : set == "med7_cad" ? ParameterSet::kMed7Cad : ParameterSet::kIiwa7LbrStack;
+  const std::string set =
+      s.choice("parameter_set", "iiwa7", {"iiwa7", "iiwa7_lbr_stack", "med7_cad"});
+  out.parameter_set = set == "iiwa7"      ? ParameterSet::kIiwa7
+                      : set == "med7_cad" ? ParameterSet::kMed7Cad
+                                          : ParameterSet::kIiwa7LbrStack;
   out.friction = s.boolean("friction", true);
-  out.plant.integration_step_s = s.number("integration_step_s", out.plant.integration_step_s, 1e-5, 1e-3);
+  out.plant.integration_step_s =
+      s.number("integration_step_s", out.plant.integration_step_s, 1e-5, 1e-3);
   out.plant.encoder_counts_per_rev = static_cast<std::uint32_t>(
       s.integer("encoder_counts_per_rev", out.plant.encoder_counts_per_rev, 16, 1u << 30));
   out.plant.velocity_from_encoder = s.boolean("velocity_from_encoder", false);
   out.plant.torque_sensor_noise_sd_Nm = s.number("torque_sensor_noise_sd_Nm", 0.0, 0.0, 10.0);
   out.initial_q_deg = s.numbers<kJoints>("initial_q_deg", out.initial_q_deg, -180.0, 180.0);
-  for (std::size_t j = 0; j < kJoints; ++j) {  // each joint within its limit (firmware/robot/joint_limits.hpp)
+  for (std::size_t j = 0; j < kJoints;
+       ++j) {  // each joint within its limit (firmware/robot/joint_limits.hpp)
     const double limit_deg = robot::lbr_med7::kPositionLimit_rad[j] / kDeg;
     if (std::fabs(out.initial_q_deg[j]) > limit_deg + 1e-9) {
       std::ostringstream what;
@@ -158,7 +174,8 @@ void read_goal(Section s, Scenario& out) {
   const auto p = s.numbers<3>("position_m", {0.60, 0.05, 0.12}, -2.0, 2.0);
   const auto abc = s.numbers<3>("abc_deg", {0.0, 8.0, 180.0}, -360.0, 360.0);
   out.goal.position_m = Eigen::Vector3d(p[0], p[1], p[2]);
-  out.goal.rotation = robot::rotation_from_euler_zyx_abc(Eigen::Vector3d(abc[0], abc[1], abc[2]) * kDeg);
+  out.goal.rotation =
+      robot::rotation_from_euler_zyx_abc(Eigen::Vector3d(abc[0], abc[1], abc[2]) * kDeg);
   s.finish();
 }
 
@@ -179,9 +196,10 @@ void read_motion(Section s, Scenario& out, const std::string& base_dir) {
   b.period_variation = s.number("period_variation", b.period_variation, 0.0, 0.3);
   b.amplitude_variation = s.number("amplitude_variation", b.amplitude_variation, 0.0, 0.3);
   b.variation_time_scale_s = s.number("variation_time_scale_s", b.variation_time_scale_s, 0.1, 1e4);
-  b.variation_model = s.choice("variation_model", "gaussian", {"gaussian", "ornstein_uhlenbeck"}) == "gaussian"
-                          ? VariationModel::kGaussianSmoothed
-                          : VariationModel::kOrnsteinUhlenbeck;
+  b.variation_model =
+      s.choice("variation_model", "gaussian", {"gaussian", "ornstein_uhlenbeck"}) == "gaussian"
+          ? VariationModel::kGaussianSmoothed
+          : VariationModel::kOrnsteinUhlenbeck;
   b.lujan_exponent_n = static_cast<int>(s.integer("lujan_exponent_n", 2, 1, 5));
   b.amplitude_mm = s.numbers<3>("amplitude_mm", {10.0, 2.0, 3.0}, -50.0, 50.0);
   b.phase_rad = s.numbers<3>("phase_rad", b.phase_rad, -10.0, 10.0);
@@ -216,22 +234,25 @@ void read_tracker(Section s, Scenario& out) {
     if (!list->is_array()) s.fail("faults", "expected an array of tracker faults");
     for (std::size_t i = 0; i < list->size(); ++i) {
       Section f((*list)[i], s.name("faults") + "[" + std::to_string(i) + "]", s.source());
-      const std::string kind = f.choice("kind", "", {"outlier", "offset", "frozen", "time_backwards", "cough"});
+      const std::string kind =
+          f.choice("kind", "", {"outlier", "offset", "frozen", "time_backwards", "cough"});
       TrackerFault tf;
-      tf.kind = kind == "outlier" ? TrackerFault::Kind::kOutlier
-                : kind == "offset" ? TrackerFault::Kind::kOffset
-                : kind == "frozen" ? TrackerFault::Kind::kFrozen
+      tf.kind = kind == "outlier"          ? TrackerFault::Kind::kOutlier
+                : kind == "offset"         ? TrackerFault::Kind::kOffset
+                : kind == "frozen"         ? TrackerFault::Kind::kFrozen
                 : kind == "time_backwards" ? TrackerFault::Kind::kTimeBackwards
                                            : TrackerFault::Kind::kCough;
       if (!f.has("start_s") || !f.has("duration_s")) f.fail("", "needs start_s and duration_s");
       tf.start_s = f.number("start_s", 0.0, 0.0, 1e6);
       tf.duration_s = f.number("duration_s", 1.0, 1e-3, 1e6);
       // Only the keys of this kind are read: another kind's key is an error (unknown key).
-      if (kind == "outlier" || kind == "offset" || kind == "cough") tf.magnitude_mm = f.number("magnitude_mm", 5.0, 0.0, 1000.0);
+      if (kind == "outlier" || kind == "offset" || kind == "cough")
+        tf.magnitude_mm = f.number("magnitude_mm", 5.0, 0.0, 1000.0);
       if (kind == "outlier") tf.probability = f.number("probability", 1.0, 0.0, 1.0);
       if (kind == "offset" || kind == "cough") {
         tf.direction = f.numbers<3>("direction", tf.direction, -1e3, 1e3);
-        const double n2 = tf.direction[0] * tf.direction[0] + tf.direction[1] * tf.direction[1] + tf.direction[2] * tf.direction[2];
+        const double n2 = tf.direction[0] * tf.direction[0] + tf.direction[1] * tf.direction[1] +
+                          tf.direction[2] * tf.direction[2];
         if (!(n2 > 0.0)) f.fail("direction", "must not be the zero vector");
       }
       if (kind == "time_backwards") tf.time_step_s = f.number("time_step_s", 0.5, 1e-6, 3600.0);
@@ -246,12 +267,16 @@ void read_tracker(Section s, Scenario& out) {
   s.finish();
 }
 
-void read_faults(const json& list, const std::string& name, const std::string& source, Scenario& out) {
+void read_faults(const json& list, const std::string& name, const std::string& source,
+                 Scenario& out) {
   if (!list.is_array()) throw ScenarioError(source + ": " + name + ": expected an array");
   for (std::size_t i = 0; i < list.size(); ++i) {
     Section f(list[i], name + "[" + std::to_string(i) + "]", source);
-    const std::string kind = f.choice("kind", "", {"drop", "delay", "corrupt", "duplicate", "drive_fault", "emcy", "silence_node", "bus_off", "spoof_feedback"});
-    if (kind == "drive_fault" || kind == "emcy" || kind == "silence_node" || kind == "bus_off" || kind == "spoof_feedback") {
+    const std::string kind = f.choice("kind", "",
+                                      {"drop", "delay", "corrupt", "duplicate", "drive_fault",
+                                       "emcy", "silence_node", "bus_off", "spoof_feedback"});
+    if (kind == "drive_fault" || kind == "emcy" || kind == "silence_node" || kind == "bus_off" ||
+        kind == "spoof_feedback") {
       TimedFault t;
       t.kind = kind == "drive_fault"      ? TimedFault::Kind::kDriveFault
                : kind == "emcy"           ? TimedFault::Kind::kEmcy
@@ -259,10 +284,13 @@ void read_faults(const json& list, const std::string& name, const std::string& s
                : kind == "spoof_feedback" ? TimedFault::Kind::kSpoofFeedback
                                           : TimedFault::Kind::kSilenceNode;
       t.at_s = f.number("at_s", 0.0, 0.0, 1e6);
-      if (t.kind != TimedFault::Kind::kBusOff) t.node = static_cast<std::uint8_t>(f.integer("node", 1, 1, 127));
-      if ((t.kind == TimedFault::Kind::kDriveFault || t.kind == TimedFault::Kind::kSpoofFeedback) && t.node > kJoints)
+      if (t.kind != TimedFault::Kind::kBusOff)
+        t.node = static_cast<std::uint8_t>(f.integer("node", 1, 1, 127));
+      if ((t.kind == TimedFault::Kind::kDriveFault || t.kind == TimedFault::Kind::kSpoofFeedback) &&
+          t.node > kJoints)
         f.fail("node", kind + " needs a drive node 1..7");
-      if (t.kind == TimedFault::Kind::kSpoofFeedback) t.offset_rad = f.number("offset_rad", 0.01, -1.0, 1.0);
+      if (t.kind == TimedFault::Kind::kSpoofFeedback)
+        t.offset_rad = f.number("offset_rad", 0.01, -1.0, 1.0);
       if (t.kind == TimedFault::Kind::kDriveFault || t.kind == TimedFault::Kind::kEmcy) {
         t.emcy_code = static_cast<std::uint16_t>(f.code("emcy_code", 0x1000, 0xFFFF));
       }
@@ -276,17 +304,22 @@ void read_faults(const json& list, const std::string& name, const std::string& s
       continue;
     }
     FrameFault r;
-    r.action = kind == "drop" ? FaultAction::kDrop : kind == "delay" ? FaultAction::kDelay
-             : kind == "corrupt" ? FaultAction::kCorrupt : FaultAction::kDuplicate;
+    r.action = kind == "drop"      ? FaultAction::kDrop
+               : kind == "delay"   ? FaultAction::kDelay
+               : kind == "corrupt" ? FaultAction::kCorrupt
+                                   : FaultAction::kDuplicate;
     const std::string dir = f.choice("direction", "both", {"send", "receive", "both"});
-    r.direction = dir == "send" ? FaultDirection::kSend : dir == "receive" ? FaultDirection::kReceive : FaultDirection::kBoth;
+    r.direction = dir == "send"      ? FaultDirection::kSend
+                  : dir == "receive" ? FaultDirection::kReceive
+                                     : FaultDirection::kBoth;
     r.id = f.code("id", 0, 0x7FF);
     r.mask = f.code("mask", f.has("id") ? 0x7FF : 0, 0x7FF);
     r.probability = f.number("probability", 1.0, 0.0, 1.0);
     r.start_s = f.number("start_s", 0.0, 0.0, 1e6);
     r.end_s = f.number("end_s", kInf, 0.0, kInf);
     if (f.has("end_s") && r.end_s <= r.start_s) f.fail("end_s", "must be after start_s");
-    r.max_count = static_cast<std::int64_t>(f.integer("max_count", 0, 0, 1u << 31)) - (f.has("max_count") ? 0 : 1);
+    r.max_count = static_cast<std::int64_t>(f.integer("max_count", 0, 0, 1u << 31)) -
+                  (f.has("max_count") ? 0 : 1);
     if (r.action == FaultAction::kDelay) {
       if (!f.has("delay_s")) f.fail("delay_s", "required for a delay");
       r.delay_s = f.number("delay_s", 0.0, 1e-6, 10.0);
@@ -305,24 +338,30 @@ void read_faults(const json& list, const std::string& name, const std::string& s
 
 const robot::DynamicsParameters& parameters_of(ParameterSet set) {
   switch (set) {
-    case ParameterSet::kIiwa7: return robot::iiwa7_parameters();
-    case ParameterSet::kIiwa7LbrStack: return robot::iiwa7_lbr_stack_parameters();
-    case ParameterSet::kMed7Cad: return robot::med7_cad_parameters();
+    case ParameterSet::kIiwa7:
+      return robot::iiwa7_parameters();
+    case ParameterSet::kIiwa7LbrStack:
+      return robot::iiwa7_lbr_stack_parameters();
+    case ParameterSet::kMed7Cad:
+      return robot::med7_cad_parameters();
   }
   return robot::iiwa7_parameters();
 }
 
-Scenario parse_scenario(const std::string& json_text, const std::string& source_name, const std::string& base_dir) {
+Scenario parse_scenario(const std::string& json_text, const std::string& source_name,
+                        const std::string& base_dir) {
   json j;
   try {
     j = json::parse(json_text);
-  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number overflow ("1e400")
+  } catch (
+      const json::exception& e) {  // parse_error, and out_of_range for a number overflow ("1e400")
     throw ScenarioError(source_name + ": not valid JSON: " + e.what());
   }
   Scenario out;
   out.source = source_name;
   Section top(j, "", source_name);
-  if (top.string("format", "") != "needle-sim-scenario") top.fail("format", "must be \"needle-sim-scenario\"");
+  if (top.string("format", "") != "needle-sim-scenario")
+    top.fail("format", "must be \"needle-sim-scenario\"");
   if (top.integer("version", 0, 0, 1000) != 1) top.fail("version", "only version 1 is understood");
   out.comment = top.string("comment", "");
   out.duration_s = top.number("duration_s", 180.0, 1.0, 1e5);
@@ -332,7 +371,8 @@ Scenario parse_scenario(const std::string& json_text, const std::string& source_
   // the drives expect SYNC every Ts: another period would silently run the two on different clocks.
   if (std::fabs(out.sync_period_s - kSamplePeriod_s) > 1e-12 * kSamplePeriod_s) {
     std::ostringstream what;
-    what << out.sync_period_s << " s differs from the controller's Ts, kSamplePeriod_s = " << kSamplePeriod_s
+    what << out.sync_period_s
+         << " s differs from the controller's Ts, kSamplePeriod_s = " << kSamplePeriod_s
          << " s (firmware/common/dimensions.hpp)";
     top.fail("sync_period_s", what.str());
   }
@@ -343,7 +383,7 @@ Scenario parse_scenario(const std::string& json_text, const std::string& source_
   read_tracker(top.section("tracker"), out);
   if (const json* faults = top.find("faults")) read_faults(*faults, "faults", source_name, out);
   top.finish();
-  out.plant.seed = out.seed * 2 + 1;      // independent streams for plant noise and tracker
+  out.plant.seed = out.seed * 2 + 1;  // independent streams for plant noise and tracker
   out.tracker.seed = out.seed * 2 + 2;
   out.breathing.seed = out.seed;
   return out;
@@ -372,17 +412,22 @@ codegen::Trace scenario_motion(const Scenario& scenario) {
   } catch (const std::exception& e) {
     throw ScenarioError(scenario.source + ": motion.trace_file: " + e.what());
   }
-  if (trace.size() == 0) throw ScenarioError(scenario.source + ": motion.trace_file: " + scenario.trace_file + " has no rows");
+  if (trace.size() == 0)
+    throw ScenarioError(scenario.source + ": motion.trace_file: " + scenario.trace_file +
+                        " has no rows");
   if (scenario.trace_subtract_first) {
     const auto p0 = trace.position_mm.front();
     const auto a0 = trace.has_angles ? trace.abc_deg.front() : std::array<double, 3>{};
-    const Eigen::Matrix3d r0 = robot::rotation_from_euler_zyx_abc(Eigen::Vector3d(a0[0], a0[1], a0[2]) * kDeg);
+    const Eigen::Matrix3d r0 =
+        robot::rotation_from_euler_zyx_abc(Eigen::Vector3d(a0[0], a0[1], a0[2]) * kDeg);
     for (std::size_t i = 0; i < trace.size(); ++i) {
       for (std::size_t a = 0; a < 3; ++a) trace.position_mm[i][a] -= p0[a];
       if (trace.has_angles) {
         const auto& a = trace.abc_deg[i];
-        const Eigen::Matrix3d r = robot::rotation_from_euler_zyx_abc(Eigen::Vector3d(a[0], a[1], a[2]) * kDeg);
-        const Eigen::Vector3d rel = robot::euler_zyx_abc_rad(r * r0.transpose()) / kDeg;  // R_rel = R R_0^T
+        const Eigen::Matrix3d r =
+            robot::rotation_from_euler_zyx_abc(Eigen::Vector3d(a[0], a[1], a[2]) * kDeg);
+        const Eigen::Vector3d rel =
+            robot::euler_zyx_abc_rad(r * r0.transpose()) / kDeg;  // R_rel = R R_0^T
         trace.abc_deg[i] = {rel.x(), rel.y(), rel.z()};
       }
     }

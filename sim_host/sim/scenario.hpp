@@ -33,7 +33,7 @@ struct TimedFault {
   enum class Kind { kDriveFault, kEmcy, kSilenceNode, kBusOff, kSpoofFeedback, kSpoofCommand };
   Kind kind = Kind::kDriveFault;
   double at_s = 0.0;
-  double until_s = -1.0;          // kSilenceNode / kBusOff / kSpoof*: ends at until_s (< 0: never)
+  double until_s = -1.0;  // kSilenceNode / kBusOff / kSpoof*: ends at until_s (< 0: never)
   std::uint8_t node = 1;
   std::uint16_t emcy_code = 0x1000;  // generic error
   double offset_rad = 0.01;          // kSpoofFeedback: the rogue's position offset
@@ -41,29 +41,30 @@ struct TimedFault {
 };
 
 struct Scenario {
-  std::string source;          // file it came from (messages)
+  std::string source;  // file it came from (messages)
   std::string comment;
-  double duration_s = 180.0;   // length of the generated motion (the tracker holds its end after)
+  double duration_s = 180.0;  // length of the generated motion (the tracker holds its end after)
   std::uint64_t seed = 1;
   double sync_period_s = kSamplePeriod_s;  // a file may only repeat the controller's Ts
 
   ParameterSet parameter_set = ParameterSet::kIiwa7;
-  bool friction = true;                   // false: the set's friction is zeroed (energy tests)
+  bool friction = true;  // false: the set's friction is zeroed (energy tests)
   RigidBodyPlantConfig plant;
   std::array<double, kJoints> initial_q_deg{0, 30, 0, -60, 0, 60, 0};
 
-  robot::Pose goal;                        // p_goal in the base frame
+  robot::Pose goal;  // p_goal in the base frame
   MotionSource motion = MotionSource::kBreathing;
-  BreathingConfig breathing;               // kBreathing (duration, rate, noise fields unused)
-  std::string trace_file;                  // kTrace: absolute, or relative to the scenario file
-  bool trace_subtract_first = true;        // kTrace: displacement = row - first row
-  TrackerMeasurementConfig tracker;        // seed derived from `seed`
+  BreathingConfig breathing;         // kBreathing (duration, rate, noise fields unused)
+  std::string trace_file;            // kTrace: absolute, or relative to the scenario file
+  bool trace_subtract_first = true;  // kTrace: displacement = row - first row
+  TrackerMeasurementConfig tracker;  // seed derived from `seed`
 
   std::vector<FrameFault> frame_faults;
   std::vector<TimedFault> timed_faults;
 };
 
-Scenario parse_scenario(const std::string& json_text, const std::string& source_name, const std::string& base_dir = ".");
+Scenario parse_scenario(const std::string& json_text, const std::string& source_name,
+                        const std::string& base_dir = ".");
 Scenario load_scenario(const std::string& path);
 
 // The relative motion the scenario asks for (generated or read from its trace file).

@@ -26,7 +26,8 @@ struct SimulatorOptions {
 class Simulator {
  public:
   // Throws ScenarioError / std::runtime_error on a bad scenario or unwritable logs.
-  Simulator(const Scenario& scenario, hal::CanPort& bus, SimulatorOptions options = SimulatorOptions());
+  Simulator(const Scenario& scenario, hal::CanPort& bus,
+            SimulatorOptions options = SimulatorOptions());
   ~Simulator();
 
   void power_on();

@@ -53,21 +53,23 @@ struct TrackerMeasurementConfig {
 // Relative motion from sim_host/motion's generator: noise-free, no dropouts, no jitter, with
 // angles (base A, B, C = 0: the rotation is relative to p_goal), sampled at `rate_hz` over
 // [0, duration_s]. Throws std::invalid_argument on a bad configuration.
-codegen::Trace synthetic_relative_motion(BreathingConfig breathing, double duration_s, double rate_hz = 1000.0);
+codegen::Trace synthetic_relative_motion(BreathingConfig breathing, double duration_s,
+                                         double rate_hz = 1000.0);
 
 class TargetTrackerSource final : public TrackerSource {
  public:
   struct Sample {
-    double t_s;          // tracker time stamp
-    robot::Pose truth;   // noise-free target pose in the base frame
-    bool lost;           // dropout: never sent
-    bool occluded;       // sent flagged invalid
+    double t_s;            // tracker time stamp
+    robot::Pose truth;     // noise-free target pose in the base frame
+    bool lost;             // dropout: never sent
+    bool occluded;         // sent flagged invalid
     bool outlier = false;  // an outlier spike was added to the measurement
     bool faulty = false;   // any measurement fault acted (offset, frozen, time shift, outlier)
   };
 
   // `relative_motion` needs >= 1 row; a trace without angles means no rotation.
-  TargetTrackerSource(codegen::Trace relative_motion, const robot::Pose& goal, TrackerMeasurementConfig config);
+  TargetTrackerSource(codegen::Trace relative_motion, const robot::Pose& goal,
+                      TrackerMeasurementConfig config);
 
   // TrackerSource: the measured sample stamped t_s (call with non-decreasing t_s).
   TrackerPose pose(double t_s) override;

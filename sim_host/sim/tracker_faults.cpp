@@ -22,11 +22,16 @@ double smooth_step(double x) {
 
 const char* tracker_fault_name(TrackerFault::Kind kind) {
   switch (kind) {
-    case TrackerFault::Kind::kOutlier: return "outlier";
-    case TrackerFault::Kind::kOffset: return "offset";
-    case TrackerFault::Kind::kFrozen: return "frozen";
-    case TrackerFault::Kind::kTimeBackwards: return "time_backwards";
-    case TrackerFault::Kind::kCough: return "cough";
+    case TrackerFault::Kind::kOutlier:
+      return "outlier";
+    case TrackerFault::Kind::kOffset:
+      return "offset";
+    case TrackerFault::Kind::kFrozen:
+      return "frozen";
+    case TrackerFault::Kind::kTimeBackwards:
+      return "time_backwards";
+    case TrackerFault::Kind::kCough:
+      return "cough";
   }
   return "unknown";
 }
@@ -34,13 +39,18 @@ const char* tracker_fault_name(TrackerFault::Kind kind) {
 void check_tracker_fault(const TrackerFault& f) {
   if (!std::isfinite(f.start_s) || !(f.duration_s > 0.0) || !std::isfinite(f.duration_s))
     throw std::invalid_argument("tracker fault: start_s must be finite and duration_s > 0");
-  if (!(f.magnitude_mm >= 0.0 && f.magnitude_mm <= 1000.0)) throw std::invalid_argument("tracker fault: magnitude_mm must be in [0, 1000]");
-  if (!(f.probability >= 0.0 && f.probability <= 1.0)) throw std::invalid_argument("tracker fault: probability must be in [0, 1]");
+  if (!(f.magnitude_mm >= 0.0 && f.magnitude_mm <= 1000.0))
+    throw std::invalid_argument("tracker fault: magnitude_mm must be in [0, 1000]");
+  if (!(f.probability >= 0.0 && f.probability <= 1.0))
+    throw std::invalid_argument("tracker fault: probability must be in [0, 1]");
   const Eigen::Vector3d d(f.direction[0], f.direction[1], f.direction[2]);
-  if (!d.allFinite() || !(d.norm() > 0.0)) throw std::invalid_argument("tracker fault: direction must be a non-zero vector");
-  if (!(f.time_step_s > 0.0 && f.time_step_s <= 3600.0)) throw std::invalid_argument("tracker fault: time_step_s must be in (0, 3600]");
+  if (!d.allFinite() || !(d.norm() > 0.0))
+    throw std::invalid_argument("tracker fault: direction must be a non-zero vector");
+  if (!(f.time_step_s > 0.0 && f.time_step_s <= 3600.0))
+    throw std::invalid_argument("tracker fault: time_step_s must be in (0, 3600]");
   if (!(f.rise_s > 0.0) || (f.kind == TrackerFault::Kind::kCough && f.rise_s > f.duration_s))
-    throw std::invalid_argument("tracker fault: rise_s must be > 0 and (cough) not above duration_s");
+    throw std::invalid_argument(
+        "tracker fault: rise_s must be > 0 and (cough) not above duration_s");
 }
 
 Eigen::Vector3d cough_displacement_m(const std::vector<TrackerFault>& faults, double t_s) {
@@ -54,7 +64,8 @@ Eigen::Vector3d cough_displacement_m(const std::vector<TrackerFault>& faults, do
   return d;
 }
 
-MeasurementFaults measurement_faults(const std::vector<TrackerFault>& faults, double t_s, std::mt19937_64& rng) {
+MeasurementFaults measurement_faults(const std::vector<TrackerFault>& faults, double t_s,
+                                     std::mt19937_64& rng) {
   MeasurementFaults m;
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   std::normal_distribution<double> normal(0.0, 1.0);
@@ -70,10 +81,17 @@ MeasurementFaults measurement_faults(const std::vector<TrackerFault>& faults, do
         }
         break;
       }
-      case TrackerFault::Kind::kOffset: m.position_offset_m += f.magnitude_mm * 1e-3 * unit(f.direction); break;
-      case TrackerFault::Kind::kFrozen: m.repeat_previous = true; break;
-      case TrackerFault::Kind::kTimeBackwards: m.timestamp_shift_s -= f.time_step_s; break;
-      case TrackerFault::Kind::kCough: break;  // true motion: in the truth
+      case TrackerFault::Kind::kOffset:
+        m.position_offset_m += f.magnitude_mm * 1e-3 * unit(f.direction);
+        break;
+      case TrackerFault::Kind::kFrozen:
+        m.repeat_previous = true;
+        break;
+      case TrackerFault::Kind::kTimeBackwards:
+        m.timestamp_shift_s -= f.time_step_s;
+        break;
+      case TrackerFault::Kind::kCough:
+        break;  // true motion: in the truth
     }
   }
   return m;

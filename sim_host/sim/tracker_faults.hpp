@@ -10,12 +10,11 @@
 //                    rise_s, held until start_s + duration_s, back over rise_s (truth and
 //                    measurement both see it; it is no tracker error).
 // Each acts on samples stamped in [start_s, start_s + duration_s) (cough: until it has fallen).
+#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <random>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace needle::sim {
 
@@ -48,6 +47,7 @@ struct MeasurementFaults {
 };
 // Draws the outliers from `rng` (one draw per outlier fault active at t_s, whatever its outcome,
 // so the pattern does not depend on the other faults).
-MeasurementFaults measurement_faults(const std::vector<TrackerFault>& faults, double t_s, std::mt19937_64& rng);
+MeasurementFaults measurement_faults(const std::vector<TrackerFault>& faults, double t_s,
+                                     std::mt19937_64& rng);
 
 }  // namespace needle::sim

@@ -19,12 +19,14 @@ BENCHMARK(BM_Baseline_JointMatrixTimesVector);
 
 void BM_ToolKinematics(benchmark::State& state) {
   const needle::robot::JointVector q = scenario::entry_q_rad();
-  for (auto _ : state) benchmark::DoNotOptimize(needle::robot::tool_kinematics(q, scenario::needle_tool()));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(needle::robot::tool_kinematics(q, scenario::needle_tool()));
 }
 BENCHMARK(BM_ToolKinematics);
 
 void BM_DampedLeastSquares(benchmark::State& state) {
-  const needle::robot::Jacobian j = needle::robot::geometric_jacobian(scenario::entry_q_rad(), scenario::needle_tool());
+  const needle::robot::Jacobian j =
+      needle::robot::geometric_jacobian(scenario::entry_q_rad(), scenario::needle_tool());
   const CartesianVector r = CartesianVector::Constant(0.01);
   const needle::robot::JointVector z = needle::robot::JointVector::Constant(0.01);
   for (auto _ : state) benchmark::DoNotOptimize(solve_damped_least_squares(j, r, z, 0.04, 0.04));

@@ -1,5 +1,6 @@
 // GP predictor cycle, six axes, in one run against a naive baseline:
-//   sliding:  add one tracker sample (pop the newest bin it joins / append / drop oldest by rank-1 update,
+//   sliding:  add one tracker sample (pop the newest bin it joins / append / drop oldest by rank-1
+//   update,
 //             O(n^2)) + predict 31 points (mean, d mean/dt; latent variance at first and last).
 //   naive:    the same window re-factorised from scratch each sample (build K, Eigen LLT,
 //             solves) + the same predictions with a sin() and exp() per kernel entry.
@@ -39,7 +40,8 @@ void BM_GpCycleSliding(benchmark::State& state) {
   static HorizonPrediction horizon;
   predictor.configure(bench_config());
   long k = 0;
-  for (; k < 600; ++k) predictor.add_coordinates(k * kTrackerPeriod_s, sample_at(k * kTrackerPeriod_s));
+  for (; k < 600; ++k)
+    predictor.add_coordinates(k * kTrackerPeriod_s, sample_at(k * kTrackerPeriod_s));
   for (auto _ : state) {
     const double t = k * kTrackerPeriod_s;
     predictor.add_coordinates(t, sample_at(t));
@@ -55,7 +57,8 @@ void BM_GpUpdateOnly(benchmark::State& state) {
   static MotionPredictor predictor;
   predictor.configure(bench_config());
   long k = 0;
-  for (; k < 600; ++k) predictor.add_coordinates(k * kTrackerPeriod_s, sample_at(k * kTrackerPeriod_s));
+  for (; k < 600; ++k)
+    predictor.add_coordinates(k * kTrackerPeriod_s, sample_at(k * kTrackerPeriod_s));
   for (auto _ : state) {
     const double t = k * kTrackerPeriod_s;
     predictor.add_coordinates(t, sample_at(t));
@@ -68,7 +71,8 @@ void BM_GpPredictOnly(benchmark::State& state) {
   static MotionPredictor predictor;
   static HorizonPrediction horizon;
   predictor.configure(bench_config());
-  for (long k = 0; k < 600; ++k) predictor.add_coordinates(k * kTrackerPeriod_s, sample_at(k * kTrackerPeriod_s));
+  for (long k = 0; k < 600; ++k)
+    predictor.add_coordinates(k * kTrackerPeriod_s, sample_at(k * kTrackerPeriod_s));
   for (auto _ : state) {
     predictor.predict_horizon(600 * kTrackerPeriod_s, horizon);
     benchmark::DoNotOptimize(horizon.mean(0, kHorizonPoints - 1));
@@ -87,16 +91,18 @@ struct NaiveAxis {
 
 double naive_kernel(const QuasiPeriodicHyperparameters& h, double tau) {
   const double s = std::sin(M_PI * tau / h.period_s);
-  return h.signal_variance * std::exp(-tau * tau / (2 * h.length_scale_s * h.length_scale_s) -
-                                      2 * s * s / (h.periodic_length_scale * h.periodic_length_scale));
+  return h.signal_variance *
+         std::exp(-tau * tau / (2 * h.length_scale_s * h.length_scale_s) -
+                  2 * s * s / (h.periodic_length_scale * h.periodic_length_scale));
 }
 
-void naive_cycle(const SlidingWindowGp& window, const QuasiPeriodicHyperparameters& h, double t_first, NaiveAxis& a,
-                 AxisPrediction& out) {
+void naive_cycle(const SlidingWindowGp& window, const QuasiPeriodicHyperparameters& h,
+                 double t_first, NaiveAxis& a, AxisPrediction& out) {
   const int n = window.size();
   a.k.resize(n, n);
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j <= i; ++j) a.k(i, j) = a.k(j, i) = naive_kernel(h, window.time_s(i) - window.time_s(j));
+    for (int j = 0; j <= i; ++j)
+      a.k(i, j) = a.k(j, i) = naive_kernel(h, window.time_s(i) - window.time_s(j));
   for (int i = 0; i < n; ++i) a.k(i, i) += window.noise_variance(i);
   a.llt.compute(a.k);
   a.y.resize(n);
@@ -110,9 +116,10 @@ void naive_cycle(const SlidingWindowGp& window, const QuasiPeriodicHyperparamete
       const double tau = t - window.time_s(i);
       const double kv = naive_kernel(h, tau);
       a.k_star(i) = kv;
-      a.dk_star(i) = kv * (-tau / (h.length_scale_s * h.length_scale_s) -
-                           2 * M_PI / (h.period_s * h.periodic_length_scale * h.periodic_length_scale) *
-                               std::sin(2 * M_PI * tau / h.period_s));
+      a.dk_star(i) =
+          kv * (-tau / (h.length_scale_s * h.length_scale_s) -
+                2 * M_PI / (h.period_s * h.periodic_length_scale * h.periodic_length_scale) *
+                    std::sin(2 * M_PI * tau / h.period_s));
     }
     out.mean(p) = window.window_mean() + a.k_star.dot(a.alpha);
     out.mean_rate(p) = a.dk_star.dot(a.alpha);
@@ -130,13 +137,16 @@ void BM_GpCycleNaiveRefactorisation(benchmark::State& state) {
   const MotionPredictorConfig config = bench_config();
   predictor.configure(config);
   long k = 0;
-  for (; k < 600; ++k) predictor.add_coordinates(k * kTrackerPeriod_s, sample_at(k * kTrackerPeriod_s));
+  for (; k < 600; ++k)
+    predictor.add_coordinates(k * kTrackerPeriod_s, sample_at(k * kTrackerPeriod_s));
   for (auto _ : state) {
     const double t = k * kTrackerPeriod_s;
     state.PauseTiming();  // only the window bookkeeping; its factor is not used below
     predictor.add_coordinates(t, sample_at(t));
     state.ResumeTiming();
-    for (int a = 0; a < kGpOutputs; ++a) naive_cycle(predictor.axis(a), config.axes[static_cast<std::size_t>(a)], t + 0.015, axes[a], out);
+    for (int a = 0; a < kGpOutputs; ++a)
+      naive_cycle(predictor.axis(a), config.axes[static_cast<std::size_t>(a)], t + 0.015, axes[a],
+                  out);
     benchmark::DoNotOptimize(out.mean(kHorizonPoints - 1));
     ++k;
   }
@@ -173,13 +183,17 @@ int main(int argc, char** argv) {
   if (sliding != reporter.times_.end() && naive != reporter.times_.end()) {
     const double sliding_cpu = reporter.cpu_times_["BM_GpCycleSliding"];
     const double naive_cpu = reporter.cpu_times_["BM_GpCycleNaiveRefactorisation"];
-    std::printf("GP cycle, 6 axes, n_D = %d, 31 points: sliding %.1f us, naive refactorisation %.1f us, ratio %.1fx "
-                "(CPU time: %.1f vs %.1f us, ratio %.1fx)\n",
-                kGpWindow, sliding->second, naive->second, naive->second / sliding->second, sliding_cpu, naive_cpu,
-                naive_cpu / sliding_cpu);
+    std::printf(
+        "GP cycle, 6 axes, n_D = %d, 31 points: sliding %.1f us, naive refactorisation %.1f us, "
+        "ratio %.1fx "
+        "(CPU time: %.1f vs %.1f us, ratio %.1fx)\n",
+        kGpWindow, sliding->second, naive->second, naive->second / sliding->second, sliding_cpu,
+        naive_cpu, naive_cpu / sliding_cpu);
   }
-  std::printf("RAM: MotionPredictor (six GPs) %zu bytes (%.1f KiB), of which packed factors %zu bytes\n",
-              sizeof(MotionPredictor), sizeof(MotionPredictor) / 1024.0, kGpOutputs * sizeof(SlidingCholesky));
+  std::printf(
+      "RAM: MotionPredictor (six GPs) %zu bytes (%.1f KiB), of which packed factors %zu bytes\n",
+      sizeof(MotionPredictor), sizeof(MotionPredictor) / 1024.0,
+      kGpOutputs * sizeof(SlidingCholesky));
   benchmark::Shutdown();
   return 0;
 }

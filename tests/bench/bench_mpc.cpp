@@ -36,15 +36,19 @@ constexpr int kFgmRepetitions = 3;
 
 enum class Method { kMpc, kUnconstrained, kFgm };
 
-// Dated reference figures (same QPs, 7 joints x N = 30, other run), us per 7-joint step, mean / p99 / max.
+// Dated reference figures (same QPs, 7 joints x N = 30, other run), us per 7-joint step, mean / p99
+// / max.
 const char* reference(const std::string& scenario) {
   if (scenario == "S1_step")
-    return "reference, not this run (DAQP column of firmware/mpc/README.md, measured 2026-12-16 at d1a9663): DAQP 23.9 / 39.5 / 647, "
+    return "reference, not this run (DAQP column of firmware/mpc/README.md, measured 2026-12-16 at "
+           "d1a9663): DAQP 23.9 / 39.5 / 647, "
            "qpOASES 65.4 / 107 / 2601, project then 16.0 / 38.3 / 378 us";
   if (scenario == "S2_breathing")
-    return "reference, not this run (DAQP column of firmware/mpc/README.md, measured 2026-12-16 at d1a9663): DAQP 13.1 / 13.5 / 13.5, "
+    return "reference, not this run (DAQP column of firmware/mpc/README.md, measured 2026-12-16 at "
+           "d1a9663): DAQP 13.1 / 13.5 / 13.5, "
            "qpOASES 31.7 / 32.7 / 33.3, project then 6.3 / 6.3 / 6.3 us";
-  return "reference, not this run (DAQP column of firmware/mpc/README.md, measured 2026-12-16 at d1a9663): DAQP 16.5 / 50.4 / 99, "
+  return "reference, not this run (DAQP column of firmware/mpc/README.md, measured 2026-12-16 at "
+         "d1a9663): DAQP 16.5 / 50.4 / 99, "
          "qpOASES 41.2 / 136 / 468, project then 18.6 / 50.1 / 130 us";
 }
 
@@ -56,7 +60,8 @@ class UnconstrainedBaseline {
     const Eigen::Map<const Eigen::Matrix<double, kHorizon, kHorizon, Eigen::RowMajor>> h_inverse(
         generated::kHessianInverse);
     for (int j = 0; j < kJoints; ++j) {
-      const JointProblem p = build_joint_problem(j, x(j), x(kJoints + j), xr.col(j), xr.col(kJoints + j), ur.col(j));
+      const JointProblem p =
+          build_joint_problem(j, x(j), x(kJoints + j), xr.col(j), xr.col(kJoints + j), ur.col(j));
       HorizonInputs f;
       needle::mpc::detail::linear_term(p, f);
       u(j) = (-(h_inverse * f)).cwiseMax(-p.input_limit).cwiseMin(p.input_limit)(0);
@@ -78,7 +83,8 @@ class FastGradientBaseline {
 };
 
 double elapsed_us(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+  return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
+      .count();
 }
 
 void closed_loop(benchmark::State& state, const char* scenario_name, Method method) {
@@ -132,7 +138,8 @@ void closed_loop(benchmark::State& state, const char* scenario_name, Method meth
       const MpcStep out = mpc.step(x, xr, ur);
       worst_iterations = std::max(worst_iterations, out.max_newton_iterations);
       for (int j = 0; j < kJoints; ++j) {
-        const double eq = x(j) - xr(0, j), eqd = x(kJoints + j) - xr(0, kJoints + j), eu = out.input(j) - ur(0, j);
+        const double eq = x(j) - xr(0, j), eqd = x(kJoints + j) - xr(0, kJoints + j),
+                     eu = out.input(j) - ur(0, j);
         cost += 1e6 * eq * eq + 2e-3 * eqd * eqd + 2e-3 * eu * eu;
         x(j) += kTs * x(kJoints + j) + 0.5 * kTs * kTs * out.input(j);
         x(kJoints + j) += kTs * out.input(j);
@@ -143,7 +150,8 @@ void closed_loop(benchmark::State& state, const char* scenario_name, Method meth
   std::sort(sorted.begin(), sorted.end());
   double sum = 0.0;
   for (double s : sorted) sum += s;
-  const std::size_t p99 = static_cast<std::size_t>(std::ceil(0.99 * static_cast<double>(sorted.size()))) - 1;
+  const std::size_t p99 =
+      static_cast<std::size_t>(std::ceil(0.99 * static_cast<double>(sorted.size()))) - 1;
   state.counters["mean_us"] = sum / static_cast<double>(sorted.size());
   state.counters["p99_us"] = sorted[p99];
   state.counters["max_us"] = sorted.back();
@@ -157,9 +165,15 @@ void closed_loop(benchmark::State& state, const char* scenario_name, Method meth
 void BM_MpcStep(benchmark::State& s) { closed_loop(s, "S1_step", Method::kMpc); }
 void BM_MpcBreathing(benchmark::State& s) { closed_loop(s, "S2_breathing", Method::kMpc); }
 void BM_MpcNearLimit(benchmark::State& s) { closed_loop(s, "S3_near_limit", Method::kMpc); }
-void BM_UnconstrainedStep(benchmark::State& s) { closed_loop(s, "S1_step", Method::kUnconstrained); }
-void BM_UnconstrainedBreathing(benchmark::State& s) { closed_loop(s, "S2_breathing", Method::kUnconstrained); }
-void BM_UnconstrainedNearLimit(benchmark::State& s) { closed_loop(s, "S3_near_limit", Method::kUnconstrained); }
+void BM_UnconstrainedStep(benchmark::State& s) {
+  closed_loop(s, "S1_step", Method::kUnconstrained);
+}
+void BM_UnconstrainedBreathing(benchmark::State& s) {
+  closed_loop(s, "S2_breathing", Method::kUnconstrained);
+}
+void BM_UnconstrainedNearLimit(benchmark::State& s) {
+  closed_loop(s, "S3_near_limit", Method::kUnconstrained);
+}
 void BM_FgmStep(benchmark::State& s) { closed_loop(s, "S1_step", Method::kFgm); }
 void BM_FgmBreathing(benchmark::State& s) { closed_loop(s, "S2_breathing", Method::kFgm); }
 void BM_FgmNearLimit(benchmark::State& s) { closed_loop(s, "S3_near_limit", Method::kFgm); }

@@ -52,16 +52,16 @@ void BM_Baseline_JointMatrixTimesVector(benchmark::State& state) {
 }
 BENCHMARK(BM_Baseline_JointMatrixTimesVector);
 
-#define NEEDLE_ROBOT_BENCH(name, expression)  \
-  void name(benchmark::State& state) {        \
-    const States& s = states();               \
-    int n = 0;                                \
-    for (auto _ : state) {                    \
-      auto result = (expression);             \
-      benchmark::DoNotOptimize(result);       \
-      n = (n + 1) % kStates;                  \
-    }                                         \
-  }                                           \
+#define NEEDLE_ROBOT_BENCH(name, expression) \
+  void name(benchmark::State& state) {       \
+    const States& s = states();              \
+    int n = 0;                               \
+    for (auto _ : state) {                   \
+      auto result = (expression);            \
+      benchmark::DoNotOptimize(result);      \
+      n = (n + 1) % kStates;                 \
+    }                                        \
+  }                                          \
   BENCHMARK(name)
 
 NEEDLE_ROBOT_BENCH(BM_FlangePose, needle::robot::flange_pose(s.q[n]));
@@ -70,9 +70,11 @@ NEEDLE_ROBOT_BENCH(BM_GeometricJacobian, needle::robot::geometric_jacobian(s.q[n
 NEEDLE_ROBOT_BENCH(BM_AnalyticJacobianZyx, needle::robot::analytic_jacobian_zyx(s.q[n], s.tool));
 NEEDLE_ROBOT_BENCH(BM_ToolKinematics, needle::robot::tool_kinematics(s.q[n], s.tool));
 NEEDLE_ROBOT_BENCH(BM_OrientationError,
-                   needle::robot::orientation_error_rad(needle::robot::flange_pose(s.q[n]).rotation,
-                                                        needle::robot::flange_pose(s.q[(n + 1) % kStates]).rotation));
-NEEDLE_ROBOT_BENCH(BM_InverseDynamicsRne, needle::robot::inverse_dynamics(model(), s.q[n], s.qd[n], s.qdd[n]));
+                   needle::robot::orientation_error_rad(
+                       needle::robot::flange_pose(s.q[n]).rotation,
+                       needle::robot::flange_pose(s.q[(n + 1) % kStates]).rotation));
+NEEDLE_ROBOT_BENCH(BM_InverseDynamicsRne,
+                   needle::robot::inverse_dynamics(model(), s.q[n], s.qd[n], s.qdd[n]));
 NEEDLE_ROBOT_BENCH(BM_MassMatrixCrba, needle::robot::mass_matrix(model(), s.q[n]));
 NEEDLE_ROBOT_BENCH(BM_CoriolisTimesQd, needle::robot::coriolis_times_qd(model(), s.q[n], s.qd[n]));
 NEEDLE_ROBOT_BENCH(BM_GravityTorque, needle::robot::gravity_torque(model(), s.q[n]));
@@ -80,7 +82,8 @@ NEEDLE_ROBOT_BENCH(BM_BiasTorque, needle::robot::bias_torque(model(), s.q[n], s.
 NEEDLE_ROBOT_BENCH(BM_FrictionTorque, needle::robot::friction_torque(model(), s.qd[n]));
 NEEDLE_ROBOT_BENCH(BM_InverseDynamicsWithDrives,
                    needle::robot::inverse_dynamics_with_drives(model(), s.q[n], s.qd[n], s.qdd[n]));
-NEEDLE_ROBOT_BENCH(BM_ForwardDynamics, needle::robot::forward_dynamics(model(), s.q[n], s.qd[n], s.qdd[n]));
+NEEDLE_ROBOT_BENCH(BM_ForwardDynamics,
+                   needle::robot::forward_dynamics(model(), s.q[n], s.qd[n], s.qdd[n]));
 
 }  // namespace
 

@@ -39,7 +39,8 @@ TEST(CanBusLoad, ExactLengthLiesBetweenNominalAndWorstCase) {
     CanFrame f;
     f.id = rng() & 0x7FF;
     f.length = static_cast<std::uint8_t>(rng() % 9);
-    for (int b = 0; b < f.length; ++b) f.data[static_cast<std::size_t>(b)] = static_cast<std::uint8_t>(rng());
+    for (int b = 0; b < f.length; ++b)
+      f.data[static_cast<std::size_t>(b)] = static_cast<std::uint8_t>(rng());
     const int bits = frame_bits_exact(f);
     ASSERT_GE(bits, frame_bits_nominal(f.length));
     ASSERT_LE(bits, frame_bits_worst_case(f.length));
@@ -75,13 +76,15 @@ TEST(CanBusLoad, NeedleMappingFitsOneMegabit) {
               load.nominal_bit_s / 1e4, load.worst_bit_s / 1e4);
   RecordProperty("load_nominal_percent", std::to_string(load.nominal_bit_s / 1e4));
   RecordProperty("load_worst_percent", std::to_string(load.worst_bit_s / 1e4));
-  // Hand count: cyclic 55 + 7*103 + 14*111 = 2330 bit per 5 ms; tracker 4*111*60; heartbeats 9*55*20.
+  // Hand count: cyclic 55 + 7*103 + 14*111 = 2330 bit per 5 ms; tracker 4*111*60; heartbeats
+  // 9*55*20.
   EXPECT_NEAR(load.nominal_bit_s, 2330 * 200.0 + 4 * 111 * 60.0 + 9 * 55 * 20.0, 1e-6);
   EXPECT_LT(load.worst_bit_s, 0.65e6);
   // The cyclic exchange of one period, worst case, with a whole tracker sample and all nine
   // heartbeats in the same period, still leaves the controller > 1 ms of the 5 ms.
-  const int cycle_bits = frame_bits_worst_case(kSyncLength) + kJoints * (frame_bits_worst_case(kDriveTorqueCommandLength) +
-                                                                  2 * frame_bits_worst_case(kDriveMotionFeedbackLength));
+  const int cycle_bits = frame_bits_worst_case(kSyncLength) +
+                         kJoints * (frame_bits_worst_case(kDriveTorqueCommandLength) +
+                                    2 * frame_bits_worst_case(kDriveMotionFeedbackLength));
   EXPECT_LT(cycle_bits * 1e-6 + 4 * 135e-6 + 9 * 55e-6, kSamplePeriod_s - 1.0e-3);
 }
 

@@ -15,21 +15,22 @@ TEST(CanCia402, StatuswordCodingTable) {
   EXPECT_EQ(decode_statusword(0x0000), DriveState::kNotReadyToSwitchOn);
   EXPECT_EQ(decode_statusword(0xFFB0), DriveState::kNotReadyToSwitchOn);  // x0xx 0000
   EXPECT_EQ(decode_statusword(0x0040), DriveState::kSwitchOnDisabled);
-  EXPECT_EQ(decode_statusword(0xFFF0), DriveState::kSwitchOnDisabled);   // x1xx 0000
+  EXPECT_EQ(decode_statusword(0xFFF0), DriveState::kSwitchOnDisabled);  // x1xx 0000
   EXPECT_EQ(decode_statusword(0x0021), DriveState::kReadyToSwitchOn);
-  EXPECT_EQ(decode_statusword(0xFF31), DriveState::kReadyToSwitchOn);    // x01x 0001
+  EXPECT_EQ(decode_statusword(0xFF31), DriveState::kReadyToSwitchOn);  // x01x 0001
   EXPECT_EQ(decode_statusword(0x0023), DriveState::kSwitchedOn);
   EXPECT_EQ(decode_statusword(0x0027), DriveState::kOperationEnabled);
-  EXPECT_EQ(decode_statusword(0x1637), DriveState::kOperationEnabled);   // typical OE word
+  EXPECT_EQ(decode_statusword(0x1637), DriveState::kOperationEnabled);  // typical OE word
   EXPECT_EQ(decode_statusword(0x0007), DriveState::kQuickStopActive);
   EXPECT_EQ(decode_statusword(0x000F), DriveState::kFaultReactionActive);
   EXPECT_EQ(decode_statusword(0x002F), DriveState::kFaultReactionActive);
   EXPECT_EQ(decode_statusword(0x0008), DriveState::kFault);
   EXPECT_EQ(decode_statusword(0x0238), DriveState::kFault);
   EXPECT_EQ(decode_statusword(0x0048), DriveState::kUnknown);  // fault + switch on disabled
-  for (DriveState s : {DriveState::kNotReadyToSwitchOn, DriveState::kSwitchOnDisabled, DriveState::kReadyToSwitchOn,
-                       DriveState::kSwitchedOn, DriveState::kOperationEnabled, DriveState::kQuickStopActive,
-                       DriveState::kFaultReactionActive, DriveState::kFault}) {
+  for (DriveState s :
+       {DriveState::kNotReadyToSwitchOn, DriveState::kSwitchOnDisabled,
+        DriveState::kReadyToSwitchOn, DriveState::kSwitchedOn, DriveState::kOperationEnabled,
+        DriveState::kQuickStopActive, DriveState::kFaultReactionActive, DriveState::kFault}) {
     EXPECT_EQ(decode_statusword(statusword_bits(s)), s) << to_string(s);
   }
 }
@@ -105,7 +106,7 @@ TEST(CanCia402, DriveTransitionsZeroToFifteen) {
   m.step(true);  // 14
   EXPECT_EQ(m.state(), DriveState::kFault);
   EXPECT_FALSE(m.apply_controlword(cw::kCmdDisableVoltage));  // bit 7 low again
-  EXPECT_TRUE(m.apply_controlword(cw::kCmdFaultReset));  // 15 on the rising edge
+  EXPECT_TRUE(m.apply_controlword(cw::kCmdFaultReset));       // 15 on the rising edge
   EXPECT_EQ(m.state(), DriveState::kSwitchOnDisabled);
 }
 
@@ -138,8 +139,9 @@ TEST(CanCia402, StatuswordOfTheDriveDecodesToItsState) {
 
 TEST(CanCia402, MasterWalksEveryStateToOperationEnabled) {
   // From each reachable state, the master's controlwords reach Operation enabled within 6 cycles.
-  const DriveState starts[] = {DriveState::kSwitchOnDisabled, DriveState::kReadyToSwitchOn, DriveState::kSwitchedOn,
-                               DriveState::kOperationEnabled, DriveState::kQuickStopActive, DriveState::kFault};
+  const DriveState starts[] = {DriveState::kSwitchOnDisabled, DriveState::kReadyToSwitchOn,
+                               DriveState::kSwitchedOn,       DriveState::kOperationEnabled,
+                               DriveState::kQuickStopActive,  DriveState::kFault};
   for (DriveState start : starts) {
     DriveStateMachine m;
     if (start == DriveState::kQuickStopActive) {
@@ -156,7 +158,8 @@ TEST(CanCia402, MasterWalksEveryStateToOperationEnabled) {
     bool phase = false;
     int cycles = 0;
     while (decode_statusword(m.statusword()) != DriveState::kOperationEnabled && cycles < 6) {
-      m.apply_controlword(controlword_toward(decode_statusword(m.statusword()), DriveState::kOperationEnabled, phase));
+      m.apply_controlword(controlword_toward(decode_statusword(m.statusword()),
+                                             DriveState::kOperationEnabled, phase));
       phase = !phase;
       ++cycles;
     }

@@ -68,7 +68,8 @@ TEST(CanCodec, DrivePositionCommandLayoutAndRoundTrip) {
 
 TEST(CanCodec, DriveMotionFeedbackRoundTripAndLimits) {
   const double positions[] = {-limit::kPosition_rad, -1.0, 0.0, 2.9670597, limit::kPosition_rad};
-  const double velocities[] = {-limit::kVelocity_rad_s, -3.1415, 0.0004, 0.0006, limit::kVelocity_rad_s};
+  const double velocities[] = {-limit::kVelocity_rad_s, -3.1415, 0.0004, 0.0006,
+                               limit::kVelocity_rad_s};
   for (double q : positions) {
     for (double qd : velocities) {
       DriveMotionFeedback m{5, q, qd, 9};

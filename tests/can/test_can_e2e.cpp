@@ -68,7 +68,11 @@ TEST(CanE2e, CommandCrcIsKeyedByTheSessionIdentity) {
   const std::uint32_t identity = 0x5EED1234u;
   CanFrame f;
   ASSERT_EQ(encode(DriveTorqueCommand{3, 0x000F, 1.25, 17}, f, identity), CodecStatus::kOk);
-  std::uint8_t bytes[4 + 2 + 6] = {0x34, 0x12, 0xED, 0x5E, static_cast<std::uint8_t>(f.id & 0xFF),
+  std::uint8_t bytes[4 + 2 + 6] = {0x34,
+                                   0x12,
+                                   0xED,
+                                   0x5E,
+                                   static_cast<std::uint8_t>(f.id & 0xFF),
                                    static_cast<std::uint8_t>(f.id >> 8)};
   std::memcpy(bytes + 6, f.data.data(), 6);
   EXPECT_EQ(f.data[6], e2e::crc8_h2f(bytes, sizeof bytes));

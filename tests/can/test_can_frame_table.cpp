@@ -118,7 +118,8 @@ void check_keyed(const FrameLayout<N>& layout, MessageKind kind, bool keyed) {
   ASSERT_EQ(signal_codec::pack(layout, kFirstDriveNode, in, frame, 0xC0FFEE01u), CodecStatus::kOk);
   auto ignore = [](std::uint8_t, const std::array<double, N>&) {};
   EXPECT_EQ(signal_codec::unpack(layout, kind, frame, ignore, 0xC0FFEE01u), CodecStatus::kOk);
-  EXPECT_EQ(signal_codec::unpack(layout, kind, frame, ignore), keyed ? CodecStatus::kBadCrc : CodecStatus::kOk);
+  EXPECT_EQ(signal_codec::unpack(layout, kind, frame, ignore),
+            keyed ? CodecStatus::kBadCrc : CodecStatus::kOk);
 }
 
 TEST(CanFrameTable, OnlyTheCommandsAreKeyedByTheSessionIdentity) {

@@ -47,41 +47,98 @@ struct Sample {
 std::vector<Sample> valid_frames() {
   std::vector<Sample> out;
   CanFrame f;
-  encode(NmtMessage{cia301::NmtCommand::kStart, 0}, f); out.push_back({"nmt", f});
-  encode(SyncMessage{5}, f); out.push_back({"sync", f});
-  encode(HeartbeatMessage{3, cia301::NmtState::kOperational}, f); out.push_back({"heartbeat", f});
-  encode(EmergencyMessage{3, 0x8130, 0x11, {}}, f); out.push_back({"emcy", f});
-  encode(SdoRequest{3, SdoRequest::Kind::kUpload, 0x1000, 0, 0, 0}, f); out.push_back({"sdo req", f});
-  encode(SdoResponse{3, SdoResponse::Kind::kDownloadAck, 0x1000, 0, 0, 0}, f); out.push_back({"sdo resp", f});
-  encode(DriveTorqueCommand{3, 0x0F, 1.0, 5}, f); out.push_back({"rpdo1", f});
-  encode(DrivePositionCommand{3, 0x0F, 1.0, 5}, f); out.push_back({"rpdo2", f});
-  encode(DriveMotionFeedback{3, 1.0, 0.1, 5}, f); out.push_back({"tpdo1", f});
-  encode(DriveStatusFeedback{3, 0x1637, 1.0, 10, 0, 5}, f); out.push_back({"tpdo2", f});
-  encode(TrackerHeader{1000, 1, 0.0, 5}, f); out.push_back({"trk header", f});
-  encode(TrackerPositionXy{0.1, 0.2, 5}, f); out.push_back({"trk xy", f});
-  encode(TrackerPositionZQw{0.3, 1.0, 5}, f); out.push_back({"trk zqw", f});
-  encode(TrackerQuaternionXyz{0.0, 0.0, 0.0, 5}, f); out.push_back({"trk qxyz", f});
+  encode(NmtMessage{cia301::NmtCommand::kStart, 0}, f);
+  out.push_back({"nmt", f});
+  encode(SyncMessage{5}, f);
+  out.push_back({"sync", f});
+  encode(HeartbeatMessage{3, cia301::NmtState::kOperational}, f);
+  out.push_back({"heartbeat", f});
+  encode(EmergencyMessage{3, 0x8130, 0x11, {}}, f);
+  out.push_back({"emcy", f});
+  encode(SdoRequest{3, SdoRequest::Kind::kUpload, 0x1000, 0, 0, 0}, f);
+  out.push_back({"sdo req", f});
+  encode(SdoResponse{3, SdoResponse::Kind::kDownloadAck, 0x1000, 0, 0, 0}, f);
+  out.push_back({"sdo resp", f});
+  encode(DriveTorqueCommand{3, 0x0F, 1.0, 5}, f);
+  out.push_back({"rpdo1", f});
+  encode(DrivePositionCommand{3, 0x0F, 1.0, 5}, f);
+  out.push_back({"rpdo2", f});
+  encode(DriveMotionFeedback{3, 1.0, 0.1, 5}, f);
+  out.push_back({"tpdo1", f});
+  encode(DriveStatusFeedback{3, 0x1637, 1.0, 10, 0, 5}, f);
+  out.push_back({"tpdo2", f});
+  encode(TrackerHeader{1000, 1, 0.0, 5}, f);
+  out.push_back({"trk header", f});
+  encode(TrackerPositionXy{0.1, 0.2, 5}, f);
+  out.push_back({"trk xy", f});
+  encode(TrackerPositionZQw{0.3, 1.0, 5}, f);
+  out.push_back({"trk zqw", f});
+  encode(TrackerQuaternionXyz{0.0, 0.0, 0.0, 5}, f);
+  out.push_back({"trk qxyz", f});
   return out;
 }
 
 // Decodes `frame` with the decoder of message kind `kind` into a default-constructed message.
 CodecStatus decode_as(MessageKind kind, const CanFrame& frame) {
   switch (kind) {
-    case MessageKind::kNmt: { NmtMessage m; return decode(frame, m); }
-    case MessageKind::kSync: { SyncMessage m; return decode(frame, m); }
-    case MessageKind::kHeartbeat: { HeartbeatMessage m; return decode(frame, m); }
-    case MessageKind::kEmergency: { EmergencyMessage m; return decode(frame, m); }
-    case MessageKind::kSdoRequest: { SdoRequest m; return decode(frame, m); }
-    case MessageKind::kSdoResponse: { SdoResponse m; return decode(frame, m); }
-    case MessageKind::kDriveTorqueCommand: { DriveTorqueCommand m; return decode(frame, m); }
-    case MessageKind::kDrivePositionCommand: { DrivePositionCommand m; return decode(frame, m); }
-    case MessageKind::kDriveMotionFeedback: { DriveMotionFeedback m; return decode(frame, m); }
-    case MessageKind::kDriveStatusFeedback: { DriveStatusFeedback m; return decode(frame, m); }
-    case MessageKind::kTrackerHeader: { TrackerHeader m; return decode(frame, m); }
-    case MessageKind::kTrackerPositionXy: { TrackerPositionXy m; return decode(frame, m); }
-    case MessageKind::kTrackerPositionZQw: { TrackerPositionZQw m; return decode(frame, m); }
-    case MessageKind::kTrackerQuaternionXyz: { TrackerQuaternionXyz m; return decode(frame, m); }
-    case MessageKind::kUnknown: break;
+    case MessageKind::kNmt: {
+      NmtMessage m;
+      return decode(frame, m);
+    }
+    case MessageKind::kSync: {
+      SyncMessage m;
+      return decode(frame, m);
+    }
+    case MessageKind::kHeartbeat: {
+      HeartbeatMessage m;
+      return decode(frame, m);
+    }
+    case MessageKind::kEmergency: {
+      EmergencyMessage m;
+      return decode(frame, m);
+    }
+    case MessageKind::kSdoRequest: {
+      SdoRequest m;
+      return decode(frame, m);
+    }
+    case MessageKind::kSdoResponse: {
+      SdoResponse m;
+      return decode(frame, m);
+    }
+    case MessageKind::kDriveTorqueCommand: {
+      DriveTorqueCommand m;
+      return decode(frame, m);
+    }
+    case MessageKind::kDrivePositionCommand: {
+      DrivePositionCommand m;
+      return decode(frame, m);
+    }
+    case MessageKind::kDriveMotionFeedback: {
+      DriveMotionFeedback m;
+      return decode(frame, m);
+    }
+    case MessageKind::kDriveStatusFeedback: {
+      DriveStatusFeedback m;
+      return decode(frame, m);
+    }
+    case MessageKind::kTrackerHeader: {
+      TrackerHeader m;
+      return decode(frame, m);
+    }
+    case MessageKind::kTrackerPositionXy: {
+      TrackerPositionXy m;
+      return decode(frame, m);
+    }
+    case MessageKind::kTrackerPositionZQw: {
+      TrackerPositionZQw m;
+      return decode(frame, m);
+    }
+    case MessageKind::kTrackerQuaternionXyz: {
+      TrackerQuaternionXyz m;
+      return decode(frame, m);
+    }
+    case MessageKind::kUnknown:
+      break;
   }
   return CodecStatus::kUnknownId;
 }
@@ -94,7 +151,8 @@ TEST(CanMalformed, EveryWrongLengthIsRejected) {
       if (length == s.frame.length) continue;
       CanFrame wrong = s.frame;
       wrong.length = length;
-      EXPECT_EQ(decode_as(kind, wrong), CodecStatus::kWrongLength) << s.name << " length " << int(length);
+      EXPECT_EQ(decode_as(kind, wrong), CodecStatus::kWrongLength)
+          << s.name << " length " << int(length);
     }
     CanFrame too_long = s.frame;
     too_long.length = 9;  // impossible DLC for classic CAN data
@@ -108,7 +166,8 @@ TEST(CanMalformed, DecodersRefuseOtherMessagesAndUnknownIds) {
     for (const Sample& other : frames) {
       const MessageKind kind = classify(other.frame.id).kind;
       if (kind == classify(s.frame.id).kind) continue;
-      EXPECT_EQ(decode_as(kind, s.frame), CodecStatus::kWrongKind) << s.name << " as " << other.name;
+      EXPECT_EQ(decode_as(kind, s.frame), CodecStatus::kWrongKind)
+          << s.name << " as " << other.name;
     }
     CanFrame unknown = s.frame;
     unknown.id = 0x123;
@@ -119,7 +178,8 @@ TEST(CanMalformed, DecodersRefuseOtherMessagesAndUnknownIds) {
 TEST(CanMalformed, CorruptedProtectedFramesFailTheCrc) {
   for (const Sample& s : valid_frames()) {
     const MessageKind kind = classify(s.frame.id).kind;
-    const bool is_protected = kind >= MessageKind::kDriveTorqueCommand && kind <= MessageKind::kTrackerQuaternionXyz;
+    const bool is_protected =
+        kind >= MessageKind::kDriveTorqueCommand && kind <= MessageKind::kTrackerQuaternionXyz;
     if (!is_protected) continue;
     for (int byte = 0; byte < s.frame.length; ++byte) {
       CanFrame bad = s.frame;
@@ -145,7 +205,10 @@ TEST(CanMalformed, ReservedFieldsAndOutOfRangeCountersRejected) {
   EXPECT_EQ(decode(f, fb), CodecStatus::kOutOfRange);
   // Position beyond +-pi with a valid CRC.
   ASSERT_EQ(encode(DriveMotionFeedback{3, 1.0, 0.1, 5}, f), CodecStatus::kOk);
-  f.data[0] = 0x00; f.data[1] = 0x00; f.data[2] = 0x00; f.data[3] = 0x40;  // 2^30 urad
+  f.data[0] = 0x00;
+  f.data[1] = 0x00;
+  f.data[2] = 0x00;
+  f.data[3] = 0x40;  // 2^30 urad
   e2e::protect(f);
   EXPECT_EQ(decode(f, fb), CodecStatus::kOutOfRange);
   // Heartbeat with the node-guarding toggle bit.

@@ -45,7 +45,8 @@ double measured_half_unit_Nm() {
   for (double t = -176.0; t <= 176.0; t += 0.000137) {
     CanFrame f;
     DriveTorqueCommand back;
-    if (encode(DriveTorqueCommand{1, 0x0F, t, 1}, f) != CodecStatus::kOk || decode(f, back) != CodecStatus::kOk) {
+    if (encode(DriveTorqueCommand{1, 0x0F, t, 1}, f) != CodecStatus::kOk ||
+        decode(f, back) != CodecStatus::kOk) {
       ADD_FAILURE() << t;
       return 1.0;
     }
@@ -65,7 +66,8 @@ TipError worst_tip_error(const Eigen::Matrix<double, 7, 1>& torque_error_Nm) {
   for (const auto& config : oracle["configs"]) {
     const Eigen::MatrixXd M = test::to_matrix(config["mass_matrix"]);
     const Eigen::MatrixXd J = test::to_matrix(config["jacobian_geometric"]);
-    const Eigen::MatrixXd G = (J * M.inverse()).cwiseAbs() * torque_error_Nm.asDiagonal() * per_accel;
+    const Eigen::MatrixXd G =
+        (J * M.inverse()).cwiseAbs() * torque_error_Nm.asDiagonal() * per_accel;
     const Eigen::VectorXd sum = G.rowwise().sum();
     worst.position_m = std::max(worst.position_m, sum.head(3).norm());
     worst.rotation_deg = std::max(worst.rotation_deg, sum.tail(3).norm() * 180.0 / M_PI);
@@ -85,8 +87,8 @@ TEST(CanTorqueQuantisation, MilliNewtonMetreCommandKeepsTheBudget) {
   const double half_unit = measured_half_unit_Nm();
   EXPECT_LE(half_unit, 0.5 * scale::kTargetTorque_Nm + 1e-12);
   const TipError ours = worst_tip_error(Eigen::Matrix<double, 7, 1>::Constant(half_unit));
-  std::printf("target torque in 1 mNm: tip %.2f um, %.4f deg (budget 1 mm, 0.1 deg)\n", ours.position_m * 1e6,
-              ours.rotation_deg);
+  std::printf("target torque in 1 mNm: tip %.2f um, %.4f deg (budget 1 mm, 0.1 deg)\n",
+              ours.position_m * 1e6, ours.rotation_deg);
   EXPECT_LT(ours.position_m, 0.01e-3) << "below 1 % of the 1 mm budget";
   EXPECT_LT(ours.rotation_deg, 0.01) << "below 10 % of the 0.1 deg budget";
 }
@@ -96,8 +98,10 @@ TEST(CanTorqueQuantisation, PerMilleOfRatedTorqueWouldNot) {
   Eigen::Matrix<double, 7, 1> half_unit;
   half_unit << 0.088, 0.088, 0.055, 0.055, 0.055, 0.020, 0.020;
   const TipError per_mille = worst_tip_error(half_unit);
-  std::printf("target torque in per mille: tip %.2f um, %.4f deg\n", per_mille.position_m * 1e6, per_mille.rotation_deg);
-  EXPECT_GT(per_mille.rotation_deg, 0.1) << "the profile's unit alone would exceed the orientation budget";
+  std::printf("target torque in per mille: tip %.2f um, %.4f deg\n", per_mille.position_m * 1e6,
+              per_mille.rotation_deg);
+  EXPECT_GT(per_mille.rotation_deg, 0.1)
+      << "the profile's unit alone would exceed the orientation budget";
 }
 
 }  // namespace

@@ -12,7 +12,8 @@
 namespace needle::can {
 namespace {
 
-std::vector<CanFrame> sample_frames(std::uint8_t seq, std::uint32_t t_us, double x, double angle_rad,
+std::vector<CanFrame> sample_frames(std::uint8_t seq, std::uint32_t t_us, double x,
+                                    double angle_rad,
                                     std::uint8_t flags = tracker_flags::kPoseValid) {
   // Rotation by angle about the unit axis (1,2,2)/3.
   const double s = std::sin(angle_rad / 2), c = std::cos(angle_rad / 2);
@@ -20,7 +21,8 @@ std::vector<CanFrame> sample_frames(std::uint8_t seq, std::uint32_t t_us, double
   EXPECT_EQ(encode(TrackerHeader{t_us, flags, 0.0002, seq}, out[0]), CodecStatus::kOk);
   EXPECT_EQ(encode(TrackerPositionXy{x, -0.25, seq}, out[1]), CodecStatus::kOk);
   EXPECT_EQ(encode(TrackerPositionZQw{1.1, c, seq}, out[2]), CodecStatus::kOk);
-  EXPECT_EQ(encode(TrackerQuaternionXyz{s / 3, 2 * s / 3, 2 * s / 3, seq}, out[3]), CodecStatus::kOk);
+  EXPECT_EQ(encode(TrackerQuaternionXyz{s / 3, 2 * s / 3, 2 * s / 3, seq}, out[3]),
+            CodecStatus::kOk);
   return out;
 }
 
@@ -32,7 +34,8 @@ int feed(TrackerAssembler& a, const std::vector<CanFrame>& frames, TrackerSample
 
 TEST(CanTrackerAssembler, CompleteSampleInAnyOrder) {
   std::vector<CanFrame> frames = sample_frames(10, 1000000, 0.1234, 0.3);
-  std::sort(frames.begin(), frames.end(), [](const CanFrame& a, const CanFrame& b) { return a.id > b.id; });
+  std::sort(frames.begin(), frames.end(),
+            [](const CanFrame& a, const CanFrame& b) { return a.id > b.id; });
   TrackerAssembler a;
   TrackerSample s;
   ASSERT_EQ(feed(a, frames, s), 1);
@@ -92,7 +95,8 @@ TEST(CanTrackerAssembler, SameSequenceOtherContentIsConflicting) {
   TrackerAssembler a;
   TrackerSample s;
   const std::vector<CanFrame> real = sample_frames(7, 5000, 0.0, 0.1);
-  const std::vector<CanFrame> rogue = sample_frames(7, 5000, 0.005, 0.1);  // 5 mm away, same sequence
+  const std::vector<CanFrame> rogue =
+      sample_frames(7, 5000, 0.005, 0.1);  // 5 mm away, same sequence
   EXPECT_FALSE(a.on_frame(real[1], s));
   EXPECT_FALSE(a.on_frame(rogue[1], s));  // inside the sample being assembled
   EXPECT_EQ(a.counters().rejects.conflicting, 1u);

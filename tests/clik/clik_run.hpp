@@ -9,15 +9,15 @@ namespace needle::clik::test {
 
 struct RunSummary {
   int cycles = 0;
-  double max_position_error_m = 0.0;       // after the transient, all horizon points
+  double max_position_error_m = 0.0;  // after the transient, all horizon points
   double max_orientation_error_rad = 0.0;
-  double max_position_ratio = 0.0;         // max |q_r| / q_max
-  double max_velocity_ratio = 0.0;         // max |qd_r| / qd_max
-  double max_joint_deviation_rad = 0.0;    // max |q_r - q_path| (elbow stays near the plan)
+  double max_position_ratio = 0.0;       // max |q_r| / q_max
+  double max_velocity_ratio = 0.0;       // max |qd_r| / qd_max
+  double max_joint_deviation_rad = 0.0;  // max |q_r - q_path| (elbow stays near the plan)
   double max_start_jump_q_rad = 0.0;
   double max_start_jump_qd_rad_s = 0.0;
-  double max_qd_step_rad_s = 0.0;          // max |qd_r,k+1 - qd_r,k| within a horizon, after the transient
-  double max_model_residual_rad = 0.0;     // after the transient
+  double max_qd_step_rad_s = 0.0;  // max |qd_r,k+1 - qd_r,k| within a horizon, after the transient
+  double max_model_residual_rad = 0.0;  // after the transient
   double smallest_singular_value = 1e300;
   bool any_accuracy_loss = false;  // after the transient
   bool any_invalid = false;
@@ -26,9 +26,10 @@ struct RunSummary {
   std::vector<robot::Pose> first_poses;          // fk(q_r,0) per cycle
 };
 
-inline RunSummary run_cycles(const path::PlannedPath& path, std::size_t first_sample, std::size_t cycles,
-                             const SinusoidalMotion& motion, const ClikParameters& parameters,
-                             int transient_cycles, const robot::JointVector* start = nullptr) {
+inline RunSummary run_cycles(const path::PlannedPath& path, std::size_t first_sample,
+                             std::size_t cycles, const SinusoidalMotion& motion,
+                             const ClikParameters& parameters, int transient_cycles,
+                             const robot::JointVector* start = nullptr) {
   RunSummary summary;
   HorizonGenerator generator(parameters);
   EXPECT_TRUE(generator.reset(start ? *start : path.samples[first_sample].q_rad));
@@ -39,41 +40,53 @@ inline RunSummary run_cycles(const path::PlannedPath& path, std::size_t first_sa
   const robot::JointLimits& limits = robot::lbr_med7_limits();
   for (std::size_t n = 0; n < cycles; ++n) {
     const double t = double(n) * kSamplePeriod_s;
-    EXPECT_TRUE(fill_path_window(path.samples.data(), path.samples.size(), first_sample + n, window));
+    EXPECT_TRUE(
+        fill_path_window(path.samples.data(), path.samples.size(), first_sample + n, window));
     motion.fill(t, prediction);
     const ClikStatus status = generator.generate(window, prediction, reference, diagnostics);
-    summary.any_invalid = summary.any_invalid || status == ClikStatus::kInvalidInput || status == ClikStatus::kNotStarted;
+    summary.any_invalid = summary.any_invalid || status == ClikStatus::kInvalidInput ||
+                          status == ClikStatus::kNotStarted;
     if (summary.any_invalid) break;
     if (int(n) >= transient_cycles)
       summary.any_accuracy_loss = summary.any_accuracy_loss || status == ClikStatus::kAccuracyLoss;
-    summary.all_finite = summary.all_finite && reference.q_rad.allFinite() && reference.qd_rad_s.allFinite() &&
-                         reference.qdd_rad_s2.allFinite();
+    summary.all_finite = summary.all_finite && reference.q_rad.allFinite() &&
+                         reference.qd_rad_s.allFinite() && reference.qdd_rad_s2.allFinite();
     ++summary.cycles;
-    summary.max_start_jump_q_rad = std::max(summary.max_start_jump_q_rad, diagnostics.start_jump_q_rad);
-    summary.max_start_jump_qd_rad_s = std::max(summary.max_start_jump_qd_rad_s, diagnostics.start_jump_qd_rad_s);
+    summary.max_start_jump_q_rad =
+        std::max(summary.max_start_jump_q_rad, diagnostics.start_jump_q_rad);
+    summary.max_start_jump_qd_rad_s =
+        std::max(summary.max_start_jump_qd_rad_s, diagnostics.start_jump_qd_rad_s);
     if (int(n) >= transient_cycles)
-      summary.max_model_residual_rad = std::max(summary.max_model_residual_rad, diagnostics.model_residual_rad);
-    summary.smallest_singular_value = std::min(summary.smallest_singular_value, diagnostics.smallest_singular_value);
+      summary.max_model_residual_rad =
+          std::max(summary.max_model_residual_rad, diagnostics.model_residual_rad);
+    summary.smallest_singular_value =
+        std::min(summary.smallest_singular_value, diagnostics.smallest_singular_value);
     summary.first_points.push_back(reference.q_rad.row(0).transpose());
-    summary.first_poses.push_back(robot::tool_pose(reference.q_rad.row(0).transpose(), parameters.flange_to_tool));
+    summary.first_poses.push_back(
+        robot::tool_pose(reference.q_rad.row(0).transpose(), parameters.flange_to_tool));
     for (int k = 0; k < kHorizonPoints; ++k) {
       const robot::JointVector q = reference.q_rad.row(k).transpose();
       const robot::JointVector qd = reference.qd_rad_s.row(k).transpose();
-      summary.max_position_ratio = std::max(summary.max_position_ratio, q.cwiseQuotient(limits.position_rad).cwiseAbs().maxCoeff());
-      summary.max_velocity_ratio = std::max(summary.max_velocity_ratio, qd.cwiseQuotient(limits.velocity_rad_s).cwiseAbs().maxCoeff());
+      summary.max_position_ratio = std::max(
+          summary.max_position_ratio, q.cwiseQuotient(limits.position_rad).cwiseAbs().maxCoeff());
+      summary.max_velocity_ratio =
+          std::max(summary.max_velocity_ratio,
+                   qd.cwiseQuotient(limits.velocity_rad_s).cwiseAbs().maxCoeff());
       summary.max_joint_deviation_rad =
-          std::max(summary.max_joint_deviation_rad, (q - window[std::size_t(k)].q_rad).cwiseAbs().maxCoeff());
+          std::max(summary.max_joint_deviation_rad,
+                   (q - window[std::size_t(k)].q_rad).cwiseAbs().maxCoeff());
       if (int(n) < transient_cycles) continue;
       if (k > 0)
         summary.max_qd_step_rad_s = std::max(
-            summary.max_qd_step_rad_s, (reference.qd_rad_s.row(k) - reference.qd_rad_s.row(k - 1)).cwiseAbs().maxCoeff());
-      const robot::Pose expected = expected_tip_pose(window[std::size_t(k)], parameters.goal_position_m,
-                                                     motion.mean(t + k * kSamplePeriod_s));
+            summary.max_qd_step_rad_s,
+            (reference.qd_rad_s.row(k) - reference.qd_rad_s.row(k - 1)).cwiseAbs().maxCoeff());
+      const robot::Pose expected = expected_tip_pose(
+          window[std::size_t(k)], parameters.goal_position_m, motion.mean(t + k * kSamplePeriod_s));
       const robot::Pose actual = robot::tool_pose(q, parameters.flange_to_tool);
       summary.max_position_error_m =
           std::max(summary.max_position_error_m, (actual.position_m - expected.position_m).norm());
-      summary.max_orientation_error_rad =
-          std::max(summary.max_orientation_error_rad, rotation_angle(expected.rotation, actual.rotation));
+      summary.max_orientation_error_rad = std::max(
+          summary.max_orientation_error_rad, rotation_angle(expected.rotation, actual.rotation));
     }
   }
   return summary;
@@ -116,11 +129,13 @@ inline RunSummary merge(const RunSummary& a, const RunSummary& b) {
 }
 
 inline RunSummary run_insertion(const path::PlannedPath& path, const SinusoidalMotion& motion,
-                                const ClikParameters& parameters, int transient_cycles, std::size_t& expected_cycles) {
+                                const ClikParameters& parameters, int transient_cycles,
+                                std::size_t& expected_cycles) {
   RunSummary total;
   expected_cycles = 0;
   for (const Segment& segment : insertion_segments(path)) {
-    total = merge(total, run_cycles(path, segment.first, segment.cycles, motion, parameters, transient_cycles));
+    total = merge(total, run_cycles(path, segment.first, segment.cycles, motion, parameters,
+                                    transient_cycles));
     expected_cycles += segment.cycles;
   }
   return total;

@@ -15,7 +15,9 @@ inline robot::JointVector entry_q_rad() {
   return q * (robot::kPi / 180.0);
 }
 
-inline robot::Pose needle_tool() { return robot::Pose{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 0.2)}; }
+inline robot::Pose needle_tool() {
+  return robot::Pose{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 0.2)};
+}
 
 inline void fill_window(double t0_s, PathWindow& window) {
   const robot::Pose entry = robot::tool_pose(entry_q_rad(), needle_tool());

@@ -65,7 +65,7 @@ inline std::size_t first_sample_of(const path::PlannedPath& path, path::Phase ph
 // Breathing-like target motion: 10 mm and 0.5 deg amplitude at 0.25 Hz, axes out of phase.
 struct SinusoidalMotion {
   double frequency_hz = 0.25;
-  Eigen::Vector3d displacement_amplitude_m{0.006, 0.0, 0.008};  // |.| = 10 mm
+  Eigen::Vector3d displacement_amplitude_m{0.006, 0.0, 0.008};          // |.| = 10 mm
   Eigen::Vector3d rotation_amplitude_rad{0.3 * kDeg, 0.0, 0.4 * kDeg};  // |.| = 0.5 deg
   Eigen::Vector3d displacement_phase_rad{0.0, 0.0, 0.7};
   Eigen::Vector3d rotation_phase_rad{0.4, 0.0, 1.1};
@@ -101,10 +101,11 @@ struct SinusoidalMotion {
 inline robot::Pose expected_tip_pose(const PathSample& path_sample, const Eigen::Vector3d& goal,
                                      const Eigen::Matrix<double, 6, 1>& mean) {
   const Eigen::Vector3d theta = mean.tail<3>();
-  const Eigen::Matrix3d r = theta.norm() > 0.0
-                                ? Eigen::AngleAxisd(theta.norm(), theta.normalized()).toRotationMatrix()
-                                : Eigen::Matrix3d::Identity();
-  return robot::Pose{r * path_sample.tool_rotation, goal + mean.head<3>() + r * (path_sample.tool_position_m - goal)};
+  const Eigen::Matrix3d r =
+      theta.norm() > 0.0 ? Eigen::AngleAxisd(theta.norm(), theta.normalized()).toRotationMatrix()
+                         : Eigen::Matrix3d::Identity();
+  return robot::Pose{r * path_sample.tool_rotation,
+                     goal + mean.head<3>() + r * (path_sample.tool_position_m - goal)};
 }
 
 inline ClikParameters parameters_for(const path::PlannedPath& path) {

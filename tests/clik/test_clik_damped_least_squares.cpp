@@ -39,7 +39,8 @@ TEST(ClikDampedLeastSquares, UndampedEqualsPseudoInversePlusNullSpaceProjection)
       for (int i = 0; i < 6; ++i) r(i) = unit(engine);
       for (int i = 0; i < 7; ++i) z(i) = unit(engine);
       const DampedSolution s = solve_damped_least_squares(j, r, z, 0.04, 0.04, mode);
-      const robot::JointVector expected = pinv * r + (robot::JointMatrix::Identity() - pinv * j) * z;
+      const robot::JointVector expected =
+          pinv * r + (robot::JointMatrix::Identity() - pinv * j) * z;
       EXPECT_EQ(s.damping, 0.0);
       EXPECT_LE((s.qd_rad_s - expected).cwiseAbs().maxCoeff(), 1e-12);
       EXPECT_LE((j * s.qd_rad_s - r).norm(), 1e-12);  // the null-space part does not move the tool
@@ -51,11 +52,13 @@ TEST(ClikDampedLeastSquares, UndampedEqualsPseudoInversePlusNullSpaceProjection)
 TEST(ClikDampedLeastSquares, ReportsTheSmallestSingularValue) {
   const robot::Jacobian j = robot::geometric_jacobian(healthy_q(), kTool);
   const Eigen::JacobiSVD<robot::Jacobian> svd(j);
-  const DampedSolution exact = solve_damped_least_squares(j, CartesianVector::Zero(), robot::JointVector::Zero(), 0.04, 0.04);
+  const DampedSolution exact = solve_damped_least_squares(j, CartesianVector::Zero(),
+                                                          robot::JointVector::Zero(), 0.04, 0.04);
   EXPECT_TRUE(exact.singular_value_exact);
   EXPECT_NEAR(exact.min_singular_value, svd.singularValues()(5), 1e-12);
-  const DampedSolution bound = solve_damped_least_squares(j, CartesianVector::Zero(), robot::JointVector::Zero(), 0.04,
-                                                          0.04, SingularValue::kWhenDamped);
+  const DampedSolution bound =
+      solve_damped_least_squares(j, CartesianVector::Zero(), robot::JointVector::Zero(), 0.04, 0.04,
+                                 SingularValue::kWhenDamped);
   EXPECT_FALSE(bound.singular_value_exact);
   EXPECT_EQ(bound.min_singular_value, 0.04);
   EXPECT_GT(svd.singularValues()(5), 0.04);
@@ -89,7 +92,8 @@ TEST(ClikDampedLeastSquares, SingularPosesGiveBoundedVelocityAndReportTheLoss) {
       // |J^T (J J^T + l^2)^-1| <= 1 / (2 l)
       EXPECT_LE(s.qd_rad_s.norm(), r.norm() / (2.0 * 0.04) + 1e-12);
       EXPECT_LE((s.shortfall - (r - j * s.qd_rad_s)).norm(), 1e-12);
-      EXPECT_GT(s.shortfall.norm(), 0.5 * r.norm());  // the lost direction is reported as not delivered
+      EXPECT_GT(s.shortfall.norm(),
+                0.5 * r.norm());  // the lost direction is reported as not delivered
     }
   }
 }
@@ -101,7 +105,8 @@ TEST(ClikDampedLeastSquares, AlignedAxesAloneNeedNoDamping) {
     q(joint) = 0.0;
     const robot::Jacobian j = robot::geometric_jacobian(q, kTool);
     const CartesianVector r = CartesianVector::Constant(0.01);
-    const DampedSolution s = solve_damped_least_squares(j, r, robot::JointVector::Zero(), 0.04, 0.04);
+    const DampedSolution s =
+        solve_damped_least_squares(j, r, robot::JointVector::Zero(), 0.04, 0.04);
     EXPECT_GT(s.min_singular_value, 0.04);
     EXPECT_EQ(s.damping, 0.0);
     EXPECT_LE((j * s.qd_rad_s - r).norm(), 1e-12);
@@ -115,7 +120,8 @@ TEST(ClikDampedLeastSquares, DampingGrowsSmoothlyBelowTheThreshold) {
     robot::JointVector q = healthy_q();
     q(3) = q4_deg * kDeg;
     const robot::Jacobian j = robot::geometric_jacobian(q, kTool);
-    const DampedSolution s = solve_damped_least_squares(j, CartesianVector::Zero(), robot::JointVector::Zero(), 0.04, 0.04);
+    const DampedSolution s = solve_damped_least_squares(j, CartesianVector::Zero(),
+                                                        robot::JointVector::Zero(), 0.04, 0.04);
     EXPECT_GE(s.damping, previous);
     EXPECT_LE(s.damping, 0.04);
     previous = s.damping;

@@ -13,7 +13,8 @@ namespace needle::clik {
 namespace {
 
 TEST(ClikGpAdapter, ConvertedMotionReproducesTheTrackedPoseInTheBaseFrame) {
-  const Eigen::Matrix3d r_bt = Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, -0.5, 1.0).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d r_bt =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, -0.5, 1.0).normalized()).toRotationMatrix();
   const Eigen::Vector3d t_bt_m(1.2, -0.4, 0.3);
   gp::TrackedPose goal;
   goal.position_mm = Eigen::Vector3d(-300.0, 250.0, 1400.0);
@@ -34,18 +35,20 @@ TEST(ClikGpAdapter, ConvertedMotionReproducesTheTrackedPoseInTheBaseFrame) {
     const gp::TrackedPose moved = gp::pose_from_coordinates(goal, prediction.mean.col(k));
     const Eigen::Vector3d expected_position_m = r_bt * moved.position_mm * 1e-3 + t_bt_m;
     const Eigen::Matrix3d expected_rotation = r_bt * gp::rotation_from_abc_deg(moved.abc_deg);
-    // The needle tip sitting exactly at p_goal with the goal's orientation, displaced by the motion.
+    // The needle tip sitting exactly at p_goal with the goal's orientation, displaced by the
+    // motion.
     PathSample at_goal{};
     at_goal.tool_position_m = goal_b_m;
     at_goal.tool_rotation = goal_rotation_b;
     at_goal.tool_velocity_m_s.setZero();
     at_goal.tool_angular_velocity_rad_s.setZero();
-    const CartesianReference r =
-        compose_reference(at_goal, goal_b_m, motion.mean.row(k).transpose(), motion.rate.row(k).transpose());
+    const CartesianReference r = compose_reference(
+        at_goal, goal_b_m, motion.mean.row(k).transpose(), motion.rate.row(k).transpose());
     EXPECT_LE((r.position_m - expected_position_m).norm(), 1e-12);
     EXPECT_LE((r.rotation - expected_rotation).cwiseAbs().maxCoeff(), 1e-12);
   }
-  EXPECT_NEAR(motion.rate.row(0).head<3>().norm(), std::sqrt(125.0) * 1e-3, 1e-15);  // mm/s -> m/s, rotated
+  EXPECT_NEAR(motion.rate.row(0).head<3>().norm(), std::sqrt(125.0) * 1e-3,
+              1e-15);  // mm/s -> m/s, rotated
 }
 
 TEST(ClikGpAdapter, RejectsBadInput) {

@@ -28,7 +28,9 @@ struct Fixture : ::testing::Test {
     return (reference.q_rad.array() == -7.0).all() && (reference.qd_rad_s.array() == -7.0).all() &&
            (reference.qdd_rad_s2.array() == -7.0).all();
   }
-  ClikStatus run(const robot::JointVector& q0) { return generate_horizon(p, q0, window, motion, reference, diagnostics); }
+  ClikStatus run(const robot::JointVector& q0) {
+    return generate_horizon(p, q0, window, motion, reference, diagnostics);
+  }
 };
 
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();

@@ -54,29 +54,38 @@ TEST(ClikSingular, NoNanBoundedVelocityAndReportedAccuracyLoss) {
     HorizonReference reference;
     HorizonDiagnostics d;
     bool any_damped = false;
-    double worst_velocity_ratio = 0.0, smallest_sigma = 1e300, worst_shortfall = 0.0, worst_error = 0.0;
+    double worst_velocity_ratio = 0.0, smallest_sigma = 1e300, worst_shortfall = 0.0,
+           worst_error = 0.0;
     for (int n = 0; n < 200; ++n) {
-      SinusoidalMotion{}.fill(0.3 + n * kSamplePeriod_s, motion);  // starts off the pose: a demanding transient
+      SinusoidalMotion{}.fill(0.3 + n * kSamplePeriod_s,
+                              motion);  // starts off the pose: a demanding transient
       const ClikStatus status = generator.generate(window, motion, reference, d);
       ASSERT_NE(status, ClikStatus::kInvalidInput);
-      ASSERT_TRUE(reference.q_rad.allFinite() && reference.qd_rad_s.allFinite() && reference.qdd_rad_s2.allFinite());
+      ASSERT_TRUE(reference.q_rad.allFinite() && reference.qd_rad_s.allFinite() &&
+                  reference.qdd_rad_s2.allFinite());
       any_damped = any_damped || (status == ClikStatus::kAccuracyLoss && d.damped);
       for (int k = 0; k < kHorizonPoints; ++k)
-        worst_velocity_ratio = std::max(
-            worst_velocity_ratio, reference.qd_rad_s.row(k).transpose().cwiseQuotient(limits.velocity_rad_s).cwiseAbs().maxCoeff());
+        worst_velocity_ratio =
+            std::max(worst_velocity_ratio, reference.qd_rad_s.row(k)
+                                               .transpose()
+                                               .cwiseQuotient(limits.velocity_rad_s)
+                                               .cwiseAbs()
+                                               .maxCoeff());
       smallest_sigma = std::min(smallest_sigma, d.smallest_singular_value);
       worst_shortfall = std::max(worst_shortfall, d.max_linear_velocity_shortfall_m_s);
       worst_error = std::max(worst_error, d.max_position_error_m);
     }
-    std::printf("singular q = [%s] deg: sigma_min %.2e, max |qd|/qd_max %.3f, velocity shortfall %.2e m/s, "
-                "pose error %.2e m\n",
-                [&] {
-                  static char text[128];
-                  std::snprintf(text, sizeof text, "%.0f %.0f %.0f %.0f %.0f %.0f %.0f", q(0) / kDeg, q(1) / kDeg,
-                                q(2) / kDeg, q(3) / kDeg, q(4) / kDeg, q(5) / kDeg, q(6) / kDeg);
-                  return text;
-                }(),
-                smallest_sigma, worst_velocity_ratio, worst_shortfall, worst_error);
+    std::printf(
+        "singular q = [%s] deg: sigma_min %.2e, max |qd|/qd_max %.3f, velocity shortfall %.2e m/s, "
+        "pose error %.2e m\n",
+        [&] {
+          static char text[128];
+          std::snprintf(text, sizeof text, "%.0f %.0f %.0f %.0f %.0f %.0f %.0f", q(0) / kDeg,
+                        q(1) / kDeg, q(2) / kDeg, q(3) / kDeg, q(4) / kDeg, q(5) / kDeg,
+                        q(6) / kDeg);
+          return text;
+        }(),
+        smallest_sigma, worst_velocity_ratio, worst_shortfall, worst_error);
     EXPECT_LE(worst_velocity_ratio, 1.0 + 1e-12);
     if (pose.rank_deficient) {
       EXPECT_TRUE(any_damped);

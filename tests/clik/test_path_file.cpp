@@ -22,7 +22,8 @@ TEST(PathFile, DefaultInterventionFileParsesAndMatchesTheTestScenario) {
   EXPECT_EQ(file.intervention.goal_tip_position_m, expected.goal_tip_position_m);
   EXPECT_EQ(file.intervention.needle_axis, expected.needle_axis);
   EXPECT_LE((file.intervention.home_q_rad - expected.home_q_rad).norm(), 1e-15);
-  EXPECT_LE((file.intervention.flange_to_tip.position_m - expected.flange_to_tip.position_m).norm(), 1e-15);
+  EXPECT_LE((file.intervention.flange_to_tip.position_m - expected.flange_to_tip.position_m).norm(),
+            1e-15);
   EXPECT_FALSE(file.intervention.needle_roll_rad.has_value());
   EXPECT_DOUBLE_EQ(file.intervention.insertion_depth_m, 0.10);
 }
@@ -44,7 +45,8 @@ TEST(PathFile, RoundTripKeepsEverySample) {
     EXPECT_EQ(a.qd_rad_s, b.qd_rad_s);
     EXPECT_EQ(a.qdd_rad_s2, b.qdd_rad_s2);
     EXPECT_EQ(a.tool_position_m, b.tool_position_m);
-    worst = std::max(worst, (a.tool_rotation - b.tool_rotation).cwiseAbs().maxCoeff());  // via quaternion
+    worst = std::max(worst,
+                     (a.tool_rotation - b.tool_rotation).cwiseAbs().maxCoeff());  // via quaternion
     EXPECT_EQ(path.phases[i], loaded.phases[i]);
   }
   EXPECT_LE(worst, 1e-15 * 10);

@@ -18,18 +18,23 @@ TEST(PathPlanner, DefaultInterventionGivesAStraightFeedAtTheGoal) {
   const Intervention in = clik::test::default_intervention();
   const PlannedPath& path = clik::test::default_path();
   const PathReport& r = path.report;
-  std::printf("plan: %zu samples, criterion %.3f, sigma_min %.4f, |q|/q_max %.3f, |qd|/qd_max %.3f, |qdd|/qdd_max %.4f, "
-              "roll %.0f deg, %d/%d branches feasible\n",
-              path.samples.size(), r.criterion, r.min_singular_value, r.max_position_ratio, r.max_velocity_ratio,
-              r.max_acceleration_ratio, r.needle_roll_rad / kDeg, r.feasible_candidates, r.candidates);
+  std::printf(
+      "plan: %zu samples, criterion %.3f, sigma_min %.4f, |q|/q_max %.3f, |qd|/qd_max %.3f, "
+      "|qdd|/qdd_max %.4f, "
+      "roll %.0f deg, %d/%d branches feasible\n",
+      path.samples.size(), r.criterion, r.min_singular_value, r.max_position_ratio,
+      r.max_velocity_ratio, r.max_acceleration_ratio, r.needle_roll_rad / kDeg,
+      r.feasible_candidates, r.candidates);
   const Eigen::Vector3d axis = in.needle_axis.normalized();
   const Eigen::Vector3d entry = in.goal_tip_position_m - 0.10 * axis;
   EXPECT_LE((path.entry_position_m - entry).norm(), 1e-15);
   EXPECT_EQ(path.samples.front().q_rad, in.home_q_rad);
 
   const std::size_t feed = clik::test::first_sample_of(path, Phase::kDwellAtEntry);
-  const Eigen::Matrix3d feed_rotation = robot::tool_pose(path.samples[feed].q_rad, path.flange_to_tip).rotation;
-  EXPECT_LE((feed_rotation.col(2) - axis).norm(), 1e-9);  // the needle points along the planned axis
+  const Eigen::Matrix3d feed_rotation =
+      robot::tool_pose(path.samples[feed].q_rad, path.flange_to_tip).rotation;
+  EXPECT_LE((feed_rotation.col(2) - axis).norm(),
+            1e-9);  // the needle points along the planned axis
   double off_line = 0.0, turned = 0.0;
   for (std::size_t i = feed; i < path.samples.size(); ++i) {
     const robot::Pose tip = robot::tool_pose(path.samples[i].q_rad, path.flange_to_tip);
@@ -58,29 +63,42 @@ TEST(PathPlanner, JointPathIsConsistentAndSmooth) {
   for (std::size_t i = 1; i + 1 < s.size(); ++i) {
     qdd_step = std::max(qdd_step, (s[i + 1].qdd_rad_s2 - s[i].qdd_rad_s2).cwiseAbs().maxCoeff());
     if (path.phases[i - 1] != path.phases[i + 1]) continue;
-    qd_gap = std::max(qd_gap, (s[i].qd_rad_s - (s[i + 1].q_rad - s[i - 1].q_rad) / (2 * kTs)).cwiseAbs().maxCoeff());
-    qdd_gap = std::max(qdd_gap, (s[i].qdd_rad_s2 - (s[i + 1].qd_rad_s - s[i - 1].qd_rad_s) / (2 * kTs)).cwiseAbs().maxCoeff());
+    qd_gap = std::max(
+        qd_gap,
+        (s[i].qd_rad_s - (s[i + 1].q_rad - s[i - 1].q_rad) / (2 * kTs)).cwiseAbs().maxCoeff());
+    qdd_gap =
+        std::max(qdd_gap, (s[i].qdd_rad_s2 - (s[i + 1].qd_rad_s - s[i - 1].qd_rad_s) / (2 * kTs))
+                              .cwiseAbs()
+                              .maxCoeff());
   }
-  // The quintic approach's largest jerk is 60 |dq| / T^3 (at its ends): qdd may change by that * Ts per sample.
+  // The quintic approach's largest jerk is 60 |dq| / T^3 (at its ends): qdd may change by that * Ts
+  // per sample.
   const double approach_s = path.report.approach_duration_s;
-  const double dq = (path.samples[clik::test::first_sample_of(path, Phase::kDwellAtEntry)].q_rad - s.front().q_rad)
+  const double dq = (path.samples[clik::test::first_sample_of(path, Phase::kDwellAtEntry)].q_rad -
+                     s.front().q_rad)
                         .cwiseAbs()
                         .maxCoeff();
   const double jerk_bound = 60.0 * dq / (approach_s * approach_s * approach_s);
-  std::printf("consistency: |qd - FD(q)| %.2e rad/s, |qdd - FD(qd)| %.2e rad/s^2, max qdd step %.2e rad/s^2 "
-              "(quintic jerk bound %.2e)\n",
-              qd_gap, qdd_gap, qdd_step, jerk_bound * kTs);
+  std::printf(
+      "consistency: |qd - FD(q)| %.2e rad/s, |qdd - FD(qd)| %.2e rad/s^2, max qdd step %.2e "
+      "rad/s^2 "
+      "(quintic jerk bound %.2e)\n",
+      qd_gap, qdd_gap, qdd_step, jerk_bound * kTs);
   EXPECT_LE(qd_gap, 1e-5);
   EXPECT_LE(qdd_gap, 1e-4);
-  EXPECT_LE(qdd_step, 1.01 * jerk_bound * kTs + 1e-6);  // C2: no acceleration jump anywhere, phase changes included
+  EXPECT_LE(qdd_step, 1.01 * jerk_bound * kTs +
+                          1e-6);  // C2: no acceleration jump anywhere, phase changes included
   EXPECT_TRUE(s.front().qd_rad_s.isZero() && s.front().qdd_rad_s2.isZero());
   EXPECT_TRUE(s.back().qd_rad_s.isZero() && s.back().qdd_rad_s2.isZero());
   // The planned tip velocity is the derivative of the planned tip position.
   double v_gap = 0.0;
   for (std::size_t i = 1; i + 1 < s.size(); ++i)
     if (path.phases[i - 1] == path.phases[i + 1])
-      v_gap = std::max(v_gap, (s[i].tool_velocity_m_s - (s[i + 1].tool_position_m - s[i - 1].tool_position_m) / (2 * kTs)).norm());
-  EXPECT_LE(v_gap, 5e-6);  // central-difference error Ts^2/6 x''' with the approach's tip jerk < 1 m/s^3
+      v_gap = std::max(v_gap, (s[i].tool_velocity_m_s -
+                               (s[i + 1].tool_position_m - s[i - 1].tool_position_m) / (2 * kTs))
+                                  .norm());
+  EXPECT_LE(v_gap,
+            5e-6);  // central-difference error Ts^2/6 x''' with the approach's tip jerk < 1 m/s^3
 }
 
 TEST(PathPlanner, FeedSpeedIsConfigurable) {
@@ -91,7 +109,8 @@ TEST(PathPlanner, FeedSpeedIsConfigurable) {
   EXPECT_NEAR(plan.path.report.insertion_duration_s, 0.10 / 0.010 + in.speed_ramp_s, kTs);
   double max_speed = 0.0;
   for (std::size_t i = 0; i < plan.path.samples.size(); ++i)
-    if (plan.path.phases[i] == Phase::kInsertion) max_speed = std::max(max_speed, plan.path.samples[i].tool_velocity_m_s.norm());
+    if (plan.path.phases[i] == Phase::kInsertion)
+      max_speed = std::max(max_speed, plan.path.samples[i].tool_velocity_m_s.norm());
   EXPECT_NEAR(max_speed, 0.010, 1e-5);
 }
 
@@ -131,7 +150,9 @@ TEST(PathPlanner, RefusesATooShortApproach) {
   in.approach_duration_s = 0.3;
   const PlanResult plan = plan_path(in);
   std::printf("approach too short: %s: %s\n", plan_error_name(plan.error), plan.reason.c_str());
-  EXPECT_TRUE(plan.error == PlanError::kVelocityLimit || plan.error == PlanError::kAccelerationLimit) << plan.reason;
+  EXPECT_TRUE(plan.error == PlanError::kVelocityLimit ||
+              plan.error == PlanError::kAccelerationLimit)
+      << plan.reason;
 }
 
 TEST(PathPlanner, RefusesInvalidInput) {
@@ -145,7 +166,8 @@ TEST(PathPlanner, RefusesInvalidInput) {
   in.insertion_speed_m_s = -0.001;
   expect_refusal(in, PlanError::kInvalidInput, "negative speed");
   in = clik::test::default_intervention();
-  in.insertion_depth_m = in.flange_to_tip.position_m.norm() + 0.01;  // deeper than the needle is long
+  in.insertion_depth_m =
+      in.flange_to_tip.position_m.norm() + 0.01;  // deeper than the needle is long
   expect_refusal(in, PlanError::kInvalidInput, "depth beyond the tool");
 }
 

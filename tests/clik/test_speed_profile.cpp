@@ -19,9 +19,11 @@ TEST(SpeedProfile, SmoothstepIsRestToRest) {
   const double h = 1e-6;
   for (double x : {0.1, 0.33, 0.5, 0.9}) {
     EXPECT_NEAR(quintic_smoothstep(x).first,
-                (quintic_smoothstep(x + h).value - quintic_smoothstep(x - h).value) / (2 * h), 1e-8);
+                (quintic_smoothstep(x + h).value - quintic_smoothstep(x - h).value) / (2 * h),
+                1e-8);
     EXPECT_NEAR(quintic_smoothstep(x).second,
-                (quintic_smoothstep(x + h).first - quintic_smoothstep(x - h).first) / (2 * h), 1e-7);
+                (quintic_smoothstep(x + h).first - quintic_smoothstep(x - h).first) / (2 * h),
+                1e-7);
   }
 }
 
@@ -36,8 +38,12 @@ TEST(SpeedProfile, FeedCoversTheDepthWithC2Velocity) {
   const double h = 1e-6;
   double max_speed = 0.0;
   for (double t = 0.01; t < feed.duration_s(); t += 0.0137) {
-    EXPECT_NEAR(feed.speed_m_s(t), (feed.position_m(t + h) - feed.position_m(t - h)) / (2 * h), 1e-9) << t;
-    EXPECT_NEAR(feed.acceleration_m_s2(t), (feed.speed_m_s(t + h) - feed.speed_m_s(t - h)) / (2 * h), 1e-7) << t;
+    EXPECT_NEAR(feed.speed_m_s(t), (feed.position_m(t + h) - feed.position_m(t - h)) / (2 * h),
+                1e-9)
+        << t;
+    EXPECT_NEAR(feed.acceleration_m_s2(t),
+                (feed.speed_m_s(t + h) - feed.speed_m_s(t - h)) / (2 * h), 1e-7)
+        << t;
     max_speed = std::max(max_speed, feed.speed_m_s(t));
   }
   EXPECT_LE(max_speed, 0.005 + 1e-15);
@@ -52,7 +58,8 @@ TEST(SpeedProfile, ShortFeedShrinksTheRamps) {
   const FeedProfile feed(0.002, 0.005, 1.0);  // 2 mm at 5 mm/s: no room for 1 s ramps
   EXPECT_NEAR(feed.position_m(feed.duration_s()), 0.002, 1e-15);
   double max_speed = 0.0;
-  for (double t = 0.0; t <= feed.duration_s(); t += 0.001) max_speed = std::max(max_speed, feed.speed_m_s(t));
+  for (double t = 0.0; t <= feed.duration_s(); t += 0.001)
+    max_speed = std::max(max_speed, feed.speed_m_s(t));
   EXPECT_LE(max_speed, 0.005 + 1e-15);
 }
 

@@ -11,7 +11,9 @@
 namespace needle::codegen {
 namespace {
 
-const nlohmann::json kPayload = {{"window_samples", 200}, {"period_s", 4.2150867817}, {"name", "x_mm"},
+const nlohmann::json kPayload = {{"window_samples", 200},
+                                 {"period_s", 4.2150867817},
+                                 {"name", "x_mm"},
                                  {"axes", {{{"c", 25.0}}, {{"c", 1.0 / 3.0}}}}};
 
 std::string error_of(const std::string& text) {
@@ -75,7 +77,8 @@ TEST(ParamFile, RefusesAVersionBeyondThirtyTwoBits) {
     nlohmann::json doc = make_param_document("needle.test", 1, kPayload);
     std::string text = doc.dump();
     text.replace(text.find("\"version\":1"), 11, std::string("\"version\":") + v);
-    EXPECT_NE(error_of(text).find("not supported"), std::string::npos) << v << ": " << error_of(text);
+    EXPECT_NE(error_of(text).find("not supported"), std::string::npos)
+        << v << ": " << error_of(text);
   }
 }
 
@@ -83,9 +86,11 @@ TEST(ParamFile, RefusesAVersionBeyondThirtyTwoBits) {
 // no stack overflow. 200 kB nested 100 000 deep, inside the payload and at the top level.
 TEST(ParamFile, RefusesDeepNestingAndOversizeBeforeParsing) {
   const std::string deep = std::string(100000, '[') + std::string(100000, ']');
-  const std::string in_payload = "{\"format\":\"needle.test\",\"version\":1,\"payload\":{\"a\":" + deep +
-                                 "},\"checksum\":{\"algorithm\":\"crc32\",\"value\":\"00000000\"}}";
-  EXPECT_NE(error_of(in_payload).find("nested deeper than"), std::string::npos) << error_of(in_payload);
+  const std::string in_payload =
+      "{\"format\":\"needle.test\",\"version\":1,\"payload\":{\"a\":" + deep +
+      "},\"checksum\":{\"algorithm\":\"crc32\",\"value\":\"00000000\"}}";
+  EXPECT_NE(error_of(in_payload).find("nested deeper than"), std::string::npos)
+      << error_of(in_payload);
   EXPECT_NE(error_of(deep).find("nested deeper than"), std::string::npos);
   // Brackets inside strings are text, not nesting.
   nlohmann::json payload = kPayload;
@@ -100,7 +105,8 @@ TEST(ParamFile, RefusesDeepNestingAndOversizeBeforeParsing) {
     read_param_file(path, "needle.test", 1, 2);
     ADD_FAILURE() << "an oversize file was read";
   } catch (const ParamFileError& e) {
-    EXPECT_NE(std::string(e.what()).find("more than a parameter file may have"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("more than a parameter file may have"), std::string::npos)
+        << e.what();
   }
   std::remove(path.c_str());
 }
@@ -120,13 +126,17 @@ TEST(ParamFile, PayloadReaderChecksTypesAndRanges) {
     }
     return std::string();
   };
-  EXPECT_EQ(message([&] { r.integer("window_samples", 2, 199); }), "payload.window_samples = 200 out of range [2, 199]");
-  EXPECT_NE(message([&] { r.number("period_s", 5.0, 10.0); }).find("payload.period_s = 4.21509 out of range"),
+  EXPECT_EQ(message([&] { r.integer("window_samples", 2, 199); }),
+            "payload.window_samples = 200 out of range [2, 199]");
+  EXPECT_NE(message([&] {
+              r.number("period_s", 5.0, 10.0);
+            }).find("payload.period_s = 4.21509 out of range"),
             std::string::npos);
   EXPECT_EQ(message([&] { r.number("missing", 0, 1); }), "missing field payload.missing");
   EXPECT_EQ(message([&] { r.number("name", 0, 1); }), "payload.name must be a number");
   EXPECT_EQ(message([&] { r.element("axes", 0, 6); }), "payload.axes has 2 elements, expected 6");
-  EXPECT_EQ(message([&] { r.element("axes", 0, 2).number("c", 0.0, 1.0); }), "payload.axes[0].c = 25 out of range [0, 1]");
+  EXPECT_EQ(message([&] { r.element("axes", 0, 2).number("c", 0.0, 1.0); }),
+            "payload.axes[0].c = 25 out of range [0, 1]");
   EXPECT_EQ(message([&] { r.integer("period_s", 0, 10); }), "payload.period_s must be an integer");
 }
 

@@ -25,7 +25,9 @@ int error_line(const std::string& text, std::string* message = nullptr) {
 }
 
 TEST(TraceReader, ReadsPositionsCommentsAndIrregularRows) {
-  const Trace t = parse("# recorded 2024\n\nt_s,x_mm,y_mm,z_mm\r\n0.0,1,2,3\n# gap follows\n0.5, -1.5 ,2e-3,3\n7.25,0,0,0\n");
+  const Trace t = parse(
+      "# recorded 2024\n\nt_s,x_mm,y_mm,z_mm\r\n0.0,1,2,3\n# gap follows\n0.5, -1.5 "
+      ",2e-3,3\n7.25,0,0,0\n");
   ASSERT_EQ(t.size(), 3u);
   EXPECT_FALSE(t.has_angles);
   EXPECT_EQ(t.axis_count(), 3);
@@ -51,21 +53,22 @@ TEST(TraceReader, RejectsMalformedInputWithItsLineNumber) {
   std::string message;
   EXPECT_EQ(error_line("t_s,x_mm,y_mm\n0,1,2\n", &message), 1);
   EXPECT_NE(message.find("test.csv:1"), std::string::npos) << message;
-  EXPECT_EQ(error_line("# c\nt_s,x_mm,y_mm,z_mm,q_mm\n"), 2);                // unknown column
-  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm,x_mm\n"), 1);                     // duplicate column
-  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm,a_deg\n"), 1);                    // angles come in threes
+  EXPECT_EQ(error_line("# c\nt_s,x_mm,y_mm,z_mm,q_mm\n"), 2);  // unknown column
+  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm,x_mm\n"), 1);       // duplicate column
+  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm,a_deg\n"), 1);      // angles come in threes
   EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm\n0,1,2,3\n1,1,abc,3\n", &message), 3);  // non-numeric
   EXPECT_NE(message.find("y_mm"), std::string::npos) << message;
-  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm\n0,1,2,3\n1,1,2.5x,3\n"), 3);    // trailing garbage
-  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm\n0,1,2,3\n1,1,nan,3\n"), 3);     // NaN
-  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm\n0,1,2,3\n1,1,inf,3\n"), 3);     // infinite
-  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm\n0,1,2,3\n\n# x\n0,1,2,3\n", &message), 5);  // time not increasing
+  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm\n0,1,2,3\n1,1,2.5x,3\n"), 3);  // trailing garbage
+  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm\n0,1,2,3\n1,1,nan,3\n"), 3);   // NaN
+  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm\n0,1,2,3\n1,1,inf,3\n"), 3);   // infinite
+  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm\n0,1,2,3\n\n# x\n0,1,2,3\n", &message),
+            5);  // time not increasing
   EXPECT_NE(message.find("does not increase"), std::string::npos) << message;
-  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm\n0,1,2,3\n-1,1,2,3\n"), 3);      // time decreasing
-  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm\n0,1,2\n"), 2);                  // too few fields
-  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm\n0,1,2,3,\n"), 2);               // trailing comma
-  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm\n0,1,,3\n"), 2);                 // empty field
-  EXPECT_EQ(error_line("# only comments\n"), 1);                            // no header
+  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm\n0,1,2,3\n-1,1,2,3\n"), 3);  // time decreasing
+  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm\n0,1,2\n"), 2);              // too few fields
+  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm\n0,1,2,3,\n"), 2);           // trailing comma
+  EXPECT_EQ(error_line("t_s,x_mm,y_mm,z_mm\n0,1,,3\n"), 2);             // empty field
+  EXPECT_EQ(error_line("# only comments\n"), 1);                        // no header
   EXPECT_EQ(error_line(""), 0 + 0) << "empty input has no line";
 }
 

@@ -36,7 +36,8 @@ TEST(PredictedMotion, ConvertsMillimetresAndDegreesToSi) {
   motion_from_prediction(p, MotionBlend{1.0, 0.0}, m);
   for (int k = 0; k < kHorizonPoints; ++k) {
     for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(m.mean(k, i), p.mean(i, k) * 1e-3);
-    for (int i = 3; i < 6; ++i) EXPECT_NEAR(m.rate(k, i), p.mean_rate(i, k) * robot::kPi / 180.0, 1e-15);
+    for (int i = 3; i < 6; ++i)
+      EXPECT_NEAR(m.rate(k, i), p.mean_rate(i, k) * robot::kPi / 180.0, 1e-15);
   }
 }
 

@@ -1,13 +1,12 @@
 // Supervisor state machine: transitions, reaction times in cycles, latching, log.
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <cmath>
 #include <limits>
 
 #include "firmware/control/supervisor.hpp"
 #include "firmware/control/untrusted_values.hpp"
-
-#include <Eigen/Core>
 
 namespace needle::control {
 namespace {
@@ -42,7 +41,7 @@ TEST(Supervisor, StartupWaitsForDrivesTrackingAndWindow) {
   in.drives_enabled = true;
   EXPECT_EQ(s.step(in).mode, Mode::kStartup);  // GP window not filled yet
   in.gp_window_filled = true;
-  in.tracking_age_cycles = 1000;               // tracking stale: still not ready
+  in.tracking_age_cycles = 1000;  // tracking stale: still not ready
   EXPECT_EQ(s.step(in).mode, Mode::kStartup);
   in.tracking_age_cycles = 0;
   EXPECT_EQ(s.step(in).mode, Mode::kApproach);
@@ -109,14 +108,15 @@ TEST(Supervisor, SingleOutliersDoNotHoldConsecutiveOnesDo) {
     EXPECT_EQ(s.step(in).mode, Mode::kInsertion);
   }
   in.innovation = -10.0;
-  for (std::uint32_t i = 1; i < config.innovation_strikes; ++i) EXPECT_EQ(s.step(in).mode, Mode::kInsertion);
+  for (std::uint32_t i = 1; i < config.innovation_strikes; ++i)
+    EXPECT_EQ(s.step(in).mode, Mode::kInsertion);
   EXPECT_EQ(s.step(in).mode, Mode::kHold);
   EXPECT_EQ(s.hold_reason(), Reason::kPredictionUntrusted);
 }
 
 TEST(Supervisor, FaultsStopAndLatch) {
   const Reason expected[] = {Reason::kHeartbeatLost, Reason::kDriveEmergency, Reason::kBusOff,
-                             Reason::kJointLimit, Reason::kNonFiniteData, Reason::kRogueSender};
+                             Reason::kJointLimit,    Reason::kNonFiniteData,  Reason::kRogueSender};
   for (const Reason reason : expected) {
     Supervisor s = in_insertion();
     SupervisorInputs in = ready_inputs();
@@ -162,7 +162,8 @@ TEST(Supervisor, RepeatedIterationCapsHold) {
   Supervisor s = in_insertion(config);
   SupervisorInputs in = ready_inputs();
   in.mpc_iteration_cap = true;
-  for (std::uint32_t i = 1; i < config.mpc_cap_strikes; ++i) EXPECT_EQ(s.step(in).mode, Mode::kInsertion);
+  for (std::uint32_t i = 1; i < config.mpc_cap_strikes; ++i)
+    EXPECT_EQ(s.step(in).mode, Mode::kInsertion);
   EXPECT_EQ(s.step(in).mode, Mode::kHold);
   EXPECT_EQ(s.hold_reason(), Reason::kMpcIterationCap);
   // Holding on a solver cap keeps following the (trusted) prediction.
@@ -174,7 +175,8 @@ TEST(Supervisor, FastGradientSolutionOutsideTheStateRowsHoldsAtOnceAndResumes) {
   Supervisor s = in_insertion(config);
   SupervisorInputs in = ready_inputs();
   in.mpc_state_rows_violated = true;
-  EXPECT_EQ(s.step(in).mode, Mode::kHold) << "no strikes: the command does not meet the joint limits' rows";
+  EXPECT_EQ(s.step(in).mode, Mode::kHold)
+      << "no strikes: the command does not meet the joint limits' rows";
   EXPECT_EQ(s.hold_reason(), Reason::kMpcStateRowsViolated);
   EXPECT_STREQ(reason_name(s.hold_reason()), "mpc_state_rows_violated");
   in.mpc_state_rows_violated = false;
@@ -189,7 +191,8 @@ TEST(Supervisor, UncertainPredictionHoldsAtOnceAndResumesWhenItShrinks) {
   in.prediction_std_mm = 0.9 * config.max_prediction_std_mm;
   EXPECT_EQ(s.step(in).mode, Mode::kInsertion);
   in.prediction_std_mm = 1.1 * config.max_prediction_std_mm;
-  EXPECT_EQ(s.step(in).mode, Mode::kHold) << "no strikes: the uncertainty is already a smoothed signal";
+  EXPECT_EQ(s.step(in).mode, Mode::kHold)
+      << "no strikes: the uncertainty is already a smoothed signal";
   EXPECT_EQ(s.hold_reason(), Reason::kPredictionUncertain);
   in.prediction_std_mm = 0.5;
   for (std::uint32_t i = 1; i < config.resume_cycles; ++i) EXPECT_EQ(s.step(in).mode, Mode::kHold);
@@ -201,7 +204,8 @@ TEST(Supervisor, UncertainPredictionHoldsAtOnceAndResumesWhenItShrinks) {
 
 TEST(Supervisor, TransitionLogKeepsTheNewestEntries) {
   TransitionLog log;
-  for (std::uint64_t i = 0; i < 100; ++i) log.push(Transition{i, Mode::kHold, Mode::kInsertion, Reason::kNone});
+  for (std::uint64_t i = 0; i < 100; ++i)
+    log.push(Transition{i, Mode::kHold, Mode::kInsertion, Reason::kNone});
   EXPECT_EQ(log.size(), TransitionLog::kCapacity);
   EXPECT_EQ(log.total, 100u);
   EXPECT_EQ(log.at(0).cycle, 100u - TransitionLog::kCapacity);
@@ -213,8 +217,10 @@ TEST(Supervisor, UnreachableReferenceHoldsUntilRetract) {
     const SupervisorConfig config;
     Supervisor s = in_insertion(config);
     SupervisorInputs in = ready_inputs();
-    if (variant == 0) in.reference_failed = true;
-    else in.reference_error_mm = config.max_reference_error_mm * 1.01;
+    if (variant == 0)
+      in.reference_failed = true;
+    else
+      in.reference_error_mm = config.max_reference_error_mm * 1.01;
     SupervisorOutputs out = s.step(in);
     EXPECT_EQ(out.mode, Mode::kHold);
     EXPECT_FALSE(out.advance_path);
@@ -236,10 +242,21 @@ TEST(Supervisor, UnreachableReferenceHoldsUntilRetract) {
 // Drive supervision every cycle: a drive that faults, quick-stops or leaves Operation enabled
 // after start-up stops the system in the same cycle, with its own reason (no EMCY needed).
 TEST(Supervisor, DriveStateLostAfterStartupStopsInTheSameCycle) {
-  struct Case { void (*apply)(SupervisorInputs&); Reason reason; };
+  struct Case {
+    void (*apply)(SupervisorInputs&);
+    Reason reason;
+  };
   const Case cases[] = {
-      {[](SupervisorInputs& in) { in.drive_fault = true; in.drives_enabled = false; }, Reason::kDriveFault},
-      {[](SupervisorInputs& in) { in.drive_quick_stop = true; in.drives_enabled = false; }, Reason::kDriveQuickStop},
+      {[](SupervisorInputs& in) {
+         in.drive_fault = true;
+         in.drives_enabled = false;
+       },
+       Reason::kDriveFault},
+      {[](SupervisorInputs& in) {
+         in.drive_quick_stop = true;
+         in.drives_enabled = false;
+       },
+       Reason::kDriveQuickStop},
       {[](SupervisorInputs& in) { in.drives_enabled = false; }, Reason::kDriveDisabled},
       {[](SupervisorInputs& in) { in.command_not_sent = true; }, Reason::kCommandNotSent},
   };
@@ -264,7 +281,8 @@ TEST(Supervisor, DriveStateLostAfterStartupStopsInTheSameCycle) {
 
 TEST(Supervisor, FollowingErrorStopsInTheSameCycleNaNToo) {
   const SupervisorConfig config;
-  for (const double e : {config.max_following_error_rad_s * 1.01, std::numeric_limits<double>::quiet_NaN()}) {
+  for (const double e :
+       {config.max_following_error_rad_s * 1.01, std::numeric_limits<double>::quiet_NaN()}) {
     Supervisor s = in_insertion(config);
     SupervisorInputs in = ready_inputs();
     in.following_error_rad_s = config.max_following_error_rad_s * 0.99;
@@ -278,7 +296,8 @@ TEST(Supervisor, FollowingErrorStopsInTheSameCycleNaNToo) {
 // A NaN innovation is no evidence of trust: it counts as a strike and never resets the count.
 TEST(Supervisor, NonFiniteInnovationCountsAsAStrike) {
   const SupervisorConfig config;
-  for (const double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+  for (const double bad :
+       {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
     Supervisor s = in_insertion(config);
     SupervisorInputs in = ready_inputs();
     in.new_tracker_sample = true;
@@ -317,7 +336,8 @@ TEST(Supervisor, ConsecutiveDeadlineMissesHoldThenStop) {
   Supervisor s = in_insertion(config);
   SupervisorInputs in = ready_inputs();
   in.deadline_missed = true;
-  for (std::uint32_t k = 1; k < config.deadline_miss_hold_cycles; ++k) EXPECT_EQ(s.step(in).mode, Mode::kInsertion);
+  for (std::uint32_t k = 1; k < config.deadline_miss_hold_cycles; ++k)
+    EXPECT_EQ(s.step(in).mode, Mode::kInsertion);
   EXPECT_EQ(s.step(in).mode, Mode::kHold);
   EXPECT_EQ(s.hold_reason(), Reason::kDeadlineMiss);
   in.deadline_missed = false;  // keeps time again: resumes after resume_cycles
@@ -331,7 +351,10 @@ TEST(Supervisor, ConsecutiveDeadlineMissesHoldThenStop) {
   }
   in.deadline_missed = true;
   std::uint32_t k = 0;
-  while (s.mode() != Mode::kFaultStop && k < 1000) { s.step(in); ++k; }
+  while (s.mode() != Mode::kFaultStop && k < 1000) {
+    s.step(in);
+    ++k;
+  }
   EXPECT_EQ(k, config.deadline_miss_stop_cycles);
   EXPECT_EQ(s.hold_reason(), Reason::kDeadlineMiss);
 }
@@ -340,7 +363,8 @@ TEST(Supervisor, ConsecutiveDeadlineMissesHoldThenStop) {
 // resumes by itself, retracts after the hold limit); outside the insertion it is no cause.
 TEST(Supervisor, TipErrorInTheInsertionLatchesAHold) {
   const SupervisorConfig config;
-  for (const double e : {config.max_tip_error_mm * 1.01, std::numeric_limits<double>::quiet_NaN()}) {
+  for (const double e :
+       {config.max_tip_error_mm * 1.01, std::numeric_limits<double>::quiet_NaN()}) {
     Supervisor s = in_insertion(config);
     SupervisorInputs in = ready_inputs();
     in.tip_error_mm = config.max_tip_error_mm * 0.99;
@@ -349,7 +373,8 @@ TEST(Supervisor, TipErrorInTheInsertionLatchesAHold) {
     EXPECT_EQ(s.step(in).mode, Mode::kHold);
     EXPECT_EQ(s.hold_reason(), Reason::kTipErrorTooLarge);
     in.tip_error_mm = 0.0;
-    for (std::uint32_t k = 0; k < config.max_hold_cycles; ++k) ASSERT_EQ(s.step(in).mode, Mode::kHold) << k;
+    for (std::uint32_t k = 0; k < config.max_hold_cycles; ++k)
+      ASSERT_EQ(s.step(in).mode, Mode::kHold) << k;
     EXPECT_EQ(s.step(in).mode, Mode::kRetract);
   }
   Supervisor s;
@@ -363,7 +388,8 @@ TEST(Supervisor, TipErrorInTheInsertionLatchesAHold) {
 // gives a NaN std (the supervisor's "uncertain" guard fires), never 0 ("certain"); a NaN
 // element is the maximum (before: a non-finite variance became std 0).
 TEST(SupervisorInputs, NonFiniteVarianceAndElementsStayUntrusted) {
-  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN(),
+               inf = std::numeric_limits<double>::infinity();
   EXPECT_TRUE(std::isnan(std_from_variance(nan)));
   EXPECT_TRUE(std::isnan(std_from_variance(inf)));
   EXPECT_TRUE(std::isnan(std_from_variance(-1.0)));

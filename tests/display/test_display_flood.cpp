@@ -7,8 +7,6 @@
 #include <gtest/gtest.h>
 
 // Eigen (through the display's headers) before httplib: <resolv.h> defines _res, an Eigen name.
-#include "sim_host/display/display_server.hpp"
-
 #include <arpa/inet.h>
 #include <dirent.h>
 #include <httplib.h>
@@ -27,6 +25,8 @@
 #include <thread>
 #include <vector>
 
+#include "sim_host/display/display_server.hpp"
+
 namespace needle::display {
 namespace {
 
@@ -35,7 +35,8 @@ using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
 DisplayOptions options() {
-  const fs::path dir = fs::temp_directory_path() / ("needle_display_flood_www_" + std::to_string(getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("needle_display_flood_www_" + std::to_string(getpid()));
   fs::create_directories(dir);
   for (const char* name : {"index.html", "display.js", "uPlot.iife.min.js", "uPlot.min.css"})
     std::ofstream(dir / name) << "/* " << name << " */\n";
@@ -69,7 +70,8 @@ struct Publisher {
       s.t_s = static_cast<double>(k) * 0.005;
       const auto t0 = Clock::now();
       server.publish(s);
-      const auto ns = static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count());
+      const auto ns = static_cast<std::uint64_t>(
+          std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count());
       if (ns > worst_ns) worst_ns = ns;
       std::this_thread::sleep_for(5ms);
     }
@@ -82,14 +84,16 @@ struct Publisher {
 
 std::set<int> thread_ids() {
   std::set<int> ids;
-  for (const auto& e : fs::directory_iterator("/proc/self/task")) ids.insert(std::stoi(e.path().filename().string()));
+  for (const auto& e : fs::directory_iterator("/proc/self/task"))
+    ids.insert(std::stoi(e.path().filename().string()));
   return ids;
 }
 
 TEST(DisplayFlood, ThreadsRunAtNormalPriorityUnderAFifoCaller) {
   sched_param fifo{};
   fifo.sched_priority = 10;
-  if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &fifo) != 0) GTEST_SKIP() << "no permission for SCHED_FIFO here";
+  if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &fifo) != 0)
+    GTEST_SKIP() << "no permission for SCHED_FIFO here";
   const std::set<int> before = thread_ids();
   {
     DisplayServer server(options());
@@ -98,7 +102,8 @@ TEST(DisplayFlood, ThreadsRunAtNormalPriorityUnderAFifoCaller) {
     int checked = 0;
     for (const int tid : thread_ids()) {
       if (before.count(tid) != 0) continue;
-      EXPECT_EQ(sched_getscheduler(tid), SCHED_OTHER) << "display thread " << tid << " inherited SCHED_FIFO";
+      EXPECT_EQ(sched_getscheduler(tid), SCHED_OTHER)
+          << "display thread " << tid << " inherited SCHED_FIFO";
       ++checked;
     }
     EXPECT_GE(checked, 3);  // server, display, workers
@@ -147,7 +152,8 @@ TEST(DisplayFlood, PageServedAndLoopUnchangedUnderJunkSlowAndHalfOpenClients) {
   std::thread slow_writer([&] {
     const std::string request = "GET / HTTP/1.1\r\nHost: x\r\n\r\n";
     for (std::size_t b = 0; b < request.size() && !stop; ++b) {
-      for (const int fd : slow) if (fd >= 0) (void)!write(fd, &request[b], 1);
+      for (const int fd : slow)
+        if (fd >= 0) (void)!write(fd, &request[b], 1);
       std::this_thread::sleep_for(100ms);
     }
   });
@@ -166,7 +172,8 @@ TEST(DisplayFlood, PageServedAndLoopUnchangedUnderJunkSlowAndHalfOpenClients) {
     EXPECT_EQ(res->status, 200);
   }
   EXPECT_LT(page_s, 2.5) << "page load delayed by the flood";
-  std::printf("page under flood: %.3f s; publish worst quiet %.1f us\n", page_s, quiet_worst_ns * 1e-3);
+  std::printf("page under flood: %.3f s; publish worst quiet %.1f us\n", page_s,
+              quiet_worst_ns * 1e-3);
 
   std::vector<int> frames_mid(frames.size());
   for (std::size_t i = 0; i < frames.size(); ++i) frames_mid[i] = frames[i];
@@ -174,16 +181,19 @@ TEST(DisplayFlood, PageServedAndLoopUnchangedUnderJunkSlowAndHalfOpenClients) {
   stop = true;
   slow_writer.join();
   for (const int fd : sockets) close(fd);
-  for (const int fd : slow) if (fd >= 0) close(fd);
+  for (const int fd : slow)
+    if (fd >= 0) close(fd);
   for (std::thread& v : viewers) v.join();
   for (std::size_t i = 0; i < frames.size(); ++i) {
-    EXPECT_GT(frames[i].load(), frames_mid[i] + 10) << "viewer " << i << " stalled during the flood";
+    EXPECT_GT(frames[i].load(), frames_mid[i] + 10)
+        << "viewer " << i << " stalled during the flood";
   }
   const nlohmann::json stats = server.stats();
   EXPECT_EQ(stats["clients_refused"].get<int>(), 0) << "16 viewers must fit";
   EXPECT_EQ(stats["dropped"].get<std::uint64_t>(), dropped_before) << "the loop lost samples";
   // The loop's side is a copy into a ring: its worst case stays far below a cycle, flood or not.
-  std::printf("publish worst: quiet %.1f us, flood %.1f us\n", quiet_worst_ns * 1e-3, publisher.worst_ns * 1e-3);
+  std::printf("publish worst: quiet %.1f us, flood %.1f us\n", quiet_worst_ns * 1e-3,
+              publisher.worst_ns * 1e-3);
   EXPECT_LT(publisher.worst_ns.load(), 1000000u);
 }
 

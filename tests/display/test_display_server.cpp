@@ -4,8 +4,6 @@
 #include <gtest/gtest.h>
 
 // Eigen (through the display's headers) before httplib: <resolv.h> defines _res, an Eigen name.
-#include "sim_host/display/display_server.hpp"
-
 #include <arpa/inet.h>
 #include <httplib.h>
 #include <netinet/in.h>
@@ -19,6 +17,8 @@
 #include <string>
 #include <thread>
 
+#include "sim_host/display/display_server.hpp"
+
 namespace needle::display {
 namespace {
 
@@ -26,7 +26,8 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
 std::string make_www() {
-  const fs::path dir = fs::temp_directory_path() / ("needle_display_www_" + std::to_string(getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("needle_display_www_" + std::to_string(getpid()));
   fs::create_directories(dir);
   for (const char* name : {"index.html", "display.js", "uPlot.iife.min.js", "uPlot.min.css"})
     std::ofstream(dir / name) << "/* " << name << " */\n";
@@ -53,8 +54,10 @@ struct Publisher {
       s.mode = k < 100 ? 0 : 1;
       const auto t0 = std::chrono::steady_clock::now();
       server.publish(s);
-      const auto ns = static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                                     std::chrono::steady_clock::now() - t0).count());
+      const auto ns =
+          static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                         std::chrono::steady_clock::now() - t0)
+                                         .count());
       if (ns > worst_publish_ns) worst_publish_ns = ns;
       std::this_thread::sleep_for(5ms);
     }
@@ -119,7 +122,9 @@ TEST(DisplayServer, StreamsFramesPastASlowAndADisconnectingClient) {
   watcher.Get("/events", [&](const char* data, std::size_t n) {
     const std::string chunk(data, n);
     received += chunk.substr(0, 200);
-    for (std::size_t p = chunk.find("\ndata: {"); p != std::string::npos; p = chunk.find("\ndata: {", p + 1)) ++frames;
+    for (std::size_t p = chunk.find("\ndata: {"); p != std::string::npos;
+         p = chunk.find("\ndata: {", p + 1))
+      ++frames;
     if (chunk.rfind("data: {", 0) == 0) ++frames;
     return std::chrono::steady_clock::now() - start < 3s;
   });

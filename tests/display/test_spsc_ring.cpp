@@ -55,7 +55,8 @@ TEST(SpscRing, PushOfADisplaySampleDoesNotAllocate) {
   DisplaySample sample;
   {
     test::AllocationGuard guard;
-    for (std::size_t i = 0; i < DisplayServer::Ring::kCapacity + 10; ++i) {  // also the full-ring path
+    for (std::size_t i = 0; i < DisplayServer::Ring::kCapacity + 10;
+         ++i) {  // also the full-ring path
       sample.cycle = i;
       ring->push(sample);
     }

@@ -29,7 +29,8 @@ bool unplanned_hold_or_stop(control::Mode mode, control::Reason reason) {
 void make_fault_setup(runner::RunSetup& setup) {
   runner::SetupOptions o;
   o.scenario_file = std::string(NEEDLE_SOURCE_DIR) + "/sim_host/sim/scenarios/default.json";
-  o.gp_parameters_file = std::string(NEEDLE_TEST_DATA_DIR) + "/closed_loop_gp_parameters_phase_clock.json";
+  o.gp_parameters_file =
+      std::string(NEEDLE_TEST_DATA_DIR) + "/closed_loop_gp_parameters_phase_clock.json";
   o.approach_duration_s = 2.0;
   o.dwell_at_entry_s = 0.2;
   o.insertion_speed_m_s = 0.02;
@@ -47,7 +48,8 @@ FaultOutcome run_fault_case(const FaultCase& c) {
   loop.lockstep = true;
   loop.duration_s = c.duration_s;
   std::string dir = c.name;
-  for (char& ch : dir) if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  for (char& ch : dir)
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
   loop.out_dir = (std::filesystem::temp_directory_path() / ("needle_fault_" + dir)).string();
   loop.progress = false;
   loop.lockstep_feedback_timeout_us = c.feedback_timeout_us;
@@ -58,25 +60,32 @@ FaultOutcome run_fault_case(const FaultCase& c) {
     if (ctx.truth_t_s >= c.onset_s && tel.cycle % 10 == 0 && ctx.truth != nullptr) {
       const gp::MotionPredictor& p = controller.predictor();
       for (int i = 0; i < p.window_size(); ++i) {
-        const robot::Pose truth = ctx.truth->truth_pose(p.axis(0).stamp_s(i));  // tracker time (time_s is phase time)
+        const robot::Pose truth =
+            ctx.truth->truth_pose(p.axis(0).stamp_s(i));  // tracker time (time_s is phase time)
         const Eigen::Vector3d truth_mm = (truth.position_m - ctx.truth->goal().position_m) * 1e3;
         for (int a = 0; a < 3; ++a)
-          out.worst_window_error_mm = std::fmax(out.worst_window_error_mm, std::fabs(p.axis(a).value(i) - truth_mm(a)));
+          out.worst_window_error_mm =
+              std::fmax(out.worst_window_error_mm, std::fabs(p.axis(a).value(i) - truth_mm(a)));
       }
       ++out.window_checks;
     }
-    CycleRecord r{ctx.truth_t_s, tel.mode, tel.reason, tel.path_index, tel.drives_enabled,
+    CycleRecord r{ctx.truth_t_s,
+                  tel.mode,
+                  tel.reason,
+                  tel.path_index,
+                  tel.drives_enabled,
                   tel.prediction_valid ? tel.prediction_150ms_std.head<3>().maxCoeff() : 0.0};
     if (!out.cycles.empty()) {
       const CycleRecord& prev = out.cycles.back();
-      if (unplanned_hold_or_stop(prev.mode, prev.reason) && unplanned_hold_or_stop(r.mode, r.reason) &&
-          r.path_index != prev.path_index)
+      if (unplanned_hold_or_stop(prev.mode, prev.reason) &&
+          unplanned_hold_or_stop(r.mode, r.reason) && r.path_index != prev.path_index)
         ++out.hold_cycles_path_advanced;
     }
     if (r.mode == control::Mode::kFaultStop && tel.drives_enabled) ++out.stop_cycles_drives_enabled;
     if (tel.joints_valid) {
       for (int j = 0; j < kJoints; ++j) {
-        if (!(std::fabs(tel.q_rad(j)) <= limits.position_rad(j)) || !(std::fabs(tel.qd_rad_s(j)) <= limits.velocity_rad_s(j)))
+        if (!(std::fabs(tel.q_rad(j)) <= limits.position_rad(j)) ||
+            !(std::fabs(tel.qd_rad_s(j)) <= limits.velocity_rad_s(j)))
           ++out.limit_violations;
       }
     }
@@ -85,12 +94,14 @@ FaultOutcome run_fault_case(const FaultCase& c) {
       if (!(ratio <= 1.0)) ++out.limit_violations;
       if (ratio > out.max_abs_torque_ratio) out.max_abs_torque_ratio = ratio;
     }
-    if (ctx.truth_t_s >= c.onset_s) out.max_prediction_std_mm = std::fmax(out.max_prediction_std_mm, r.prediction_std_mm);
+    if (ctx.truth_t_s >= c.onset_s)
+      out.max_prediction_std_mm = std::fmax(out.max_prediction_std_mm, r.prediction_std_mm);
     out.cycles.push_back(r);
   };
   out.summary = runner::run_closed_loop(setup, loop);
   out.accounting = controller.telemetry().tracker_accounting;
-  if (!c.write_run_csv && out.final_state() != "fault_stop") out.max_tip_error_mm_until_stop = out.max_tip_error_mm();
+  if (!c.write_run_csv && out.final_state() != "fault_stop")
+    out.max_tip_error_mm_until_stop = out.max_tip_error_mm();
 
   // run.csv: columns by name (header after the '#' comments).
   std::ifstream csv(loop.out_dir + "/run.csv");
@@ -116,17 +127,20 @@ FaultOutcome run_fault_case(const FaultCase& c) {
       }
       continue;
     }
-    if (col_ins < 0 || col_mode < 0 || col_err < 0 || static_cast<int>(f.size()) <= col_err) continue;
+    if (col_ins < 0 || col_mode < 0 || col_err < 0 || static_cast<int>(f.size()) <= col_err)
+      continue;
     if (f[static_cast<std::size_t>(col_mode)] == "fault_stop") break;
     if (f[static_cast<std::size_t>(col_ins)] != "1") continue;
-    out.max_tip_error_mm_until_stop = std::fmax(out.max_tip_error_mm_until_stop, std::stod(f[static_cast<std::size_t>(col_err)]));
+    out.max_tip_error_mm_until_stop =
+        std::fmax(out.max_tip_error_mm_until_stop, std::stod(f[static_cast<std::size_t>(col_err)]));
   }
 
   // Reaction: the first mode change at or after the onset.
   for (std::size_t i = 1; i < out.cycles.size(); ++i) {
     const CycleRecord& r = out.cycles[i];
     if (r.t_s + 1e-9 < c.onset_s) continue;
-    const bool reaction = unplanned_hold_or_stop(r.mode, r.reason) || r.mode == control::Mode::kRetract;
+    const bool reaction =
+        unplanned_hold_or_stop(r.mode, r.reason) || r.mode == control::Mode::kRetract;
     if (!out.reacted && reaction && r.mode != out.cycles[i - 1].mode) {
       out.reacted = true;
       out.reaction_mode = r.mode;
@@ -134,7 +148,8 @@ FaultOutcome run_fault_case(const FaultCase& c) {
       out.reaction_cycles = static_cast<std::int64_t>(std::llround((r.t_s - c.onset_s) / kTs));
       continue;
     }
-    if (out.reacted && !out.resumed && out.reaction_mode == control::Mode::kHold && r.mode == control::Mode::kInsertion) {
+    if (out.reacted && !out.resumed && out.reaction_mode == control::Mode::kHold &&
+        r.mode == control::Mode::kInsertion) {
       out.resumed = true;
       out.resume_t_s = r.t_s;
     }
@@ -146,9 +161,10 @@ void add_table_row(const FaultCase& c, const FaultOutcome& o, const std::string&
   std::ostringstream row;
   row << "| " << c.name << " | " << c.expected << " | ";
   if (o.reacted) {
-    row << control::mode_name(o.reaction_mode) << " (" << control::reason_name(o.reaction_reason) << ") after "
-        << o.reaction_cycles << " cycles = " << o.reaction_cycles * 5 << " ms";
-    if (o.resumed) row << "; resumed at +" << std::llround((o.resume_t_s - c.onset_s) * 1e3) << " ms";
+    row << control::mode_name(o.reaction_mode) << " (" << control::reason_name(o.reaction_reason)
+        << ") after " << o.reaction_cycles << " cycles = " << o.reaction_cycles * 5 << " ms";
+    if (o.resumed)
+      row << "; resumed at +" << std::llround((o.resume_t_s - c.onset_s) * 1e3) << " ms";
   } else {
     row << "no hold or stop";
   }
@@ -163,7 +179,8 @@ void add_table_row(const FaultCase& c, const FaultOutcome& o, const std::string&
 void print_table() {
   if (table().empty()) return;
   std::ostringstream t;
-  t << "\n| fault | expected reaction | measured reaction (supervisor mode (reason) after onset) | max tip error vs truth, insertion until any fault stop [mm] | limits respected |\n"
+  t << "\n| fault | expected reaction | measured reaction (supervisor mode (reason) after onset) | "
+       "max tip error vs truth, insertion until any fault stop [mm] | limits respected |\n"
     << "| --- | --- | --- | --- | --- |\n";
   for (const std::string& r : table()) t << r << '\n';
   std::fputs(t.str().c_str(), stdout);

@@ -7,10 +7,9 @@
 // ~6.7 s, the approach ends at ~8.9 s and the insertion at ~14.9 s; faults start at 10 s.
 #include <cstdint>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "firmware/control/controller.hpp"
 #include "sim_host/runner/closed_loop.hpp"
@@ -24,16 +23,18 @@ struct FaultCase {
   std::string name;      // table: fault
   std::string expected;  // table: expected reaction
   double onset_s = kFaultOnset_s;
-  double end_s = -1.0;   // when the cause goes away (< 0: never)
+  double end_s = -1.0;  // when the cause goes away (< 0: never)
   double duration_s = 16.0;
   std::function<void(runner::RunSetup&)> modify;  // scenario faults, path, controller config
   // Called every cycle after the controller's step (a controller-side fault hook).
-  std::function<void(control::Controller&, const control::Telemetry&, const runner::CycleContext&)> on_cycle;
+  std::function<void(control::Controller&, const control::Telemetry&, const runner::CycleContext&)>
+      on_cycle;
   // Lockstep wall-time wait for a SYNC's feedback. Long by default, so a loaded (or niced) host
   // never fakes a feedback loss; cases that lose feedback on purpose shorten it (each lost frame
   // costs this much wall time).
   std::int64_t feedback_timeout_us = 500000;
-  bool write_run_csv = true;  // false for soaks (the tip-error-until-stop figure then comes from the summary)
+  bool write_run_csv =
+      true;  // false for soaks (the tip-error-until-stop figure then comes from the summary)
 };
 
 struct CycleRecord {
@@ -57,12 +58,12 @@ struct FaultOutcome {
   // First return to insertion after the reaction (trust restored).
   bool resumed = false;
   double resume_t_s = -1.0;
-  std::uint64_t hold_cycles_path_advanced = 0;  // unplanned hold or fault stop, path index moved
-  std::uint64_t stop_cycles_drives_enabled = 0; // fault stop, yet the command enabled the drives
-  std::uint64_t limit_violations = 0;           // |q|, |qd| or |tau| above the Med 7 limits
-  double max_abs_torque_ratio = 0.0;            // max |tau_j| / limit_j
-  double max_prediction_std_mm = 0.0;           // after the onset
-  control::TrackerAccounting accounting;        // the controller's, at the end
+  std::uint64_t hold_cycles_path_advanced = 0;   // unplanned hold or fault stop, path index moved
+  std::uint64_t stop_cycles_drives_enabled = 0;  // fault stop, yet the command enabled the drives
+  std::uint64_t limit_violations = 0;            // |q|, |qd| or |tau| above the Med 7 limits
+  double max_abs_torque_ratio = 0.0;             // max |tau_j| / limit_j
+  double max_prediction_std_mm = 0.0;            // after the onset
+  control::TrackerAccounting accounting;         // the controller's, at the end
   // Every 50 ms from the onset, each GP window sample against the simulator's truth at its time
   // stamp (largest position-axis difference): an outlier or a swapped marker inside the window
   // shows here, the tracker's 0.1 mm noise does not.
@@ -72,7 +73,9 @@ struct FaultOutcome {
   double max_tip_error_mm_until_stop = 0.0;
   std::uint64_t window_checks = 0;
   bool limits_respected() const { return limit_violations == 0; }
-  double max_tip_error_mm() const { return summary["tip_error_vs_truth_mm"]["max"].get<double>(); }  // whole insertion
+  double max_tip_error_mm() const {
+    return summary["tip_error_vs_truth_mm"]["max"].get<double>();
+  }  // whole insertion
   std::string final_state() const { return summary["supervisor_final_state"].get<std::string>(); }
   std::string final_reason() const { return summary["supervisor_final_reason"].get<std::string>(); }
 };
@@ -85,7 +88,8 @@ FaultOutcome run_fault_case(const FaultCase& c);
 
 // The table (markdown), one row per case, printed by the test binary at exit and appended to
 // fault_table.md in the working directory.
-void add_table_row(const FaultCase& c, const FaultOutcome& o, const std::string& measured_note = "");
+void add_table_row(const FaultCase& c, const FaultOutcome& o,
+                   const std::string& measured_note = "");
 void print_table();
 
 }  // namespace needle::fault

@@ -16,7 +16,8 @@ using control::Reason;
 // ~0.1 ms when they get the CPU.
 constexpr std::int64_t kLossyFeedbackTimeout_us = 30000;
 
-sim::FrameFault rule(sim::FaultAction action, double probability, std::uint32_t id = 0, std::uint32_t mask = 0) {
+sim::FrameFault rule(sim::FaultAction action, double probability, std::uint32_t id = 0,
+                     std::uint32_t mask = 0) {
   sim::FrameFault f;
   f.action = action;
   f.direction = sim::FaultDirection::kBoth;
@@ -59,7 +60,8 @@ void expect_bounded_degradation(const FaultOutcome& o, double bound_mm) {
   EXPECT_TRUE(o.limits_respected());
   EXPECT_EQ(o.stop_cycles_drives_enabled, 0u);
   if (o.final_state() == "fault_stop") {
-    EXPECT_TRUE(o.final_reason() == "heartbeat_lost" || o.final_reason() == "drive_emergency") << o.final_reason();
+    EXPECT_TRUE(o.final_reason() == "heartbeat_lost" || o.final_reason() == "drive_emergency")
+        << o.final_reason();
   } else if (o.final_reason() == "insertion_complete") {
     // Green only within the accuracy: the supervisor holds once the tip leaves its reference
     // by more than 1 mm (tip_error_too_large), so no run completes beyond it.
@@ -72,9 +74,11 @@ void expect_bounded_degradation(const FaultOutcome& o, double bound_mm) {
 
 TEST(FaultBus, OnePercentFrameLossDegradesBoundedly) {
   FaultCase c;
-  c.expected = "complete with tip vs truth <= 1 mm, or hold (tip_error_too_large); <= 3 mm until then";
+  c.expected =
+      "complete with tip vs truth <= 1 mm, or hold (tip_error_too_large); <= 3 mm until then";
   const FaultOutcome o = frame_loss(0.01, c);
-  add_table_row(c, o, std::to_string(o.summary["missing_feedback"].get<int>()) + " feedback frames missing");
+  add_table_row(
+      c, o, std::to_string(o.summary["missing_feedback"].get<int>()) + " feedback frames missing");
   expect_bounded_degradation(o, 3.0);
   EXPECT_EQ(o.final_state(), "hold");  // complete within 1 mm, or held (tip error)
 }
@@ -83,7 +87,8 @@ TEST(FaultBus, FivePercentFrameLossStopsSafelyOrDegradesBoundedly) {
   FaultCase c;
   c.expected = "safe stop on feedback missing > 3 cycles, else tip vs truth <= 3 mm";
   const FaultOutcome o = frame_loss(0.05, c);
-  add_table_row(c, o, std::to_string(o.summary["missing_feedback"].get<int>()) + " feedback frames missing");
+  add_table_row(
+      c, o, std::to_string(o.summary["missing_feedback"].get<int>()) + " feedback frames missing");
   expect_bounded_degradation(o, 3.0);
 }
 
@@ -92,7 +97,8 @@ TEST(FaultBus, DelayedTrackerFramesRideThrough) {
   c.name = "tracker frames delayed 20 ms (30 %)";
   c.expected = "samples used by their time stamps, ride through";
   c.modify = [](runner::RunSetup& s) {
-    sim::FrameFault f = rule(sim::FaultAction::kDelay, 0.3, 0x090, 0x0FF);  // 0x190, 0x290, 0x390, 0x490
+    sim::FrameFault f =
+        rule(sim::FaultAction::kDelay, 0.3, 0x090, 0x0FF);  // 0x190, 0x290, 0x390, 0x490
     f.direction = sim::FaultDirection::kSend;
     f.delay_s = 0.020;
     s.scenario.frame_faults.push_back(f);
@@ -114,9 +120,13 @@ TEST(FaultBus, DuplicatedFramesAreBenign) {
     s.scenario.frame_faults.push_back(f);
   };
   const FaultOutcome o = run_fault_case(c);
-  add_table_row(c, o, std::to_string(o.summary["master_rejects"]["stale"].get<int>()) + " stale at the master");
+  add_table_row(
+      c, o,
+      std::to_string(o.summary["master_rejects"]["stale"].get<int>()) + " stale at the master");
   EXPECT_EQ(o.final_reason(), "insertion_complete");
-  EXPECT_GT(o.summary["master_rejects"]["stale"].get<int>() + o.summary["tracker_assembler"]["stale"].get<int>(), 100);
+  EXPECT_GT(o.summary["master_rejects"]["stale"].get<int>() +
+                o.summary["tracker_assembler"]["stale"].get<int>(),
+            100);
   EXPECT_EQ(o.summary["master_rejects"]["conflicting"].get<int>(), 0);
   EXPECT_EQ(o.summary["tracker_assembler"]["conflicting"].get<int>(), 0);
   EXPECT_TRUE(o.limits_respected());
@@ -215,7 +225,9 @@ TEST(FaultBus, RogueNodeOnADriveIdentifierStopsSafely) {
     s.scenario.timed_faults.push_back(f);
   };
   const FaultOutcome o = run_fault_case(c);
-  add_table_row(c, o, std::to_string(o.summary["master_rejects"]["conflicting"].get<int>()) + " conflicting frames");
+  add_table_row(c, o,
+                std::to_string(o.summary["master_rejects"]["conflicting"].get<int>()) +
+                    " conflicting frames");
   expect_safe_stop(o, Reason::kRogueSender, 2);
   EXPECT_GT(o.summary["master_rejects"]["conflicting"].get<int>(), 0);
 }
@@ -227,7 +239,9 @@ TEST(FaultBus, RogueNodeOnADriveIdentifierStopsSafely) {
 TEST(FaultBus, RogueCommandSenderStopsSafelyAndTheDriveBrakes) {
   FaultCase c;
   c.name = "spoofing: rogue RPDO1 on drive A4 (right layout and counter, no identity)";
-  c.expected = "foreign commands seen, fault stop (rogue_sender) <= 2 cycles; A4 refuses them, faults and brakes";
+  c.expected =
+      "foreign commands seen, fault stop (rogue_sender) <= 2 cycles; A4 refuses them, faults and "
+      "brakes";
   c.modify = [](runner::RunSetup& s) {
     sim::TimedFault f;
     f.kind = sim::TimedFault::Kind::kSpoofCommand;
@@ -238,14 +252,17 @@ TEST(FaultBus, RogueCommandSenderStopsSafelyAndTheDriveBrakes) {
   };
   const FaultOutcome o = run_fault_case(c);
   const nlohmann::json& a4 = o.summary["drive_nodes"][3];
-  add_table_row(c, o, std::to_string(a4["unauthenticated_commands"].get<int>()) + " refused at A4, A4 " +
-                          a4["state"].get<std::string>());
+  add_table_row(c, o,
+                std::to_string(a4["unauthenticated_commands"].get<int>()) + " refused at A4, A4 " +
+                    a4["state"].get<std::string>());
   expect_safe_stop(o, Reason::kRogueSender, 2);
   EXPECT_GT(o.summary["foreign_commands"].get<int>(), 0);
   EXPECT_GE(a4["unauthenticated_commands"].get<int>(), 2);
-  EXPECT_EQ(a4["state"].get<std::string>(), can::cia402::to_string(can::cia402::DriveState::kFault));
+  EXPECT_EQ(a4["state"].get<std::string>(),
+            can::cia402::to_string(can::cia402::DriveState::kFault));
   EXPECT_TRUE(a4["brake_engaged"].get<bool>());
-  EXPECT_EQ(o.summary["drive_nodes"][2]["unauthenticated_commands"].get<int>(), 0) << "only A4 was attacked";
+  EXPECT_EQ(o.summary["drive_nodes"][2]["unauthenticated_commands"].get<int>(), 0)
+      << "only A4 was attacked";
 }
 
 }  // namespace

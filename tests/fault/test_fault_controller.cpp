@@ -19,7 +19,8 @@ TEST(FaultController, MpcIterationCapHoldsAndResumes) {
   c.end_s = kFaultOnset_s + 0.3;
   c.duration_s = 17.0;
   bool injected = false;
-  c.on_cycle = [&](control::Controller& ctl, const control::Telemetry&, const runner::CycleContext& ctx) {
+  c.on_cycle = [&](control::Controller& ctl, const control::Telemetry&,
+                   const runner::CycleContext& ctx) {
     if (!injected && ctx.truth_t_s + 1e-9 >= kFaultOnset_s) {
       ctl.inject_mpc_iteration_cap(60);
       injected = true;
@@ -43,23 +44,30 @@ TEST(FaultController, MpcIterationCapHoldsAndResumes) {
 TEST(FaultController, ReferenceBeyondJointLimitsHoldsAndNeverViolatesThem) {
   FaultCase c;
   c.name = "reference beyond joint limits (path +0.5 m)";
-  c.expected = "hold (reference_unreachable) once in the horizon, no resume (retract after 10 s); limits never violated";
+  c.expected =
+      "hold (reference_unreachable) once in the horizon, no resume (retract after 10 s); limits "
+      "never violated";
   c.onset_s = 9.0;  // before the displaced samples enter the horizon (~9.8 s)
   std::size_t from = 0;
   c.modify = [&from](runner::RunSetup& s) {
     // From 1 s into the insertion on, the planned tip is 0.5 m further along base x: beyond the
     // 0.8 m reach, reachable only by leaving the joint limits.
     from = s.insertion_start_index + 200;
-    for (std::size_t i = from; i < s.path.samples.size(); ++i) s.path.samples[i].tool_position_m.x() += 0.5;
+    for (std::size_t i = from; i < s.path.samples.size(); ++i)
+      s.path.samples[i].tool_position_m.x() += 0.5;
   };
   const FaultOutcome o = run_fault_case(c);
   // Reaction counted from the first cycle whose horizon holds a displaced sample.
   std::int64_t entered = -1, reaction = -1;
   for (std::size_t i = 0; i < o.cycles.size(); ++i) {
-    if (entered < 0 && o.cycles[i].path_index + kHorizonPoints - 1 >= from) entered = static_cast<std::int64_t>(i);
-    if (entered >= 0 && reaction < 0 && o.cycles[i].mode == Mode::kHold) reaction = static_cast<std::int64_t>(i) - entered;
+    if (entered < 0 && o.cycles[i].path_index + kHorizonPoints - 1 >= from)
+      entered = static_cast<std::int64_t>(i);
+    if (entered >= 0 && reaction < 0 && o.cycles[i].mode == Mode::kHold)
+      reaction = static_cast<std::int64_t>(i) - entered;
   }
-  add_table_row(c, o, "hold " + std::to_string(reaction) + " cycles after the displaced path entered the horizon");
+  add_table_row(
+      c, o,
+      "hold " + std::to_string(reaction) + " cycles after the displaced path entered the horizon");
   ASSERT_TRUE(o.reacted);
   EXPECT_EQ(o.reaction_mode, Mode::kHold);
   EXPECT_EQ(o.reaction_reason, Reason::kReferenceUnreachable);

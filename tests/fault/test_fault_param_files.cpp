@@ -12,10 +12,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "codegen/param_file/param_file.hpp"
 
@@ -48,7 +47,8 @@ void write_text(const fs::path& path, const std::string& text) { std::ofstream(p
 RunResult run_insertion(const std::string& extra_args) {
   const fs::path out = work_dir() / "out";
   fs::remove_all(out);
-  const std::string cmd = std::string(NEEDLE_INSERTION_EXE) + " --lockstep --duration-s 1 --no-baseline --no-plots --quiet --out " +
+  const std::string cmd = std::string(NEEDLE_INSERTION_EXE) +
+                          " --lockstep --duration-s 1 --no-baseline --no-plots --quiet --out " +
                           out.string() + " " + extra_args + " 2>&1";
   RunResult r;
   FILE* pipe = popen(cmd.c_str(), "r");
@@ -61,12 +61,16 @@ RunResult run_insertion(const std::string& extra_args) {
   return r;
 }
 
-std::string good_gp_file() { return read_text(std::string(NEEDLE_TEST_DATA_DIR) + "/closed_loop_gp_parameters.json"); }
+std::string good_gp_file() {
+  return read_text(std::string(NEEDLE_TEST_DATA_DIR) + "/closed_loop_gp_parameters.json");
+}
 
 void expect_refused(const RunResult& r, const std::string& file, const std::string& problem) {
   EXPECT_NE(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find(file), std::string::npos) << "message does not name the file: " << r.output;
-  EXPECT_NE(r.output.find(problem), std::string::npos) << "message does not say '" << problem << "': " << r.output;
+  EXPECT_NE(r.output.find(file), std::string::npos)
+      << "message does not name the file: " << r.output;
+  EXPECT_NE(r.output.find(problem), std::string::npos)
+      << "message does not say '" << problem << "': " << r.output;
   EXPECT_FALSE(r.run_started) << "the loop ran (drives may have been enabled): " << r.output;
 }
 
@@ -86,9 +90,10 @@ TEST(FaultParamFiles, GoodFileStartsTheRun) {
 TEST(FaultParamFiles, RunEndingInAFaultStopExitsFour) {
   // A drive fault (EMCY + Fault state) at 0.5 s, during start-up: the supervisor goes to
   // fault_stop, the runner says so and exits 4, and the run's files are still written.
-  nlohmann::json scenario =
-      nlohmann::json::parse(read_text(std::string(NEEDLE_SOURCE_DIR) + "/sim_host/sim/scenarios/default.json"));
-  scenario["faults"] = nlohmann::json::array({{{"kind", "drive_fault"}, {"at_s", 0.5}, {"node", 3}}});
+  nlohmann::json scenario = nlohmann::json::parse(
+      read_text(std::string(NEEDLE_SOURCE_DIR) + "/sim_host/sim/scenarios/default.json"));
+  scenario["faults"] =
+      nlohmann::json::array({{{"kind", "drive_fault"}, {"at_s", 0.5}, {"node", 3}}});
   const fs::path s = work_dir() / "scenario_drive_fault.json";
   write_text(s, scenario.dump());
   const fs::path f = work_dir() / "gp_good.json";
@@ -125,7 +130,8 @@ TEST(FaultParamFiles, TamperedGpFileIsRefused) {
 
 TEST(FaultParamFiles, FutureVersionIsRefused) {
   nlohmann::json doc = nlohmann::json::parse(good_gp_file());
-  const nlohmann::json rewritten = codegen::make_param_document(doc["format"].get<std::string>(), 2, doc["payload"]);
+  const nlohmann::json rewritten =
+      codegen::make_param_document(doc["format"].get<std::string>(), 2, doc["payload"]);
   const fs::path f = work_dir() / "gp_version2.json";
   write_text(f, rewritten.dump(2));
   expect_refused(run_insertion("--gp-params " + f.string()), f.string(), "version 2 not supported");
@@ -135,7 +141,8 @@ TEST(FaultParamFiles, OutOfRangeGpValueWithAValidChecksumIsRefused) {
   // Checksum recomputed over the bad payload: only the range check can catch it.
   nlohmann::json doc = nlohmann::json::parse(good_gp_file());
   doc["payload"]["axes"][2]["noise_variance"] = -0.01;
-  const nlohmann::json rewritten = codegen::make_param_document(doc["format"].get<std::string>(), 1, doc["payload"]);
+  const nlohmann::json rewritten =
+      codegen::make_param_document(doc["format"].get<std::string>(), 1, doc["payload"]);
   const fs::path f = work_dir() / "gp_out_of_range.json";
   write_text(f, rewritten.dump(2));
   const RunResult r = run_insertion("--gp-params " + f.string());
@@ -146,20 +153,41 @@ TEST(FaultParamFiles, OutOfRangeGpValueWithAValidChecksumIsRefused) {
 // (a noise variance of 1e8 against a signal of 0.01 let a 15 mm cough and a 5 mm marker swap
 // pass without a hold) or starve the GP (2 samples, spacing 0).
 TEST(FaultParamFiles, ImplausibleGpCombinationsAreRefused) {
-  struct Case { const char* name; void (*edit)(nlohmann::json&); const char* problem; };
+  struct Case {
+    const char* name;
+    void (*edit)(nlohmann::json&);
+    const char* problem;
+  };
   const Case cases[] = {
-      {"noise_over_signal", [](nlohmann::json& p) { p["axes"][0]["noise_variance"] = 1e8; p["axes"][0]["signal_variance"] = 0.01; },
+      {"noise_over_signal",
+       [](nlohmann::json& p) {
+         p["axes"][0]["noise_variance"] = 1e8;
+         p["axes"][0]["signal_variance"] = 0.01;
+       },
        "above signal_variance"},
-      {"noise_too_large", [](nlohmann::json& p) { p["axes"][1]["noise_variance"] = 0.9; }, "marker swap"},
-      {"window_2_spacing_0", [](nlohmann::json& p) { p["window_samples"] = 2; p["min_spacing_s"] = 0.0; }, "window_samples"},
+      {"noise_too_large", [](nlohmann::json& p) { p["axes"][1]["noise_variance"] = 0.9; },
+       "marker swap"},
+      {"window_2_spacing_0",
+       [](nlohmann::json& p) {
+         p["window_samples"] = 2;
+         p["min_spacing_s"] = 0.0;
+       },
+       "window_samples"},
       {"spacing_0", [](nlohmann::json& p) { p["min_spacing_s"] = 0.0; }, "min_spacing_s"},
-      {"period_too_long", [](nlohmann::json& p) { p["axes"][2]["period_s"] = 500.0; }, "breathing range"},
-      {"window_shorter_than_period", [](nlohmann::json& p) { p["window_samples"] = 40; p["min_spacing_s"] = 0.01; }, "shorter than one period"},
+      {"period_too_long", [](nlohmann::json& p) { p["axes"][2]["period_s"] = 500.0; },
+       "breathing range"},
+      {"window_shorter_than_period",
+       [](nlohmann::json& p) {
+         p["window_samples"] = 40;
+         p["min_spacing_s"] = 0.01;
+       },
+       "shorter than one period"},
   };
   for (const Case& c : cases) {
     nlohmann::json doc = nlohmann::json::parse(good_gp_file());
     c.edit(doc["payload"]);
-    const nlohmann::json rewritten = codegen::make_param_document(doc["format"].get<std::string>(), 1, doc["payload"]);
+    const nlohmann::json rewritten =
+        codegen::make_param_document(doc["format"].get<std::string>(), 1, doc["payload"]);
     const fs::path f = work_dir() / (std::string("gp_") + c.name + ".json");
     write_text(f, rewritten.dump(2));
     SCOPED_TRACE(c.name);
@@ -174,7 +202,8 @@ TEST(FaultParamFiles, VersionBeyondThirtyTwoBitsIsRefused) {
   text.replace(at, 12, "\"version\": 4294967297");
   const fs::path f = work_dir() / "gp_version_2p32.json";
   write_text(f, text);
-  expect_refused(run_insertion("--gp-params " + f.string()), f.string(), "version 4294967297 not supported");
+  expect_refused(run_insertion("--gp-params " + f.string()), f.string(),
+                 "version 4294967297 not supported");
 }
 
 TEST(FaultParamFiles, DeeplyNestedFileIsRefusedWithoutACrash) {
@@ -191,7 +220,8 @@ TEST(FaultParamFiles, DeeplyNestedFileIsRefusedWithoutACrash) {
 }
 
 TEST(FaultParamFiles, OutOfRangeInterventionFileIsRefused) {
-  nlohmann::json doc = nlohmann::json::parse(read_text(std::string(NEEDLE_SOURCE_DIR) + "/codegen/path/default_intervention.json"));
+  nlohmann::json doc = nlohmann::json::parse(
+      read_text(std::string(NEEDLE_SOURCE_DIR) + "/codegen/path/default_intervention.json"));
   // The first number found in the intervention block, made absurd (a typo of the planner's input).
   nlohmann::json* block = doc.contains("intervention") ? &doc["intervention"] : &doc;
   std::string key;
@@ -205,7 +235,8 @@ TEST(FaultParamFiles, OutOfRangeInterventionFileIsRefused) {
   (*block)[key] = -1e9;
   const fs::path f = work_dir() / "intervention_out_of_range.json";
   write_text(f, doc.dump(2));
-  const RunResult r = run_insertion("--gp-params " + (work_dir() / "gp_good.json").string() + " --intervention " + f.string());
+  const RunResult r = run_insertion("--gp-params " + (work_dir() / "gp_good.json").string() +
+                                    " --intervention " + f.string());
   expect_refused(r, f.string(), key);
 }
 

@@ -34,7 +34,8 @@ double factor_drift(const gp::SlidingWindowGp& gp) {
   const gp::QuasiPeriodicKernel& k = gp.kernel();
   Eigen::MatrixXd matrix(n, n);
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) matrix(i, j) = k.value(gp.time_s(i) - gp.time_s(j)) + (i == j ? gp.noise_variance(i) : 0.0);
+    for (int j = 0; j < n; ++j)
+      matrix(i, j) = k.value(gp.time_s(i) - gp.time_s(j)) + (i == j ? gp.noise_variance(i) : 0.0);
   const Eigen::LLT<Eigen::MatrixXd> fresh(matrix);
   const Eigen::MatrixXd l = fresh.matrixL();
   double diff = 0.0;
@@ -55,7 +56,8 @@ TEST(FaultSoak, BreathingAndFaultsForALongRunStayBoundedAndAccounted) {
     sim::Scenario& sc = s.scenario;
     sc.duration_s = length_s + 20.0;
     sc.tracker.occlusions.clear();
-    for (double t = 30.0; t < length_s; t += 30.0) sc.tracker.occlusions.push_back({t, std::fmod(t, 120.0) == 0.0 ? 1.0 : 0.3});
+    for (double t = 30.0; t < length_s; t += 30.0)
+      sc.tracker.occlusions.push_back({t, std::fmod(t, 120.0) == 0.0 ? 1.0 : 0.3});
     sim::TrackerFault outliers;
     outliers.kind = sim::TrackerFault::Kind::kOutlier;
     outliers.start_s = 20.0;
@@ -81,10 +83,12 @@ TEST(FaultSoak, BreathingAndFaultsForALongRunStayBoundedAndAccounted) {
   std::uint32_t worst_age = 0;
   int worst_iterations = 0;
   std::uint64_t transitions_at_30s = 0, transitions_end = 0;
-  c.on_cycle = [&](control::Controller& ctl, const control::Telemetry& tel, const runner::CycleContext& ctx) {
-    const bool finite = tel.q_rad.allFinite() && tel.qd_rad_s.allFinite() && tel.torque_Nm.allFinite() &&
-                        tel.prediction_150ms.allFinite() && tel.prediction_150ms_std.allFinite() &&
-                        tel.disturbance_rad_s2.allFinite() && std::isfinite(tel.tip_error_vs_reference_m);
+  c.on_cycle = [&](control::Controller& ctl, const control::Telemetry& tel,
+                   const runner::CycleContext& ctx) {
+    const bool finite =
+        tel.q_rad.allFinite() && tel.qd_rad_s.allFinite() && tel.torque_Nm.allFinite() &&
+        tel.prediction_150ms.allFinite() && tel.prediction_150ms_std.allFinite() &&
+        tel.disturbance_rad_s2.allFinite() && std::isfinite(tel.tip_error_vs_reference_m);
     if (!finite) ++non_finite;
     worst_iterations = std::max(worst_iterations, tel.mpc_iterations);
     if (ctx.truth_t_s < 20.0) return;
@@ -98,7 +102,8 @@ TEST(FaultSoak, BreathingAndFaultsForALongRunStayBoundedAndAccounted) {
     ++checkpoints;
     const gp::MotionPredictor& p = ctl.predictor();
     if (p.window_size() != p.config().window_samples) ++window_short;
-    for (int i = 0; i < kGpOutputs; ++i) worst_drift = std::fmax(worst_drift, factor_drift(p.axis(i)));
+    for (int i = 0; i < kGpOutputs; ++i)
+      worst_drift = std::fmax(worst_drift, factor_drift(p.axis(i)));
   };
   const FaultOutcome o = run_fault_case(c);
 
@@ -106,22 +111,25 @@ TEST(FaultSoak, BreathingAndFaultsForALongRunStayBoundedAndAccounted) {
   const std::uint64_t delivered = s["tracker_samples_received"].get<std::uint64_t>();
   const std::uint64_t overflow = s["master_rejects"]["tracker_overflow"].get<std::uint64_t>();
   char note[512];
-  std::snprintf(note, sizeof note,
-                "%llu cycles; worst factor drift %.1e; tracker: %llu received = %llu used + %llu rejected "
-                "(%llu outlier, %llu flagged invalid, %llu not increasing, %llu out of range, %llu not finite); "
-                "assembler %llu stale, %llu incomplete; max data age %u cycles, MPC iterations max %d; "
-                "worst window sample vs truth %.2f mm",
-                static_cast<unsigned long long>(o.cycles.size()), worst_drift,
-                static_cast<unsigned long long>(o.accounting.received), static_cast<unsigned long long>(o.accounting.used),
-                static_cast<unsigned long long>(o.accounting.rejected()),
-                static_cast<unsigned long long>(o.accounting.rejected_outlier),
-                static_cast<unsigned long long>(o.accounting.rejected_flagged_invalid),
-                static_cast<unsigned long long>(o.accounting.rejected_not_increasing),
-                static_cast<unsigned long long>(o.accounting.rejected_out_of_range),
-                static_cast<unsigned long long>(o.accounting.rejected_not_finite),
-                static_cast<unsigned long long>(s["tracker_assembler"]["stale"].get<std::uint64_t>()),
-                static_cast<unsigned long long>(s["tracker_assembler"]["incomplete"].get<std::uint64_t>()), worst_age,
-                worst_iterations, o.worst_window_error_mm);
+  std::snprintf(
+      note, sizeof note,
+      "%llu cycles; worst factor drift %.1e; tracker: %llu received = %llu used + %llu rejected "
+      "(%llu outlier, %llu flagged invalid, %llu not increasing, %llu out of range, %llu not "
+      "finite); "
+      "assembler %llu stale, %llu incomplete; max data age %u cycles, MPC iterations max %d; "
+      "worst window sample vs truth %.2f mm",
+      static_cast<unsigned long long>(o.cycles.size()), worst_drift,
+      static_cast<unsigned long long>(o.accounting.received),
+      static_cast<unsigned long long>(o.accounting.used),
+      static_cast<unsigned long long>(o.accounting.rejected()),
+      static_cast<unsigned long long>(o.accounting.rejected_outlier),
+      static_cast<unsigned long long>(o.accounting.rejected_flagged_invalid),
+      static_cast<unsigned long long>(o.accounting.rejected_not_increasing),
+      static_cast<unsigned long long>(o.accounting.rejected_out_of_range),
+      static_cast<unsigned long long>(o.accounting.rejected_not_finite),
+      static_cast<unsigned long long>(s["tracker_assembler"]["stale"].get<std::uint64_t>()),
+      static_cast<unsigned long long>(s["tracker_assembler"]["incomplete"].get<std::uint64_t>()),
+      worst_age, worst_iterations, o.worst_window_error_mm);
   add_table_row(c, o, note);
   std::printf("soak: %s\n", note);
 
@@ -144,7 +152,8 @@ TEST(FaultSoak, BreathingAndFaultsForALongRunStayBoundedAndAccounted) {
   EXPECT_LT(o.worst_window_error_mm, 1.0) << "an outlier entered the GP window";
   const auto sent_outliers = s["tracker_outliers_sent"].get<std::uint64_t>();
   EXPECT_LE(o.accounting.rejected_outlier, sent_outliers);
-  EXPECT_GE(static_cast<double>(o.accounting.rejected_outlier), 0.9 * static_cast<double>(sent_outliers));
+  EXPECT_GE(static_cast<double>(o.accounting.rejected_outlier),
+            0.9 * static_cast<double>(sent_outliers));
   EXPECT_EQ(s["master_rejects"]["conflicting"].get<int>(), 0) << "duplicates taken for spoofing";
   // No feedback frame is lost on purpose here. Lockstep still waits in wall time: a starved host
   // (the full hour run under nice 19 next to a build) shows as a few late feedback sets, which

@@ -28,7 +28,8 @@ void expect_completes(const FaultOutcome& o) {
   EXPECT_EQ(o.final_reason(), "insertion_complete");
   EXPECT_TRUE(o.limits_respected());
   EXPECT_EQ(o.hold_cycles_path_advanced, 0u) << "the needle advanced while holding";
-  EXPECT_EQ(o.accounting.received, o.accounting.used + o.accounting.rejected()) << "a tracker sample is unaccounted for";
+  EXPECT_EQ(o.accounting.received, o.accounting.used + o.accounting.rejected())
+      << "a tracker sample is unaccounted for";
 }
 
 TEST(FaultTracker, TwentyPercentDropoutsRideThrough) {
@@ -73,12 +74,14 @@ TEST(FaultTracker, ShortOcclusionIsBridgedWithGrowingUncertainty) {
   // The uncertainty grew during the gap: above its value before the onset.
   double std_before = 0.0;
   for (const CycleRecord& r : o.cycles)
-    if (r.t_s > kFaultOnset_s - 0.5 && r.t_s < kFaultOnset_s) std_before = std::fmax(std_before, r.prediction_std_mm);
+    if (r.t_s > kFaultOnset_s - 0.5 && r.t_s < kFaultOnset_s)
+      std_before = std::fmax(std_before, r.prediction_std_mm);
   EXPECT_GT(o.max_prediction_std_mm, 1.5 * std_before);
   EXPECT_LE(o.max_tip_error_mm(), 1.0);
 }
 
-void expect_hold_then_resume(const FaultCase& c, const FaultOutcome& o, std::int64_t max_reaction_cycles) {
+void expect_hold_then_resume(const FaultCase& c, const FaultOutcome& o,
+                             std::int64_t max_reaction_cycles) {
   ASSERT_TRUE(o.reacted);
   EXPECT_EQ(o.reaction_mode, Mode::kHold);
   EXPECT_LE(o.reaction_cycles, max_reaction_cycles);
@@ -117,9 +120,11 @@ TEST(FaultTracker, OutliersNeverEnterTheWindow) {
     s.scenario.tracker.faults.push_back(f);
   };
   const FaultOutcome o = run_fault_case(c);
-  add_table_row(c, o, std::to_string(o.accounting.rejected_outlier) + " of " +
-                          std::to_string(o.summary["tracker_outliers_sent"].get<int>()) + " outliers gated; worst window sample vs truth " +
-                          std::to_string(o.worst_window_error_mm).substr(0, 5) + " mm");
+  add_table_row(c, o,
+                std::to_string(o.accounting.rejected_outlier) + " of " +
+                    std::to_string(o.summary["tracker_outliers_sent"].get<int>()) +
+                    " outliers gated; worst window sample vs truth " +
+                    std::to_string(o.worst_window_error_mm).substr(0, 5) + " mm");
   EXPECT_GT(o.window_checks, 100u);
   // Tracker noise is 0.1 mm per axis: 1 mm is 10 sigma, a 5 mm spike is far beyond.
   EXPECT_LT(o.worst_window_error_mm, 1.0) << "an outlier entered the GP window";

@@ -45,22 +45,31 @@ bool is_protected(MessageKind kind) {
     case MessageKind::kTrackerHeader:
     case MessageKind::kTrackerPositionXy:
     case MessageKind::kTrackerPositionZQw:
-    case MessageKind::kTrackerQuaternionXyz: return true;
-    default: return false;
+    case MessageKind::kTrackerQuaternionXyz:
+      return true;
+    default:
+      return false;
   }
 }
 
 // ---- value checks of accepted messages (bus_layout.hpp `limit`) ------------------------------
 std::uint8_t node_of(const CanFrame& frame) { return static_cast<std::uint8_t>(frame.id & 0x7Fu); }
 
-void check_values(const CanFrame&, const NmtMessage& m) { NEEDLE_FUZZ_CHECK(m.node <= cia301::kMaxNodeId); }
-void check_values(const CanFrame&, const SyncMessage& m) { NEEDLE_FUZZ_CHECK(is_sync_counter(m.counter)); }
+void check_values(const CanFrame&, const NmtMessage& m) {
+  NEEDLE_FUZZ_CHECK(m.node <= cia301::kMaxNodeId);
+}
+void check_values(const CanFrame&, const SyncMessage& m) {
+  NEEDLE_FUZZ_CHECK(is_sync_counter(m.counter));
+}
 void check_values(const CanFrame& f, const HeartbeatMessage& m) {
   NEEDLE_FUZZ_CHECK(m.node == node_of(f));
   NEEDLE_FUZZ_CHECK(m.state == cia301::NmtState::kBootUp || m.state == cia301::NmtState::kStopped ||
-                    m.state == cia301::NmtState::kOperational || m.state == cia301::NmtState::kPreOperational);
+                    m.state == cia301::NmtState::kOperational ||
+                    m.state == cia301::NmtState::kPreOperational);
 }
-void check_values(const CanFrame& f, const EmergencyMessage& m) { NEEDLE_FUZZ_CHECK(m.node == node_of(f)); }
+void check_values(const CanFrame& f, const EmergencyMessage& m) {
+  NEEDLE_FUZZ_CHECK(m.node == node_of(f));
+}
 void check_values(const CanFrame& f, const SdoRequest& m) {
   NEEDLE_FUZZ_CHECK(m.node == node_of(f));
   if (m.kind == SdoRequest::Kind::kDownload) NEEDLE_FUZZ_CHECK(m.size >= 1 && m.size <= 4);
@@ -96,13 +105,15 @@ void check_values(const CanFrame&, const TrackerHeader& m) {
                     m.fit_rms_m <= limit::kTrackerFitRms_m + 0.5 * scale::kTrackerFitRms_m);
 }
 void check_values(const CanFrame&, const TrackerPositionXy& m) {
-  NEEDLE_FUZZ_CHECK(finite_within(m.x_m, limit::kTrackerPosition_m) && finite_within(m.y_m, limit::kTrackerPosition_m));
+  NEEDLE_FUZZ_CHECK(finite_within(m.x_m, limit::kTrackerPosition_m) &&
+                    finite_within(m.y_m, limit::kTrackerPosition_m));
 }
 void check_values(const CanFrame&, const TrackerPositionZQw& m) {
   NEEDLE_FUZZ_CHECK(finite_within(m.z_m, limit::kTrackerPosition_m) && finite_within(m.qw, 1.0));
 }
 void check_values(const CanFrame&, const TrackerQuaternionXyz& m) {
-  NEEDLE_FUZZ_CHECK(finite_within(m.qx, 1.0) && finite_within(m.qy, 1.0) && finite_within(m.qz, 1.0));
+  NEEDLE_FUZZ_CHECK(finite_within(m.qx, 1.0) && finite_within(m.qy, 1.0) &&
+                    finite_within(m.qz, 1.0));
 }
 
 // Decodes `frame` as an M. Returns true when accepted (then `out` holds the message).
@@ -151,7 +162,8 @@ void check_e2e(const CanFrame& frame) {
   if (bit < 11) {
     flipped.id ^= 1u << bit;
   } else {
-    flipped.data[(bit - 11) / 8] = static_cast<std::uint8_t>(flipped.data[(bit - 11) / 8] ^ (1u << ((bit - 11) % 8)));
+    flipped.data[(bit - 11) / 8] =
+        static_cast<std::uint8_t>(flipped.data[(bit - 11) / 8] ^ (1u << ((bit - 11) % 8)));
   }
   NEEDLE_FUZZ_CHECK(!e2e::check(flipped));
 }
@@ -188,14 +200,20 @@ MessageKind decode_all(const CanFrame& frame, Decoded& d) {
   note(try_decoder(frame, MessageKind::kEmergency, d.emcy), MessageKind::kEmergency);
   note(try_decoder(frame, MessageKind::kSdoRequest, d.sdo_request), MessageKind::kSdoRequest);
   note(try_decoder(frame, MessageKind::kSdoResponse, d.sdo_response), MessageKind::kSdoResponse);
-  note(try_decoder(frame, MessageKind::kDriveTorqueCommand, d.torque), MessageKind::kDriveTorqueCommand);
-  note(try_decoder(frame, MessageKind::kDrivePositionCommand, d.position), MessageKind::kDrivePositionCommand);
-  note(try_decoder(frame, MessageKind::kDriveMotionFeedback, d.motion), MessageKind::kDriveMotionFeedback);
-  note(try_decoder(frame, MessageKind::kDriveStatusFeedback, d.status), MessageKind::kDriveStatusFeedback);
+  note(try_decoder(frame, MessageKind::kDriveTorqueCommand, d.torque),
+       MessageKind::kDriveTorqueCommand);
+  note(try_decoder(frame, MessageKind::kDrivePositionCommand, d.position),
+       MessageKind::kDrivePositionCommand);
+  note(try_decoder(frame, MessageKind::kDriveMotionFeedback, d.motion),
+       MessageKind::kDriveMotionFeedback);
+  note(try_decoder(frame, MessageKind::kDriveStatusFeedback, d.status),
+       MessageKind::kDriveStatusFeedback);
   note(try_decoder(frame, MessageKind::kTrackerHeader, d.header), MessageKind::kTrackerHeader);
   note(try_decoder(frame, MessageKind::kTrackerPositionXy, d.xy), MessageKind::kTrackerPositionXy);
-  note(try_decoder(frame, MessageKind::kTrackerPositionZQw, d.zqw), MessageKind::kTrackerPositionZQw);
-  note(try_decoder(frame, MessageKind::kTrackerQuaternionXyz, d.qxyz), MessageKind::kTrackerQuaternionXyz);
+  note(try_decoder(frame, MessageKind::kTrackerPositionZQw, d.zqw),
+       MessageKind::kTrackerPositionZQw);
+  note(try_decoder(frame, MessageKind::kTrackerQuaternionXyz, d.qxyz),
+       MessageKind::kTrackerQuaternionXyz);
   NEEDLE_FUZZ_CHECK(accepted <= 1);
   return kind;
 }
@@ -217,7 +235,8 @@ struct AssemblerWatch {
     assembler.reset();
     have_last = false;
     const TrackerCounters& c = assembler.counters();
-    NEEDLE_FUZZ_CHECK(c.samples == 0 && c.incomplete == 0 && c.bad_quaternion == 0 && c.rejects.total() == 0);
+    NEEDLE_FUZZ_CHECK(c.samples == 0 && c.incomplete == 0 && c.bad_quaternion == 0 &&
+                      c.rejects.total() == 0);
   }
 
   void feed(const CanFrame& frame) {
@@ -243,7 +262,8 @@ struct AssemblerWatch {
     }
     NEEDLE_FUZZ_CHECK(rejected == 0);
     NEEDLE_FUZZ_CHECK(after.samples == before.samples + 1);
-    for (double p : sample.position_m) NEEDLE_FUZZ_CHECK(finite_within(p, limit::kTrackerPosition_m));
+    for (double p : sample.position_m)
+      NEEDLE_FUZZ_CHECK(finite_within(p, limit::kTrackerPosition_m));
     NEEDLE_FUZZ_CHECK(std::isfinite(sample.fit_rms_m) && sample.fit_rms_m >= 0.0);
     double norm2 = 0.0;
     for (double q : sample.quaternion_wxyz) {
@@ -274,10 +294,13 @@ void check_master(std::uint16_t statusword, std::uint8_t side) {
   using cia402::DriveState;
   const DriveState state = cia402::decode_statusword(statusword);
   NEEDLE_FUZZ_CHECK(cia402::to_string(state) != nullptr);
-  if (state != DriveState::kUnknown) NEEDLE_FUZZ_CHECK(cia402::decode_statusword(cia402::statusword_bits(state)) == state);
-  static constexpr DriveState kTargets[4] = {DriveState::kOperationEnabled, DriveState::kSwitchOnDisabled,
-                                             DriveState::kQuickStopActive, DriveState::kOperationEnabled};
-  const std::uint16_t controlword = cia402::controlword_toward(state, kTargets[(side >> 2) & 3u], (side & 2u) != 0);
+  if (state != DriveState::kUnknown)
+    NEEDLE_FUZZ_CHECK(cia402::decode_statusword(cia402::statusword_bits(state)) == state);
+  static constexpr DriveState kTargets[4] = {
+      DriveState::kOperationEnabled, DriveState::kSwitchOnDisabled, DriveState::kQuickStopActive,
+      DriveState::kOperationEnabled};
+  const std::uint16_t controlword =
+      cia402::controlword_toward(state, kTargets[(side >> 2) & 3u], (side & 2u) != 0);
   NEEDLE_FUZZ_CHECK(cia402::decode_controlword(controlword) != cia402::DeviceCommand::kNone);
 }
 
@@ -294,7 +317,8 @@ int can_frames(const std::uint8_t* data, std::size_t size) {
     check_drive(drive);
   }
   while (at + 3 <= size) {
-    const std::uint32_t id = static_cast<std::uint32_t>(data[at]) | (static_cast<std::uint32_t>(data[at + 1]) << 8);
+    const std::uint32_t id =
+        static_cast<std::uint32_t>(data[at]) | (static_cast<std::uint32_t>(data[at + 1]) << 8);
     const std::uint8_t control = data[at + 2];
     at += 3;
     if (id == kResetAssemblerId) {
@@ -336,8 +360,11 @@ int can_frames(const std::uint8_t* data, std::size_t size) {
           drives[joint_of_node(d.heartbeat.node)].set_internal_limit_active((side & 2u) != 0);
         }
         break;
-      case MessageKind::kDriveStatusFeedback: check_master(d.status.statusword, side); break;
-      default: break;
+      case MessageKind::kDriveStatusFeedback:
+        check_master(d.status.statusword, side);
+        break;
+      default:
+        break;
     }
     for (const auto& drive : drives) check_drive(drive);
   }

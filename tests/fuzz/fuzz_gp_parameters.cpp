@@ -4,9 +4,8 @@
 // parse_param_document). A read either throws ParamFileError or returns a set that passes the
 // firmware's own hyperparameter check and round-trips through to_payload.
 #include <cmath>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "codegen/gp/gp_parameter_file.hpp"
 #include "codegen/param_file/param_file.hpp"
@@ -35,12 +34,13 @@ bool same(const codegen::GpParameterSet& a, const codegen::GpParameterSet& b) {
 
 void check_set(const codegen::GpParameterSet& set) {
   NEEDLE_FUZZ_CHECK(set.window_samples >= 2 && set.window_samples <= kGpWindow);
-  NEEDLE_FUZZ_CHECK(std::isfinite(set.min_spacing_s) && set.min_spacing_s >= 0.0 && set.min_spacing_s <= 10.0);
+  NEEDLE_FUZZ_CHECK(std::isfinite(set.min_spacing_s) && set.min_spacing_s >= 0.0 &&
+                    set.min_spacing_s <= 10.0);
   for (std::size_t i = 0; i < set.axes.size(); ++i) {
     const auto& h = set.axes[i];
     NEEDLE_FUZZ_CHECK(gp::validate(h) == gp::HyperparameterError::kNone);
-    NEEDLE_FUZZ_CHECK(h.signal_variance > 0.0 && h.length_scale_s > 0.0 && h.periodic_length_scale > 0.0 &&
-                      h.period_s > 0.0 && h.noise_variance > 0.0);
+    NEEDLE_FUZZ_CHECK(h.signal_variance > 0.0 && h.length_scale_s > 0.0 &&
+                      h.periodic_length_scale > 0.0 && h.period_s > 0.0 && h.noise_variance > 0.0);
     NEEDLE_FUZZ_CHECK(std::isfinite(set.lml[i]));
   }
 }
@@ -51,11 +51,12 @@ int gp_parameters(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   const json input = json::parse(text, nullptr, false);
   if (input.is_discarded()) return 0;
-  const bool whole_file = input.is_object() && input.contains("payload") && input.contains("format");
+  const bool whole_file =
+      input.is_object() && input.contains("payload") && input.contains("format");
   if (whole_file) {
     try {
-      const codegen::ParamDocument doc =
-          codegen::parse_param_document(text, "fuzz.json", codegen::kGpParameterFormat, 1, codegen::kGpParameterVersion);
+      const codegen::ParamDocument doc = codegen::parse_param_document(
+          text, "fuzz.json", codegen::kGpParameterFormat, 1, codegen::kGpParameterVersion);
       NEEDLE_FUZZ_CHECK(doc.payload == input["payload"]);
     } catch (const codegen::ParamFileError&) {
     }
@@ -74,9 +75,10 @@ int gp_parameters(const std::uint8_t* data, std::size_t size) {
   const json written = codegen::to_payload(set);
   const codegen::GpParameterSet back = codegen::from_payload(written);
   NEEDLE_FUZZ_CHECK(same(back, set));
-  const json file = codegen::make_param_document(codegen::kGpParameterFormat, codegen::kGpParameterVersion, written);
-  const codegen::ParamDocument doc =
-      codegen::parse_param_document(file.dump(2), "rewritten", codegen::kGpParameterFormat, 1, codegen::kGpParameterVersion);
+  const json file = codegen::make_param_document(codegen::kGpParameterFormat,
+                                                 codegen::kGpParameterVersion, written);
+  const codegen::ParamDocument doc = codegen::parse_param_document(
+      file.dump(2), "rewritten", codegen::kGpParameterFormat, 1, codegen::kGpParameterVersion);
   NEEDLE_FUZZ_CHECK(same(codegen::from_payload(doc.payload), set));
 
   NEEDLE_FUZZ_CHECK(!codegen::gp_parameter_summary(set).empty());

@@ -7,9 +7,8 @@
 // (recomputes the checksum of its payload) and reads that too: the fuzzer reaches the checks
 // behind the checksum and the typed accessors.
 #include <cstdio>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "codegen/param_file/param_file.hpp"
 #include "tests/fuzz/fuzz_check.hpp"
@@ -26,11 +25,14 @@ constexpr int kMaxVersion = 3;
 constexpr int kMaxDepth = 4;
 constexpr std::size_t kMaxKeys = 16;
 
-bool starts_with(const std::string& s, const std::string& prefix) { return s.rfind(prefix, 0) == 0; }
+bool starts_with(const std::string& s, const std::string& prefix) {
+  return s.rfind(prefix, 0) == 0;
+}
 
 // The file's integer equals `x` (nlohmann's own == folds unsigned values onto signed ones).
 bool same_integer(const json& v, int x) {
-  if (v.is_number_unsigned()) return x >= 0 && v.get<std::uint64_t>() == static_cast<std::uint64_t>(x);
+  if (v.is_number_unsigned())
+    return x >= 0 && v.get<std::uint64_t>() == static_cast<std::uint64_t>(x);
   return v.get<std::int64_t>() == x;
 }
 
@@ -110,10 +112,11 @@ bool read_document(const std::string& text) {
 
   // Written again (as write_param_file does) it reads back to the same payload.
   const json rewritten = codegen::make_param_document(doc.format, doc.version, doc.payload);
-  const codegen::ParamDocument back =
-      codegen::parse_param_document(rewritten.dump(2), "rewritten", kFormat, kMinVersion, kMaxVersion);
+  const codegen::ParamDocument back = codegen::parse_param_document(
+      rewritten.dump(2), "rewritten", kFormat, kMinVersion, kMaxVersion);
   NEEDLE_FUZZ_CHECK(back.version == doc.version && back.payload == doc.payload);
-  NEEDLE_FUZZ_CHECK(codegen::canonical_payload(back.payload) == codegen::canonical_payload(doc.payload));
+  NEEDLE_FUZZ_CHECK(codegen::canonical_payload(back.payload) ==
+                    codegen::canonical_payload(doc.payload));
 
   walk(codegen::PayloadReader(doc.payload, "payload"), doc.payload, 0);
   return true;
@@ -127,12 +130,15 @@ int param_file(const std::uint8_t* data, std::size_t size) {
 
   // Re-seal: same envelope, checksum recomputed. A payload changed after sealing is refused.
   json doc = json::parse(text, nullptr, false);
-  if (doc.is_discarded() || !doc.is_object() || !doc.contains("payload") || !doc["payload"].is_object()) return 0;
+  if (doc.is_discarded() || !doc.is_object() || !doc.contains("payload") ||
+      !doc["payload"].is_object())
+    return 0;
   if (!doc.contains("checksum") || !doc["checksum"].is_object()) return 0;
   const std::string crc = codegen::canonical_payload(doc["payload"]);
   char hex[9];
   std::snprintf(hex, sizeof hex, "%08x", static_cast<unsigned>(codegen::crc32(crc)));
-  const bool checksum_was_right = doc["checksum"].contains("value") && doc["checksum"]["value"] == hex;
+  const bool checksum_was_right =
+      doc["checksum"].contains("value") && doc["checksum"]["value"] == hex;
   doc["checksum"]["value"] = hex;
   const bool sealed_accepted = read_document(doc.dump());
   if (checksum_was_right) NEEDLE_FUZZ_CHECK(sealed_accepted == accepted);

@@ -1,7 +1,8 @@
 #pragma once
 // The fuzz targets' bodies. Each returns 0 (libFuzzer's convention) and aborts on a violated
 // invariant. libfuzzer_entry.cpp turns one of them into LLVMFuzzerTestOneInput (clang build);
-// test_fuzz_regressions (test_fuzz_replay.cpp) runs all of them over the committed corpora (every preset).
+// test_fuzz_regressions (test_fuzz_replay.cpp) runs all of them over the committed corpora (every
+// preset).
 #include <cstddef>
 #include <cstdint>
 

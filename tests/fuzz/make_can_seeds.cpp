@@ -41,7 +41,8 @@ struct Seed {
   }
   void write(const std::string& dir, const std::string& name) const {
     std::ofstream out(dir + "/" + name, std::ios::binary);
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    out.write(reinterpret_cast<const char*>(bytes.data()),
+              static_cast<std::streamsize>(bytes.size()));
   }
 };
 
@@ -80,7 +81,8 @@ int main(int argc, char** argv) {
     tracker_sample(s, 1000, 1, 0.1, 1.0, 0.0);
     tracker_sample(s, 17667, 2, 0.1001, 0.7071, 0.7071);
     s.message(TrackerPositionXy{0.1, 0.2, 2});  // duplicate of a delivered sample
-    s.message(TrackerHeader{34333, tracker_flags::kPoseValid | tracker_flags::kPartlyOccluded, 2e-4, 3});
+    s.message(
+        TrackerHeader{34333, tracker_flags::kPoseValid | tracker_flags::kPartlyOccluded, 2e-4, 3});
     tracker_sample(s, 51000, 5, 0.1002, 1.0, 0.0);  // sample 3 incomplete, 4 missing
     tracker_sample(s, 40000, 6, 0.1002, 1.0, 0.0);  // timestamp backwards
     tracker_sample(s, 60000, 7, 0.1002, 0.9, 0.0);  // |q| != 1
@@ -94,11 +96,13 @@ int main(int argc, char** argv) {
     s.message(HeartbeatMessage{3, NmtState::kBootUp});
     s.message(HeartbeatMessage{kTrackerNode, NmtState::kPreOperational});
     s.message(SdoRequest{3, SdoRequest::Kind::kUpload, 0x1000, 0, 0, 0});
-    s.message(SdoResponse{3, SdoResponse::Kind::kUploadData, 0x1000, 0, 4, cia402::kDeviceTypeServoDrive});
+    s.message(SdoResponse{3, SdoResponse::Kind::kUploadData, 0x1000, 0, 4,
+                          cia402::kDeviceTypeServoDrive});
     s.message(SdoRequest{3, SdoRequest::Kind::kDownload, 0x1017, 0, 2, 100});
     s.message(SdoResponse{3, SdoResponse::Kind::kDownloadAck, 0x1017, 0, 0, 0});
     s.message(SdoRequest{5, SdoRequest::Kind::kDownload, 0x6060, 0, 1, 10});
-    s.message(SdoResponse{5, SdoResponse::Kind::kAbort, 0x6060, 0, 0, cia301::sdo::kAbortValueRange});
+    s.message(
+        SdoResponse{5, SdoResponse::Kind::kAbort, 0x6060, 0, 0, cia301::sdo::kAbortValueRange});
     s.message(NmtMessage{NmtCommand::kStart, 0});
     s.message(HeartbeatMessage{kMasterNode, NmtState::kOperational});
     s.message(EmergencyMessage{4, cia301::emcy::kHeartbeatError, 0x11, {1, 2, 3, 4, 5}});
@@ -106,13 +110,15 @@ int main(int argc, char** argv) {
   }
   {  // CiA 402 walk of drive 2: shutdown, switch on, enable, quick stop, fault and reset.
     Seed s(0);
-    const std::uint16_t words[] = {cw::kCmdShutdown, cw::kCmdSwitchOn, cw::kCmdEnableOperation, cw::kCmdQuickStop,
-                                   cw::kCmdDisableVoltage, cw::kCmdShutdown, cw::kCmdEnableOperation};
+    const std::uint16_t words[] = {
+        cw::kCmdShutdown,       cw::kCmdSwitchOn, cw::kCmdEnableOperation, cw::kCmdQuickStop,
+        cw::kCmdDisableVoltage, cw::kCmdShutdown, cw::kCmdEnableOperation};
     std::uint8_t sync = 1;
     for (std::uint16_t w : words) {
       s.message(SyncMessage{sync}, 1);
       s.message(DriveTorqueCommand{2, w, 0.0, sync});
-      s.message(DriveStatusFeedback{2, 0x0237, 0.0, 10, 0, sync}, static_cast<std::uint8_t>(sync & 0xF));
+      s.message(DriveStatusFeedback{2, 0x0237, 0.0, 10, 0, sync},
+                static_cast<std::uint8_t>(sync & 0xF));
       sync = cia301::next_sync_counter(sync);
     }
     s.message(EmergencyMessage{2, cia301::emcy::kFollowingError, 0x01, {}});

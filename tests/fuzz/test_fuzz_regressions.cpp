@@ -4,8 +4,8 @@
 
 #include <string>
 
-#include "firmware/can/bus_layout.hpp"
 #include "codegen/param_file/param_file.hpp"
+#include "firmware/can/bus_layout.hpp"
 #include "firmware/can/codec.hpp"
 #include "sim_host/sim/scenario.hpp"
 
@@ -17,7 +17,8 @@ namespace {
 TEST(FuzzRegression, SdoDownloadAckWithReservedBytesIsRefused) {
   using namespace can;
   CanFrame frame;
-  ASSERT_EQ(encode(SdoResponse{3, SdoResponse::Kind::kDownloadAck, 0x1017, 0, 0, 0}, frame), CodecStatus::kOk);
+  ASSERT_EQ(encode(SdoResponse{3, SdoResponse::Kind::kDownloadAck, 0x1017, 0, 0, 0}, frame),
+            CodecStatus::kOk);
   SdoResponse clean;
   EXPECT_EQ(decode(frame, clean), CodecStatus::kOk);
   EXPECT_EQ(clean.kind, SdoResponse::Kind::kDownloadAck);
@@ -33,12 +34,14 @@ TEST(FuzzRegression, SdoDownloadAckWithReservedBytesIsRefused) {
 // scenario: a number beyond double range made nlohmann::json throw out_of_range (406), which
 // parse_scenario let through instead of a ScenarioError naming the file.
 TEST(FuzzRegression, ScenarioNumberOverflowIsAScenarioError) {
-  const std::string text = R"({"format": "needle-sim-scenario", "version": 1, "goal": {"abc_deg": [91e3080, 0, 0]}})";
+  const std::string text =
+      R"({"format": "needle-sim-scenario", "version": 1, "goal": {"abc_deg": [91e3080, 0, 0]}})";
   try {
     (void)sim::parse_scenario(text, "overflow.json");
     FAIL() << "accepted";
   } catch (const sim::ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("overflow.json: not valid JSON"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("overflow.json: not valid JSON"), std::string::npos)
+        << e.what();
   }
 }
 

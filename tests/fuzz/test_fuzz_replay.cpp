@@ -19,7 +19,8 @@ using Target = int (*)(const std::uint8_t*, std::size_t);
 
 std::vector<std::uint8_t> read_bytes(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
-  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in),
+                                   std::istreambuf_iterator<char>());
 }
 
 // Runs `target` on every file of corpus/<name> and regressions/<name>; returns the count.

@@ -46,7 +46,8 @@ int main(int argc, char** argv) {
     needle::timing::begin_region();
     // Samples arrive in groups of per_arrival (a late packet carries several).
     while (tracker_time(next + per_arrival - 1) <= now) {
-      for (int s = 0; s < per_arrival; ++s, ++next) g_predictor.add_coordinates(tracker_time(next), sample_at(tracker_time(next)));
+      for (int s = 0; s < per_arrival; ++s, ++next)
+        g_predictor.add_coordinates(tracker_time(next), sample_at(tracker_time(next)));
     }
     g_predictor.predict_horizon(now + 0.015, g_horizon);
     needle::timing::end_region();

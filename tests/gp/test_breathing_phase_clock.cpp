@@ -87,7 +87,8 @@ TEST(BreathingPhaseClock, FollowsASlowlyChangingPeriod) {
     const double period = 4.0 + 0.6 * std::fmin(t / 60.0, 1.0);
     phase += 2.0 * M_PI / 60.0 / period;
     clock.observe(t, lujan_mm(phase));
-    if (t > 15.0) worst_late_error = std::fmax(worst_late_error, std::abs(clock.period_estimate_s() - period));
+    if (t > 15.0)
+      worst_late_error = std::fmax(worst_late_error, std::abs(clock.period_estimate_s() - period));
   }
   // The estimate follows the breath lengths (refreshed every half breath, gain 0.5): it lags the
   // drift (0.01 s/s) by about 1.5 periods, ~0.07 s; a stuck estimate would be 0.6 s off.

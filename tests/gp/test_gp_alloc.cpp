@@ -24,12 +24,14 @@ TEST(GpAllocation, UpdateAndPredictDoNotAllocate) {
   std::size_t allocations = 0;
   {
     test::AllocationGuard guard;
-    for (int cycle = 0; cycle < 3200; ++cycle) {  // 16 s of 5 ms cycles, tracker at 67 Hz (window full at ~12 s)
+    for (int cycle = 0; cycle < 3200;
+         ++cycle) {  // 16 s of 5 ms cycles, tracker at 67 Hz (window full at ~12 s)
       const double t = cycle * kSamplePeriod_s;
       if (cycle % 3 == 0) {
         s.t_s = t + 0.0007 * std::sin(cycle);
         s.valid = cycle % 51 != 0;
-        s.position_mm = Eigen::Vector3d(std::sin(t), 2.0 * std::cos(t), -10.0 * std::pow(std::cos(t * 0.78), 4));
+        s.position_mm = Eigen::Vector3d(std::sin(t), 2.0 * std::cos(t),
+                                        -10.0 * std::pow(std::cos(t * 0.78), 4));
         s.abc_deg = Eigen::Vector3d(30.0 + 0.2 * std::sin(t), 0.1, 179.9 + 0.3 * std::sin(t));
         predictor->add_sample(s);
       }
@@ -42,7 +44,8 @@ TEST(GpAllocation, UpdateAndPredictDoNotAllocate) {
   EXPECT_TRUE(std::isfinite(sum));
   EXPECT_TRUE(predictor->ready());
   EXPECT_GT(predictor->counters().rejected, 0u);
-  if (!test::counts_malloc()) GTEST_LOG_(INFO) << "malloc not counted in this build (sanitizer): operator new only";
+  if (!test::counts_malloc())
+    GTEST_LOG_(INFO) << "malloc not counted in this build (sanitizer): operator new only";
 }
 
 }  // namespace

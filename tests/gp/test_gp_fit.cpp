@@ -21,8 +21,9 @@ TEST(WindowLikelihood, AgreesWithTheScikitLearnOracle) {
   const nlohmann::json oracle = test::load_json("gp_window_oracle.json");
   ASSERT_FALSE(oracle.is_null());
   const nlohmann::json& hj = oracle["hyperparameters"];
-  const gp::QuasiPeriodicHyperparameters h{hj["c"].get<double>(), hj["l"].get<double>(), hj["lp"].get<double>(),
-                                           hj["p"].get<double>(), hj["sn2"].get<double>()};
+  const gp::QuasiPeriodicHyperparameters h{hj["c"].get<double>(), hj["l"].get<double>(),
+                                           hj["lp"].get<double>(), hj["p"].get<double>(),
+                                           hj["sn2"].get<double>()};
   for (const nlohmann::json& c : oracle["cases"]) {
     const Eigen::VectorXd t = test::to_vector(c["t_train"]);
     Eigen::VectorXd y = test::to_vector(c["y_train"]);
@@ -51,7 +52,8 @@ TEST(WindowLikelihood, AnalyticGradientMatchesCentralDifferences) {
     xp(j) += step;
     xm(j) -= step;
     const double central = (window_log_likelihood(t, y, from_log(xp), nullptr) -
-                            window_log_likelihood(t, y, from_log(xm), nullptr)) / (2.0 * step);
+                            window_log_likelihood(t, y, from_log(xm), nullptr)) /
+                           (2.0 * step);
     EXPECT_NEAR(g(j), central, 1e-5 * (1.0 + std::abs(central))) << "parameter " << j;
   }
 }
@@ -86,8 +88,8 @@ TEST(HyperparameterFit, RecoversThePeriodAndNoiseOfSyntheticBreathing) {
   EXPECT_GE(segments[0].t_s(199) - segments[0].t_s(0), 199 * 0.030);
   FitOptions options;
   options.starts = 2;
-  const AxisFit fit = fit_axis(segments, estimate_period_s(s.t, s.y, 0.0, 30.0, 1.0, 10.0), estimate_noise_variance(s.y),
-                               options);
+  const AxisFit fit = fit_axis(segments, estimate_period_s(s.t, s.y, 0.0, 30.0, 1.0, 10.0),
+                               estimate_noise_variance(s.y), options);
   EXPECT_NEAR(fit.hyperparameters.period_s, 4.6, 0.02);
   EXPECT_NEAR(fit.hyperparameters.noise_variance, 0.01, 0.003);
   // The chosen start is at least as likely as the others that ended inside the bounds.
@@ -96,7 +98,9 @@ TEST(HyperparameterFit, RecoversThePeriodAndNoiseOfSyntheticBreathing) {
       EXPECT_GE(fit.lml, st.lml - 1e-9);
     }
   // Better than the degenerate start of DESIGN.md (length-scale 1 s, periodic part off).
-  EXPECT_GT(fit.lml, segments_log_likelihood(segments, {fit.hyperparameters.signal_variance, 1.0, 100.0, 10.0, 0.01}, nullptr));
+  EXPECT_GT(fit.lml,
+            segments_log_likelihood(
+                segments, {fit.hyperparameters.signal_variance, 1.0, 100.0, 10.0, 0.01}, nullptr));
 }
 
 TEST(HyperparameterFit, WarnsWhenEveryStartEndsOnABound) {
@@ -133,10 +137,12 @@ TEST(GpParameterFile, RoundTripsAndRejectsOutOfRangeValues) {
     from_payload(payload);
     ADD_FAILURE() << "period 0 accepted";
   } catch (const ParamFileError& e) {
-    EXPECT_NE(std::string(e.what()).find("payload.axes[3].period_s"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("payload.axes[3].period_s"), std::string::npos)
+        << e.what();
   }
   payload = to_payload(set);
-  payload["axes"][0]["noise_variance"] = 1e-11;  // inside the field range, below the firmware's conditioning floor
+  payload["axes"][0]["noise_variance"] =
+      1e-11;  // inside the field range, below the firmware's conditioning floor
   EXPECT_THROW(from_payload(payload), ParamFileError);
   payload = to_payload(set);
   payload["axes"].erase(5);
@@ -191,7 +197,8 @@ TEST(TraceFit, FitsInPhaseTimeWithTheReferencePeriod) {
   ASSERT_LT(clock.reference_period_s, 4.4);
   EXPECT_EQ(clock.reference_axis, 0) << "the axis with the most motion";
   EXPECT_NEAR(clock.min_hysteresis, 0.5, 0.1) << "5 noise sd";
-  EXPECT_NEAR(fit.parameters.axes[0].period_s, clock.reference_period_s, 0.02 * clock.reference_period_s);
+  EXPECT_NEAR(fit.parameters.axes[0].period_s, clock.reference_period_s,
+              0.02 * clock.reference_period_s);
 }
 
 }  // namespace

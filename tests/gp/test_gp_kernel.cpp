@@ -67,7 +67,8 @@ Eigen::MatrixXd window_matrix(const Eigen::VectorXd& t, const QuasiPeriodicKerne
   const Eigen::Index n = t.size();
   Eigen::MatrixXd m(n, n);
   for (Eigen::Index i = 0; i < n; ++i)
-    for (Eigen::Index j = 0; j < n; ++j) m(i, j) = k.value(t(i) - t(j)) + (i == j ? k.noise_variance() : 0.0);
+    for (Eigen::Index j = 0; j < n; ++j)
+      m(i, j) = k.value(t(i) - t(j)) + (i == j ? k.noise_variance() : 0.0);
   return m;
 }
 

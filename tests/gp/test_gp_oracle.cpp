@@ -50,7 +50,8 @@ void fill(SlidingWindowGp& gp, const OracleCase& c, int warm_up) {
     const double t = c.t_train(0) - i * dt;
     ASSERT_TRUE(gp.insert(t, 3.0 * std::sin(t)).inserted);
   }
-  for (Eigen::Index i = 0; i < c.t_train.size(); ++i) ASSERT_TRUE(gp.insert(c.t_train(i), c.y_train(i)).inserted);
+  for (Eigen::Index i = 0; i < c.t_train.size(); ++i)
+    ASSERT_TRUE(gp.insert(c.t_train(i), c.y_train(i)).inserted);
   ASSERT_EQ(gp.size(), c.t_train.size());
 }
 
@@ -119,8 +120,9 @@ TEST(SklearnOracle, MeanRateMatchesCentralDifferencesOfTheMean) {
   ASSERT_FALSE(oracle.is_null());
   const OracleCase c = window_case(oracle["cases"][1]);
   auto gp = std::make_unique<SlidingWindowGp>();
-  ASSERT_EQ(gp->configure(window_oracle_hyperparameters(oracle), static_cast<int>(c.t_train.size()), 0.0),
-            WindowConfigError::kNone);
+  ASSERT_EQ(
+      gp->configure(window_oracle_hyperparameters(oracle), static_cast<int>(c.t_train.size()), 0.0),
+      WindowConfigError::kNone);
   fill(*gp, c, 0);
   const double h = 1e-5;
   AxisPrediction p, plus, minus;

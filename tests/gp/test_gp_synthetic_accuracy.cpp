@@ -29,7 +29,8 @@ EvalResult run(const sim::BreathingConfig& motion) {
   options.horizon_ms = 150.0;
   options.fit.fit_s = 30.0;
   options.fit.fit.starts = 2;
-  options.baselines = false;  // hold and linear only: the AR baselines are for real traces (tests/gp/test_real_trace_comparison.cpp)
+  options.baselines = false;  // hold and linear only: the AR baselines are for real traces
+                              // (tests/gp/test_real_trace_comparison.cpp)
   const EvalResult r = evaluate(traces.measured, &traces.truth, options);
   std::printf("%s", to_table(r).c_str());
   return r;
@@ -58,7 +59,8 @@ TEST(GpSyntheticAccuracy, ConstantBreathingBeatsNoiseAndLinearExtrapolation) {
   for (std::size_t a = 0; a < 3; ++a) {
     EXPECT_LT(r.gp.axes[a].rmse, 0.1) << r.axis_names[a];
     EXPECT_LE(r.gp.axes[a].rmse, 0.7 * r.linear.axes[a].rmse) << r.axis_names[a];
-    EXPECT_GT(r.gp.axes[a].count, static_cast<long>((trace_seconds() - 31.0) * 50.0)) << "60 Hz less dropouts";
+    EXPECT_GT(r.gp.axes[a].count, static_cast<long>((trace_seconds() - 31.0) * 50.0))
+        << "60 Hz less dropouts";
   }
 }
 

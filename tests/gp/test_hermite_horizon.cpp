@@ -82,7 +82,8 @@ TEST(HermiteHorizon, InterpolatedPredictorMatchesTheExactOneOnNoisyBreathing) {
     }
     for (int axis = 0; axis < kGpOutputs; ++axis) {
       for (int k : {0, 12, kHorizonPoints - 1}) {
-        ASSERT_NEAR(b->latent_variance(axis, k), a->latent_variance(axis, k), 1e-9) << "variance at " << k;
+        ASSERT_NEAR(b->latent_variance(axis, k), a->latent_variance(axis, k), 1e-9)
+            << "variance at " << k;
       }
       ASSERT_TRUE(std::isnan(b->latent_variance(axis, 13)));
     }

@@ -3,11 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <limits>
 #include <cstdio>
+#include <limits>
 #include <memory>
-#include <vector>
 #include <random>
+#include <vector>
 
 #include "firmware/gp/motion_predictor.hpp"
 
@@ -28,7 +28,8 @@ TEST(PoseCoordinates, RotationVectorIsContinuousAcrossTheEulerWrap) {
   TrackedPose goal;
   goal.abc_deg = Eigen::Vector3d(0.0, 0.0, 180.0);
   TrackedPose pose;
-  pose.abc_deg = Eigen::Vector3d(0.0, 0.0, -179.5);  // 0.5 deg past the wrap: Rx(-179.5) Rx(180)^T = Rx(0.5)
+  pose.abc_deg =
+      Eigen::Vector3d(0.0, 0.0, -179.5);  // 0.5 deg past the wrap: Rx(-179.5) Rx(180)^T = Rx(0.5)
   Coordinates c = relative_coordinates(goal, pose);
   EXPECT_NEAR(c(3), 0.5, 1e-12);
   EXPECT_NEAR(c(4), 0.0, 1e-12);
@@ -50,7 +51,10 @@ TEST(PoseCoordinates, AbcAndCoordinatesRoundTrip) {
   // R = Rz(A) Ry(B) Rx(C) maps x to (cosA cosB, sinA cosB, -sinB).
   const Eigen::Vector3d x_image = rotation_from_abc_deg(abc).col(0);
   const double a = -37.0 * M_PI / 180.0, b = 21.0 * M_PI / 180.0;
-  EXPECT_LE((x_image - Eigen::Vector3d(std::cos(a) * std::cos(b), std::sin(a) * std::cos(b), -std::sin(b))).norm(), 1e-12);
+  EXPECT_LE((x_image -
+             Eigen::Vector3d(std::cos(a) * std::cos(b), std::sin(a) * std::cos(b), -std::sin(b)))
+                .norm(),
+            1e-12);
 
   TrackedPose goal;
   goal.position_mm = Eigen::Vector3d(1.0, 2.0, 3.0);
@@ -125,7 +129,7 @@ TEST(MotionPredictor, WindowAveragesTheSamplesOfEachBin) {
   int samples = 0;
   for (int i = 0; i < 1000; ++i) {
     const double t = i / 60.0 + 0.001 * std::sin(7.0 * i);  // 60 Hz with jitter
-    if (i % 37 == 5) continue;                               // dropouts
+    if (i % 37 == 5) continue;                              // dropouts
     c(2) = breathing_mm(t);
     ASSERT_EQ(p->add_coordinates(t, c), SampleVerdict::kAccepted);
     ++samples;
@@ -142,7 +146,8 @@ TEST(MotionPredictor, WindowAveragesTheSamplesOfEachBin) {
       mean_t += bin_t[j] / bin_t.size();
       mean_y += bin_y[j] / bin_y.size();
     }
-    ASSERT_EQ(gp.count(newest), static_cast<int>(bin_t.size())) << "every sample lands in the newest bin";
+    ASSERT_EQ(gp.count(newest), static_cast<int>(bin_t.size()))
+        << "every sample lands in the newest bin";
     ASSERT_NEAR(gp.time_s(newest), mean_t, 1e-12);
     ASSERT_NEAR(gp.stamp_s(newest), mean_t, 1e-12);
     ASSERT_NEAR(gp.value(newest), mean_y, 1e-12);
@@ -161,7 +166,8 @@ TEST(MotionPredictor, WindowAveragesTheSamplesOfEachBin) {
   EXPECT_LE(held, samples);
   // First samples of consecutive bins are >= min_spacing_s apart, so the bins' mean times span at
   // least (n - 2) spacings.
-  EXPECT_GE(gp.time_s(gp.size() - 1) - gp.time_s(0), (config.window_samples - 2) * config.min_spacing_s);
+  EXPECT_GE(gp.time_s(gp.size() - 1) - gp.time_s(0),
+            (config.window_samples - 2) * config.min_spacing_s);
 }
 
 TEST(MotionPredictor, InnovationIsTheStandardisedOneStepResidual) {
@@ -252,8 +258,10 @@ TEST(MotionPredictor, PhaseClockKeepsMeanAndRateConsistentInTrackerTime) {
   // the clock's phase time of that instant.
   const int newest = gp.size() - 1;
   double mean_stamp = 0.0;
-  for (int j = 0; j < gp.count(newest); ++j) mean_stamp += (60 * 30 - 1 - j) / 60.0 / gp.count(newest);
-  EXPECT_NEAR(gp.stamp_s(newest), mean_stamp, 1e-12) << "the window keeps each bin's tracker time too";
+  for (int j = 0; j < gp.count(newest); ++j)
+    mean_stamp += (60 * 30 - 1 - j) / 60.0 / gp.count(newest);
+  EXPECT_NEAR(gp.stamp_s(newest), mean_stamp, 1e-12)
+      << "the window keeps each bin's tracker time too";
   EXPECT_NEAR(gp.time_s(newest), p->phase_clock().phase_time(mean_stamp), 1e-6);
 
   auto a = std::make_unique<HorizonPrediction>();
@@ -306,8 +314,10 @@ TEST(MotionPredictor, PhaseClockCorrectsAPeriodMismatch) {
     }
     rms[with_clock] = std::sqrt(sum / count);
   }
-  std::printf("150 ms rms error, kernel period 4.1 s, breathing 3.7 s: %.4f mm without clock, %.4f mm with\n", rms[0],
-              rms[1]);
+  std::printf(
+      "150 ms rms error, kernel period 4.1 s, breathing 3.7 s: %.4f mm without clock, %.4f mm "
+      "with\n",
+      rms[0], rms[1]);
   EXPECT_LT(rms[1], 0.1);
   EXPECT_LT(rms[1], 0.5 * rms[0]);
 }

@@ -85,7 +85,8 @@ TEST_F(RealTraceComparison, EighteenTracesEveryBaselineSameSamples) {
       ASSERT_EQ(r.axis_names.size(), 3u) << e.trace << ": position-only trace";
       std::vector<std::string> names;
       for (const PredictorScore& b : r.baselines) names.push_back(b.name);
-      EXPECT_EQ(names, (std::vector<std::string>{"hold", "linear", "kalman", "ar", "ar_xyz"})) << e.trace;
+      EXPECT_EQ(names, (std::vector<std::string>{"hold", "linear", "kalman", "ar", "ar_xyz"}))
+          << e.trace;
       const long count = r.gp.axes[0].count;
       EXPECT_GT(count, 100) << e.trace;
       for (const PredictorScore& b : r.baselines) {
@@ -94,11 +95,13 @@ TEST_F(RealTraceComparison, EighteenTracesEveryBaselineSameSamples) {
           EXPECT_EQ(a.count, count) << e.trace << " " << b.name;
           EXPECT_TRUE(std::isfinite(a.rmse) && a.rmse > 0.0) << e.trace << " " << b.name;
         }
-        EXPECT_FALSE(b.name != "hold" && b.choice.empty()) << e.trace << " " << b.name << ": tuning not recorded";
+        EXPECT_FALSE(b.name != "hold" && b.choice.empty())
+            << e.trace << " " << b.name << ": tuning not recorded";
       }
       ASSERT_EQ(r.band_2sigma_fraction.size(), 3u);
       for (double f : r.band_2sigma_fraction) EXPECT_TRUE(f >= 0.0 && f <= 1.0) << e.trace;
-      EXPECT_TRUE(r.state.phase_clock_enabled || !r.state.phase_clock_note.empty()) << e.trace << ": clock off without a reason";
+      EXPECT_TRUE(r.state.phase_clock_enabled || !r.state.phase_clock_note.empty())
+          << e.trace << ": clock off without a reason";
       const nlohmann::json j = to_json(r);
       EXPECT_TRUE(j["predictors"]["ar"].contains("rmse_3d"));
       EXPECT_TRUE(j["predictors"]["gp"]["z_mm"].contains("rmse"));
@@ -126,7 +129,8 @@ TEST_F(RealTraceComparison, PredictorNoWorseThanMeasured) {
   for (std::size_t h = 0; h < 2; ++h) {
     const HorizonSummary s = summary(h);
     const double mean_ratio = s.mean_rmse_3d.at("gp") / best_baseline_mean(s);
-    std::printf("%s ms: mean gp / mean best baseline %.3f, worst trace %.3f\n", h == 0 ? "150" : "300", mean_ratio, s.worst_ratio);
+    std::printf("%s ms: mean gp / mean best baseline %.3f, worst trace %.3f\n",
+                h == 0 ? "150" : "300", mean_ratio, s.worst_ratio);
     EXPECT_LE(mean_ratio, 1.03 * measured[h][0]);
     EXPECT_LE(s.worst_ratio, 1.03 * measured[h][1]);
   }

@@ -22,13 +22,14 @@ struct RawPosterior {
 };
 
 // Exact GP on the raw samples; constant mean = the mean of the *bins* (the window's convention).
-RawPosterior dense_posterior(const QuasiPeriodicKernel& k, const std::vector<double>& t, const std::vector<double>& y,
-                             double window_mean, double t_star) {
+RawPosterior dense_posterior(const QuasiPeriodicKernel& k, const std::vector<double>& t,
+                             const std::vector<double>& y, double window_mean, double t_star) {
   const int n = static_cast<int>(t.size());
   Eigen::MatrixXd matrix(n, n);
   Eigen::VectorXd centred(n), k_star(n);
   for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) matrix(i, j) = k.value(t[i] - t[j]) + (i == j ? k.noise_variance() : 0.0);
+    for (int j = 0; j < n; ++j)
+      matrix(i, j) = k.value(t[i] - t[j]) + (i == j ? k.noise_variance() : 0.0);
     centred(i) = y[i] - window_mean;
     k_star(i) = k.value(t_star - t[i]);
   }
@@ -84,7 +85,8 @@ TEST_F(BinnedWindow, CoincidentSamplesGiveTheExactPosteriorOfAllSamples) {
     gp->predict(t_star, 0.005, 1, variance_at(0), p);
     // The 1 us spread moves the kernel by ~1e-7 relative; the identity itself is exact.
     EXPECT_NEAR(p.mean(0), exact.mean, 1e-5) << ahead_s;
-    EXPECT_NEAR(p.latent_variance(0), exact.latent_variance, 1e-6 * (1.0 + exact.latent_variance)) << ahead_s;
+    EXPECT_NEAR(p.latent_variance(0), exact.latent_variance, 1e-6 * (1.0 + exact.latent_variance))
+        << ahead_s;
   }
 }
 
@@ -117,7 +119,8 @@ TEST_F(BinnedWindow, SixtyHertzBinsAreAsAccurateAsAllSamplesAndBeatDecimation) {
     const RawPosterior raw = dense_posterior(gp->kernel(), s.t, s.y, gp->window_mean(), t_star);
     double mean_first = 0.0;
     for (double v : first.y) mean_first += v / first.y.size();
-    const RawPosterior decimated = dense_posterior(gp->kernel(), first.t, first.y, mean_first, t_star);
+    const RawPosterior decimated =
+        dense_posterior(gp->kernel(), first.t, first.y, mean_first, t_star);
     const double truth = signal(t_star);
     se_binned += std::pow(p.mean(0) - truth, 2) / draws;
     se_raw += std::pow(raw.mean - truth, 2) / draws;
@@ -125,9 +128,10 @@ TEST_F(BinnedWindow, SixtyHertzBinsAreAsAccurateAsAllSamplesAndBeatDecimation) {
     var_binned += p.latent_variance(0) / draws;
     var_decimated += decimated.latent_variance / draws;
   }
-  const double rmse_binned = std::sqrt(se_binned), rmse_raw = std::sqrt(se_raw), rmse_decimated = std::sqrt(se_decimated);
-  std::printf("RMSE 15 ms ahead [mm]: binned %.4f, all raw samples %.4f, decimated %.4f\n", rmse_binned, rmse_raw,
-              rmse_decimated);
+  const double rmse_binned = std::sqrt(se_binned), rmse_raw = std::sqrt(se_raw),
+               rmse_decimated = std::sqrt(se_decimated);
+  std::printf("RMSE 15 ms ahead [mm]: binned %.4f, all raw samples %.4f, decimated %.4f\n",
+              rmse_binned, rmse_raw, rmse_decimated);
   EXPECT_LT(rmse_binned, 1.1 * rmse_raw);
   EXPECT_LT(rmse_binned, 0.9 * rmse_decimated);
   EXPECT_LT(var_binned, 0.8 * var_decimated) << "the posterior knows it has twice the data";
@@ -153,7 +157,8 @@ TEST_F(BinnedWindow, JoiningABinGivesTheInnovationOfTheMeanAgainstTheOtherBins) 
   ASSERT_TRUE(outcome.inserted && outcome.has_innovation);
   EXPECT_EQ(gp->count(gp->size() - 1), 2);
   EXPECT_NEAR(outcome.residual, bin_mean - prior.mean(0), 1e-6);
-  EXPECT_NEAR(outcome.innovation, outcome.residual / std::sqrt(prior.latent_variance(0) + h.noise_variance / 2), 1e-6);
+  EXPECT_NEAR(outcome.innovation,
+              outcome.residual / std::sqrt(prior.latent_variance(0) + h.noise_variance / 2), 1e-6);
   EXPECT_GT(outcome.innovation, 3.0) << "0.5 mm in the mean against 0.07 mm noise sd";
 }
 

@@ -1,5 +1,5 @@
-// Sliding-window factor after many updates (jitter, dropouts, gaps, samples merged into bins) against
-// a fresh Cholesky factorisation of the same window's matrix, to 1e-9 relative.
+// Sliding-window factor after many updates (jitter, dropouts, gaps, samples merged into bins)
+// against a fresh Cholesky factorisation of the same window's matrix, to 1e-9 relative.
 // NEEDLE_GP_SLIDING_UPDATES sets the number of updates (default 10^6; the cross build under
 // qemu sets a shorter run).
 #include <gtest/gtest.h>
@@ -38,7 +38,8 @@ FactorError compare_with_fresh_factorisation(const SlidingWindowGp& gp) {
   const Eigen::MatrixXd l_fresh = fresh.matrixL();
   double max_diff = 0.0;
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j <= i; ++j) max_diff = std::max(max_diff, std::abs(gp.factor().at(i, j) - l_fresh(i, j)));
+    for (int j = 0; j <= i; ++j)
+      max_diff = std::max(max_diff, std::abs(gp.factor().at(i, j) - l_fresh(i, j)));
   FactorError error;
   error.factor = max_diff / l_fresh.cwiseAbs().maxCoeff();
 
@@ -75,8 +76,8 @@ TEST(SlidingWindowDrift, ManyUpdatesWithJitterAndDropoutsMatchAFreshFactorisatio
   while (inserted < updates) {
     ++tick;
     const double t = tick * period_60hz + jitter(rng);
-    if (unit(rng) < 0.03) continue;                       // dropout
-    if (tick % 2000 < 20) continue;                        // a 0.33 s gap every 33 s
+    if (unit(rng) < 0.03) continue;  // dropout
+    if (tick % 2000 < 20) continue;  // a 0.33 s gap every 33 s
     const double y = -10.0 * std::pow(std::cos(3.14159265358979 * t / 4.1), 4) + noise(rng);
     ASSERT_TRUE(gp->insert(t, y).inserted) << "at update " << inserted;
     ++inserted;
@@ -92,8 +93,9 @@ TEST(SlidingWindowDrift, ManyUpdatesWithJitterAndDropoutsMatchAFreshFactorisatio
   EXPECT_LE(worst_factor, 1e-9);
   EXPECT_LE(worst_alpha, 1e-9);
   RecordProperty("updates", static_cast<int>(updates));
-  std::printf("updates %ld, final t = %.1f s: max relative factor difference %.3e, mean difference %.3e\n", updates,
-              gp->time_s(gp->size() - 1), worst_factor, worst_alpha);
+  std::printf(
+      "updates %ld, final t = %.1f s: max relative factor difference %.3e, mean difference %.3e\n",
+      updates, gp->time_s(gp->size() - 1), worst_factor, worst_alpha);
 }
 
 }  // namespace

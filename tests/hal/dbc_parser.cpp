@@ -6,7 +6,8 @@
 namespace needle::test {
 
 const DbcSignal* DbcMessage::signal(const std::string& wanted) const {
-  for (const DbcSignal& s : signals) if (s.name == wanted) return &s;
+  for (const DbcSignal& s : signals)
+    if (s.name == wanted) return &s;
   return nullptr;
 }
 
@@ -69,7 +70,8 @@ DbcFile parse_dbc_file(const std::string& path) {
 
 std::int64_t dbc_raw(const DbcSignal& s, const can::CanFrame& frame) {
   std::uint64_t payload = 0;
-  for (int i = 0; i < 8; ++i) payload |= static_cast<std::uint64_t>(frame.data[static_cast<std::size_t>(i)]) << (8 * i);
+  for (int i = 0; i < 8; ++i)
+    payload |= static_cast<std::uint64_t>(frame.data[static_cast<std::size_t>(i)]) << (8 * i);
   const std::uint64_t mask = s.length >= 64 ? ~0ULL : ((1ULL << s.length) - 1);
   std::uint64_t raw = (payload >> s.start_bit) & mask;  // Intel byte order only
   if (s.is_signed && s.length < 64 && (raw >> (s.length - 1)) != 0) raw |= ~mask;
@@ -80,7 +82,8 @@ double dbc_physical(const DbcSignal& s, const can::CanFrame& frame) {
   return static_cast<double>(dbc_raw(s, frame)) * s.factor + s.offset;
 }
 
-std::optional<std::map<std::string, double>> dbc_decode(const DbcFile& dbc, const can::CanFrame& frame) {
+std::optional<std::map<std::string, double>> dbc_decode(const DbcFile& dbc,
+                                                        const can::CanFrame& frame) {
   const auto it = dbc.messages.find(frame.id);
   if (it == dbc.messages.end() || it->second.length != frame.length) return std::nullopt;
   std::map<std::string, double> values;
@@ -91,7 +94,8 @@ std::optional<std::map<std::string, double>> dbc_decode(const DbcFile& dbc, cons
   return values;
 }
 
-bool parse_candump_line(const std::string& line, double& time_s, std::string& interface, can::CanFrame& frame) {
+bool parse_candump_line(const std::string& line, double& time_s, std::string& interface,
+                        can::CanFrame& frame) {
   static const std::regex re(R"(^\((\d+\.\d+)\)\s+(\S+)\s+([0-9A-Fa-f]{3})#([0-9A-Fa-f]*)\s*$)");
   std::smatch m;
   if (!std::regex_match(line, m, re)) return false;

@@ -44,9 +44,11 @@ std::int64_t dbc_raw(const DbcSignal& signal, const can::CanFrame& frame);
 double dbc_physical(const DbcSignal& signal, const can::CanFrame& frame);
 
 // Decodes every signal of the frame's message; nullopt if the DBC has no such id/length.
-std::optional<std::map<std::string, double>> dbc_decode(const DbcFile& dbc, const can::CanFrame& frame);
+std::optional<std::map<std::string, double>> dbc_decode(const DbcFile& dbc,
+                                                        const can::CanFrame& frame);
 
 // One line of `candump -L`: "(1699999999.123456) vcan0 123#DEADBEEF".
-bool parse_candump_line(const std::string& line, double& time_s, std::string& interface, can::CanFrame& frame);
+bool parse_candump_line(const std::string& line, double& time_s, std::string& interface,
+                        can::CanFrame& frame);
 
 }  // namespace needle::test

@@ -24,17 +24,27 @@ const test::DbcFile& dbc() {
 
 int codec_length(MessageKind kind) {
   switch (kind) {
-    case MessageKind::kNmt: return kNmtLength;
-    case MessageKind::kSync: return kSyncLength;
-    case MessageKind::kHeartbeat: return kHeartbeatLength;
-    case MessageKind::kEmergency: return kEmergencyLength;
+    case MessageKind::kNmt:
+      return kNmtLength;
+    case MessageKind::kSync:
+      return kSyncLength;
+    case MessageKind::kHeartbeat:
+      return kHeartbeatLength;
+    case MessageKind::kEmergency:
+      return kEmergencyLength;
     case MessageKind::kSdoRequest:
-    case MessageKind::kSdoResponse: return kSdoLength;
-    case MessageKind::kDriveTorqueCommand: return kDriveTorqueCommandLength;
-    case MessageKind::kDrivePositionCommand: return kDrivePositionCommandLength;
-    case MessageKind::kDriveMotionFeedback: return kDriveMotionFeedbackLength;
-    case MessageKind::kDriveStatusFeedback: return kDriveStatusFeedbackLength;
-    default: return kTrackerFrameLength;
+    case MessageKind::kSdoResponse:
+      return kSdoLength;
+    case MessageKind::kDriveTorqueCommand:
+      return kDriveTorqueCommandLength;
+    case MessageKind::kDrivePositionCommand:
+      return kDrivePositionCommandLength;
+    case MessageKind::kDriveMotionFeedback:
+      return kDriveMotionFeedbackLength;
+    case MessageKind::kDriveStatusFeedback:
+      return kDriveStatusFeedbackLength;
+    default:
+      return kTrackerFrameLength;
   }
 }
 
@@ -120,7 +130,8 @@ TEST(HalDbc, DecodesEveryEncoderOutput) {
     EXPECT_NEAR(v["Velocity"], mf.velocity_rad_s, 0.5e-3 + 1e-12);
     EXPECT_EQ(v["SyncCounter"], counter);
 
-    DriveStatusFeedback sf{node, static_cast<std::uint16_t>(rng()), 200.0 * unit(rng), -1, 0x81, counter};
+    DriveStatusFeedback sf{node,   static_cast<std::uint16_t>(rng()), 200.0 * unit(rng), -1, 0x81,
+                           counter};
     ASSERT_EQ(encode(sf, f), CodecStatus::kOk);
     v = decoded(f);
     EXPECT_EQ(v["Statusword"], sf.statusword);
@@ -129,7 +140,8 @@ TEST(HalDbc, DecodesEveryEncoderOutput) {
     EXPECT_EQ(v["ErrorRegister"], 0x81);
 
     const std::uint8_t seq = static_cast<std::uint8_t>(rng());
-    TrackerHeader th{static_cast<std::uint32_t>(rng()), static_cast<std::uint8_t>(rng() & 3), 0.002 * (unit(rng) + 1) / 2, seq};
+    TrackerHeader th{static_cast<std::uint32_t>(rng()), static_cast<std::uint8_t>(rng() & 3),
+                     0.002 * (unit(rng) + 1) / 2, seq};
     ASSERT_EQ(encode(th, f), CodecStatus::kOk);
     v = decoded(f);
     EXPECT_EQ(v["Timestamp"], th.timestamp_us);
@@ -158,7 +170,8 @@ TEST(HalDbc, DecodesEveryEncoderOutput) {
     EXPECT_NEAR(v["Qz"], q.qz, 1.0 / 32768.0);
   }
   CanFrame f;
-  ASSERT_EQ(encode(SdoRequest{5, SdoRequest::Kind::kDownload, 0x1017, 0, 2, 50}, f), CodecStatus::kOk);
+  ASSERT_EQ(encode(SdoRequest{5, SdoRequest::Kind::kDownload, 0x1017, 0, 2, 50}, f),
+            CodecStatus::kOk);
   auto v = decoded(f);
   EXPECT_EQ(v["Command"], 0x2B);
   EXPECT_EQ(v["Index"], 0x1017);
@@ -177,7 +190,8 @@ TEST(HalDbc, CandumpLineParser) {
   double t = 0;
   std::string iface;
   CanFrame f;
-  ASSERT_TRUE(test::parse_candump_line("(1700000000.123456) vcan0 283#3716BF440A01C8AA", t, iface, f));
+  ASSERT_TRUE(
+      test::parse_candump_line("(1700000000.123456) vcan0 283#3716BF440A01C8AA", t, iface, f));
   EXPECT_EQ(iface, "vcan0");
   EXPECT_EQ(f.id, 0x283u);
   EXPECT_EQ(f.length, 8);

@@ -19,8 +19,8 @@ namespace {
 
 using can::cia402::DriveState;
 constexpr double kTs = kSamplePeriod_s;
-constexpr int kJoint = 3;            // A4
-constexpr double kTorque_Nm = 5.0;   // moves the decoupled plant's joint noticeably
+constexpr int kJoint = 3;           // A4
+constexpr double kTorque_Nm = 5.0;  // moves the decoupled plant's joint noticeably
 
 // Start-up, enable, then 40 cycles with kTorque_Nm on A4: the drive follows it.
 double enabled_with_torque(RobotInterface& robot, test::NodeHostThread& nodes) {
@@ -48,7 +48,8 @@ RobotInterfaceConfig lockstep_config() {
 
 void expect_safe(const sim::DriveNode& drive, const char* what) {
   EXPECT_FALSE(drive.state_machine().follows_command()) << what;
-  EXPECT_TRUE(drive.state_machine().brake_applied()) << what << ": " << can::cia402::to_string(drive.state_machine().state());
+  EXPECT_TRUE(drive.state_machine().brake_applied())
+      << what << ": " << can::cia402::to_string(drive.state_machine().state());
   EXPECT_EQ(drive.applied_torque_Nm(), 0.0) << what;
 }
 
@@ -86,9 +87,11 @@ TEST(HalDriveWatchdog, LockstepSyncLostWhileTheMasterDisablesBrakes) {
   const std::uint8_t counter = robot.master().sync_counter();
   for (int k = 1; k <= 40; ++k) {
     can::CanFrame f;
-    ASSERT_EQ(can::encode(can::DriveTorqueCommand{can::node_of_joint(kJoint), can::cia402::cw::kCmdDisableVoltage, 0.0, counter}, f,
-                          robot.master().session_identity()),
-              can::CodecStatus::kOk);
+    ASSERT_EQ(
+        can::encode(can::DriveTorqueCommand{can::node_of_joint(kJoint),
+                                            can::cia402::cw::kCmdDisableVoltage, 0.0, counter},
+                    f, robot.master().session_identity()),
+        can::CodecStatus::kOk);
     for (int i = 0; i < 5; ++i) drive.on_time(now0 + (k - 1) * kTs + i * 0.001);
     drive.on_frame(f, now0 + k * kTs);
   }

@@ -68,7 +68,8 @@ TEST(HalFaultInjection, DuplicatedAndStaleFeedbackRefused) {
   rig.enable();
   std::atomic<bool> duplicate{true};
   rig.bus.set_hook([&](can::CanFrame& f) {
-    if (f.id == can::drive_status_feedback_id(5) && duplicate.exchange(false)) return InProcessBus::HookAction::kDuplicate;
+    if (f.id == can::drive_status_feedback_id(5) && duplicate.exchange(false))
+      return InProcessBus::HookAction::kDuplicate;
     return InProcessBus::HookAction::kDeliver;
   });
   EXPECT_EQ(rig.cycle(), HardwareReturn::kOk);
@@ -81,7 +82,8 @@ TEST(HalFaultInjection, DuplicatedAndStaleFeedbackRefused) {
   intruder.send(old);
   EXPECT_EQ(rig.cycle(), HardwareReturn::kOk);
   EXPECT_EQ(rig.robot.health().master.rejects.stale, 2u);
-  EXPECT_EQ(rig.robot.health().master.rejects.conflicting, 0u) << "a duplicate or an old frame is no second sender";
+  EXPECT_EQ(rig.robot.health().master.rejects.conflicting, 0u)
+      << "a duplicate or an old frame is no second sender";
   EXPECT_NE(rig.state.position_rad[1], 0.5);
 }
 
@@ -94,14 +96,16 @@ TEST(HalFaultInjection, RogueFeedbackWithTheCurrentCounterIsConflicting) {
   const std::uint8_t taken = rig.state.sync_counter;
   const double q4 = rig.state.position_rad[3];
   can::CanFrame rogue;
-  ASSERT_EQ(can::encode(can::DriveMotionFeedback{4, q4 + 0.01, 0.0, taken}, rogue), can::CodecStatus::kOk);
+  ASSERT_EQ(can::encode(can::DriveMotionFeedback{4, q4 + 0.01, 0.0, taken}, rogue),
+            can::CodecStatus::kOk);
   CanPort& intruder = rig.bus.open_port();
   intruder.send(rogue);
   EXPECT_EQ(rig.cycle(), HardwareReturn::kOk);
   EXPECT_EQ(rig.robot.health().master.rejects.conflicting, 1u);
   EXPECT_EQ(rig.robot.health().master.rejects.stale, 0u) << "counted twice";
   EXPECT_NE(rig.state.position_rad[3], q4 + 0.01) << "the rogue value was taken";
-  // Benign duplicates never count as conflicting (bit-identical): DuplicatedAndStaleFeedbackRefused.
+  // Benign duplicates never count as conflicting (bit-identical):
+  // DuplicatedAndStaleFeedbackRefused.
 }
 
 TEST(HalFaultInjection, OneLostStatusFrameDoesNotDisableTheDrive) {
@@ -114,7 +118,8 @@ TEST(HalFaultInjection, OneLostStatusFrameDoesNotDisableTheDrive) {
     rig.enable();
     std::atomic<int> drop{static_cast<int>(lost)};
     rig.bus.set_hook([&](can::CanFrame& f) {
-      if (f.id == can::drive_status_feedback_id(5) && drop.fetch_sub(1) > 0) return InProcessBus::HookAction::kDrop;
+      if (f.id == can::drive_status_feedback_id(5) && drop.fetch_sub(1) > 0)
+        return InProcessBus::HookAction::kDrop;
       return InProcessBus::HookAction::kDeliver;
     });
     for (std::uint32_t k = 0; k < lost; ++k) EXPECT_EQ(rig.cycle(), HardwareReturn::kError);
@@ -148,7 +153,8 @@ TEST(HalFaultInjection, MalformedAndUnknownFramesAtTheMaster) {
   // SYNC from someone else: a second master on the bus. It repeats the current counter, which
   // the drives do not act on twice (one behind it faults them: test_hal_master_identity.cpp).
   can::CanFrame foreign_sync;
-  ASSERT_EQ(can::encode(can::SyncMessage{rig.robot.master().sync_counter()}, foreign_sync), can::CodecStatus::kOk);
+  ASSERT_EQ(can::encode(can::SyncMessage{rig.robot.master().sync_counter()}, foreign_sync),
+            can::CodecStatus::kOk);
   intruder.send(foreign_sync);
   EXPECT_EQ(rig.cycle(), HardwareReturn::kOk);
   const RobotHealth h = rig.robot.health();
@@ -194,11 +200,18 @@ TEST(HalFaultInjection, DriveRefusesBadCommandsAndCountsGaps) {
   rig.bus.set_hook([&](can::CanFrame& f) {
     if (f.id != can::drive_torque_command_id(2)) return InProcessBus::HookAction::kDeliver;
     switch (mode.exchange(0)) {
-      case 1: f.data[2] ^= 0x40; return InProcessBus::HookAction::kDeliver;  // torque bits flipped
-      case 2: return InProcessBus::HookAction::kDrop;
-      case 3: return InProcessBus::HookAction::kDuplicate;
-      case 4: f.length = 5; return InProcessBus::HookAction::kDeliver;
-      default: return InProcessBus::HookAction::kDeliver;
+      case 1:
+        f.data[2] ^= 0x40;
+        return InProcessBus::HookAction::kDeliver;  // torque bits flipped
+      case 2:
+        return InProcessBus::HookAction::kDrop;
+      case 3:
+        return InProcessBus::HookAction::kDuplicate;
+      case 4:
+        f.length = 5;
+        return InProcessBus::HookAction::kDeliver;
+      default:
+        return InProcessBus::HookAction::kDeliver;
     }
   });
   for (int m = 1; m <= 4; ++m) {
@@ -212,7 +225,8 @@ TEST(HalFaultInjection, DriveRefusesBadCommandsAndCountsGaps) {
   EXPECT_EQ(c.rejects.of(can::CodecStatus::kBadCrc), 1u);
   EXPECT_EQ(c.rejects.of(can::CodecStatus::kWrongLength), 1u);
   EXPECT_EQ(c.rejects.stale, 1u) << "the duplicate";
-  EXPECT_EQ(c.missed_commands, 3u) << "corrupt, dropped and short command: three periods without one";
+  EXPECT_EQ(c.missed_commands, 3u)
+      << "corrupt, dropped and short command: three periods without one";
   EXPECT_EQ(c.rejects.sequence_gaps, 3u);
   EXPECT_EQ(rig.nodes.host().drive(1).state_machine().state(), DriveState::kOperationEnabled)
       << "single misses stay below the fault threshold";
@@ -234,7 +248,8 @@ TEST(HalFaultInjection, OverLimitTorqueNeverActsAndSilentMasterFaultsTheDrive) {
   rig.now_s += 0.005;
   // Now the master stops commanding drive 2: after kMaxMissedCommands it faults with EMCY.
   rig.bus.set_hook([](can::CanFrame& f) {
-    return f.id == can::drive_torque_command_id(2) ? InProcessBus::HookAction::kDrop : InProcessBus::HookAction::kDeliver;
+    return f.id == can::drive_torque_command_id(2) ? InProcessBus::HookAction::kDrop
+                                                   : InProcessBus::HookAction::kDeliver;
   });
   for (int k = 0; k < 10; ++k) rig.cycle();
   EXPECT_EQ(rig.state.drive_state[1], DriveState::kFault);
@@ -248,26 +263,31 @@ TEST(HalFaultInjection, OverLimitTorqueNeverActsAndSilentMasterFaultsTheDrive) {
   EXPECT_EQ(rig.state.drive_state[1], DriveState::kFault) << "no automatic fault reset";
   const std::uint32_t emergencies = rig.robot.health().emcy_count[1];
   rig.robot.acknowledge_faults();
-  ASSERT_EQ(rig.robot.run_until_drives(DriveState::kOperationEnabled, rig.now_s), HardwareReturn::kOk);
-  EXPECT_EQ(rig.robot.health().last_emcy_code[1], can::cia301::emcy::kNoError) << "error reset EMCY";
+  ASSERT_EQ(rig.robot.run_until_drives(DriveState::kOperationEnabled, rig.now_s),
+            HardwareReturn::kOk);
+  EXPECT_EQ(rig.robot.health().last_emcy_code[1], can::cia301::emcy::kNoError)
+      << "error reset EMCY";
   EXPECT_EQ(rig.robot.health().emcy_count[1], emergencies) << "a \"no error\" EMCY is no emergency";
   rig.nodes.stop();
   EXPECT_EQ(rig.nodes.host().drive(6).counters().rejects.of(can::CodecStatus::kOutOfRange) +
                 rig.nodes.host().drive(6).counters().rejects.stale,
             1u);
-  EXPECT_LE(std::fabs(rig.nodes.host().drive(6).applied_torque_Nm()), 1e-12) << "45 Nm never reached A7";
+  EXPECT_LE(std::fabs(rig.nodes.host().drive(6).applied_torque_Nm()), 1e-12)
+      << "45 Nm never reached A7";
 }
 
 TEST(HalFaultInjection, LostMasterHeartbeatFaultsEveryEnabledDrive) {
   Rig rig;
   rig.enable();
   rig.bus.set_hook([](can::CanFrame& f) {
-    return f.id == 0x700u + can::kMasterNode ? InProcessBus::HookAction::kDrop : InProcessBus::HookAction::kDeliver;
+    return f.id == 0x700u + can::kMasterNode ? InProcessBus::HookAction::kDrop
+                                             : InProcessBus::HookAction::kDeliver;
   });
   for (int k = 0; k < 60; ++k) rig.cycle();  // 300 ms > 150 ms consumer time
   for (int j = 0; j < kJoints; ++j) {
     EXPECT_EQ(rig.state.drive_state[static_cast<std::size_t>(j)], DriveState::kFault) << j;
-    EXPECT_EQ(rig.robot.health().last_emcy_code[static_cast<std::size_t>(j)], can::cia301::emcy::kHeartbeatError);
+    EXPECT_EQ(rig.robot.health().last_emcy_code[static_cast<std::size_t>(j)],
+              can::cia301::emcy::kHeartbeatError);
   }
 }
 
@@ -275,7 +295,8 @@ TEST(HalFaultInjection, SilentNodeIsReportedLost) {
   Rig rig;
   rig.enable();
   rig.bus.set_hook([](can::CanFrame& f) {
-    return f.id == 0x700u + can::kTrackerNode ? InProcessBus::HookAction::kDrop : InProcessBus::HookAction::kDeliver;
+    return f.id == 0x700u + can::kTrackerNode ? InProcessBus::HookAction::kDrop
+                                              : InProcessBus::HookAction::kDeliver;
   });
   for (int k = 0; k < 60; ++k) rig.cycle();
   const RobotHealth h = rig.robot.health();
@@ -295,7 +316,8 @@ TEST(HalFaultInjection, BusOffRecoveryReinitialisesTheNodes) {
   rig.nodes.start();
   ASSERT_EQ(rig.robot.recover_bus_off(), HardwareReturn::kOk);
   rig.robot.request_enable(true);
-  ASSERT_EQ(rig.robot.run_until_drives(DriveState::kOperationEnabled, rig.now_s), HardwareReturn::kOk);
+  ASSERT_EQ(rig.robot.run_until_drives(DriveState::kOperationEnabled, rig.now_s),
+            HardwareReturn::kOk);
   EXPECT_EQ(rig.cycle(), HardwareReturn::kOk);
   EXPECT_EQ(rig.robot.health().port.restarts, 1u);
 }

@@ -54,7 +54,8 @@ struct Rig {
   // A well-formed RPDO1 for this SYNC (enable operation, +5 Nm) keyed by `identity`.
   can::CanFrame rpdo(std::uint32_t identity) {
     can::CanFrame f;
-    EXPECT_EQ(can::encode(can::DriveTorqueCommand{can::node_of_joint(kJoint), can::cia402::cw::kCmdEnableOperation, 5.0,
+    EXPECT_EQ(can::encode(can::DriveTorqueCommand{can::node_of_joint(kJoint),
+                                                  can::cia402::cw::kCmdEnableOperation, 5.0,
                                                   robot.master().sync_counter()},
                           f, identity),
               can::CodecStatus::kOk);
@@ -69,7 +70,8 @@ TEST(HalMasterIdentity, CommandWithoutTheIdentityIsRefusedAndTheSecondFaultsTheD
   ASSERT_NE(identity, 0u);
   can::CanFrame rogue = rig.rpdo(0);  // right layout, range and counter; CRC without the identity
   rig.cycle(&rogue);
-  for (int k = 0; k < 10; ++k) rig.cycle();  // one alone is tolerated (a corruption the CAN CRC missed)
+  for (int k = 0; k < 10; ++k)
+    rig.cycle();  // one alone is tolerated (a corruption the CAN CRC missed)
   EXPECT_EQ(rig.state.drive_state[kJoint], DriveState::kOperationEnabled);
   for (int k = 0; k < 2; ++k) {
     rogue = rig.rpdo(0);
@@ -81,12 +83,14 @@ TEST(HalMasterIdentity, CommandWithoutTheIdentityIsRefusedAndTheSecondFaultsTheD
   EXPECT_EQ(rig.robot.health().master.foreign_commands, 3u) << "the master saw every rogue frame";
   rig.nodes.stop();
   const sim::DriveNode& drive = rig.nodes.host().drive(kJoint);
-  for (int j = 0; j < kJoints; ++j) EXPECT_EQ(rig.nodes.host().drive(j).session_identity(), identity);
+  for (int j = 0; j < kJoints; ++j)
+    EXPECT_EQ(rig.nodes.host().drive(j).session_identity(), identity);
   EXPECT_EQ(drive.unauthenticated_commands(), 3u);
   EXPECT_EQ(drive.counters().rejects.of(can::CodecStatus::kBadCrc), 3u);
   EXPECT_TRUE(drive.brake_engaged());
   EXPECT_EQ(drive.applied_torque_Nm(), 0.0);
-  EXPECT_EQ(rig.nodes.host().drive(0).unauthenticated_commands(), 0u) << "the master's own commands pass";
+  EXPECT_EQ(rig.nodes.host().drive(0).unauthenticated_commands(), 0u)
+      << "the master's own commands pass";
 }
 
 TEST(HalMasterIdentity, RestartedMasterHasANewIdentityAndItsPredecessorsCommandsAreRefused) {
@@ -97,16 +101,19 @@ TEST(HalMasterIdentity, RestartedMasterHasANewIdentityAndItsPredecessorsCommands
   RobotInterface restarted(rig.bus.open_port(), Rig::config());
   ASSERT_EQ(restarted.start_up(), HardwareReturn::kOk);
   restarted.request_enable(true);
-  ASSERT_EQ(restarted.run_until_drives(DriveState::kOperationEnabled, rig.now_s), HardwareReturn::kOk)
+  ASSERT_EQ(restarted.run_until_drives(DriveState::kOperationEnabled, rig.now_s),
+            HardwareReturn::kOk)
       << "the drives take the new master's commands";
   const std::uint32_t second = restarted.master().session_identity();
   EXPECT_NE(second, 0u);
-  EXPECT_NE(can::e2e::identity_seed(second), can::e2e::identity_seed(first)) << "told apart on every frame";
+  EXPECT_NE(can::e2e::identity_seed(second), can::e2e::identity_seed(first))
+      << "told apart on every frame";
   // The old master's command for this SYNC, keyed with its identity.
   JointState state;
   restarted.read(rig.now_s, state);
   can::CanFrame stale;
-  ASSERT_EQ(can::encode(can::DriveTorqueCommand{can::node_of_joint(kJoint), can::cia402::cw::kCmdEnableOperation, 5.0,
+  ASSERT_EQ(can::encode(can::DriveTorqueCommand{can::node_of_joint(kJoint),
+                                                can::cia402::cw::kCmdEnableOperation, 5.0,
                                                 state.sync_counter},
                         stale, first),
             can::CodecStatus::kOk);
@@ -134,7 +141,9 @@ TEST(HalMasterIdentity, IdentityObjectIsWriteOnlyNeverZeroPreOperationalOnlyAndN
   EXPECT_FALSE(m.sdo_write(node, {od402::kMasterSessionIdentity, 0, 4, 0u}, &abort));
   EXPECT_EQ(abort, sdo::kAbortValueRange);
   std::uint32_t same_seed = 1;
-  while (same_seed == identity || can::e2e::identity_seed(same_seed) != can::e2e::identity_seed(identity)) ++same_seed;
+  while (same_seed == identity ||
+         can::e2e::identity_seed(same_seed) != can::e2e::identity_seed(identity))
+    ++same_seed;
   EXPECT_FALSE(m.sdo_write(node, {od402::kMasterSessionIdentity, 0, 4, same_seed}, &abort));
   EXPECT_EQ(abort, sdo::kAbortValueRange);
   std::uint32_t other_seed = same_seed + 1;
@@ -149,7 +158,8 @@ TEST(HalMasterIdentity, ForeignNmtLeavingOperationalBrakesEveryPoweredDrive) {
   rig.enable();
   rig.cycle();
   can::CanFrame nmt;
-  ASSERT_EQ(can::encode(can::NmtMessage{can::cia301::NmtCommand::kEnterPreOperational, 0}, nmt), can::CodecStatus::kOk);
+  ASSERT_EQ(can::encode(can::NmtMessage{can::cia301::NmtCommand::kEnterPreOperational, 0}, nmt),
+            can::CodecStatus::kOk);
   rig.intruder.send(nmt);
   rig.robot.master().pump(20000);
   EXPECT_EQ(rig.robot.health().master.foreign_commands, 1u);
@@ -169,13 +179,15 @@ TEST(HalMasterIdentity, RepeatedSyncIsNotActedOnTwiceAndOneBehindFaultsTheDrives
   rig.cycle();
   const std::uint64_t stale_before = rig.robot.health().master.rejects.stale;
   can::CanFrame sync;
-  ASSERT_EQ(can::encode(can::SyncMessage{rig.robot.master().sync_counter()}, sync), can::CodecStatus::kOk);
+  ASSERT_EQ(can::encode(can::SyncMessage{rig.robot.master().sync_counter()}, sync),
+            can::CodecStatus::kOk);
   rig.intruder.send(sync);  // a repeat of the current SYNC
   rig.robot.master().pump(20000);
   EXPECT_EQ(rig.robot.health().master.rejects.stale, stale_before) << "no second set of feedback";
   for (int k = 0; k < 3; ++k) rig.cycle();
   EXPECT_EQ(rig.state.drive_state[kJoint], DriveState::kOperationEnabled);
-  const std::uint8_t behind = rig.robot.master().sync_counter() == 1 ? 240 : rig.robot.master().sync_counter() - 1;
+  const std::uint8_t behind =
+      rig.robot.master().sync_counter() == 1 ? 240 : rig.robot.master().sync_counter() - 1;
   ASSERT_EQ(can::encode(can::SyncMessage{behind}, sync), can::CodecStatus::kOk);
   rig.intruder.send(sync);
   rig.robot.master().pump(20000);

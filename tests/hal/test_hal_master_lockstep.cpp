@@ -79,14 +79,16 @@ TEST(HalMasterLockstep, StartUpEnableAndTwoThousandCleanCycles) {
     const double expected = t <= 0 ? 0.0 : tau / b * (t - J / b * (1 - std::exp(-b * t / J)));
     EXPECT_NEAR(q4[static_cast<std::size_t>(k)] - q4[0], expected, 1.0e-6) << "cycle " << k;
   }
-  EXPECT_DOUBLE_EQ(q4[static_cast<std::size_t>(k0 + 1)], q4[0]) << "no motion before the command acts";
+  EXPECT_DOUBLE_EQ(q4[static_cast<std::size_t>(k0 + 1)], q4[0])
+      << "no motion before the command acts";
 
   nodes.stop();
   EXPECT_EQ(nodes.host().counters().unexpected, 0u);
   // Every sample the tracker sent arrived; 60 Hz over the node clock (+-1 for the phase).
   EXPECT_EQ(static_cast<std::uint32_t>(tracker_samples), nodes.host().tracker().samples_sent());
   EXPECT_NEAR(tracker_samples, nodes.host().now_s() * 60.0, 1.0);
-  EXPECT_NEAR(nodes.host().now_s(), now_s, 1e-9) << "node clock = master clock (+1 period) in lockstep";
+  EXPECT_NEAR(nodes.host().now_s(), now_s, 1e-9)
+      << "node clock = master clock (+1 period) in lockstep";
   for (int j = 0; j < kJoints; ++j) {
     EXPECT_EQ(nodes.host().drive(j).counters().rejects.total(), 0u) << j;
     EXPECT_EQ(nodes.host().drive(j).counters().missed_commands, 0u) << j;
@@ -168,7 +170,8 @@ TEST(HalMasterLockstep, RefusesNonFiniteAndOverLimitCommands) {
   }
   for (int j = 0; j < kJoints; ++j) {
     const DriveState s = state.drive_state[static_cast<std::size_t>(j)];
-    EXPECT_TRUE(s == DriveState::kQuickStopActive || s == DriveState::kSwitchOnDisabled) << can::cia402::to_string(s);
+    EXPECT_TRUE(s == DriveState::kQuickStopActive || s == DriveState::kSwitchOnDisabled)
+        << can::cia402::to_string(s);
   }
 }
 

@@ -48,7 +48,9 @@ class RawSocket {
     a.can_ifindex = static_cast<int>(if_nametoindex(kInterface));
     ok_ = fd_ >= 0 && ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof(a)) == 0;
   }
-  ~RawSocket() { if (fd_ >= 0) ::close(fd_); }
+  ~RawSocket() {
+    if (fd_ >= 0) ::close(fd_);
+  }
   bool ok() const { return ok_; }
   bool send_raw(std::uint32_t can_id, std::initializer_list<std::uint8_t> data) {
     can_frame f{};
@@ -114,7 +116,10 @@ TEST(HalSocketCanVcan, HeldSendsGoOutAtTheFlushInOrderAndBurstsAreReadWhole) {
   // 70 frames: more than one sendmmsg queue (32) and more than one recvmmsg batch (32).
   const int n = 70;
   tx_port->hold_sends();
-  for (int i = 0; i < n; ++i) ASSERT_EQ(tx_port->send(frame(0x180 + static_cast<std::uint32_t>(i % 7), static_cast<std::uint8_t>(i))), SendResult::kSent);
+  for (int i = 0; i < n; ++i)
+    ASSERT_EQ(tx_port->send(
+                  frame(0x180 + static_cast<std::uint32_t>(i % 7), static_cast<std::uint8_t>(i))),
+              SendResult::kSent);
   // The frames beyond the first full queue went out when it filled; the rest wait for the flush.
   std::vector<can::CanFrame> got;
   const int before_flush = drain(*rx_port, &got);
@@ -166,10 +171,12 @@ TEST(HalSocketCanVcan, ReceiveTimestampsAreKernelTimes) {
     ++n;
   }
   EXPECT_EQ(n, 50);
-  const std::int64_t before_ns = static_cast<std::int64_t>(before.tv_sec) * 1000000000LL + before.tv_nsec;
+  const std::int64_t before_ns =
+      static_cast<std::int64_t>(before.tv_sec) * 1000000000LL + before.tv_nsec;
   EXPECT_GE(last, before_ns - 1000000);
   EXPECT_LE(last, before_ns + 5000000000LL);
-  RecordProperty("timestamping", rx_port->uses_timestamping() ? "SO_TIMESTAMPING" : "SO_TIMESTAMPNS");
+  RecordProperty("timestamping",
+                 rx_port->uses_timestamping() ? "SO_TIMESTAMPING" : "SO_TIMESTAMPNS");
 }
 
 TEST(HalSocketCanVcan, ErrorFramesDriveTheBusStateAndRestartRecovers) {
@@ -177,7 +184,8 @@ TEST(HalSocketCanVcan, ErrorFramesDriveTheBusStateAndRestartRecovers) {
   RawSocket controller;
   ASSERT_TRUE(port && controller.ok());
   // Error passive reported by the controller.
-  ASSERT_TRUE(controller.send_raw(CAN_ERR_FLAG | CAN_ERR_CRTL, {0, CAN_ERR_CRTL_TX_PASSIVE, 0, 0, 0, 0, 130, 0}));
+  ASSERT_TRUE(controller.send_raw(CAN_ERR_FLAG | CAN_ERR_CRTL,
+                                  {0, CAN_ERR_CRTL_TX_PASSIVE, 0, 0, 0, 0, 130, 0}));
   drain(*port);
   EXPECT_EQ(port->bus_state(), BusState::kErrorPassive);
   EXPECT_EQ(port->last_error_frame().tx_error_count, 130);
@@ -215,8 +223,10 @@ TEST(HalSocketCanVcan, KernelQueueDropsAreCountedExactly) {
   const int sent_target = 3000;
   int sent = 0;
   for (int i = 0; i < sent_target; ++i) {
-    if (tx_port->send(frame(0x100, static_cast<std::uint8_t>(i))) == SendResult::kSent) ++sent;
-    else usleep(100);
+    if (tx_port->send(frame(0x100, static_cast<std::uint8_t>(i))) == SendResult::kSent)
+      ++sent;
+    else
+      usleep(100);
   }
   int received = drain(*rx_port);
   // The kernel reports its running drop total with the next frame it queues: one more frame
@@ -224,7 +234,8 @@ TEST(HalSocketCanVcan, KernelQueueDropsAreCountedExactly) {
   ASSERT_EQ(tx_port->send(frame(0x101)), SendResult::kSent);
   received += drain(*rx_port);
   EXPECT_GT(rx_port->counters().rx_dropped, 0u) << "the small queue must overflow";
-  EXPECT_EQ(static_cast<std::uint64_t>(received) + rx_port->counters().rx_dropped, static_cast<std::uint64_t>(sent) + 1);
+  EXPECT_EQ(static_cast<std::uint64_t>(received) + rx_port->counters().rx_dropped,
+            static_cast<std::uint64_t>(sent) + 1);
 }
 
 TEST(HalSocketCanVcan, SendNeverBlocksAndEveryFailureIsCounted) {
@@ -235,9 +246,11 @@ TEST(HalSocketCanVcan, SendNeverBlocksAndEveryFailureIsCounted) {
   const int attempts = 20000;
   const auto start = std::chrono::steady_clock::now();
   for (int i = 0; i < attempts; ++i) port->send(frame(0x100));
-  const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double elapsed_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const PortCounters& c = port->counters();
-  EXPECT_EQ(c.tx_frames + c.tx_would_block + c.tx_no_buffers + c.tx_errors, static_cast<std::uint64_t>(attempts));
+  EXPECT_EQ(c.tx_frames + c.tx_would_block + c.tx_no_buffers + c.tx_errors,
+            static_cast<std::uint64_t>(attempts));
   EXPECT_LT(elapsed_s, 60.0) << "a blocked send would hang here";
   RecordProperty("would_block", std::to_string(c.tx_would_block));
   RecordProperty("no_buffers", std::to_string(c.tx_no_buffers));

@@ -5,8 +5,8 @@
 // lost, rejected or unexpected frames on either side, zero frames dropped by the capture; every
 // frame of the capture is decoded by the DBC and agrees with the codec; the exact bus load of the
 // capture is reported.
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -37,10 +37,12 @@ using can::cia402::DriveState;
 
 struct Child {
   pid_t pid = -1;
-  static Child spawn(const std::vector<std::string>& argv, const std::string& stdout_path, bool stderr_too = false) {
+  static Child spawn(const std::vector<std::string>& argv, const std::string& stdout_path,
+                     bool stderr_too = false) {
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, 1, stdout_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                     0644);
     if (stderr_too) posix_spawn_file_actions_adddup2(&actions, 1, 2);
     std::vector<char*> args;
     for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
@@ -90,11 +92,14 @@ TEST(HalVcanLockstep, TwoThousandCyclesCleanAndEveryFrameDecodedByTheDbc) {
   const std::string capture_report = temp_path("capture.txt");
   std::remove(capture.c_str());
   // Its 64 MiB receive buffer holds the whole run, should it be descheduled for a while.
-  Child recorder = Child::spawn({NEEDLE_VCAN_CAPTURE, "vcan0", capture}, capture_report, /*stderr too*/ true);
+  Child recorder =
+      Child::spawn({NEEDLE_VCAN_CAPTURE, "vcan0", capture}, capture_report, /*stderr too*/ true);
   ASSERT_GT(recorder.pid, 0);
-  ASSERT_TRUE(wait_for_file(capture, 30.0)) << "vcan_capture did not start: " << read_file(capture_report);
-  Child nodes = Child::spawn({NEEDLE_SIM_NODES, "--interface", "vcan0", "--clock", "lockstep", "--idle-exit-s", "30"},
-                             nodes_out);
+  ASSERT_TRUE(wait_for_file(capture, 30.0))
+      << "vcan_capture did not start: " << read_file(capture_report);
+  Child nodes = Child::spawn(
+      {NEEDLE_SIM_NODES, "--interface", "vcan0", "--clock", "lockstep", "--idle-exit-s", "30"},
+      nodes_out);
   ASSERT_GT(nodes.pid, 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // both sockets bound
 
@@ -148,7 +153,8 @@ TEST(HalVcanLockstep, TwoThousandCyclesCleanAndEveryFrameDecodedByTheDbc) {
 
   // ---- node side (its closing line) ----
   const std::string nodes_report = read_file(nodes_out);
-  EXPECT_NE(nodes_report.find("unexpected=0 rejected=0 missed_commands=0"), std::string::npos) << nodes_report;
+  EXPECT_NE(nodes_report.find("unexpected=0 rejected=0 missed_commands=0"), std::string::npos)
+      << nodes_report;
 
   // ---- the capture, decoded by the DBC ----
   const test::DbcFile dbc = test::parse_dbc_file(NEEDLE_DBC_PATH);
@@ -181,16 +187,21 @@ TEST(HalVcanLockstep, TwoThousandCyclesCleanAndEveryFrameDecodedByTheDbc) {
     // The codec must accept the same frame, and agree with the DBC on the physical values.
     if (kind == can::MessageKind::kDriveMotionFeedback) {
       can::DriveMotionFeedback m;
-      if (can::decode(f, m) != can::CodecStatus::kOk) ++codec_rejects;
+      if (can::decode(f, m) != can::CodecStatus::kOk)
+        ++codec_rejects;
       else if (std::fabs(values->at("Position") - m.position_rad) > 1e-12 ||
                std::fabs(values->at("Velocity") - m.velocity_rad_s) > 1e-12)
         ++mismatches;
     } else if (kind == can::MessageKind::kDriveTorqueCommand) {
       can::DriveTorqueCommand m;  // keyed by the master's session identity
-      if (can::decode(f, m, identity) != can::CodecStatus::kOk) ++codec_rejects;
-      else if (std::fabs(values->at("TargetTorque") - m.target_torque_Nm) > 1e-12) ++mismatches;
-    } else if (kind >= can::MessageKind::kDriveTorqueCommand && kind <= can::MessageKind::kTrackerQuaternionXyz) {
-      if (!can::e2e::check(f, kind == can::MessageKind::kDrivePositionCommand ? identity : 0)) ++codec_rejects;
+      if (can::decode(f, m, identity) != can::CodecStatus::kOk)
+        ++codec_rejects;
+      else if (std::fabs(values->at("TargetTorque") - m.target_torque_Nm) > 1e-12)
+        ++mismatches;
+    } else if (kind >= can::MessageKind::kDriveTorqueCommand &&
+               kind <= can::MessageKind::kTrackerQuaternionXyz) {
+      if (!can::e2e::check(f, kind == can::MessageKind::kDrivePositionCommand ? identity : 0))
+        ++codec_rejects;
     }
   }
   EXPECT_EQ(undecodable, 0);
@@ -206,8 +217,8 @@ TEST(HalVcanLockstep, TwoThousandCyclesCleanAndEveryFrameDecodedByTheDbc) {
   // Bus load of the capture: its exact wire bits over the simulated time it spans.
   const double simulated_s = syncs * 0.005;
   const double load = bits / simulated_s / 1e6;
-  std::printf("capture: %d frames, %d SYNC, %.1f s simulated; exact bus load at 1 Mbit/s %.1f %%\n", frames, syncs,
-              simulated_s, 100.0 * load);
+  std::printf("capture: %d frames, %d SYNC, %.1f s simulated; exact bus load at 1 Mbit/s %.1f %%\n",
+              frames, syncs, simulated_s, 100.0 * load);
   RecordProperty("bus_load_percent", std::to_string(100.0 * load));
   EXPECT_LT(load, 0.60);
   if (!HasFailure() && std::getenv("NEEDLE_KEEP_CAPTURE") == nullptr) {

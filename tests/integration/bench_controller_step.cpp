@@ -21,7 +21,9 @@ using namespace needle;
 class SteadyClock final : public control::StageClock {
  public:
   std::int64_t now_ns() override {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::steady_clock::now().time_since_epoch())
+        .count();
   }
 };
 
@@ -49,9 +51,12 @@ void BM_ControllerStepClosedLoop(benchmark::State& state) {
   controller.configure(config);
   sim::RigidBodyPlant plant(sim::parameters_of(setup.scenario.parameter_set), setup.scenario.plant);
   sim::PlantState initial;
-  for (int j = 0; j < kJoints; ++j) initial.q_rad(j) = setup.scenario.initial_q_deg[static_cast<std::size_t>(j)] * robot::kPi / 180.0;
+  for (int j = 0; j < kJoints; ++j)
+    initial.q_rad(j) =
+        setup.scenario.initial_q_deg[static_cast<std::size_t>(j)] * robot::kPi / 180.0;
   plant.set_state(initial);
-  sim::TargetTrackerSource tracker(sim::scenario_motion(setup.scenario), setup.scenario.goal, setup.scenario.tracker);
+  sim::TargetTrackerSource tracker(sim::scenario_motion(setup.scenario), setup.scenario.goal,
+                                   setup.scenario.tracker);
   runner::BufferedIo io;
   SteadyClock clock;
   std::vector<double> step_us;
@@ -67,8 +72,9 @@ void BM_ControllerStepClosedLoop(benchmark::State& state) {
         control::TrackerMeasurement m;
         m.t_s = t;
         m.position_m = Eigen::Vector3d(pose.position_m[0], pose.position_m[1], pose.position_m[2]);
-        m.rotation = Eigen::Quaterniond(pose.quaternion_wxyz[0], pose.quaternion_wxyz[1], pose.quaternion_wxyz[2],
-                                        pose.quaternion_wxyz[3]).toRotationMatrix();
+        m.rotation = Eigen::Quaterniond(pose.quaternion_wxyz[0], pose.quaternion_wxyz[1],
+                                        pose.quaternion_wxyz[2], pose.quaternion_wxyz[3])
+                         .toRotationMatrix();
         m.valid = pose.valid;
         io.push_tracker_sample(m);
       }
@@ -87,7 +93,8 @@ void BM_ControllerStepClosedLoop(benchmark::State& state) {
     const control::Telemetry& tel = controller.telemetry();
     if (tel.gp_ready) {
       step_us.push_back(static_cast<double>(tel.total_ns) * 1e-3);
-      for (int s = 0; s < control::kStageCount; ++s) stage_sum_ns[s] += static_cast<double>(tel.stage_ns[s]);
+      for (int s = 0; s < control::kStageCount; ++s)
+        stage_sum_ns[s] += static_cast<double>(tel.stage_ns[s]);
       ++scored;
     }
     for (int j = 0; j < kJoints; ++j) plant.apply_torque(j, io.command().torque_Nm(j));
@@ -97,7 +104,8 @@ void BM_ControllerStepClosedLoop(benchmark::State& state) {
   }
   state.counters["step_median_us"] = percentile(step_us, 0.5);
   state.counters["step_p99_us"] = percentile(step_us, 0.99);
-  state.counters["step_max_us"] = step_us.empty() ? 0.0 : *std::max_element(step_us.begin(), step_us.end());
+  state.counters["step_max_us"] =
+      step_us.empty() ? 0.0 : *std::max_element(step_us.begin(), step_us.end());
   for (int s = 0; s < control::kStageCount; ++s)
     state.counters[std::string("mean_us_") + control::stage_name(static_cast<control::Stage>(s))] =
         scored ? stage_sum_ns[s] * 1e-3 / static_cast<double>(scored) : 0.0;

@@ -31,7 +31,8 @@ int main(int argc, char** argv) {
     loop.before_step = [] { needle::timing::begin_region(); };
     loop.after_step = [] { needle::timing::end_region(); };
     const nlohmann::json s = run_closed_loop(setup, loop);
-    std::printf("cycles %llu, final %s\n", static_cast<unsigned long long>(s["cycles"].get<std::uint64_t>()),
+    std::printf("cycles %llu, final %s\n",
+                static_cast<unsigned long long>(s["cycles"].get<std::uint64_t>()),
                 s["supervisor_final_state"].get<std::string>().c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "closed_loop_budget_driver: %s\n", e.what());

@@ -24,7 +24,8 @@ SetupOptions short_insertion() {
   o.scenario_file = std::string(NEEDLE_SOURCE_DIR) + "/sim_host/sim/scenarios/default.json";
   // Fitted once on the default scenario's pre-operative recording (codegen gp_fit); the fit
   // itself is tested in tests/gp and runs in the vcan0 acceptance run.
-  o.gp_parameters_file = std::string(NEEDLE_TEST_DATA_DIR) + "/closed_loop_gp_parameters_phase_clock.json";
+  o.gp_parameters_file =
+      std::string(NEEDLE_TEST_DATA_DIR) + "/closed_loop_gp_parameters_phase_clock.json";
   o.approach_duration_s = 4.0;
   o.dwell_at_entry_s = 0.5;
   o.insertion_speed_m_s = 0.02;  // 10 cm in ~6 s
@@ -34,8 +35,8 @@ SetupOptions short_insertion() {
 struct Scored {
   nlohmann::json summary;
   std::size_t allocations = 0;
-  // A cycle that inserted a tracker sample reports the 150 ms std of the cycle before (controller.cpp):
-  // its ratio to a fresh evaluation, over those cycles.
+  // A cycle that inserted a tracker sample reports the 150 ms std of the cycle before
+  // (controller.cpp): its ratio to a fresh evaluation, over those cycles.
   long carried_checked = 0;
   double carried_ratio_min = 1e9, carried_ratio_max = 0.0;
 };
@@ -86,8 +87,8 @@ TEST(ClosedLoopDirect, PredictiveInsertionMeetsTheAccuracyFiguresAndBeatsTheReac
   const nlohmann::json& s = r.summary;
   SCOPED_TRACE(s.dump(1));
   EXPECT_EQ(r.allocations, 0u) << "step() allocated";
-  std::printf("carried 150 ms std / fresh, %ld sample cycles: %.4f .. %.4f\n", r.carried_checked, r.carried_ratio_min,
-              r.carried_ratio_max);
+  std::printf("carried 150 ms std / fresh, %ld sample cycles: %.4f .. %.4f\n", r.carried_checked,
+              r.carried_ratio_min, r.carried_ratio_max);
   EXPECT_GT(r.carried_checked, 500) << "~12 s of 60 Hz samples after the window is full";
   EXPECT_GE(r.carried_ratio_min, 0.95) << "the carried std must not understate the fresh one";
   EXPECT_LE(r.carried_ratio_max, 1.5) << "nor be so cautious that the supervisor holds for nothing";
@@ -112,7 +113,8 @@ TEST(ClosedLoopDirect, PredictiveInsertionMeetsTheAccuracyFiguresAndBeatsTheReac
   const double reactive = b.summary["tip_error_vs_truth_mm"]["rms"].get<double>();
   RecordProperty("predictive_rms_mm", std::to_string(predictive));
   RecordProperty("reactive_rms_mm", std::to_string(reactive));
-  EXPECT_GE(reactive, 2.0 * predictive) << "predictive " << predictive << " mm, reactive " << reactive << " mm";
+  EXPECT_GE(reactive, 2.0 * predictive)
+      << "predictive " << predictive << " mm, reactive " << reactive << " mm";
 }
 
 }  // namespace

@@ -24,7 +24,8 @@ namespace {
 TEST(ClosedLoopFastGradient, InProcessBusInsertionMeetsTheDefaultSolversFigures) {
   SetupOptions o;
   o.scenario_file = std::string(NEEDLE_SOURCE_DIR) + "/sim_host/sim/scenarios/default.json";
-  o.gp_parameters_file = std::string(NEEDLE_TEST_DATA_DIR) + "/closed_loop_gp_parameters_phase_clock.json";
+  o.gp_parameters_file =
+      std::string(NEEDLE_TEST_DATA_DIR) + "/closed_loop_gp_parameters_phase_clock.json";
   o.approach_duration_s = 2.0;
   o.dwell_at_entry_s = 0.2;
   o.insertion_speed_m_s = 0.02;
@@ -46,7 +47,8 @@ TEST(ClosedLoopFastGradient, InProcessBusInsertionMeetsTheDefaultSolversFigures)
     allocations += guard->count();
     guard.reset();
   };
-  int solved_cycles = 0, certified_count_cycles = 0, rows_violated_cycles = 0, rows_violated_reasons = 0;
+  int solved_cycles = 0, certified_count_cycles = 0, rows_violated_cycles = 0,
+      rows_violated_reasons = 0;
   loop.on_cycle = [&](const control::Telemetry& tel, const CycleContext&) {
     if (tel.mpc_status == mpc::SolveStatus::kInvalidInput) return;
     ++solved_cycles;
@@ -57,9 +59,12 @@ TEST(ClosedLoopFastGradient, InProcessBusInsertionMeetsTheDefaultSolversFigures)
   };
   const nlohmann::json s = run_closed_loop(setup, loop);
   SCOPED_TRACE(s.dump(1));
-  std::printf("fast-gradient closed loop: %d MPC cycles, controller step median %.0f us / p99 %.0f us (wall clock, "
-              "this run)\n",
-              solved_cycles, s["cycle_compute_us"]["median"].get<double>(), s["cycle_compute_us"]["p99"].get<double>());
+  std::printf(
+      "fast-gradient closed loop: %d MPC cycles, controller step median %.0f us / p99 %.0f us "
+      "(wall clock, "
+      "this run)\n",
+      solved_cycles, s["cycle_compute_us"]["median"].get<double>(),
+      s["cycle_compute_us"]["p99"].get<double>());
   EXPECT_EQ(allocations, 0u) << "step() allocated";
   EXPECT_GT(solved_cycles, 3000);
   EXPECT_EQ(certified_count_cycles, solved_cycles) << "an MPC step did not run the certified count";
@@ -82,13 +87,16 @@ TEST(ClosedLoopFastGradient, InProcessBusInsertionMeetsTheDefaultSolversFigures)
   std::ifstream host_file(std::string(NEEDLE_TEST_DATA_DIR) + "/closed_loop_short_host.json");
   ASSERT_TRUE(host_file) << "tests/data/closed_loop_short_host.json missing";
   const nlohmann::json host = nlohmann::json::parse(host_file)["figures"];
-  for (const char* key : {"tip_error_vs_reference_mm", "tip_error_vs_truth_mm", "tip_error_vs_truth_deg"}) {
+  for (const char* key :
+       {"tip_error_vs_reference_mm", "tip_error_vs_truth_mm", "tip_error_vs_truth_deg"}) {
     for (const char* stat : {"rms", "max"}) {
       const double here = s[key][stat].get<double>();
       const double there = host[key][stat].get<double>();
       const double unit_floor = std::string(key).find("deg") != std::string::npos ? 5e-4 : 5e-3;
-      std::printf("  %s %s: fast gradient %.6g, default solver (tests/data) %.6g\n", key, stat, here, there);
-      EXPECT_NEAR(here, there, 0.1 * there + unit_floor) << key << " " << stat << " vs the default solver's";
+      std::printf("  %s %s: fast gradient %.6g, default solver (tests/data) %.6g\n", key, stat,
+                  here, there);
+      EXPECT_NEAR(here, there, 0.1 * there + unit_floor)
+          << key << " " << stat << " vs the default solver's";
     }
   }
 }

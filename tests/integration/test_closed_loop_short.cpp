@@ -20,7 +20,8 @@ namespace {
 TEST(ClosedLoopShort, InProcessBusInsertionMeetsTheFiguresAndMatchesTheHost) {
   SetupOptions o;
   o.scenario_file = std::string(NEEDLE_SOURCE_DIR) + "/sim_host/sim/scenarios/default.json";
-  o.gp_parameters_file = std::string(NEEDLE_TEST_DATA_DIR) + "/closed_loop_gp_parameters_phase_clock.json";
+  o.gp_parameters_file =
+      std::string(NEEDLE_TEST_DATA_DIR) + "/closed_loop_gp_parameters_phase_clock.json";
   o.approach_duration_s = 2.0;
   o.dwell_at_entry_s = 0.2;
   o.insertion_speed_m_s = 0.02;  // 10 cm in ~5 s
@@ -57,7 +58,8 @@ TEST(ClosedLoopShort, InProcessBusInsertionMeetsTheFiguresAndMatchesTheHost) {
   std::ifstream host_file(std::string(NEEDLE_TEST_DATA_DIR) + "/closed_loop_short_host.json");
   ASSERT_TRUE(host_file) << "tests/data/closed_loop_short_host.json missing";
   const nlohmann::json host = nlohmann::json::parse(host_file)["figures"];
-  for (const char* key : {"tip_error_vs_reference_mm", "tip_error_vs_truth_mm", "tip_error_vs_truth_deg"}) {
+  for (const char* key :
+       {"tip_error_vs_reference_mm", "tip_error_vs_truth_mm", "tip_error_vs_truth_deg"}) {
     for (const char* stat : {"rms", "max"}) {
       const double here = s[key][stat].get<double>();
       const double there = host[key][stat].get<double>();

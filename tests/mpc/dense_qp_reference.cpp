@@ -6,8 +6,9 @@
 
 namespace needle::mpc::test {
 
-DenseQp build_dense_qp(const TrackingWeights& w, double q0, double qd0, const Eigen::VectorXd& q_ref,
-                       const Eigen::VectorXd& qd_ref, const Eigen::VectorXd& u_ref, const JointLimits& limits) {
+DenseQp build_dense_qp(const TrackingWeights& w, double q0, double qd0,
+                       const Eigen::VectorXd& q_ref, const Eigen::VectorXd& qd_ref,
+                       const Eigen::VectorXd& u_ref, const JointLimits& limits) {
   const int n = w.horizon;
   const double ts = w.sample_period_s;
   Eigen::Matrix2d a;
@@ -75,8 +76,9 @@ namespace {
 
 // The minimiser with the active rows as equalities and its multipliers, solved afresh from the
 // full KKT system so that round-off of the incremental steps does not accumulate.
-void resolve_on_active_set(const Eigen::MatrixXd& hessian, const Eigen::VectorXd& linear, const Eigen::MatrixXd& g,
-                           const Eigen::VectorXd& h, const std::vector<int>& active, Eigen::VectorXd& u,
+void resolve_on_active_set(const Eigen::MatrixXd& hessian, const Eigen::VectorXd& linear,
+                           const Eigen::MatrixXd& g, const Eigen::VectorXd& h,
+                           const std::vector<int>& active, Eigen::VectorXd& u,
                            std::vector<double>& lambda) {
   const int n = static_cast<int>(hessian.rows());
   const int q = static_cast<int>(active.size());
@@ -144,7 +146,8 @@ DenseQpSolution solve_dense_qp(const DenseQp& qp) {
       const int q = static_cast<int>(active.size());
       const Eigen::VectorXd np = -g.row(p).transpose();  // normal of c_p >= 0
       Eigen::MatrixXd normals(n, q);
-      for (int j = 0; j < q; ++j) normals.col(j) = -g.row(active[static_cast<std::size_t>(j)]).transpose();
+      for (int j = 0; j < q; ++j)
+        normals.col(j) = -g.row(active[static_cast<std::size_t>(j)]).transpose();
       Eigen::VectorXd r = Eigen::VectorXd::Zero(q);
       if (q > 0) {
         const Eigen::MatrixXd m_aa = normals.transpose() * h_inverse * normals;
@@ -197,7 +200,8 @@ DenseQpSolution solve_dense_qp(const DenseQp& qp) {
   out.multipliers = Eigen::VectorXd::Zero(m);
   for (std::size_t j = 0; j < active.size(); ++j) {
     stationarity += lambda[j] * g.row(active[j]).transpose();
-    out.multipliers(active[j]) = lambda[j] / qp.constraint_matrix.row(active[j]).norm();  // unscaled rows
+    out.multipliers(active[j]) =
+        lambda[j] / qp.constraint_matrix.row(active[j]).norm();  // unscaled rows
   }
   out.kkt_residual = stationarity.cwiseAbs().maxCoeff();
   out.iterations = iteration;
@@ -205,8 +209,8 @@ DenseQpSolution solve_dense_qp(const DenseQp& qp) {
   return out;
 }
 
-JointLimits soften_for_braking(const TrackingWeights& w, double q0, double qd0, const JointLimits& limits,
-                               bool& softened) {
+JointLimits soften_for_braking(const TrackingWeights& w, double q0, double qd0,
+                               const JointLimits& limits, bool& softened) {
   JointLimits out = limits;
   softened = false;
   const double ts = w.sample_period_s;
@@ -242,7 +246,9 @@ void add_braking_rows(int rows, double c_max, double q_max, double qdd_max, Join
   double offset = 0.0;
   for (int e = 0; e < rows; ++e) {
     const double c = c_max * (e + 1) / rows;
-    if (e > 0) offset += (c - limits.braking_lookahead_s(e - 1)) * qdd_max * limits.braking_lookahead_s(e - 1);
+    if (e > 0)
+      offset +=
+          (c - limits.braking_lookahead_s(e - 1)) * qdd_max * limits.braking_lookahead_s(e - 1);
     limits.braking_lookahead_s(e) = c;
     limits.braking_limit_rad(e) = q_max + offset;
   }

@@ -61,7 +61,8 @@ struct Worst {
 }  // namespace
 
 int main() {
-  const Eigen::Map<const Eigen::Matrix<double, kHorizon, kHorizon, Eigen::RowMajor>> hessian(generated::kHessian);
+  const Eigen::Map<const Eigen::Matrix<double, kHorizon, kHorizon, Eigen::RowMajor>> hessian(
+      generated::kHessian);
   const Matrix h_inv = Matrix(hessian).inverse();
   const Matrix s = row_sensitivity();
   Matrix a(kHorizon + kStateRows, kHorizon);
@@ -73,7 +74,8 @@ int main() {
   std::printf("L_B = lambda_max(A H^-1 A') = %.4g\n", l_all);
 
   const needle::mpc::test::OracleData& data = needle::mpc::test::oracle();
-  Worst step_b_objective, breathing_b_objective, norm_rows, norm_all, count_b_objective, count_b_rows, count_a_objective;
+  Worst step_b_objective, breathing_b_objective, norm_rows, norm_all, count_b_objective,
+      count_b_rows, count_a_objective;
   long solves = 0, constrained = 0;
   for (const needle::mpc::test::OracleScenario& sc : data.scenarios) {
     TrackingMpc mpc;
@@ -92,7 +94,8 @@ int main() {
         Matrix active(kHorizon, kHorizon + kStateRows);
         int n_active = 0, n_rows_active = 0;
         for (int k = 0; k < kHorizon; ++k)
-          if (std::fabs(sol.inputs(k)) >= p.input_limit - 1e-9) active.col(n_active++) = a.row(k).transpose();
+          if (std::fabs(sol.inputs(k)) >= p.input_limit - 1e-9)
+            active.col(n_active++) = a.row(k).transpose();
         for (int i = 0; i < kStateRows; ++i)
           if (std::fabs(rows(i)) >= p.row_limit(i) - 1e-9) {
             active.col(n_active++) = s.row(i).transpose();
@@ -101,7 +104,8 @@ int main() {
         ++solves;
         if (n_active == 0) continue;
         ++constrained;
-        const Eigen::VectorXd w = active.leftCols(n_active).completeOrthogonalDecomposition().solve(-grad);
+        const Eigen::VectorXd w =
+            active.leftCols(n_active).completeOrthogonalDecomposition().solve(-grad);
         const double w_norm = w.norm();
         const double y_norm = w.tail(n_rows_active).norm();
         const double eps = generated::kCertifiedRelativeSuboptimality * std::fabs(sol.objective) +
@@ -112,14 +116,17 @@ int main() {
         const double b_objective = std::sqrt(2.0 * l_all / eps) * w_norm - 1.0;
         count_b_objective.offer(b_objective, sc.name.c_str(), st.k, j);
         if (sc.name == "S1_step") step_b_objective.offer(b_objective, sc.name.c_str(), st.k, j);
-        if (sc.name == "S2_breathing") breathing_b_objective.offer(b_objective, sc.name.c_str(), st.k, j);
+        if (sc.name == "S2_breathing")
+          breathing_b_objective.offer(b_objective, sc.name.c_str(), st.k, j);
         count_b_rows.offer(std::sqrt(8.0 * l_all * w_norm / delta) - 1.0, sc.name.c_str(), st.k, j);
-        count_a_objective.offer(std::sqrt(2.0 * l_rows / eps) * y_norm - 1.0, sc.name.c_str(), st.k, j);
+        count_a_objective.offer(std::sqrt(2.0 * l_rows / eps) * y_norm - 1.0, sc.name.c_str(), st.k,
+                                j);
       }
     }
   }
   const auto show = [](const char* what, const Worst& w) {
-    std::printf("%-58s %12.4g   (%s k=%d joint %d)\n", what, w.value, w.scenario, w.step, w.joint + 1);
+    std::printf("%-58s %12.4g   (%s k=%d joint %d)\n", what, w.value, w.scenario, w.step,
+                w.joint + 1);
   };
   std::printf("%ld joint solves, %ld with an active constraint\n", solves, constrained);
   show("largest |y*| (state rows)", norm_rows);
@@ -129,6 +136,7 @@ int main() {
   show("(B) the same in the breathing scenario", breathing_b_objective);
   show("(B) GPAD steps for row violation <= 1e-11", count_b_rows);
   show("(A) dual steps (each a box QP) for V - V* <= 1e-7 V* + 1e-12", count_a_objective);
-  std::printf("FGM steps per box QP (certified, worst joint): %d\n", generated::kFgmCertifiedIterationsMax);
+  std::printf("FGM steps per box QP (certified, worst joint): %d\n",
+              generated::kFgmCertifiedIterationsMax);
   return 0;
 }

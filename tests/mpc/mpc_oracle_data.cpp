@@ -17,8 +17,10 @@ OracleData load() {
   const nlohmann::json j = needle::test::load_json("mpc_oracle_lbr.json");
   if (j.is_null()) return data;
   const auto& p = j["problem"];
-  EXPECT_EQ(p["Ts"].get<double>(), kTs) << "the oracle was computed at another Ts than kSamplePeriod_s";
-  EXPECT_EQ(p["N"].get<int>(), kHorizon) << "the oracle was computed with another horizon than kHorizonSteps";
+  EXPECT_EQ(p["Ts"].get<double>(), kTs)
+      << "the oracle was computed at another Ts than kSamplePeriod_s";
+  EXPECT_EQ(p["N"].get<int>(), kHorizon)
+      << "the oracle was computed with another horizon than kHorizonSteps";
   for (int i = 0; i < kJoints; ++i) {
     data.q_max(i) = p["q_max_rad"][i].get<double>();
     data.qd_max(i) = p["qd_max_rad_per_s"][i].get<double>();
@@ -61,8 +63,8 @@ const OracleData& oracle() {
   return data;
 }
 
-void scenario_reference(const std::string& name, const JointState& x0, int step, ReferenceStates& xr,
-                        ReferenceInputs& ur) {
+void scenario_reference(const std::string& name, const JointState& x0, int step,
+                        ReferenceStates& xr, ReferenceInputs& ur) {
   const double amplitude[kJoints] = {0.01, 0.02, 0.01, 0.03, 0.01, 0.02, 0.01};
   const double omega = 2.0 * kPi / 4.0;
   xr.setZero();
@@ -88,9 +90,11 @@ void scenario_reference(const std::string& name, const JointState& x0, int step,
   }
 }
 
-double simulated_objective(double q0, double qd0, const HorizonPoints& q_ref, const HorizonPoints& qd_ref,
-                           const HorizonInputs& u_ref, const HorizonInputs& inputs) {
-  // V = sum_{k<N} 1e6 eq^2 + 2e-3 eqd^2 + 2e-3 eu^2 + 1e-3 eq_N^2 + 1e-4 eqd_N^2 (oracle conventions).
+double simulated_objective(double q0, double qd0, const HorizonPoints& q_ref,
+                           const HorizonPoints& qd_ref, const HorizonInputs& u_ref,
+                           const HorizonInputs& inputs) {
+  // V = sum_{k<N} 1e6 eq^2 + 2e-3 eqd^2 + 2e-3 eu^2 + 1e-3 eq_N^2 + 1e-4 eqd_N^2 (oracle
+  // conventions).
   double q = q0, qd = qd0, v = 0.0;
   for (int k = 0; k < kHorizon; ++k) {
     const double eq = q - q_ref(k), eqd = qd - qd_ref(k);

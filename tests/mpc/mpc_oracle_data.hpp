@@ -35,12 +35,15 @@ struct OracleData {
 // Loads the file once (it is 4 MB); fails the calling test on error.
 const OracleData& oracle();
 
-// The scenarios' references r(t) from the oracle's formulas, for closed loops past the stored steps.
-void scenario_reference(const std::string& name, const JointState& x0, int step, ReferenceStates& xr,
-                        ReferenceInputs& ur);
+// The scenarios' references r(t) from the oracle's formulas, for closed loops past the stored
+// steps.
+void scenario_reference(const std::string& name, const JointState& x0, int step,
+                        ReferenceStates& xr, ReferenceInputs& ur);
 
-// Per-joint objective of an input sequence by simulating the double integrator (oracle conventions).
-double simulated_objective(double q0, double qd0, const HorizonPoints& q_ref, const HorizonPoints& qd_ref,
-                           const HorizonInputs& u_ref, const HorizonInputs& inputs);
+// Per-joint objective of an input sequence by simulating the double integrator (oracle
+// conventions).
+double simulated_objective(double q0, double qd0, const HorizonPoints& q_ref,
+                           const HorizonPoints& qd_ref, const HorizonInputs& u_ref,
+                           const HorizonInputs& inputs);
 
 }  // namespace needle::mpc::test

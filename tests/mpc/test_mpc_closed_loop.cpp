@@ -30,7 +30,8 @@ ClosedLoop run(const OracleScenario& sc, const OracleData& data) {
   for (int k = 0; k <= 400; ++k) {
     for (int j = 0; j < kJoints; ++j) {
       r.position_violation = std::fmax(r.position_violation, std::fabs(x(j)) - data.q_max(j));
-      r.velocity_violation = std::fmax(r.velocity_violation, std::fabs(x(kJoints + j)) - data.qd_max(j));
+      r.velocity_violation =
+          std::fmax(r.velocity_violation, std::fabs(x(kJoints + j)) - data.qd_max(j));
     }
     if (k == 400) break;
     scenario_reference(sc.name, sc.x0, k, xr, ur);
@@ -41,12 +42,14 @@ ClosedLoop run(const OracleScenario& sc, const OracleData& data) {
       // Within the a-priori caps, and every step carries a certificate of the stated suboptimality.
       EXPECT_LE(jr.newton_iterations, generated::kMaxNewtonIterations) << sc.name << " k=" << k;
       EXPECT_LE(jr.outer_iterations, generated::kMaxOuterIterations) << sc.name << " k=" << k;
-      EXPECT_LE(jr.suboptimality_bound, generated::kCertifiedRelativeSuboptimality * std::fabs(jr.objective) +
-                                            generated::kCertifiedAbsoluteSuboptimality)
+      EXPECT_LE(jr.suboptimality_bound,
+                generated::kCertifiedRelativeSuboptimality * std::fabs(jr.objective) +
+                    generated::kCertifiedAbsoluteSuboptimality)
           << sc.name << " k=" << k;
     }
     for (int j = 0; j < kJoints; ++j) {
-      const double eq = x(j) - xr(0, j), eqd = x(kJoints + j) - xr(0, kJoints + j), eu = out.input(j) - ur(0, j);
+      const double eq = x(j) - xr(0, j), eqd = x(kJoints + j) - xr(0, kJoints + j),
+                   eu = out.input(j) - ur(0, j);
       r.cost += 1e6 * eq * eq + 2e-3 * eqd * eqd + 2e-3 * eu * eu;
       r.input_violation = std::fmax(r.input_violation, std::fabs(out.input(j)) - data.qdd_max(j));
       x(j) += kTs * x(kJoints + j) + 0.5 * kTs * kTs * out.input(j);
@@ -75,10 +78,12 @@ TEST(MpcClosedLoop, CostWithinTenthOfAPercentAndLimitsHeld) {
   for (const OracleScenario& sc : data.scenarios) {
     const ClosedLoop r = run(sc, data);
     const double rel = (r.cost - sc.closed_loop_cost) / sc.closed_loop_cost;
-    std::printf("%s: J_cl %.10g vs exact %.10g (rel %+.3e), violation q %.2e qd %.2e u %.2e, worst "
-                "Newton iterations %d\n",
-                sc.name.c_str(), r.cost, sc.closed_loop_cost, rel, std::fmax(0.0, r.position_violation),
-                std::fmax(0.0, r.velocity_violation), std::fmax(0.0, r.input_violation), r.worst_iterations);
+    std::printf(
+        "%s: J_cl %.10g vs exact %.10g (rel %+.3e), violation q %.2e qd %.2e u %.2e, worst "
+        "Newton iterations %d\n",
+        sc.name.c_str(), r.cost, sc.closed_loop_cost, rel, std::fmax(0.0, r.position_violation),
+        std::fmax(0.0, r.velocity_violation), std::fmax(0.0, r.input_violation),
+        r.worst_iterations);
     EXPECT_LE(std::fabs(rel), 1e-3) << sc.name;
     EXPECT_LE(r.position_violation, 1e-9) << sc.name;
     EXPECT_LE(r.velocity_violation, 1e-9) << sc.name;
@@ -90,7 +95,8 @@ TEST(MpcClosedLoop, CostWithinTenthOfAPercentAndLimitsHeld) {
 // solve meets nearly dependent position rows and degenerate vertices (firmware/mpc/README.md).
 TEST(MpcClosedLoop, EveryStepReportsConverged) {
   const OracleData& data = oracle();
-  for (const OracleScenario& sc : data.scenarios) EXPECT_TRUE(run(sc, data).all_converged) << sc.name;
+  for (const OracleScenario& sc : data.scenarios)
+    EXPECT_TRUE(run(sc, data).all_converged) << sc.name;
 }
 
 TEST(MpcClosedLoop, NoHeapAllocationInTheControlStep) {

@@ -24,13 +24,14 @@ namespace {
 const double kEps = generated::kFgmSuboptimality;
 
 // V*_box of joint j by the independent solver (limits on the rows far away = box only).
-double exact_box_optimum(int joint, double q0, double qd0, const HorizonPoints& q_ref, const HorizonPoints& qd_ref,
-                         const HorizonInputs& u_ref) {
+double exact_box_optimum(int joint, double q0, double qd0, const HorizonPoints& q_ref,
+                         const HorizonPoints& qd_ref, const HorizonInputs& u_ref) {
   JointLimits limits;
   limits.input_limit = oracle().qdd_max(joint);
   limits.position_limit_rad = Eigen::VectorXd::Constant(kHorizon, 1e9);
   limits.velocity_limit_rad_per_s = Eigen::VectorXd::Constant(kHorizon, 1e9);
-  const DenseQpSolution exact = solve_dense_qp(build_dense_qp(TrackingWeights{}, q0, qd0, q_ref, qd_ref, u_ref, limits));
+  const DenseQpSolution exact =
+      solve_dense_qp(build_dense_qp(TrackingWeights{}, q0, qd0, q_ref, qd_ref, u_ref, limits));
   EXPECT_TRUE(exact.solved);
   return exact.objective;
 }
@@ -45,13 +46,16 @@ int first_step_within(const std::vector<double>& trace, double v_star, double ep
 TEST(MpcFgmCertificate, GeneratedCountsFollowTheStatedBound) {
   const double l = generated::kHessianLipschitz, mu = generated::kHessianStrongConvexity;
   // L and mu themselves, from the Hessian of the independently built dense QP.
-  const DenseQp qp = build_dense_qp(TrackingWeights{}, 0.0, 0.0, Eigen::VectorXd::Zero(kHorizon + 1),
-                                    Eigen::VectorXd::Zero(kHorizon + 1), Eigen::VectorXd::Zero(kHorizon),
-                                    JointLimits{1.0, Eigen::VectorXd::Ones(kHorizon), Eigen::VectorXd::Ones(kHorizon), Eigen::VectorXd(), Eigen::VectorXd()});
+  const DenseQp qp = build_dense_qp(
+      TrackingWeights{}, 0.0, 0.0, Eigen::VectorXd::Zero(kHorizon + 1),
+      Eigen::VectorXd::Zero(kHorizon + 1), Eigen::VectorXd::Zero(kHorizon),
+      JointLimits{1.0, Eigen::VectorXd::Ones(kHorizon), Eigen::VectorXd::Ones(kHorizon),
+                  Eigen::VectorXd(), Eigen::VectorXd()});
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(qp.hessian);
   EXPECT_NEAR(eig.eigenvalues()(0), mu, 1e-9 * mu);
   EXPECT_NEAR(eig.eigenvalues()(kHorizon - 1), l, 1e-9 * l);
-  EXPECT_NEAR(generated::kFgmMomentum, (std::sqrt(l) - std::sqrt(mu)) / (std::sqrt(l) + std::sqrt(mu)), 1e-15);
+  EXPECT_NEAR(generated::kFgmMomentum,
+              (std::sqrt(l) - std::sqrt(mu)) / (std::sqrt(l) + std::sqrt(mu)), 1e-15);
   for (int j = 0; j < kJoints; ++j) {
     const double a = oracle().qdd_max(j);
     const double initial = 0.5 * l * 4.0 * kHorizon * a * a;  // L/2 D^2
@@ -87,7 +91,8 @@ TEST(MpcFgmCertificate, CertifiedCountReachesToleranceOnOracleAndRandomInstances
         FgmResult r;
         solve_box_qp_fgm(p, start, iterations, r, trace.data());
         // Rounding: V is evaluated to ~1e-15 of its size.
-        EXPECT_LE(r.objective - v_star, kEps + 1e-13 * std::fabs(v_star)) << sc.name << " k=" << st.k << " joint " << j;
+        EXPECT_LE(r.objective - v_star, kEps + 1e-13 * std::fabs(v_star))
+            << sc.name << " k=" << st.k << " joint " << j;
         const int needed = first_step_within(trace, v_star, kEps + 1e-13 * std::fabs(v_star));
         worst_needed = std::max(worst_needed, needed);
         worst_ratio = std::fmax(worst_ratio, static_cast<double>(needed) / iterations);
@@ -95,9 +100,11 @@ TEST(MpcFgmCertificate, CertifiedCountReachesToleranceOnOracleAndRandomInstances
       }
     }
   }
-  std::printf("FGM on %d oracle box QPs from random starts: worst %d gradient steps to eps = %.1e (%.2f of the "
-              "certified count, max %d)\n",
-              checked, worst_needed, kEps, worst_ratio, generated::kFgmCertifiedIterationsMax);
+  std::printf(
+      "FGM on %d oracle box QPs from random starts: worst %d gradient steps to eps = %.1e (%.2f of "
+      "the "
+      "certified count, max %d)\n",
+      checked, worst_needed, kEps, worst_ratio, generated::kFgmCertifiedIterationsMax);
   EXPECT_EQ(checked, expected);
   EXPECT_GT(checked, 100);
 }
@@ -106,16 +113,19 @@ TEST(MpcFgmCertificate, WorstCaseInstanceNeedsCloseToTheBound) {
   // Optimum at rest (x_0 = 0, reference 0: U* = 0, V* = 0, unconstrained and inside the box);
   // start at the box corner of the slowest eigenvector of H (the highest-frequency input pattern,
   // barely seen by the position weight), the direction on which the FGM contracts most slowly.
-  const DenseQp qp = build_dense_qp(TrackingWeights{}, 0.0, 0.0, Eigen::VectorXd::Zero(kHorizon + 1),
-                                    Eigen::VectorXd::Zero(kHorizon + 1), Eigen::VectorXd::Zero(kHorizon),
-                                    JointLimits{1.0, Eigen::VectorXd::Ones(kHorizon), Eigen::VectorXd::Ones(kHorizon), Eigen::VectorXd(), Eigen::VectorXd()});
+  const DenseQp qp = build_dense_qp(
+      TrackingWeights{}, 0.0, 0.0, Eigen::VectorXd::Zero(kHorizon + 1),
+      Eigen::VectorXd::Zero(kHorizon + 1), Eigen::VectorXd::Zero(kHorizon),
+      JointLimits{1.0, Eigen::VectorXd::Ones(kHorizon), Eigen::VectorXd::Ones(kHorizon),
+                  Eigen::VectorXd(), Eigen::VectorXd()});
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(qp.hessian);
   const Eigen::VectorXd slowest = eig.eigenvectors().col(0);
   int joint = 0;  // the joint with the largest certified count (largest box)
   for (int j = 1; j < kJoints; ++j)
-    if (generated::kFgmCertifiedIterations[j] > generated::kFgmCertifiedIterations[joint]) joint = j;
-  const JointProblem p = build_joint_problem(joint, 0.0, 0.0, HorizonPoints::Zero(), HorizonPoints::Zero(),
-                                             HorizonInputs::Zero());
+    if (generated::kFgmCertifiedIterations[j] > generated::kFgmCertifiedIterations[joint])
+      joint = j;
+  const JointProblem p = build_joint_problem(joint, 0.0, 0.0, HorizonPoints::Zero(),
+                                             HorizonPoints::Zero(), HorizonInputs::Zero());
   // Two starts: the corner of the eigenvector's sign pattern, and the eigenvector itself scaled
   // into the box (pure slowest mode); the later of the two counts.
   const int iterations = generated::kFgmCertifiedIterations[joint];
@@ -132,12 +142,13 @@ TEST(MpcFgmCertificate, WorstCaseInstanceNeedsCloseToTheBound) {
     ASSERT_GT(n, 0) << "the certified count did not reach eps";
     needed = std::max(needed, n);
   }
-  std::printf("worst-case instance (joint %d): %d gradient steps to eps = %.1e, certified %d (%.2f)\n", joint,
-              needed, kEps, iterations, static_cast<double>(needed) / iterations);
+  std::printf(
+      "worst-case instance (joint %d): %d gradient steps to eps = %.1e, certified %d (%.2f)\n",
+      joint, needed, kEps, iterations, static_cast<double>(needed) / iterations);
   ASSERT_GT(needed, 0) << "the certified count did not reach eps";
   EXPECT_LE(needed, iterations);
-  // Measured 0.37 of the count (1400 of 3790). The bound's known slack on a quadratic: the objective
-  // of the slowest mode contracts by (1 - sqrt(mu/L))^2 per step where the theorem states
+  // Measured 0.37 of the count (1400 of 3790). The bound's known slack on a quadratic: the
+  // objective of the slowest mode contracts by (1 - sqrt(mu/L))^2 per step where the theorem states
   // (1 - sqrt(mu/L)), and its initial term is L/2 D^2 where this start has ~mu/2 D^2 / 4. Asserted
   // >= 1/3: a count more than 3x the need of this instance fails (e.g. a wrong kappa or eps).
   EXPECT_GE(static_cast<double>(needed) / iterations, 1.0 / 3.0);
@@ -145,8 +156,8 @@ TEST(MpcFgmCertificate, WorstCaseInstanceNeedsCloseToTheBound) {
 
 TEST(MpcFgmCertificate, CertificateAndFgmAllocateNothing) {
   const OracleStep& st = oracle().scenarios[2].steps[200];  // near-limit: rows active
-  const JointProblem p = build_joint_problem(1, st.x(1), st.x(kJoints + 1), st.xr.col(1), st.xr.col(kJoints + 1),
-                                             st.ur.col(1));
+  const JointProblem p = build_joint_problem(1, st.x(1), st.x(kJoints + 1), st.xr.col(1),
+                                             st.xr.col(kJoints + 1), st.ur.col(1));
   JointSolution sol;
   FgmResult r;
   needle::test::AllocationGuard guard;

@@ -34,7 +34,8 @@ double oracle_slack(double v_star) { return 2e-12 * std::fabs(v_star) + 1e-12; }
 
 // Worst (G U - h) of U on joint j's QP as the firmware builds it (braking rows, softening),
 // written independently of the firmware (dense_qp_reference.hpp).
-double worst_row_excess(const OracleData& data, const OracleStep& st, int j, const HorizonInputs& u) {
+double worst_row_excess(const OracleData& data, const OracleStep& st, int j,
+                        const HorizonInputs& u) {
   double c_max = 0.0;
   for (int i = 0; i < kJoints; ++i) c_max = std::fmax(c_max, data.qd_max(i) / data.qdd_max(i));
   JointLimits limits;
@@ -43,7 +44,8 @@ double worst_row_excess(const OracleData& data, const OracleStep& st, int j, con
   limits.velocity_limit_rad_per_s = Eigen::VectorXd::Constant(kHorizon, data.qd_max(j));
   add_braking_rows(kBrakingRows, c_max, data.q_max(j), data.qdd_max(j), limits);
   bool softened = false;
-  const JointLimits used = soften_for_braking(TrackingWeights{}, st.x(j), st.x(kJoints + j), limits, softened);
+  const JointLimits used =
+      soften_for_braking(TrackingWeights{}, st.x(j), st.x(kJoints + j), limits, softened);
   const DenseQp qp = build_dense_qp(TrackingWeights{}, st.x(j), st.x(kJoints + j), st.xr.col(j),
                                     st.xr.col(kJoints + j), st.ur.col(j), used);
   const Eigen::VectorXd u_dense = u;
@@ -63,8 +65,8 @@ TEST(MpcFgmOracle, CertifiedCountMeetsTheExactOptimumWhereTheRowsHold) {
     mpc.set_solver(MpcSolver::kFastGradient);
     ASSERT_EQ(mpc.solver(), MpcSolver::kFastGradient);
     int converged = 0, violated = 0, violated_without_active_oracle_row = 0;
-    double worst_gap = -INFINITY, worst_gap_v_star = 0.0, lowest_relative_gap = INFINITY, worst_du = 0.0,
-           worst_du_ratio = 0.0;
+    double worst_gap = -INFINITY, worst_gap_v_star = 0.0, lowest_relative_gap = INFINITY,
+           worst_du = 0.0, worst_du_ratio = 0.0;
     int worst_gap_k = -1;
     for (std::size_t s = 0; s < sc.steps.size(); s += NEEDLE_MPC_FGM_ORACLE_STRIDE) {
       const OracleStep& st = sc.steps[s];
@@ -74,30 +76,36 @@ TEST(MpcFgmOracle, CertifiedCountMeetsTheExactOptimumWhereTheRowsHold) {
       for (int j = 0; j < kJoints; ++j) {
         const JointSolution& sol = mpc.last_solution(j);
         const JointReport& report = out.joints[static_cast<std::size_t>(j)];
-        EXPECT_EQ(sol.newton_iterations, generated::kFgmCertifiedIterations[j]) << sc.name << " k=" << st.k;
+        EXPECT_EQ(sol.newton_iterations, generated::kFgmCertifiedIterations[j])
+            << sc.name << " k=" << st.k;
         EXPECT_LE(sol.inputs.cwiseAbs().maxCoeff(), data.qdd_max(j) * (1 + 1e-15));
         const double excess = worst_row_excess(data, st, j, sol.inputs);
         if (report.status == SolveStatus::kStateRowsViolated) {
           ++violated;
-          EXPECT_GT(excess, generated::kPrimalTolerance * 0.5) << sc.name << " k=" << st.k << " joint " << j;
+          EXPECT_GT(excess, generated::kPrimalTolerance * 0.5)
+              << sc.name << " k=" << st.k << " joint " << j;
           const auto js = static_cast<std::size_t>(j);
           violated_without_active_oracle_row += st.n_active_q[js] + st.n_active_qd[js] == 0;
           continue;
         }
-        ASSERT_TRUE(report.status == SolveStatus::kConverged || report.status == SolveStatus::kStateConstraintsSoftened)
+        ASSERT_TRUE(report.status == SolveStatus::kConverged ||
+                    report.status == SolveStatus::kStateConstraintsSoftened)
             << sc.name << " k=" << st.k << " joint " << j;
-        EXPECT_LE(excess, 2.0 * generated::kPrimalTolerance) << sc.name << " k=" << st.k << " joint " << j;
-        if (report.status != SolveStatus::kConverged) continue;  // softened: another QP than the oracle's
+        EXPECT_LE(excess, 2.0 * generated::kPrimalTolerance)
+            << sc.name << " k=" << st.k << " joint " << j;
+        if (report.status != SolveStatus::kConverged)
+          continue;  // softened: another QP than the oracle's
         ++converged;
-        const double v = simulated_objective(st.x(j), st.x(kJoints + j), st.xr.col(j), st.xr.col(kJoints + j),
-                                             st.ur.col(j), sol.inputs);
+        const double v = simulated_objective(st.x(j), st.x(kJoints + j), st.xr.col(j),
+                                             st.xr.col(kJoints + j), st.ur.col(j), sol.inputs);
         const double v_star = st.objective(j);
         const double gap = v - v_star;
         EXPECT_LE(gap, eps + oracle_slack(v_star)) << sc.name << " k=" << st.k << " joint " << j;
         EXPECT_GE(gap, -oracle_slack(v_star)) << sc.name << " k=" << st.k << " joint " << j;
         const double du = std::fabs(out.input(j) - st.u0(j));
         EXPECT_LE(du, input_radius * (1.0 + 1e-3)) << sc.name << " k=" << st.k << " joint " << j;
-        lowest_relative_gap = std::fmin(lowest_relative_gap, gap / std::fmax(std::fabs(v_star), 1.0));
+        lowest_relative_gap =
+            std::fmin(lowest_relative_gap, gap / std::fmax(std::fabs(v_star), 1.0));
         if (gap > worst_gap) {
           worst_gap = gap;
           worst_gap_v_star = v_star;
@@ -107,11 +115,15 @@ TEST(MpcFgmOracle, CertifiedCountMeetsTheExactOptimumWhereTheRowsHold) {
         worst_du_ratio = std::fmax(worst_du_ratio, du / input_radius);
       }
     }
-    std::printf("%s: %d joint solves meet the rows (worst V - V* %.2e at k = %d, V* = %.3e, certified %.1e; worst "
-                "|u0 - u0*| %.2e rad/s^2 = %.2e of the certified %.2e; lowest (V - V*) / max(V*, 1) %.1e), %d leave a "
-                "row (%d where the oracle has no active state row)\n",
-                sc.name.c_str(), converged, worst_gap, worst_gap_k, worst_gap_v_star, eps, worst_du, worst_du_ratio,
-                input_radius, lowest_relative_gap, violated, violated_without_active_oracle_row);
+    std::printf(
+        "%s: %d joint solves meet the rows (worst V - V* %.2e at k = %d, V* = %.3e, certified "
+        "%.1e; worst "
+        "|u0 - u0*| %.2e rad/s^2 = %.2e of the certified %.2e; lowest (V - V*) / max(V*, 1) %.1e), "
+        "%d leave a "
+        "row (%d where the oracle has no active state row)\n",
+        sc.name.c_str(), converged, worst_gap, worst_gap_k, worst_gap_v_star, eps, worst_du,
+        worst_du_ratio, input_radius, lowest_relative_gap, violated,
+        violated_without_active_oracle_row);
     total_converged += converged;
     total_violated += violated;
   }
@@ -134,7 +146,8 @@ TEST(MpcFgmOracle, SolverChoiceIsValidatedAndResetsTheWarmStart) {
   const MpcStep fgm = mpc.step(st.x, st.xr, st.ur);
   ASSERT_EQ(newton.status, SolveStatus::kConverged);
   ASSERT_EQ(fgm.status, SolveStatus::kConverged);
-  const double radius = std::sqrt(2.0 * generated::kFgmSuboptimality / generated::kHessianStrongConvexity);
+  const double radius =
+      std::sqrt(2.0 * generated::kFgmSuboptimality / generated::kHessianStrongConvexity);
   EXPECT_LE((newton.input - fgm.input).cwiseAbs().maxCoeff(), radius);
   EXPECT_EQ(fgm.max_newton_iterations, generated::kFgmCertifiedIterationsMax);
 }

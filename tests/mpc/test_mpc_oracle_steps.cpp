@@ -4,9 +4,9 @@
 // within 1e-6 relative of the exact optimum, and the first input within 1e-4 rad/s^2.
 // H is positive definite (lambda_min = 2R = 4e-3), so every QP has a unique minimiser; the
 // first input is compared at every step (none is exempt). Each solve stays within the iteration
-// caps and carries a certificate of the stated suboptimality that bounds its distance to the oracle.
-// The oracle's QP has no terminal braking rows (firmware/mpc/README.md): where its optimum ends
-// the horizon in a state that cannot brake in time, the firmware's QP is a different (smaller)
+// caps and carries a certificate of the stated suboptimality that bounds its distance to the
+// oracle. The oracle's QP has no terminal braking rows (firmware/mpc/README.md): where its optimum
+// ends the horizon in a state that cannot brake in time, the firmware's QP is a different (smaller)
 // one; those steps are compared with the independent dense solver on the QP with the braking
 // rows instead, and must be few.
 #include <gtest/gtest.h>
@@ -35,8 +35,8 @@ double braking_optimum(const OracleData& data, const OracleStep& st, int j) {
   add_braking_rows(kBrakingRows, c_max, data.q_max(j), data.qdd_max(j), limits);
   const HorizonPoints q_ref = st.xr.col(j), qd_ref = st.xr.col(kJoints + j);
   const HorizonInputs u_ref = st.ur.col(j);
-  const DenseQpSolution exact =
-      solve_dense_qp(build_dense_qp(TrackingWeights{}, st.x(j), st.x(kJoints + j), q_ref, qd_ref, u_ref, limits));
+  const DenseQpSolution exact = solve_dense_qp(
+      build_dense_qp(TrackingWeights{}, st.x(j), st.x(kJoints + j), q_ref, qd_ref, u_ref, limits));
   EXPECT_TRUE(exact.solved);
   return exact.objective;
 }
@@ -55,8 +55,8 @@ TEST(MpcOracleSteps, ObjectiveAndFirstInputMatchExactSolver) {
       converged += out.status == SolveStatus::kConverged;
       for (int j = 0; j < kJoints; ++j) {
         const JointSolution& sol = mpc.last_solution(j);
-        const double v = simulated_objective(st.x(j), st.x(kJoints + j), st.xr.col(j), st.xr.col(kJoints + j),
-                                             st.ur.col(j), sol.inputs);
+        const double v = simulated_objective(st.x(j), st.x(kJoints + j), st.xr.col(j),
+                                             st.xr.col(kJoints + j), st.ur.col(j), sol.inputs);
         double v_star = st.objective(j);
         if (std::fabs(v - v_star) > 1e-6 * std::fabs(v_star) + kObjectiveFloor) {
           // The braking rows cut the oracle's optimum off: its QP is a relaxation of ours.
@@ -77,27 +77,33 @@ TEST(MpcOracleSteps, ObjectiveAndFirstInputMatchExactSolver) {
         EXPECT_LE(sol.outer_iterations, generated::kMaxOuterIterations);
         worst_outer = std::max(worst_outer, sol.outer_iterations);
         // The run-time certificate: it proves the stated suboptimality, and it really bounds the
-        // distance to the exact optimum, up to the oracle's own KKT accuracy (its meta block: primal
-        // violation <= 6.7e-10 times our multipliers, complementarity <= 1.3e-6, rounding).
-        EXPECT_LE(sol.suboptimality_bound, generated::kCertifiedRelativeSuboptimality * std::fabs(v) +
-                                               generated::kCertifiedAbsoluteSuboptimality)
+        // distance to the exact optimum, up to the oracle's own KKT accuracy (its meta block:
+        // primal violation <= 6.7e-10 times our multipliers, complementarity <= 1.3e-6, rounding).
+        EXPECT_LE(sol.suboptimality_bound,
+                  generated::kCertifiedRelativeSuboptimality * std::fabs(v) +
+                      generated::kCertifiedAbsoluteSuboptimality)
             << sc.name << " k=" << st.k << " joint " << j;
-        EXPECT_LE(v - v_star, sol.suboptimality_bound + 1e-9 * sol.multipliers.lpNorm<1>() + 2e-6 + 1e-12 * std::fabs(v_star) +
-                                  kObjectiveFloor)
+        EXPECT_LE(v - v_star, sol.suboptimality_bound + 1e-9 * sol.multipliers.lpNorm<1>() + 2e-6 +
+                                  1e-12 * std::fabs(v_star) + kObjectiveFloor)
             << sc.name << " k=" << st.k << " joint " << j;
-        worst_bound = std::fmax(worst_bound, sol.suboptimality_bound / (generated::kCertifiedRelativeSuboptimality * std::fabs(v) +
-                                                                           generated::kCertifiedAbsoluteSuboptimality));
+        worst_bound =
+            std::fmax(worst_bound, sol.suboptimality_bound /
+                                       (generated::kCertifiedRelativeSuboptimality * std::fabs(v) +
+                                        generated::kCertifiedAbsoluteSuboptimality));
       }
     }
     RecordProperty(sc.name + "_worst_rel_objective", std::to_string(worst_rel));
-    std::printf("%s: %zu steps x 7 joints, worst rel objective %.3e, worst |du0| %.3e rad/s^2, "
-                "worst Newton iterations %d (cap %d), worst outer %d (cap %d), worst certified bound %.2e "
-                "of its tolerance, %d steps with status converged, %d joint solves where the braking rows cut "
-                "the oracle's optimum off\n",
-                sc.name.c_str(), sc.steps.size(), worst_rel, worst_du, worst_iterations,
-                generated::kMaxNewtonIterations, worst_outer, generated::kMaxOuterIterations, worst_bound, converged,
-                braking_steps);
-    EXPECT_LE(braking_steps, static_cast<int>(sc.steps.size()) / 20) << sc.name;  // few: the oracle's loops stay admissible
+    std::printf(
+        "%s: %zu steps x 7 joints, worst rel objective %.3e, worst |du0| %.3e rad/s^2, "
+        "worst Newton iterations %d (cap %d), worst outer %d (cap %d), worst certified bound %.2e "
+        "of its tolerance, %d steps with status converged, %d joint solves where the braking rows "
+        "cut "
+        "the oracle's optimum off\n",
+        sc.name.c_str(), sc.steps.size(), worst_rel, worst_du, worst_iterations,
+        generated::kMaxNewtonIterations, worst_outer, generated::kMaxOuterIterations, worst_bound,
+        converged, braking_steps);
+    EXPECT_LE(braking_steps, static_cast<int>(sc.steps.size()) / 20)
+        << sc.name;  // few: the oracle's loops stay admissible
   }
 }
 

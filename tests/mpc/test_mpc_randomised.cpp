@@ -79,20 +79,22 @@ double braking_c_max(const OracleData& data) {
 }
 
 struct Agreement {
-  double worst_rel_objective = 0.0, worst_du0 = 0.0, worst_violation = 0.0, worst_certificate_rel = 0.0;
+  double worst_rel_objective = 0.0, worst_du0 = 0.0, worst_violation = 0.0,
+         worst_certificate_rel = 0.0;
   int worst_outer = 0;
   int worst_iterations = 0, softened = 0, checked = 0, capped = 0;
 };
 
-void compare(int joint, double q0, double qd0, const Reference& r, const JointWarmStart& warm, JointSolution& sol,
-             Agreement& agg, const char* what) {
+void compare(int joint, double q0, double qd0, const Reference& r, const JointWarmStart& warm,
+             JointSolution& sol, Agreement& agg, const char* what) {
   const OracleData& data = oracle();
   const TrackingWeights weights;
   JointLimits limits;
   limits.input_limit = data.qdd_max(joint);
   limits.position_limit_rad = Eigen::VectorXd::Constant(kHorizon, data.q_max(joint));
   limits.velocity_limit_rad_per_s = Eigen::VectorXd::Constant(kHorizon, data.qd_max(joint));
-  add_braking_rows(kBrakingRows, braking_c_max(data), data.q_max(joint), data.qdd_max(joint), limits);
+  add_braking_rows(kBrakingRows, braking_c_max(data), data.q_max(joint), data.qdd_max(joint),
+                   limits);
   bool softened = false;
   const JointLimits soft = soften_for_braking(weights, q0, qd0, limits, softened);
   const DenseQp qp = build_dense_qp(weights, q0, qd0, r.q, r.qd, r.u, soft);
@@ -101,46 +103,59 @@ void compare(int joint, double q0, double qd0, const Reference& r, const JointWa
 
   const JointProblem problem = build_joint_problem(joint, q0, qd0, r.q, r.qd, r.u);
   solve_joint(problem, warm, sol);
-  EXPECT_LE(exact.max_violation, 1e-8) << what << " joint " << joint << " q0 " << q0 << " qd0 " << qd0;
-  
+  EXPECT_LE(exact.max_violation, 1e-8)
+      << what << " joint " << joint << " q0 " << q0 << " qd0 " << qd0;
+
   EXPECT_LE(sol.newton_iterations, generated::kMaxNewtonIterations);
   EXPECT_LE(sol.outer_iterations, generated::kMaxOuterIterations);
-  EXPECT_LE(sol.inputs.cwiseAbs().maxCoeff(), limits.input_limit * (1 + 1e-15));  // also when capped
+  EXPECT_LE(sol.inputs.cwiseAbs().maxCoeff(),
+            limits.input_limit * (1 + 1e-15));  // also when capped
   agg.worst_iterations = std::max(agg.worst_iterations, sol.newton_iterations);
   agg.worst_outer = std::max(agg.worst_outer, sol.outer_iterations);
   agg.softened += softened;
   ++agg.checked;
   if (sol.status == SolveStatus::kIterationCap) {
     ++agg.capped;
-    std::printf("capped: %s joint %d q0 %.17g qd0 %.17g newton %d outer %d primal %.3e stat %.3e bound %.3e V %.6e "
-                "max|y| %.3e\n",
-                what, joint, q0, qd0, sol.newton_iterations, sol.outer_iterations, sol.primal_residual,
-                sol.stationarity_residual, sol.suboptimality_bound, sol.objective, sol.multipliers.cwiseAbs().maxCoeff());
+    std::printf(
+        "capped: %s joint %d q0 %.17g qd0 %.17g newton %d outer %d primal %.3e stat %.3e bound "
+        "%.3e V %.6e "
+        "max|y| %.3e\n",
+        what, joint, q0, qd0, sol.newton_iterations, sol.outer_iterations, sol.primal_residual,
+        sol.stationarity_residual, sol.suboptimality_bound, sol.objective,
+        sol.multipliers.cwiseAbs().maxCoeff());
     return;
   }
   // A solve that reports convergence must be exact: this is what the supervisor relies on.
-  const SolveStatus expected = softened ? SolveStatus::kStateConstraintsSoftened : SolveStatus::kConverged;
+  const SolveStatus expected =
+      softened ? SolveStatus::kStateConstraintsSoftened : SolveStatus::kConverged;
   EXPECT_EQ(sol.status, expected) << what << " joint " << joint << " q0 " << q0 << " qd0 " << qd0;
   const Eigen::VectorXd u = sol.inputs;
   const double v = 0.5 * u.dot(qp.hessian * u) + qp.linear.dot(u) + qp.constant;
   const double rel = std::fabs(v - exact.objective) / std::fabs(exact.objective);
   EXPECT_LE(std::fabs(v - exact.objective), 1e-6 * std::fabs(exact.objective) + kObjectiveFloor)
       << what << " joint " << joint << " q0 " << q0 << " qd0 " << qd0;
-  EXPECT_NEAR(u(0), exact.inputs(0), 1e-4) << what << " joint " << joint << " q0 " << q0 << " qd0 " << qd0;
+  EXPECT_NEAR(u(0), exact.inputs(0), 1e-4)
+      << what << " joint " << joint << " q0 " << q0 << " qd0 " << qd0;
   // Constraint rows of G are in rad/s^2 (inputs), rad and rad/s (states).
-  const double violation = std::fmax(0.0, (qp.constraint_matrix * u - qp.constraint_bound).maxCoeff());
+  const double violation =
+      std::fmax(0.0, (qp.constraint_matrix * u - qp.constraint_bound).maxCoeff());
   EXPECT_LE(violation, 1e-9) << what << " joint " << joint << " q0 " << q0 << " qd0 " << qd0;
   // The run-time certificate must bound the true suboptimality. The reference's objective is exact
   // only up to its own infeasibility times the multipliers (first order; they reach 2e8 on the
   // softened slivers) and the rounding of the two objective evaluations (~1e-13 relative).
-  const double reference_error = sol.multipliers.lpNorm<1>() * exact.max_violation + 1e-13 * std::fabs(exact.objective);
+  const double reference_error =
+      sol.multipliers.lpNorm<1>() * exact.max_violation + 1e-13 * std::fabs(exact.objective);
   EXPECT_LE(v - exact.objective, sol.suboptimality_bound + reference_error + kObjectiveFloor)
-      << what << " joint " << joint << " q0 " << q0 << " qd0 " << qd0 << " V* " << exact.objective << " ref violation "
-      << exact.max_violation << " our violation " << sol.primal_residual << " max|y| " << sol.multipliers.cwiseAbs().maxCoeff();
-  EXPECT_LE(sol.suboptimality_bound, generated::kCertifiedRelativeSuboptimality * std::fabs(exact.objective) +
-                                         generated::kCertifiedAbsoluteSuboptimality + reference_error);
-  agg.worst_certificate_rel = std::fmax(agg.worst_certificate_rel, sol.suboptimality_bound / std::fmax(std::fabs(v), 1e-300));
-  if (std::fabs(v - exact.objective) > kObjectiveFloor) agg.worst_rel_objective = std::fmax(agg.worst_rel_objective, rel);
+      << what << " joint " << joint << " q0 " << q0 << " qd0 " << qd0 << " V* " << exact.objective
+      << " ref violation " << exact.max_violation << " our violation " << sol.primal_residual
+      << " max|y| " << sol.multipliers.cwiseAbs().maxCoeff();
+  EXPECT_LE(sol.suboptimality_bound,
+            generated::kCertifiedRelativeSuboptimality * std::fabs(exact.objective) +
+                generated::kCertifiedAbsoluteSuboptimality + reference_error);
+  agg.worst_certificate_rel = std::fmax(agg.worst_certificate_rel,
+                                        sol.suboptimality_bound / std::fmax(std::fabs(v), 1e-300));
+  if (std::fabs(v - exact.objective) > kObjectiveFloor)
+    agg.worst_rel_objective = std::fmax(agg.worst_rel_objective, rel);
   agg.worst_du0 = std::fmax(agg.worst_du0, std::fabs(u(0) - exact.inputs(0)));
   agg.worst_violation = std::fmax(agg.worst_violation, violation);
 }
@@ -154,7 +169,9 @@ Agreement run_random_cases() {
     const int joint = static_cast<int>(rng() % kJoints);
     const double q_max = data.q_max(joint), qd_max = data.qd_max(joint);
     // Half the states anywhere inside the limits, half within 5 % of a position limit.
-    const double q0 = (c % 2 == 0) ? q_max * unit(rng) : std::copysign(q_max * (0.95 + 0.05 * std::fabs(unit(rng))), unit(rng));
+    const double q0 = (c % 2 == 0)
+                          ? q_max * unit(rng)
+                          : std::copysign(q_max * (0.95 + 0.05 * std::fabs(unit(rng))), unit(rng));
     const double qd0 = qd_max * unit(rng);
     const ReferenceShape shape(rng, q_max, qd_max);
     const Reference r0 = shape.at(0);
@@ -165,14 +182,17 @@ Agreement run_random_cases() {
     shift_into_warm_start(cold, warm);
     const double u0 = cold.inputs(0);
     JointSolution next;
-    compare(joint, q0 + kTs * qd0 + 0.5 * kTs * kTs * u0, qd0 + kTs * u0, shape.at(1), warm, next, agg, "warm");
+    compare(joint, q0 + kTs * qd0 + 0.5 * kTs * kTs * u0, qd0 + kTs * u0, shape.at(1), warm, next,
+            agg, "warm");
   }
-  std::printf("%d solves (%d softened, %d at the iteration cap): converged ones: worst rel objective %.3e, "
-              "worst |du0| %.3e rad/s^2, worst violation %.3e, worst certified bound %.3e relative; worst Newton "
-              "iterations %d (cap %d), worst outer %d (cap %d)\n",
-              agg.checked, agg.softened, agg.capped, agg.worst_rel_objective, agg.worst_du0, agg.worst_violation,
-              agg.worst_certificate_rel, agg.worst_iterations, generated::kMaxNewtonIterations, agg.worst_outer,
-              generated::kMaxOuterIterations);
+  std::printf(
+      "%d solves (%d softened, %d at the iteration cap): converged ones: worst rel objective %.3e, "
+      "worst |du0| %.3e rad/s^2, worst violation %.3e, worst certified bound %.3e relative; worst "
+      "Newton "
+      "iterations %d (cap %d), worst outer %d (cap %d)\n",
+      agg.checked, agg.softened, agg.capped, agg.worst_rel_objective, agg.worst_du0,
+      agg.worst_violation, agg.worst_certificate_rel, agg.worst_iterations,
+      generated::kMaxNewtonIterations, agg.worst_outer, generated::kMaxOuterIterations);
   return agg;
 }
 

@@ -37,13 +37,15 @@ JointLimits joint_limits(int joint) {
   limits.input_limit = data.qdd_max(joint);
   limits.position_limit_rad = Eigen::VectorXd::Constant(kHorizon, data.q_max(joint));
   limits.velocity_limit_rad_per_s = Eigen::VectorXd::Constant(kHorizon, data.qd_max(joint));
-  add_braking_rows(kBrakingRows, braking_c_max(data), data.q_max(joint), data.qdd_max(joint), limits);
+  add_braking_rows(kBrakingRows, braking_c_max(data), data.q_max(joint), data.qdd_max(joint),
+                   limits);
   return limits;
 }
 
 // Largest violation of the stage limits and braking rows by a state taken as x_N.
 double terminal_violation(const JointLimits& l, double q, double qd) {
-  double v = std::fmax(std::fabs(q) - l.position_limit_rad(0), std::fabs(qd) - l.velocity_limit_rad_per_s(0));
+  double v = std::fmax(std::fabs(q) - l.position_limit_rad(0),
+                       std::fabs(qd) - l.velocity_limit_rad_per_s(0));
   for (Eigen::Index e = 0; e < l.braking_lookahead_s.size(); ++e)
     v = std::fmax(v, std::fabs(q + l.braking_lookahead_s(e) * qd) - l.braking_limit_rad(e));
   return v;
@@ -86,7 +88,8 @@ TEST(MpcTerminalSet, ShiftedSolutionStaysFeasibleFromEveryAdmittedState) {
     const int joint = static_cast<int>(rng() % kJoints);
     const double q_max = data.q_max(joint), qd_max = data.qd_max(joint);
     // Half anywhere inside the limits, half within 10 % of a position limit, any velocity.
-    double q = (c % 2 == 0) ? q_max * unit(rng) : std::copysign(q_max * (0.9 + 0.1 * std::fabs(unit(rng))), unit(rng));
+    double q = (c % 2 == 0) ? q_max * unit(rng)
+                            : std::copysign(q_max * (0.9 + 0.1 * std::fabs(unit(rng))), unit(rng));
     double qd = qd_max * unit(rng);
     // A target up to 20 % beyond a limit, approached over the chain (the position rows bind).
     const double target = 1.2 * q_max * unit(rng);
@@ -99,11 +102,13 @@ TEST(MpcTerminalSet, ShiftedSolutionStaysFeasibleFromEveryAdmittedState) {
       const JointProblem p = build_joint_problem(joint, q, qd, q_ref, qd_ref, u_ref);
       solve_joint(p, warm, sol);
       if (step == 0 && p.softened) {
-        ++not_admitted;  // x_0 cannot meet the limits and the terminal set: not a state the MPC admits
+        ++not_admitted;  // x_0 cannot meet the limits and the terminal set: not a state the MPC
+                         // admits
         break;
       }
       // Once admitted, every later state must be admitted again and solved to certification.
-      ASSERT_EQ(sol.status, SolveStatus::kConverged) << "joint " << joint << " step " << step << " q " << q << " qd " << qd;
+      ASSERT_EQ(sol.status, SolveStatus::kConverged)
+          << "joint " << joint << " step " << step << " q " << q << " qd " << qd;
       ++admitted;
       // The shifted solution: tail of U, then the braking input at the predicted x_N.
       double qn = q, qdn = qd;
@@ -118,16 +123,19 @@ TEST(MpcTerminalSet, ShiftedSolutionStaysFeasibleFromEveryAdmittedState) {
       q += kTs * qd + 0.5 * kTs * kTs * u0;
       qd += kTs * u0;
       const DenseQp next = build_dense_qp(weights, q, qd, q_ref, qd_ref, u_ref, limits);
-      const double violation = (next.constraint_matrix * shifted - next.constraint_bound).maxCoeff();
+      const double violation =
+          (next.constraint_matrix * shifted - next.constraint_bound).maxCoeff();
       worst_shift_violation = std::fmax(worst_shift_violation, violation);
       ASSERT_LE(violation, 1e-9) << "joint " << joint << " step " << step;
       shift_into_warm_start(sol, warm);
     }
     ++chains;
   }
-  std::printf("%d chains: %d admitted solves, %d initial states not admitted; worst violation of the shifted "
-              "solution %.3e\n",
-              chains, admitted, not_admitted, worst_shift_violation);
+  std::printf(
+      "%d chains: %d admitted solves, %d initial states not admitted; worst violation of the "
+      "shifted "
+      "solution %.3e\n",
+      chains, admitted, not_admitted, worst_shift_violation);
   EXPECT_GT(admitted, 5 * kChains);
   EXPECT_GT(not_admitted, kChains / 30);  // states at speed near a limit exist and are recognised
 }
@@ -152,8 +160,9 @@ TEST(MpcTerminalSet, FullSpeedTowardsALimitNeverPassesIt) {
       top_speed = std::fmax(top_speed, std::fabs(x(kJoints + j)) / data.qd_max(j));
     }
   }
-  std::printf("stress workload: largest |q| - q_max %.3e rad, top speed %.3f of the velocity limit\n", overshoot,
-              top_speed);
+  std::printf(
+      "stress workload: largest |q| - q_max %.3e rad, top speed %.3f of the velocity limit\n",
+      overshoot, top_speed);
   EXPECT_LE(overshoot, 1e-6);
   EXPECT_GT(top_speed, 0.99);  // the joints did run at full speed
 }

@@ -57,10 +57,10 @@ class RandomJointStates {
 
 // A needle-like tool: 0.2 m out of the flange, tilted and offset (exercises every term).
 inline Pose test_needle_tool() {
-  const Eigen::Matrix3d rotation =
-      (Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(-0.4, Eigen::Vector3d::UnitY()) *
-       Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX()))
-          .toRotationMatrix();
+  const Eigen::Matrix3d rotation = (Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) *
+                                    Eigen::AngleAxisd(-0.4, Eigen::Vector3d::UnitY()) *
+                                    Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX()))
+                                       .toRotationMatrix();
   return make_pose(rotation, Eigen::Vector3d(0.01, -0.02, 0.2));
 }
 

@@ -38,17 +38,20 @@ TEST(RobotModelAllocations, HotFunctionsAllocateNothing) {
       const ToolKinematics k = tool_kinematics(q[n], tool);
       sink += flange.position_m.sum() + at_tool.rotation.sum() + k.geometric_jacobian.sum();
       sink += geometric_jacobian(q[n], tool).sum() + analytic_jacobian_zyx(q[n], tool).sum();
-      sink += euler_zyx_abc_rad(at_tool.rotation).sum() + orientation_error_rad(flange.rotation, at_tool.rotation).sum();
+      sink += euler_zyx_abc_rad(at_tool.rotation).sum() +
+              orientation_error_rad(flange.rotation, at_tool.rotation).sum();
       sink += static_cast<double>(is_valid_pose(tool));
       for (const DynamicsParameters* p : {&model, &truth}) {
         sink += inverse_dynamics(*p, q[n], qd[n], qdd[n]).sum() + mass_matrix(*p, q[n]).sum();
         sink += coriolis_times_qd(*p, q[n], qd[n]).sum() + gravity_torque(*p, q[n]).sum();
         sink += bias_torque(*p, q[n], qd[n]).sum() + friction_torque(*p, qd[n]).sum();
-        sink += mass_matrix_with_rotors(*p, q[n]).sum() + inverse_dynamics_with_drives(*p, q[n], qd[n], qdd[n]).sum();
+        sink += mass_matrix_with_rotors(*p, q[n]).sum() +
+                inverse_dynamics_with_drives(*p, q[n], qd[n], qdd[n]).sum();
         sink += forward_dynamics(*p, q[n], qd[n], qdd[n]).sum();
         sink += potential_energy_J(*p, q[n]) + kinetic_energy_J(*p, q[n], qd[n]);
       }
-      sink += static_cast<double>(check_position(limits, q[n]).joint + check_velocity(limits, qd[n]).joint);
+      sink += static_cast<double>(check_position(limits, q[n]).joint +
+                                  check_velocity(limits, qd[n]).joint);
       sink += clamp_symmetric(qdd[n], limits.acceleration_rad_s2).sum();
     }
     EXPECT_EQ(guard.count(), 0u);

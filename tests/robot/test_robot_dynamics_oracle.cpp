@@ -17,7 +17,8 @@ class DynamicsOracle : public ::testing::Test {
     ASSERT_TRUE(oracle_.is_object());
     ASSERT_EQ(oracle_["configs"].size(), 3u);
     ASSERT_EQ(test::max_abs(needle::test::to_vector(oracle_["gravity"]) -
-                            Eigen::Vector3d(0.0, 0.0, -9.81)), 0.0);
+                            Eigen::Vector3d(0.0, 0.0, -9.81)),
+              0.0);
   }
   nlohmann::json oracle_;
 };
@@ -29,17 +30,20 @@ TEST_F(DynamicsOracle, Med7RigidBodyTermsMatchKdl) {
     const JointVector q = test::joint_vector(config["q"]);
     const JointVector qd = test::joint_vector(config["qd"]);
     const JointVector qdd = test::joint_vector(config["qdd"]);
-    EXPECT_LT(test::max_abs(inverse_dynamics(med7, q, qd, qdd) - test::joint_vector(config["tau_rne"])),
-              kOracleTolerance);
+    EXPECT_LT(
+        test::max_abs(inverse_dynamics(med7, q, qd, qdd) - test::joint_vector(config["tau_rne"])),
+        kOracleTolerance);
     EXPECT_LT(test::max_abs(mass_matrix(med7, q) - test::fixed_matrix<7, 7>(config["mass_matrix"])),
               kOracleTolerance);
-    EXPECT_LT(test::max_abs(coriolis_times_qd(med7, q, qd) - test::joint_vector(config["coriolis_times_qd"])),
+    EXPECT_LT(test::max_abs(coriolis_times_qd(med7, q, qd) -
+                            test::joint_vector(config["coriolis_times_qd"])),
               kOracleTolerance);
     EXPECT_LT(test::max_abs(gravity_torque(med7, q) - test::joint_vector(config["gravity_torque"])),
               kOracleTolerance);
-    EXPECT_LT(test::max_abs(bias_torque(med7, q, qd) - test::joint_vector(config["coriolis_times_qd"]) -
-                            test::joint_vector(config["gravity_torque"])),
-              kOracleTolerance);
+    EXPECT_LT(
+        test::max_abs(bias_torque(med7, q, qd) - test::joint_vector(config["coriolis_times_qd"]) -
+                      test::joint_vector(config["gravity_torque"])),
+        kOracleTolerance);
   }
 }
 
@@ -54,7 +58,8 @@ TEST_F(DynamicsOracle, OtherParameterSetsGravityMatchesKdl) {
     const JointVector q = test::joint_vector(config["q"]);
     for (const Case& c : cases) {
       SCOPED_TRACE(config["name"].get<std::string>() + " " + c.oracle_name);
-      const JointVector expected = test::joint_vector(config["gravity_torque_other_models"][c.oracle_name]);
+      const JointVector expected =
+          test::joint_vector(config["gravity_torque_other_models"][c.oracle_name]);
       EXPECT_LT(test::max_abs(gravity_torque(c.parameters, q) - expected), kOracleTolerance);
     }
   }

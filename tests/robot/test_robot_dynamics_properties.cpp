@@ -24,7 +24,9 @@ class DynamicsProperties : public ::testing::TestWithParam<NamedSet> {
   const DynamicsParameters& p() const { return *GetParam().parameters; }
 };
 
-TEST_P(DynamicsProperties, ParameterSetIsPhysicallyConsistent) { EXPECT_TRUE(is_physically_consistent(p())); }
+TEST_P(DynamicsProperties, ParameterSetIsPhysicallyConsistent) {
+  EXPECT_TRUE(is_physically_consistent(p()));
+}
 
 TEST_P(DynamicsProperties, JointOriginRotationsEqualTheirRpy) {
   for (const JointFrame& joint : p().joints) {
@@ -35,7 +37,8 @@ TEST_P(DynamicsProperties, JointOriginRotationsEqualTheirRpy) {
                                          .toRotationMatrix();
     Eigen::Matrix3d stored;
     for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) stored(r, c) = joint.origin_rotation[static_cast<std::size_t>(3 * r + c)];
+      for (int c = 0; c < 3; ++c)
+        stored(r, c) = joint.origin_rotation[static_cast<std::size_t>(3 * r + c)];
     EXPECT_LT(test::max_abs(stored - expected), 1e-15);
   }
 }
@@ -56,9 +59,13 @@ TEST_P(DynamicsProperties, InverseDynamicsEqualsMassCoriolisGravity) {
   test::RandomJointStates random(12);
   for (int n = 0; n < kStates; ++n) {
     const JointVector q = random.position(), qd = random.velocity(), qdd = random.acceleration();
-    const JointVector reconstructed = mass_matrix(p(), q) * qdd + coriolis_times_qd(p(), q, qd) + gravity_torque(p(), q);
-    EXPECT_LT(test::max_abs(inverse_dynamics(p(), q, qd, qdd) - reconstructed), 1e-9) << "state " << n;
-    EXPECT_LT(test::max_abs(bias_torque(p(), q, qd) - coriolis_times_qd(p(), q, qd) - gravity_torque(p(), q)), 1e-12);
+    const JointVector reconstructed =
+        mass_matrix(p(), q) * qdd + coriolis_times_qd(p(), q, qd) + gravity_torque(p(), q);
+    EXPECT_LT(test::max_abs(inverse_dynamics(p(), q, qd, qdd) - reconstructed), 1e-9)
+        << "state " << n;
+    EXPECT_LT(test::max_abs(bias_torque(p(), q, qd) - coriolis_times_qd(p(), q, qd) -
+                            gravity_torque(p(), q)),
+              1e-12);
   }
 }
 
@@ -70,7 +77,8 @@ TEST_P(DynamicsProperties, CompositeRigidBodyMatchesRneColumns) {
     const JointMatrix m = mass_matrix(p(), q);
     const JointVector g = gravity_torque(p(), q);
     for (int c = 0; c < kJoints; ++c) {
-      const JointVector column = inverse_dynamics(p(), q, JointVector::Zero(), JointVector::Unit(c)) - g;
+      const JointVector column =
+          inverse_dynamics(p(), q, JointVector::Zero(), JointVector::Unit(c)) - g;
       EXPECT_LT(test::max_abs(m.col(c) - column), 1e-12) << "state " << n << " column " << c;
     }
   }
@@ -92,13 +100,15 @@ TEST_P(DynamicsProperties, GravityIsTheGradientOfPotentialEnergy) {
   }
 }
 
-// Mdot - 2C is skew-symmetric, so qd' C qd = 1/2 qd' Mdot qd (Mdot along qd by central differences).
+// Mdot - 2C is skew-symmetric, so qd' C qd = 1/2 qd' Mdot qd (Mdot along qd by central
+// differences).
 TEST_P(DynamicsProperties, CoriolisPowerMatchesMassMatrixRate) {
   test::RandomJointStates random(15);
   constexpr double h = 1e-6;
   for (int n = 0; n < kStates; ++n) {
     const JointVector q = random.position(), qd = random.velocity();
-    const JointMatrix m_dot = (mass_matrix(p(), q + h * qd) - mass_matrix(p(), q - h * qd)) / (2 * h);
+    const JointMatrix m_dot =
+        (mass_matrix(p(), q + h * qd) - mass_matrix(p(), q - h * qd)) / (2 * h);
     const double expected = 0.5 * qd.dot(m_dot * qd);
     EXPECT_NEAR(qd.dot(coriolis_times_qd(p(), q, qd)), expected, 1e-7) << "state " << n;
   }
@@ -108,7 +118,9 @@ TEST_P(DynamicsProperties, CoriolisIsQuadraticInVelocity) {
   test::RandomJointStates random(16);
   for (int n = 0; n < 20; ++n) {
     const JointVector q = random.position(), qd = random.velocity();
-    EXPECT_LT(test::max_abs(coriolis_times_qd(p(), q, 2.0 * qd) - 4.0 * coriolis_times_qd(p(), q, qd)), 1e-12);
+    EXPECT_LT(
+        test::max_abs(coriolis_times_qd(p(), q, 2.0 * qd) - 4.0 * coriolis_times_qd(p(), q, qd)),
+        1e-12);
     EXPECT_LT(test::max_abs(coriolis_times_qd(p(), q, -qd) - coriolis_times_qd(p(), q, qd)), 1e-12);
   }
 }
@@ -128,10 +140,12 @@ TEST_P(DynamicsProperties, DriveModelAddsRotorInertiaAndFriction) {
   for (int j = 0; j < kJoints; ++j) rotor(j) = p().rotor_inertia_kg_m2[static_cast<std::size_t>(j)];
   for (int n = 0; n < 20; ++n) {
     const JointVector q = random.position(), qd = random.velocity(), qdd = random.acceleration();
-    const JointVector expected = inverse_dynamics(p(), q, qd, qdd) + rotor.cwiseProduct(qdd) + friction_torque(p(), qd);
+    const JointVector expected =
+        inverse_dynamics(p(), q, qd, qdd) + rotor.cwiseProduct(qdd) + friction_torque(p(), qd);
     EXPECT_LT(test::max_abs(inverse_dynamics_with_drives(p(), q, qd, qdd) - expected), 1e-12);
     const JointMatrix with_rotors = mass_matrix_with_rotors(p(), q);
-    EXPECT_LT(test::max_abs(with_rotors - mass_matrix(p(), q) - JointMatrix(rotor.asDiagonal())), 1e-15);
+    EXPECT_LT(test::max_abs(with_rotors - mass_matrix(p(), q) - JointMatrix(rotor.asDiagonal())),
+              1e-15);
   }
 }
 
@@ -147,8 +161,11 @@ TEST_P(DynamicsProperties, ForwardDynamicsInvertsDriveInverseDynamics) {
 INSTANTIATE_TEST_SUITE_P(AllSets, DynamicsProperties,
                          ::testing::Values(NamedSet{"med7_cad", &med7_cad_parameters()},
                                            NamedSet{"iiwa7", &iiwa7_parameters()},
-                                           NamedSet{"iiwa7_lbr_stack", &iiwa7_lbr_stack_parameters()}),
-                         [](const ::testing::TestParamInfo<NamedSet>& param_info) { return std::string(param_info.param.name); });
+                                           NamedSet{"iiwa7_lbr_stack",
+                                                    &iiwa7_lbr_stack_parameters()}),
+                         [](const ::testing::TestParamInfo<NamedSet>& param_info) {
+                           return std::string(param_info.param.name);
+                         });
 
 // --- friction --------------------------------------------------------------------------------
 
@@ -168,10 +185,13 @@ TEST(Friction, IsOddZeroAtRestAndViscousPlusCoulombWhenFast) {
 TEST(Friction, SlopeAtRestIsViscousPlusCoulombOverSmoothing) {
   const DynamicsParameters& p = med7_cad_parameters();
   constexpr double h = 1e-7;
-  const JointVector slope = (friction_torque(p, JointVector::Constant(h)) - friction_torque(p, JointVector::Constant(-h))) / (2 * h);
+  const JointVector slope = (friction_torque(p, JointVector::Constant(h)) -
+                             friction_torque(p, JointVector::Constant(-h))) /
+                            (2 * h);
   for (int j = 0; j < kJoints; ++j) {
     const auto k = static_cast<std::size_t>(j);
-    const double expected = p.friction.viscous_Nm_s_rad[k] + p.friction.coulomb_Nm[k] / p.friction.coulomb_smoothing_rad_s;
+    const double expected = p.friction.viscous_Nm_s_rad[k] +
+                            p.friction.coulomb_Nm[k] / p.friction.coulomb_smoothing_rad_s;
     EXPECT_NEAR(slope(j), expected, 1e-6 * expected);
   }
 }
@@ -188,7 +208,8 @@ TEST(ParameterValidation, RejectsBrokenSets) {
   EXPECT_FALSE(broken([](DynamicsParameters& p) { p.links[2].mass_kg = 0.0; }));
   EXPECT_FALSE(broken([](DynamicsParameters& p) { p.links[2].mass_kg = std::nan(""); }));
   EXPECT_FALSE(broken([](DynamicsParameters& p) { p.links[1].inertia_kg_m2[0] = -0.01; }));
-  EXPECT_FALSE(broken([](DynamicsParameters& p) { p.links[1].inertia_kg_m2[5] = 1.0; }));  // triangle
+  EXPECT_FALSE(
+      broken([](DynamicsParameters& p) { p.links[1].inertia_kg_m2[5] = 1.0; }));  // triangle
   EXPECT_FALSE(broken([](DynamicsParameters& p) { p.links[4].com_m[1] = INFINITY; }));
   EXPECT_FALSE(broken([](DynamicsParameters& p) { p.joints[3].axis = {0.0, -1.1, 0.0}; }));
   EXPECT_FALSE(broken([](DynamicsParameters& p) { p.joints[3].origin_rotation[0] = -1.0; }));

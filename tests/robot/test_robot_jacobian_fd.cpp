@@ -29,7 +29,8 @@ Jacobian finite_difference_geometric(const JointVector& q, const Pose& tool) {
     qm(c) -= kStep_rad;
     const Pose plus = tool_pose(qp, tool), minus = tool_pose(qm, tool);
     j.block<3, 1>(0, c) = (plus.position_m - minus.position_m) / (2 * kStep_rad);
-    j.block<3, 1>(3, c) = vee((plus.rotation - minus.rotation) / (2 * kStep_rad) * at_q.rotation.transpose());
+    j.block<3, 1>(3, c) =
+        vee((plus.rotation - minus.rotation) / (2 * kStep_rad) * at_q.rotation.transpose());
   }
   return j;
 }
@@ -42,8 +43,10 @@ Jacobian finite_difference_analytic(const JointVector& q, const Pose& tool) {
     qm(c) -= kStep_rad;
     const Pose plus = tool_pose(qp, tool), minus = tool_pose(qm, tool);
     j.block<3, 1>(0, c) = (plus.position_m - minus.position_m) / (2 * kStep_rad);
-    const Eigen::Vector3d ap = euler_zyx_abc_rad(plus.rotation), am = euler_zyx_abc_rad(minus.rotation);
-    for (int k = 0; k < 3; ++k) j(3 + k, c) = test::angle_difference(ap(k), am(k)) / (2 * kStep_rad);
+    const Eigen::Vector3d ap = euler_zyx_abc_rad(plus.rotation),
+                          am = euler_zyx_abc_rad(minus.rotation);
+    for (int k = 0; k < 3; ++k)
+      j(3 + k, c) = test::angle_difference(ap(k), am(k)) / (2 * kStep_rad);
   }
   return j;
 }
@@ -57,7 +60,8 @@ TEST_P(JacobianFiniteDifferences, GeometricJacobianAgreesAt100RandomConfiguratio
   test::RandomJointStates random(1234);
   for (int n = 0; n < kConfigurations; ++n) {
     const JointVector q = random.position();
-    const double error = test::max_abs(geometric_jacobian(q, tool()) - finite_difference_geometric(q, tool()));
+    const double error =
+        test::max_abs(geometric_jacobian(q, tool()) - finite_difference_geometric(q, tool()));
     EXPECT_LT(error, kFdTolerance) << "configuration " << n << " q = " << q.transpose();
   }
 }
@@ -88,9 +92,11 @@ TEST_P(JacobianFiniteDifferences, ToolKinematicsIsOnePassOfTheSameNumbers) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(FlangeAndNeedleTool, JacobianFiniteDifferences, ::testing::Values(false, true),
+INSTANTIATE_TEST_SUITE_P(FlangeAndNeedleTool, JacobianFiniteDifferences,
+                         ::testing::Values(false, true),
                          [](const ::testing::TestParamInfo<bool>& param_info) {
-                           return param_info.param ? std::string("needle_tool") : std::string("flange");
+                           return param_info.param ? std::string("needle_tool")
+                                                   : std::string("flange");
                          });
 
 // The tool's linear velocity is the flange's plus omega x (tool offset in the base frame).

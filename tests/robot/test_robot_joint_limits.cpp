@@ -12,16 +12,21 @@ TEST(JointLimits, MatchTheDesignTable) {
   ASSERT_TRUE(design.is_object());
   constexpr double deg = kPi / 180.0;
   const JointLimits& limits = lbr_med7_limits();
-  EXPECT_LT(test::max_abs(limits.position_rad - test::joint_vector(design["position_deg"]) * deg), 1e-15);
-  EXPECT_LT(test::max_abs(limits.velocity_rad_s - test::joint_vector(design["velocity_deg_s"]) * deg), 1e-15);
+  EXPECT_LT(test::max_abs(limits.position_rad - test::joint_vector(design["position_deg"]) * deg),
+            1e-15);
+  EXPECT_LT(
+      test::max_abs(limits.velocity_rad_s - test::joint_vector(design["velocity_deg_s"]) * deg),
+      1e-15);
   EXPECT_LT(test::max_abs(limits.torque_Nm - test::joint_vector(design["torque_Nm"])), 1e-15);
-  EXPECT_LT(test::max_abs(limits.acceleration_rad_s2 - test::joint_vector(design["acceleration_rad_s2"])), 1e-15);
+  EXPECT_LT(
+      test::max_abs(limits.acceleration_rad_s2 - test::joint_vector(design["acceleration_rad_s2"])),
+      1e-15);
 }
 
 TEST(JointLimits, ChecksReportTheFirstOffendingJoint) {
   const JointLimits& limits = lbr_med7_limits();
   EXPECT_TRUE(check_position(limits, JointVector::Zero()).ok());
-  EXPECT_TRUE(check_position(limits, limits.position_rad).ok());   // the limit itself is allowed
+  EXPECT_TRUE(check_position(limits, limits.position_rad).ok());  // the limit itself is allowed
   EXPECT_TRUE(check_velocity(limits, -limits.velocity_rad_s).ok());
 
   JointVector q = JointVector::Zero();

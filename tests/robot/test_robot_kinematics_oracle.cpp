@@ -40,10 +40,12 @@ TEST_F(KinematicsOracle, FlangePoseMatchesKdl) {
 TEST_F(KinematicsOracle, EulerZyxMatchesKdlUpToTheWrap) {
   for (const auto& config : oracle_["configs"]) {
     SCOPED_TRACE(config["name"].get<std::string>());
-    const Eigen::Vector3d abc = euler_zyx_abc_rad(flange_pose(test::joint_vector(config["q"])).rotation);
+    const Eigen::Vector3d abc =
+        euler_zyx_abc_rad(flange_pose(test::joint_vector(config["q"])).rotation);
     const Eigen::Vector3d expected = needle::test::to_vector(config["euler_zyx_ABC"]);
     // C2 sits at A = C = pi where the sign of a rounding-level zero picks +pi or -pi.
-    for (int k = 0; k < 3; ++k) EXPECT_LT(std::abs(test::angle_difference(abc(k), expected(k))), kOracleTolerance);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_LT(std::abs(test::angle_difference(abc(k), expected(k))), kOracleTolerance);
   }
 }
 
@@ -51,7 +53,8 @@ TEST_F(KinematicsOracle, GeometricJacobianMatchesKdl) {
   for (const auto& config : oracle_["configs"]) {
     SCOPED_TRACE(config["name"].get<std::string>());
     const Jacobian j = geometric_jacobian(test::joint_vector(config["q"]), identity_pose());
-    EXPECT_LT(test::max_abs(j - test::fixed_matrix<6, 7>(config["jacobian_geometric"])), kOracleTolerance);
+    EXPECT_LT(test::max_abs(j - test::fixed_matrix<6, 7>(config["jacobian_geometric"])),
+              kOracleTolerance);
   }
 }
 
@@ -59,7 +62,8 @@ TEST_F(KinematicsOracle, AnalyticZyxJacobianMatchesKdl) {
   for (const auto& config : oracle_["configs"]) {
     SCOPED_TRACE(config["name"].get<std::string>());
     const Jacobian j = analytic_jacobian_zyx(test::joint_vector(config["q"]), identity_pose());
-    EXPECT_LT(test::max_abs(j - test::fixed_matrix<6, 7>(config["jacobian_analytic_zyx"])), kOracleTolerance);
+    EXPECT_LT(test::max_abs(j - test::fixed_matrix<6, 7>(config["jacobian_analytic_zyx"])),
+              kOracleTolerance);
   }
 }
 

@@ -21,7 +21,8 @@ TEST(EulerZyx, RoundTripsOverTheWholeRange) {
     const Eigen::Vector3d abc(ac(engine), b(engine), ac(engine));
     const Eigen::Matrix3d r = rotation_from_euler_zyx_abc(abc);
     // Independent construction: Rz(A) Ry(B) Rx(C) from three axis-angle matrices.
-    const Eigen::Matrix3d expected = rot(Eigen::Vector3d::UnitZ(), abc(0)) * rot(Eigen::Vector3d::UnitY(), abc(1)) *
+    const Eigen::Matrix3d expected = rot(Eigen::Vector3d::UnitZ(), abc(0)) *
+                                     rot(Eigen::Vector3d::UnitY(), abc(1)) *
                                      rot(Eigen::Vector3d::UnitX(), abc(2));
     EXPECT_LT(test::max_abs(r - expected), 1e-15);
     const Eigen::Vector3d back = euler_zyx_abc_rad(r);
@@ -36,7 +37,8 @@ TEST(EulerZyx, NeedlePointingDownSitsAtTheCWrap) {
   EXPECT_NEAR(plus(2), kPi - 1e-6, 1e-12);
   EXPECT_NEAR(minus(2), -kPi + 1e-6, 1e-12);
   // Subtracting Euler angles would report almost 2 pi; the matrix error is 2e-6 rad.
-  const Eigen::Vector3d e = orientation_error_rad(rotation_from_euler_zyx_abc(plus), rotation_from_euler_zyx_abc(minus));
+  const Eigen::Vector3d e =
+      orientation_error_rad(rotation_from_euler_zyx_abc(plus), rotation_from_euler_zyx_abc(minus));
   EXPECT_NEAR(e.norm(), 2e-6, 1e-12);
   EXPECT_NEAR(e.x(), -2e-6, 1e-12);  // plus = Rx(-2e-6) * minus
 }
@@ -54,13 +56,16 @@ TEST(EulerZyx, GimbalLockFollowsTheKdlConvention) {
 TEST(EulerZyx, RateMapsAreInverseAwayFromGimbalLock) {
   const Eigen::Vector3d abc(2.9, -0.8, -3.1);
   EXPECT_LT(test::max_abs(angular_velocity_to_zyx_rates(abc) * zyx_rates_to_angular_velocity(abc) -
-                          Eigen::Matrix3d::Identity()), 1e-14);
+                          Eigen::Matrix3d::Identity()),
+            1e-14);
   // E maps ABC rates to omega: compare with the finite-difference angular velocity.
   const Eigen::Vector3d rates(0.3, -0.2, 0.5);
   constexpr double h = 1e-6;
-  const Eigen::Matrix3d rp = rotation_from_euler_zyx_abc(abc + h * rates), rm = rotation_from_euler_zyx_abc(abc - h * rates);
+  const Eigen::Matrix3d rp = rotation_from_euler_zyx_abc(abc + h * rates),
+                        rm = rotation_from_euler_zyx_abc(abc - h * rates);
   const Eigen::Matrix3d w = (rp - rm) / (2 * h) * rotation_from_euler_zyx_abc(abc).transpose();
-  const Eigen::Vector3d omega(0.5 * (w(2, 1) - w(1, 2)), 0.5 * (w(0, 2) - w(2, 0)), 0.5 * (w(1, 0) - w(0, 1)));
+  const Eigen::Vector3d omega(0.5 * (w(2, 1) - w(1, 2)), 0.5 * (w(0, 2) - w(2, 0)),
+                              0.5 * (w(1, 0) - w(0, 1)));
   EXPECT_LT(test::max_abs(zyx_rates_to_angular_velocity(abc) * rates - omega), 1e-9);
 }
 
@@ -68,9 +73,11 @@ TEST(OrientationError, IsTheAxisAngleThatTakesActualToDesired) {
   std::mt19937 engine(6);
   std::uniform_real_distribution<double> unit(-1.0, 1.0), angle(0.0, kPi - 1e-9);
   for (int n = 0; n < 1000; ++n) {
-    const Eigen::Vector3d axis = Eigen::Vector3d(unit(engine), unit(engine), unit(engine)).normalized();
+    const Eigen::Vector3d axis =
+        Eigen::Vector3d(unit(engine), unit(engine), unit(engine)).normalized();
     const double theta = angle(engine);
-    const Eigen::Matrix3d actual = rotation_from_euler_zyx_abc(Eigen::Vector3d(3 * unit(engine), 1.5 * unit(engine), 3 * unit(engine)));
+    const Eigen::Matrix3d actual = rotation_from_euler_zyx_abc(
+        Eigen::Vector3d(3 * unit(engine), 1.5 * unit(engine), 3 * unit(engine)));
     const Eigen::Matrix3d desired = rot(axis, theta) * actual;
     const Eigen::Vector3d e = orientation_error_rad(desired, actual);
     EXPECT_LT((e - theta * axis).norm(), 1e-9) << "theta " << theta;

@@ -94,21 +94,25 @@ TEST(Singularities, StretchedVerticalArmWithTwistedAxesHasRankFour) {
   q(1) = q(3) = q(5) = 0.0;
   const Jacobian j = geometric_jacobian(q, identity_pose());
   EXPECT_LT(test::max_abs(j.col(0) - j.col(2)) + test::max_abs(j.col(0) - j.col(4)) +
-                test::max_abs(j.col(0) - j.col(6)), 1e-15);
+                test::max_abs(j.col(0) - j.col(6)),
+            1e-15);
   EXPECT_EQ(rank_of(j), 4);
   expect_model_finite(q);
 }
 
 TEST(Singularities, AnalyticJacobianAtGimbalLockIsFinite) {
   // Tool x-axis along base -z at q = 0: B = +pi/2 exactly.
-  const Pose tool = make_pose(rotation_from_euler_zyx_abc(Eigen::Vector3d(0.0, kPi / 2, 0.0)), Eigen::Vector3d::Zero());
+  const Pose tool = make_pose(rotation_from_euler_zyx_abc(Eigen::Vector3d(0.0, kPi / 2, 0.0)),
+                              Eigen::Vector3d::Zero());
   const Pose pose = tool_pose(JointVector::Zero(), tool);
   const Eigen::Vector3d abc = euler_zyx_abc_rad(pose.rotation);
   EXPECT_TRUE(is_zyx_gimbal_locked(abc));
   const Jacobian j = analytic_jacobian_zyx(JointVector::Zero(), tool);
   EXPECT_TRUE(j.allFinite());
   // The position rows are unaffected.
-  EXPECT_EQ(test::max_abs(j.topRows<3>() - geometric_jacobian(JointVector::Zero(), tool).topRows<3>()), 0.0);
+  EXPECT_EQ(
+      test::max_abs(j.topRows<3>() - geometric_jacobian(JointVector::Zero(), tool).topRows<3>()),
+      0.0);
 }
 
 TEST(Singularities, NonFiniteJointInputIsRejectedByThePositionCheck) {

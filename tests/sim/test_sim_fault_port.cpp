@@ -227,9 +227,11 @@ TEST(SimFaultPort, RejectsBadRules) {
 
 TEST(SimCandumpLog, LinesAreCandumpLFormatAndParseBack) {
   can::CanFrame f = frame(0x181, 8, 0xA0);
-  EXPECT_EQ(format_candump_line(1436509052249713, "vcan0", f), "(1436509052.249713) vcan0 181#A0A1A2A3A4A5A6A7");
+  EXPECT_EQ(format_candump_line(1436509052249713, "vcan0", f),
+            "(1436509052.249713) vcan0 181#A0A1A2A3A4A5A6A7");
   EXPECT_EQ(format_candump_line(5000, "vcan0", frame(0x080, 0)), "(0000000000.005000) vcan0 080#");
-  EXPECT_EQ(format_candump_line(0, "can1", frame(0x7, 2, 0x0F)), "(0000000000.000000) can1 007#0F10");
+  EXPECT_EQ(format_candump_line(0, "can1", frame(0x7, 2, 0x0F)),
+            "(0000000000.000000) can1 007#0F10");
   std::int64_t t = 0;
   std::string iface;
   can::CanFrame back;
@@ -247,7 +249,8 @@ TEST(SimCandumpLog, PortLogsEveryFrameSentAndReceived) {
   hal::InProcessBus bus;
   hal::CanPort& inner = bus.open_port();
   hal::CanPort& peer = bus.open_port();
-  const std::string path = (std::filesystem::temp_directory_path() / "needle_sim_candump_test.log").string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "needle_sim_candump_test.log").string();
   std::int64_t clock_us = 1000;
   {
     CandumpLogPort log(inner, path, "vcan0", [&] { return clock_us; });
@@ -269,11 +272,14 @@ TEST(SimCandumpLog, PortLogsEveryFrameSentAndReceived) {
   EXPECT_TRUE(std::regex_match(l1, candump_l));
   EXPECT_TRUE(std::regex_match(l2, candump_l));
   std::filesystem::remove(path);
-  EXPECT_THROW(CandumpLogPort(inner, "/nonexistent/dir/x.log", "vcan0", [] { return std::int64_t{0}; }), std::runtime_error);
+  EXPECT_THROW(
+      CandumpLogPort(inner, "/nonexistent/dir/x.log", "vcan0", [] { return std::int64_t{0}; }),
+      std::runtime_error);
 }
 
 TEST(SimJointStateCsv, OneRowPerAdvanceWithTheTrueState) {
-  const std::string path = (std::filesystem::temp_directory_path() / "needle_sim_joints_test.csv").string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "needle_sim_joints_test.csv").string();
   RigidBodyPlant plant(robot::iiwa7_parameters());
   {
     JointStateCsv csv(path);

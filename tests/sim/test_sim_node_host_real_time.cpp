@@ -50,7 +50,8 @@ TEST(NodeHostRealTime, PlantCoversTheWallTime) {
   while (true) {
     next += std::chrono::milliseconds(5);
     std::this_thread::sleep_until(next);
-    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - origin).count();
+    const double wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - origin).count();
     if (wall_s > duration_s) break;
     ASSERT_EQ(master_port.send(sync), hal::SendResult::kSent);
     last_sync_wall_s = wall_s;
@@ -60,7 +61,8 @@ TEST(NodeHostRealTime, PlantCoversTheWallTime) {
   nodes.join();
   EXPECT_GT(host.counters().syncs, 1000u);
   EXPECT_NEAR(plant.advanced_s, host.plant_time_s(), 1e-9);
-  EXPECT_NEAR(plant.advanced_s, last_sync_wall_s, 0.1) << "plant time vs wall time of the last SYNC";
+  EXPECT_NEAR(plant.advanced_s, last_sync_wall_s, 0.1)
+      << "plant time vs wall time of the last SYNC";
   EXPECT_NEAR(plant.advanced_s, duration_s, 0.1);
 }
 

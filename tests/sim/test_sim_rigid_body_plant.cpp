@@ -49,7 +49,8 @@ TEST(SimRigidBodyPlant, EveryStepAgreesWithInverseDynamicsOfItsOwnParameters) {
     if (step == 100) plant.set_brake(2, true);  // a braked joint: the rest still agree
     plant.advance(0.005);
     const PlantState& s = plant.state();
-    const JointVector tau = robot::inverse_dynamics_with_drives(truth, s.q_rad, s.qd_rad_s, plant.last_acceleration());
+    const JointVector tau =
+        robot::inverse_dynamics_with_drives(truth, s.q_rad, s.qd_rad_s, plant.last_acceleration());
     for (int j = 0; j < kJoints; ++j) {
       if (plant.brake_engaged(j)) {
         EXPECT_EQ(plant.last_acceleration()(j), 0.0);
@@ -59,7 +60,8 @@ TEST(SimRigidBodyPlant, EveryStepAgreesWithInverseDynamicsOfItsOwnParameters) {
       worst_Nm = std::max(worst_Nm, std::fabs(tau(j) - plant.applied_torque_Nm()(j)));
     }
   }
-  EXPECT_LT(worst_Nm, 1e-9) << "RNE(q, qd, qdd_plant) + rotor inertia qdd + friction = applied torque";
+  EXPECT_LT(worst_Nm, 1e-9)
+      << "RNE(q, qd, qdd_plant) + rotor inertia qdd + friction = applied torque";
   EXPECT_GT(plant.state().qd_rad_s.norm(), 1e-3) << "the arm did move";
   std::printf("[ measured ] worst |tau_id - tau_applied| = %.3e Nm over 200 steps\n", worst_Nm);
 }
@@ -70,7 +72,8 @@ TEST(SimRigidBodyPlant, IntegratesAtTwoKilohertzInsideEachPeriod) {
   EXPECT_EQ(plant.substeps(), 10u) << "0.5 ms substeps";
   RigidBodyPlantConfig too_coarse;
   too_coarse.integration_step_s = 0.002;
-  EXPECT_THROW(RigidBodyPlant(robot::iiwa7_parameters(), too_coarse), std::invalid_argument) << "< 1 kHz refused";
+  EXPECT_THROW(RigidBodyPlant(robot::iiwa7_parameters(), too_coarse), std::invalid_argument)
+      << "< 1 kHz refused";
 }
 
 TEST(SimRigidBodyPlant, ConservesEnergyWithoutFrictionOverTenSeconds) {
@@ -84,21 +87,27 @@ TEST(SimRigidBodyPlant, ConservesEnergyWithoutFrictionOverTenSeconds) {
   auto energy = [&](const PlantState& s) {
     double rotor = 0.0;
     for (int j = 0; j < kJoints; ++j)
-      rotor += 0.5 * frictionless.rotor_inertia_kg_m2[static_cast<std::size_t>(j)] * s.qd_rad_s(j) * s.qd_rad_s(j);
-    return robot::kinetic_energy_J(frictionless, s.q_rad, s.qd_rad_s) + rotor + robot::potential_energy_J(frictionless, s.q_rad);
+      rotor += 0.5 * frictionless.rotor_inertia_kg_m2[static_cast<std::size_t>(j)] * s.qd_rad_s(j) *
+               s.qd_rad_s(j);
+    return robot::kinetic_energy_J(frictionless, s.q_rad, s.qd_rad_s) + rotor +
+           robot::potential_energy_J(frictionless, s.q_rad);
   };
   EXPECT_NEAR(energy(plant.state()), e0, 1e-12 * std::fabs(e0) + 1e-12);
   double worst_J = 0.0, max_speed = 0.0;
   for (int step = 0; step < 2000; ++step) {
     plant.advance(0.005);
-    if (step % 10 == 9) worst_J = std::max(worst_J, std::fabs(energy(plant.state()) - e0));  // every 50 ms
+    if (step % 10 == 9)
+      worst_J = std::max(worst_J, std::fabs(energy(plant.state()) - e0));  // every 50 ms
     max_speed = std::max(max_speed, plant.state().qd_rad_s.cwiseAbs().maxCoeff());
   }
   const double kinetic_scale = 0.5 * max_speed * max_speed;  // J per unit inertia at the top speed
-  std::printf("[ measured ] energy drift over 10 s at h = 0.5 ms: %.3e J (E0 = %.3f J, peak joint speed %.2f rad/s)\n",
-              worst_J, e0, max_speed);
+  std::printf(
+      "[ measured ] energy drift over 10 s at h = 0.5 ms: %.3e J (E0 = %.3f J, peak joint speed "
+      "%.2f rad/s)\n",
+      worst_J, e0, max_speed);
   EXPECT_GT(max_speed, 1.0) << "the arm fell and swung (a real test, not a resting arm)";
-  EXPECT_LT(worst_J, 1e-6) << "stated tolerance: 1 uJ over 10 s at 0.5 ms RK4 (scale " << kinetic_scale << ")";
+  EXPECT_LT(worst_J, 1e-6) << "stated tolerance: 1 uJ over 10 s at 0.5 ms RK4 (scale "
+                           << kinetic_scale << ")";
 }
 
 TEST(SimRigidBodyPlant, FrictionDissipatesEnergy) {
@@ -109,7 +118,8 @@ TEST(SimRigidBodyPlant, FrictionDissipatesEnergy) {
   for (int step = 0; step < 200; ++step) {
     plant.advance(0.005);
     const double e = plant.total_energy_J();
-    EXPECT_LE(e, previous + 1e-9) << "step " << step << ": no motor torque, friction can only take energy";
+    EXPECT_LE(e, previous + 1e-9) << "step " << step
+                                  << ": no motor torque, friction can only take energy";
     previous = e;
   }
 }
@@ -152,8 +162,8 @@ TEST(SimRigidBodyPlant, MotorTorqueSaturatesAtTheAxisLimits) {
   // The saturated torque is what moves the arm.
   plant.advance(0.005);
   const PlantState& s = plant.state();
-  const JointVector tau =
-      robot::inverse_dynamics_with_drives(robot::iiwa7_parameters(), s.q_rad, s.qd_rad_s, plant.last_acceleration());
+  const JointVector tau = robot::inverse_dynamics_with_drives(
+      robot::iiwa7_parameters(), s.q_rad, s.qd_rad_s, plant.last_acceleration());
   EXPECT_LT((tau - plant.applied_torque_Nm()).cwiseAbs().maxCoeff(), 1e-9);
 }
 
@@ -165,7 +175,8 @@ TEST(SimRigidBodyPlant, EncoderQuantisesPositionToItsCounts) {
   JointVector q;
   q << 0.0, 0.4 * lsb, 0.6 * lsb, -0.6 * lsb, 1000.49 * lsb, 1.0, -2.0;
   plant.set_state({q, JointVector::Zero()});
-  const double expected[kJoints] = {0.0, 0.0, lsb, -lsb, 1000.0 * lsb, std::round(1.0 / lsb) * lsb, std::round(-2.0 / lsb) * lsb};
+  const double expected[kJoints] = {
+      0.0, 0.0, lsb, -lsb, 1000.0 * lsb, std::round(1.0 / lsb) * lsb, std::round(-2.0 / lsb) * lsb};
   for (int j = 0; j < kJoints; ++j) {
     EXPECT_NEAR(plant.read(j).position_rad, expected[j], 1e-15) << j;
     EXPECT_LE(std::fabs(plant.read(j).position_rad - q(j)), 0.5 * lsb + 1e-15);
@@ -210,7 +221,8 @@ TEST(SimRigidBodyPlantOracle, TorqueSensorsOfTheBrakedArmReadKdlGravityOfTheTrut
     RigidBodyPlant plant(robot::iiwa7_parameters());
     plant.set_state({JointVector(q), JointVector::Zero()});
     plant.advance(0.005);
-    for (int j = 0; j < kJoints; ++j) EXPECT_NEAR(plant.read(j).torque_Nm, g(j), 1e-9) << c["name"] << " joint " << j;
+    for (int j = 0; j < kJoints; ++j)
+      EXPECT_NEAR(plant.read(j).torque_Nm, g(j), 1e-9) << c["name"] << " joint " << j;
     // Released and driven with exactly that torque, the arm stays at rest (static equilibrium).
     for (int j = 0; j < kJoints; ++j) {
       plant.set_brake(j, false);

@@ -20,7 +20,8 @@ constexpr double kDeg = robot::kPi / 180.0;
 
 TEST(SimScenario, DefaultFileIsTheIssuesScenario) {
   const Scenario s = load_scenario(NEEDLE_DEFAULT_SCENARIO);
-  EXPECT_EQ(s.parameter_set, ParameterSet::kIiwa7) << "truth differs from the controller's Med 7 model";
+  EXPECT_EQ(s.parameter_set, ParameterSet::kIiwa7)
+      << "truth differs from the controller's Med 7 model";
   EXPECT_EQ(s.motion, MotionSource::kBreathing);
   EXPECT_EQ(s.breathing.amplitude_mm[0], 10.0) << "10 mm cranio-caudal";
   EXPECT_LT(std::fabs(s.breathing.amplitude_mm[1]), 10.0);
@@ -77,19 +78,24 @@ TEST(SimScenario, BadInputIsAnErrorNamingTheKey) {
   expect_error("{ not json", "not valid JSON");
   expect_error(R"({"format": "other", "version": 1})", "format");
   expect_error(R"({"format": "needle-sim-scenario", "version": 2})", "version");
-  expect_error(minimal(R"(, "tracker": {"latency_s": "15 ms"})"), "tracker.latency_s: expected a number");
+  expect_error(minimal(R"(, "tracker": {"latency_s": "15 ms"})"),
+               "tracker.latency_s: expected a number");
   expect_error(minimal(R"(, "tracker": {"latency_s": -0.01})"), "tracker.latency_s");
-  expect_error(minimal(R"(, "tracker": {"dropout_probabilty": 0.03})"), "tracker.dropout_probabilty: unknown key");
-  expect_error(minimal(R"(, "tracker": {"occlusions": [{"start_s": 1.0}]})"), "tracker.occlusions[0]");
+  expect_error(minimal(R"(, "tracker": {"dropout_probabilty": 0.03})"),
+               "tracker.dropout_probabilty: unknown key");
+  expect_error(minimal(R"(, "tracker": {"occlusions": [{"start_s": 1.0}]})"),
+               "tracker.occlusions[0]");
   expect_error(minimal(R"(, "plant": {"integration_step_s": 0.005})"), "plant.integration_step_s");
   expect_error(minimal(R"(, "plant": {"parameter_set": "ur5"})"), "plant.parameter_set");
   expect_error(minimal(R"(, "plant": {"initial_q_deg": [0, 0, 0]})"), "plant.initial_q_deg");
-  expect_error(minimal(R"(, "plant": {"encoder_counts_per_rev": 1.5})"), "plant.encoder_counts_per_rev");
+  expect_error(minimal(R"(, "plant": {"encoder_counts_per_rev": 1.5})"),
+               "plant.encoder_counts_per_rev");
   expect_error(minimal(R"(, "goal": {"position_m": [0, 0, "a"]})"), "goal.position_m[2]");
   expect_error(minimal(R"(, "motion": {"source": "trace"})"), "motion.trace_file: required");
   expect_error(minimal(R"(, "motion": {"period_s": 0.1})"), "motion.period_s");
   expect_error(minimal(R"(, "faults": [{"kind": "explode"}])"), "faults[0].kind");
-  expect_error(minimal(R"(, "faults": [{"kind": "delay", "id": "0x181"}])"), "faults[0].delay_s: required");
+  expect_error(minimal(R"(, "faults": [{"kind": "delay", "id": "0x181"}])"),
+               "faults[0].delay_s: required");
   expect_error(minimal(R"(, "faults": [{"kind": "drop", "id": "0xZZ"}])"), "faults[0].id");
   expect_error(minimal(R"(, "faults": [{"kind": "drive_fault", "node": 9}])"), "faults[0].node");
   expect_error(minimal(R"(, "durration_s": 10)"), "durration_s: unknown key");
@@ -98,10 +104,12 @@ TEST(SimScenario, BadInputIsAnErrorNamingTheKey) {
 // The SYNC period is the controller's Ts (firmware/common/dimensions.hpp): a file that says
 // otherwise is refused, whether the value is in range or not; repeating Ts is accepted.
 TEST(SimScenario, SyncPeriodOtherThanTheControllersTsIsRefused) {
-  expect_error(minimal(R"(, "sync_period_s": 0.004)"), "sync_period_s: 0.004 s differs from the controller's Ts");
+  expect_error(minimal(R"(, "sync_period_s": 0.004)"),
+               "sync_period_s: 0.004 s differs from the controller's Ts");
   expect_error(minimal(R"(, "sync_period_s": 0.01)"), "kSamplePeriod_s = 0.005 s");
   expect_error(minimal(R"(, "sync_period_s": 1.0)"), "sync_period_s: 1 is out of range");
-  EXPECT_EQ(parse_scenario(minimal(R"(, "sync_period_s": 0.005)"), "test.json").sync_period_s, kSamplePeriod_s);
+  EXPECT_EQ(parse_scenario(minimal(R"(, "sync_period_s": 0.005)"), "test.json").sync_period_s,
+            kSamplePeriod_s);
   EXPECT_EQ(parse_scenario(minimal(), "test.json").sync_period_s, kSamplePeriod_s);
 }
 
@@ -109,8 +117,10 @@ TEST(SimScenario, SyncPeriodOtherThanTheControllersTsIsRefused) {
 TEST(SimScenario, InitialJointAnglesBeyondTheJointLimitsAreRefused) {
   expect_error(minimal(R"(, "plant": {"initial_q_deg": [0, 121, 0, 0, 0, 0, 0]})"),
                "plant.initial_q_deg[1]: 121 deg is beyond the joint limit +-120 deg");
-  expect_error(minimal(R"(, "plant": {"initial_q_deg": [0, 0, 0, 0, 0, 0, -176]})"), "plant.initial_q_deg[6]");
-  const Scenario s = parse_scenario(minimal(R"(, "plant": {"initial_q_deg": [170, -120, 0, 120, 0, 0, 175]})"), "t.json");
+  expect_error(minimal(R"(, "plant": {"initial_q_deg": [0, 0, 0, 0, 0, 0, -176]})"),
+               "plant.initial_q_deg[6]");
+  const Scenario s = parse_scenario(
+      minimal(R"(, "plant": {"initial_q_deg": [170, -120, 0, 120, 0, 0, 175]})"), "t.json");
   EXPECT_EQ(s.initial_q_deg[6], 175.0);
 }
 
@@ -156,27 +166,43 @@ TEST(SimScenario, TrackerFaultsAndSpoofingAreReadWithEveryKeyChecked) {
   EXPECT_EQ(s.timed_faults[0].offset_rad, 0.002);
   EXPECT_EQ(s.timed_faults[0].until_s, 11.0);
 
-  expect_error(minimal(R"(, "tracker": {"faults": [{"kind": "glitch", "start_s": 1, "duration_s": 1}]})"), "tracker.faults[0].kind");
-  expect_error(minimal(R"(, "tracker": {"faults": [{"kind": "frozen", "start_s": 1}]})"), "needs start_s and duration_s");
+  expect_error(
+      minimal(R"(, "tracker": {"faults": [{"kind": "glitch", "start_s": 1, "duration_s": 1}]})"),
+      "tracker.faults[0].kind");
+  expect_error(minimal(R"(, "tracker": {"faults": [{"kind": "frozen", "start_s": 1}]})"),
+               "needs start_s and duration_s");
   // A key of another kind is unknown for this one (no silent default).
-  expect_error(minimal(R"(, "tracker": {"faults": [{"kind": "frozen", "start_s": 1, "duration_s": 1, "magnitude_mm": 5}]})"),
-               "tracker.faults[0].magnitude_mm: unknown key");
-  expect_error(minimal(R"(, "tracker": {"faults": [{"kind": "offset", "start_s": 1, "duration_s": 1, "direction": [0, 0, 0]}]})"),
-               "tracker.faults[0].direction");
-  expect_error(minimal(R"(, "tracker": {"faults": [{"kind": "outlier", "start_s": 1, "duration_s": 1, "probability": 1.5}]})"),
-               "tracker.faults[0].probability");
-  expect_error(minimal(R"(, "tracker": {"faults": [{"kind": "cough", "start_s": 1, "duration_s": 0.2, "rise_s": 0.3}]})"),
-               "tracker.faults[0].rise_s");
-  expect_error(minimal(R"(, "faults": [{"kind": "spoof_feedback", "node": 16, "at_s": 1}])"), "faults[0].node");
-  expect_error(minimal(R"(, "faults": [{"kind": "emcy", "node": 2, "offset_rad": 0.1}])"), "faults[0].offset_rad: unknown key");
+  expect_error(
+      minimal(
+          R"(, "tracker": {"faults": [{"kind": "frozen", "start_s": 1, "duration_s": 1, "magnitude_mm": 5}]})"),
+      "tracker.faults[0].magnitude_mm: unknown key");
+  expect_error(
+      minimal(
+          R"(, "tracker": {"faults": [{"kind": "offset", "start_s": 1, "duration_s": 1, "direction": [0, 0, 0]}]})"),
+      "tracker.faults[0].direction");
+  expect_error(
+      minimal(
+          R"(, "tracker": {"faults": [{"kind": "outlier", "start_s": 1, "duration_s": 1, "probability": 1.5}]})"),
+      "tracker.faults[0].probability");
+  expect_error(
+      minimal(
+          R"(, "tracker": {"faults": [{"kind": "cough", "start_s": 1, "duration_s": 0.2, "rise_s": 0.3}]})"),
+      "tracker.faults[0].rise_s");
+  expect_error(minimal(R"(, "faults": [{"kind": "spoof_feedback", "node": 16, "at_s": 1}])"),
+               "faults[0].node");
+  expect_error(minimal(R"(, "faults": [{"kind": "emcy", "node": 2, "offset_rad": 0.1}])"),
+               "faults[0].offset_rad: unknown key");
 }
 
 TEST(SimScenario, TraceReplayIsRelativeToTheFileAndItsFirstRow) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "needle_sim_scenario_test";
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / "needle_sim_scenario_test";
   std::filesystem::create_directories(dir);
   {
     std::ofstream t(dir / "motion.csv");
-    t << "# recorded\nt_s,x_mm,y_mm,z_mm,a_deg,b_deg,c_deg\n0,100,200,300,0,0,179.5\n1,101,200,300,0,0,-179.5\n";
+    t << "# "
+         "recorded\nt_s,x_mm,y_mm,z_mm,a_deg,b_deg,c_deg\n0,100,200,300,0,0,179.5\n1,101,200,300,0,"
+         "0,-179.5\n";
     std::ofstream j(dir / "s.json");
     j << minimal(R"(, "motion": {"source": "trace", "trace_file": "motion.csv"})");
   }
@@ -187,7 +213,8 @@ TEST(SimScenario, TraceReplayIsRelativeToTheFileAndItsFirstRow) {
   EXPECT_NEAR(m.position_mm[1][1], 0.0, 1e-12);
   // C from 179.5 to -179.5 deg: a 1 deg rotation about x, not 359 deg.
   const auto& abc = m.abc_deg[1];
-  const Eigen::Matrix3d r = robot::rotation_from_euler_zyx_abc(Eigen::Vector3d(abc[0], abc[1], abc[2]) * kDeg);
+  const Eigen::Matrix3d r =
+      robot::rotation_from_euler_zyx_abc(Eigen::Vector3d(abc[0], abc[1], abc[2]) * kDeg);
   EXPECT_NEAR(Eigen::AngleAxisd(r).angle(), 1.0 * kDeg, 1e-12);
   // A missing trace file is an error naming the key.
   {

@@ -49,7 +49,9 @@ class SimulatorThread {
   std::thread thread_;
 };
 
-robot::JointVector joints(const std::array<double, kJoints>& a) { return Eigen::Map<const robot::JointVector>(a.data()); }
+robot::JointVector joints(const std::array<double, kJoints>& a) {
+  return Eigen::Map<const robot::JointVector>(a.data());
+}
 
 TEST(SimSimulatorLockstep, TrueModelHoldsMed7ModelSagsFaultRaisesEmcyLogsWritten) {
   Scenario scenario = load_scenario(NEEDLE_DEFAULT_SCENARIO);
@@ -61,13 +63,15 @@ TEST(SimSimulatorLockstep, TrueModelHoldsMed7ModelSagsFaultRaisesEmcyLogsWritten
   fault.at_s = 2.2;
   fault.emcy_code = 0x5530;
   scenario.timed_faults.push_back(fault);
-  const std::string log_dir = (std::filesystem::temp_directory_path() / "needle_sim_lockstep_test").string();
+  const std::string log_dir =
+      (std::filesystem::temp_directory_path() / "needle_sim_lockstep_test").string();
   std::filesystem::remove_all(log_dir);
 
   hal::InProcessBus bus;
   SimulatorThread simulator(scenario, bus.open_port(), log_dir);
   hal::RobotInterfaceConfig config;
-  config.feedback_timeout_us = 5'000'000;  // lockstep: waiting is the synchronisation (Debug is slow)
+  config.feedback_timeout_us =
+      5'000'000;  // lockstep: waiting is the synchronisation (Debug is slow)
   hal::RobotInterface robot(bus.open_port(), config);
   simulator.start();
   ASSERT_EQ(robot.start_up(), hal::HardwareReturn::kOk);
@@ -91,22 +95,28 @@ TEST(SimSimulatorLockstep, TrueModelHoldsMed7ModelSagsFaultRaisesEmcyLogsWritten
     now_s += 0.005;
     return r;
   };
-  for (int k = 0; k < 120; ++k) ASSERT_EQ(cycle(robot::iiwa7_parameters()), hal::HardwareReturn::kOk) << k;
+  for (int k = 0; k < 120; ++k)
+    ASSERT_EQ(cycle(robot::iiwa7_parameters()), hal::HardwareReturn::kOk) << k;
   const robot::JointVector q0 = joints(state.position_rad);  // settled
-  for (int k = 0; k < 200; ++k) ASSERT_EQ(cycle(robot::iiwa7_parameters()), hal::HardwareReturn::kOk) << k;
+  for (int k = 0; k < 200; ++k)
+    ASSERT_EQ(cycle(robot::iiwa7_parameters()), hal::HardwareReturn::kOk) << k;
   const double drift_true = (joints(state.position_rad) - q0).cwiseAbs().maxCoeff();
   const robot::JointVector q1 = joints(state.position_rad);
-  for (int k = 0; k < 60; ++k) ASSERT_EQ(cycle(robot::med7_cad_parameters()), hal::HardwareReturn::kOk) << k;
+  for (int k = 0; k < 60; ++k)
+    ASSERT_EQ(cycle(robot::med7_cad_parameters()), hal::HardwareReturn::kOk) << k;
   const double drift_model = (joints(state.position_rad) - q1).cwiseAbs().maxCoeff();
-  std::printf("[ measured ] drift with true-model gravity compensation over 1 s: %.2e rad; with the Med 7 "
-              "model over 0.3 s: %.2e rad\n", drift_true, drift_model);
+  std::printf(
+      "[ measured ] drift with true-model gravity compensation over 1 s: %.2e rad; with the Med 7 "
+      "model over 0.3 s: %.2e rad\n",
+      drift_true, drift_model);
   EXPECT_LT(drift_true, 1e-3);
   EXPECT_GT(drift_model, 10.0 * drift_true) << "the controller's model is not the truth";
 
   // The scheduled drive fault (node 3 at 2.2 s of node time) comes as EMCY and a faulted drive.
   // Until 0.1 s past it, and then (a loaded machine, CI under ASan) until the EMCY has been seen,
   // at most 1 s; a few cycles more so the faulted status word has arrived too.
-  while (now_s < 2.3 || (robot.health().emcy_count[2] == 0 && now_s < 3.2)) cycle(robot::iiwa7_parameters());
+  while (now_s < 2.3 || (robot.health().emcy_count[2] == 0 && now_s < 3.2))
+    cycle(robot::iiwa7_parameters());
   for (int k = 0; k < 4; ++k) cycle(robot::iiwa7_parameters());
   const hal::RobotHealth health = robot.health();
   EXPECT_EQ(health.last_emcy_code[2], 0x5530);
@@ -121,8 +131,10 @@ TEST(SimSimulatorLockstep, TrueModelHoldsMed7ModelSagsFaultRaisesEmcyLogsWritten
   sim.finish();
   // Tracker: every sent sample arrived; dropouts show as the tracker assembler's gaps.
   EXPECT_EQ(static_cast<std::uint32_t>(tracker_samples), sim.host().tracker().samples_sent());
-  EXPECT_EQ(sim.tracker().samples().size(), sim.host().tracker().samples_sent() + sim.tracker().lost_count());
-  EXPECT_NEAR(static_cast<double>(health.tracker.rejects.sequence_gaps), static_cast<double>(sim.tracker().lost_count()), 1.0);
+  EXPECT_EQ(sim.tracker().samples().size(),
+            sim.host().tracker().samples_sent() + sim.tracker().lost_count());
+  EXPECT_NEAR(static_cast<double>(health.tracker.rejects.sequence_gaps),
+              static_cast<double>(sim.tracker().lost_count()), 1.0);
 
   // Logs.
   const codegen::Trace truth = codegen::read_trace(log_dir + "/tracker_truth.csv");

@@ -23,8 +23,9 @@ namespace {
 constexpr double kDeg = robot::kPi / 180.0;
 
 robot::Pose goal_pose() {
-  return robot::make_pose(robot::rotation_from_euler_zyx_abc(Eigen::Vector3d(0.0, 8.0, 180.0) * kDeg),
-                          Eigen::Vector3d(0.60, 0.05, 0.12));
+  return robot::make_pose(
+      robot::rotation_from_euler_zyx_abc(Eigen::Vector3d(0.0, 8.0, 180.0) * kDeg),
+      Eigen::Vector3d(0.60, 0.05, 0.12));
 }
 
 BreathingConfig breathing() {
@@ -56,7 +57,8 @@ TEST(SimTrackerSource, SamplesArePublishedOneLatencyAfterTheirTimeStamp) {
   NodeHost host(node_port, plant, source, config);
   host.power_on();
   can::CanFrame f;
-  ASSERT_EQ(can::encode(can::NmtMessage{can::cia301::NmtCommand::kStart, 0}, f), can::CodecStatus::kOk);
+  ASSERT_EQ(can::encode(can::NmtMessage{can::cia301::NmtCommand::kStart, 0}, f),
+            can::CodecStatus::kOk);
   master.send(f);
   host.run_once(0);
   can::TrackerAssembler assembler;
@@ -72,7 +74,8 @@ TEST(SimTrackerSource, SamplesArePublishedOneLatencyAfterTheirTimeStamp) {
     hal::ReceivedFrame rx;
     while (master.receive(rx)) {
       can::TrackerSample s;
-      if (rx.frame.id < can::kTrackerHeaderId || rx.frame.id > can::kTrackerQuaternionXyzId + 0x180) continue;
+      if (rx.frame.id < can::kTrackerHeaderId || rx.frame.id > can::kTrackerQuaternionXyzId + 0x180)
+        continue;
       if (!assembler.on_frame(rx.frame, s)) continue;
       const double stamp_s = s.timestamp_us * 1e-6;
       // First SYNC at or after stamp + latency: within one period after it.
@@ -98,7 +101,8 @@ TEST(SimTrackerSource, DropoutsAreLostOnTheBusAsSequenceGaps) {
   NodeHost host(node_port, plant, source, NodeHostConfig{});
   host.power_on();
   can::CanFrame f;
-  ASSERT_EQ(can::encode(can::NmtMessage{can::cia301::NmtCommand::kStart, 0}, f), can::CodecStatus::kOk);
+  ASSERT_EQ(can::encode(can::NmtMessage{can::cia301::NmtCommand::kStart, 0}, f),
+            can::CodecStatus::kOk);
   master.send(f);
   std::uint8_t counter = 1;
   can::TrackerAssembler assembler;
@@ -116,13 +120,15 @@ TEST(SimTrackerSource, DropoutsAreLostOnTheBusAsSequenceGaps) {
   EXPECT_EQ(static_cast<std::uint64_t>(delivered) + source.lost_count(), source.samples().size());
   EXPECT_EQ(assembler.counters().incomplete, 0u) << "a lost sample loses all four frames";
   // Each lost sample is one gap, except a trailing one not yet followed by a delivered sample.
-  EXPECT_NEAR(static_cast<double>(assembler.counters().rejects.sequence_gaps), static_cast<double>(source.lost_count()), 1.0);
+  EXPECT_NEAR(static_cast<double>(assembler.counters().rejects.sequence_gaps),
+              static_cast<double>(source.lost_count()), 1.0);
   EXPECT_GT(source.lost_count(), 0u);
 }
 
 TEST(SimTrackerSource, DropoutRateOcclusionWindowAndNoiseStatistics) {
   const double duration_s = 600.0;
-  TargetTrackerSource source(synthetic_relative_motion(breathing(), duration_s), goal_pose(), default_measurement());
+  TargetTrackerSource source(synthetic_relative_motion(breathing(), duration_s), goal_pose(),
+                             default_measurement());
   const int n = static_cast<int>(duration_s * 60.0);
   int lost = 0, invalid = 0, valid = 0;
   double sum[3] = {0, 0, 0}, sum2[3] = {0, 0, 0}, angle2 = 0.0;
@@ -148,8 +154,10 @@ TEST(SimTrackerSource, DropoutRateOcclusionWindowAndNoiseStatistics) {
       sum[a] += e;
       sum2[a] += e * e;
     }
-    const Eigen::Quaterniond q(p.quaternion_wxyz[0], p.quaternion_wxyz[1], p.quaternion_wxyz[2], p.quaternion_wxyz[3]);
-    const double angle = Eigen::AngleAxisd(q.toRotationMatrix() * truth.rotation.transpose()).angle();
+    const Eigen::Quaterniond q(p.quaternion_wxyz[0], p.quaternion_wxyz[1], p.quaternion_wxyz[2],
+                               p.quaternion_wxyz[3]);
+    const double angle =
+        Eigen::AngleAxisd(q.toRotationMatrix() * truth.rotation.transpose()).angle();
     angle2 += angle * angle;
   }
   EXPECT_EQ(invalid, 18) << "300 ms at 60 Hz: samples 1200..1217";
@@ -161,7 +169,8 @@ TEST(SimTrackerSource, DropoutRateOcclusionWindowAndNoiseStatistics) {
     const double mean = sum[a] / valid;
     const double sd = std::sqrt(sum2[a] / valid - mean * mean);
     EXPECT_NEAR(mean, 0.0, 4.0 * 1e-4 / std::sqrt(valid)) << "axis " << a;
-    EXPECT_NEAR(sd, 1e-4, 4.0 * 1e-4 / std::sqrt(2.0 * valid)) << "axis " << a;  // sd of an sd estimate
+    EXPECT_NEAR(sd, 1e-4, 4.0 * 1e-4 / std::sqrt(2.0 * valid))
+        << "axis " << a;  // sd of an sd estimate
   }
   // Rotation noise: a rotation vector with sd 0.01 deg per axis: E[angle^2] = 3 sd^2.
   EXPECT_NEAR(std::sqrt(angle2 / valid / 3.0), 0.01 * kDeg, 0.01 * kDeg * 0.03);
@@ -180,19 +189,23 @@ TEST(SimTrackerSource, TruthIsTheGeneratorsMotionAroundTheGoal) {
   direct.with_angles = true;
   direct.base_abc_deg = {0.0, 0.0, 0.0};
   const codegen::Trace reference = generate_breathing(direct).truth;
-  TargetTrackerSource source(synthetic_relative_motion(breathing(), 30.0), goal_pose(), default_measurement());
+  TargetTrackerSource source(synthetic_relative_motion(breathing(), 30.0), goal_pose(),
+                             default_measurement());
   const robot::Pose goal = goal_pose();
   double worst_mm = 0.0, worst_rad = 0.0, range_mm = 0.0;
   for (std::size_t k = 0; k < reference.size(); ++k) {
     const robot::Pose truth = source.truth_pose(reference.t_s[k]);
     for (int a = 0; a < 3; ++a) {
       const double d_mm = (truth.position_m(a) - goal.position_m(a)) * 1e3;
-      worst_mm = std::max(worst_mm, std::fabs(d_mm - reference.position_mm[k][static_cast<std::size_t>(a)]));
+      worst_mm = std::max(worst_mm,
+                          std::fabs(d_mm - reference.position_mm[k][static_cast<std::size_t>(a)]));
       range_mm = std::max(range_mm, std::fabs(d_mm));
     }
     const auto& abc = reference.abc_deg[k];
-    const Eigen::Matrix3d r_rel = robot::rotation_from_euler_zyx_abc(Eigen::Vector3d(abc[0], abc[1], abc[2]) * kDeg);
-    worst_rad = std::max(worst_rad, robot::orientation_error_rad(r_rel * goal.rotation, truth.rotation).norm());
+    const Eigen::Matrix3d r_rel =
+        robot::rotation_from_euler_zyx_abc(Eigen::Vector3d(abc[0], abc[1], abc[2]) * kDeg);
+    worst_rad = std::max(
+        worst_rad, robot::orientation_error_rad(r_rel * goal.rotation, truth.rotation).norm());
   }
   EXPECT_LT(worst_mm, 1e-4) << "1 kHz linear interpolation of a smooth curve";
   EXPECT_LT(worst_rad, 1e-6);
@@ -200,18 +213,23 @@ TEST(SimTrackerSource, TruthIsTheGeneratorsMotionAroundTheGoal) {
 }
 
 TEST(SimTrackerSource, TruthFileHoldsEverySampleInTheTraceFormat) {
-  TargetTrackerSource source(synthetic_relative_motion(breathing(), 30.0), goal_pose(), default_measurement());
+  TargetTrackerSource source(synthetic_relative_motion(breathing(), 30.0), goal_pose(),
+                             default_measurement());
   for (int k = 0; k < 1800; ++k) source.pose(k / 60.0);
-  const std::string path = (std::filesystem::temp_directory_path() / "needle_sim_truth_test.csv").string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "needle_sim_truth_test.csv").string();
   source.write_truth(path);
   const codegen::Trace back = codegen::read_trace(path);
   ASSERT_EQ(back.size(), 1800u) << "lost and occluded samples included";
   ASSERT_TRUE(back.has_angles);
   for (std::size_t k = 0; k < back.size(); k += 37) {
     const robot::Pose truth = source.truth_pose(back.t_s[k]);
-    for (int a = 0; a < 3; ++a) EXPECT_NEAR(back.position_mm[k][static_cast<std::size_t>(a)], truth.position_m(a) * 1e3, 1e-9);
+    for (int a = 0; a < 3; ++a)
+      EXPECT_NEAR(back.position_mm[k][static_cast<std::size_t>(a)], truth.position_m(a) * 1e3,
+                  1e-9);
     const auto& abc = back.abc_deg[k];
-    const Eigen::Matrix3d r = robot::rotation_from_euler_zyx_abc(Eigen::Vector3d(abc[0], abc[1], abc[2]) * kDeg);
+    const Eigen::Matrix3d r =
+        robot::rotation_from_euler_zyx_abc(Eigen::Vector3d(abc[0], abc[1], abc[2]) * kDeg);
     EXPECT_LT(robot::orientation_error_rad(truth.rotation, r).norm(), 1e-12);
   }
   std::filesystem::remove(path);
@@ -223,7 +241,7 @@ TEST(SimTrackerSource, ReplaysATraceByInterpolation) {
   for (int i = 0; i <= 100; ++i) {
     trace.t_s.push_back(0.1 * i);
     trace.position_mm.push_back({1.0 * 0.1 * i, -2.0 * 0.1 * i, 0.5});  // x = t mm, y = -2 t mm
-    trace.abc_deg.push_back({0.0, 0.1 * 0.1 * i, 0.0});                // B = 0.1 t deg
+    trace.abc_deg.push_back({0.0, 0.1 * 0.1 * i, 0.0});                 // B = 0.1 t deg
   }
   TrackerMeasurementConfig m;
   m.noise_sd_m = 0.0;
@@ -234,7 +252,8 @@ TEST(SimTrackerSource, ReplaysATraceByInterpolation) {
   EXPECT_NEAR(p.position_m.x(), 0.60 + 3.33e-3, 1e-12);
   EXPECT_NEAR(p.position_m.y(), 0.05 - 6.66e-3, 1e-12);
   EXPECT_NEAR(p.position_m.z(), 0.12 + 0.5e-3, 1e-12);
-  const Eigen::Matrix3d r_rel = robot::rotation_from_euler_zyx_abc(Eigen::Vector3d(0.0, 0.333, 0.0) * kDeg);
+  const Eigen::Matrix3d r_rel =
+      robot::rotation_from_euler_zyx_abc(Eigen::Vector3d(0.0, 0.333, 0.0) * kDeg);
   EXPECT_LT(robot::orientation_error_rad(r_rel * goal_pose().rotation, p.rotation).norm(), 1e-12);
   // Past the end the last row is held and counted.
   const TrackerPose beyond = source.pose(12.0);
@@ -296,14 +315,16 @@ TEST(SimTrackerSource, TrackerFaultsActOnTheirWindowOnly) {
   EXPECT_DOUBLE_EQ(with.pose(6.1).timestamp_shift_s, -0.25);
   EXPECT_DOUBLE_EQ(with.pose(6.6).timestamp_shift_s, 0.0);
   // The cough is true motion: in the truth, risen by 15 mm after rise_s, gone after it fell.
-  const double rise_mm = (with.truth_pose(8.4).position_m - without.truth_pose(8.4).position_m).z() * 1e3;
+  const double rise_mm =
+      (with.truth_pose(8.4).position_m - without.truth_pose(8.4).position_m).z() * 1e3;
   EXPECT_NEAR(rise_mm, 15.0, 1e-9);
   EXPECT_LT((with.truth_pose(7.9).position_m - without.truth_pose(7.9).position_m).norm(), 1e-12);
   EXPECT_LT((with.truth_pose(8.9).position_m - without.truth_pose(8.9).position_m).norm(), 1e-12);
   EXPECT_LT(offset_mm(8.4).norm(), 1e-9) << "a cough is no measurement error";
   m.faults = {offset};
   m.faults[0].direction = {0.0, 0.0, 0.0};
-  EXPECT_THROW(TargetTrackerSource(synthetic_relative_motion(breathing(), 2.0), goal_pose(), m), std::invalid_argument);
+  EXPECT_THROW(TargetTrackerSource(synthetic_relative_motion(breathing(), 2.0), goal_pose(), m),
+               std::invalid_argument);
 }
 
 TEST(SimTrackerSource, RejectsBadConfiguration) {
@@ -314,7 +335,8 @@ TEST(SimTrackerSource, RejectsBadConfiguration) {
   m = TrackerMeasurementConfig{};
   m.latency_s = -0.01;
   EXPECT_THROW(TargetTrackerSource(motion, goal_pose(), m), std::invalid_argument);
-  EXPECT_THROW(TargetTrackerSource(codegen::Trace{}, goal_pose(), TrackerMeasurementConfig{}), std::invalid_argument);
+  EXPECT_THROW(TargetTrackerSource(codegen::Trace{}, goal_pose(), TrackerMeasurementConfig{}),
+               std::invalid_argument);
 }
 
 }  // namespace

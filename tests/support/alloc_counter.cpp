@@ -62,8 +62,7 @@ void* operator new(std::size_t size) { return counted_new(size); }
 void* operator new[](std::size_t size) { return counted_new(size); }
 void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
   note_allocation();
-  if (NEEDLE_COUNTS_MALLOC != 0 && armed())
-    g_count.fetch_sub(1, std::memory_order_relaxed);
+  if (NEEDLE_COUNTS_MALLOC != 0 && armed()) g_count.fetch_sub(1, std::memory_order_relaxed);
   return std::malloc(size == 0 ? 1 : size);
 }
 void* operator new[](std::size_t size, const std::nothrow_t& tag) noexcept {

@@ -26,7 +26,8 @@ nlohmann::json load_json(const std::string& file_name) {
 
 Eigen::VectorXd to_vector(const nlohmann::json& array) {
   Eigen::VectorXd v(static_cast<Eigen::Index>(array.size()));
-  for (std::size_t i = 0; i < array.size(); ++i) v(static_cast<Eigen::Index>(i)) = array[i].get<double>();
+  for (std::size_t i = 0; i < array.size(); ++i)
+    v(static_cast<Eigen::Index>(i)) = array[i].get<double>();
   return v;
 }
 

@@ -2,8 +2,9 @@
 // Marks the measured region of a timing-budget driver for callgrind. Outside valgrind these
 // are no-ops (a few instructions), so the same binary also runs natively.
 //
-// Usage in a driver:   for (...) { needle::timing::begin_region(); step(); needle::timing::end_region(); }
-// run_callgrind_budget.sh then reports the worst and mean region cost in instructions.
+// Usage in a driver:   for (...) { needle::timing::begin_region(); step();
+// needle::timing::end_region(); } run_callgrind_budget.sh then reports the worst and mean region
+// cost in instructions.
 #include <valgrind/callgrind.h>
 
 namespace needle::timing {

@@ -20,9 +20,11 @@ int main(int argc, char** argv) {
   const long stride = argc > 1 ? std::atol(argv[1]) : 1;
   const bool fast_gradient = argc > 2 && std::strcmp(argv[2], "fast-gradient") == 0;
   const test::OracleData& data = test::oracle();
-  if (data.scenarios.size() != 3 || stride < 1 || (argc > 2 && !fast_gradient && std::strcmp(argv[2], "newton") != 0)) {
+  if (data.scenarios.size() != 3 || stride < 1 ||
+      (argc > 2 && !fast_gradient && std::strcmp(argv[2], "newton") != 0)) {
     std::fprintf(stderr,
-                 "mpc_step_driver: oracle data missing, or usage: mpc_step_driver [stride] [newton|fast-gradient]\n");
+                 "mpc_step_driver: oracle data missing, or usage: mpc_step_driver [stride] "
+                 "[newton|fast-gradient]\n");
     return 2;
   }
   int worst_iterations = 0, not_converged = 0, rows_violated = 0;
@@ -35,14 +37,18 @@ int main(int argc, char** argv) {
       needle::timing::begin_region();
       const MpcStep out = mpc.step(st.x, st.xr, st.ur);
       needle::timing::end_region();
-      worst_iterations = out.max_newton_iterations > worst_iterations ? out.max_newton_iterations : worst_iterations;
+      worst_iterations = out.max_newton_iterations > worst_iterations ? out.max_newton_iterations
+                                                                      : worst_iterations;
       const bool rows_left = fast_gradient && out.status == SolveStatus::kStateRowsViolated;
       rows_violated += rows_left;
       not_converged += out.status != SolveStatus::kConverged && !rows_left;
       ++steps;
     }
   }
-  std::printf("mpc_step_driver (%s): %ld steps, worst iterations %d, %d not converged, %d with a state row left\n",
-              fast_gradient ? "fast-gradient" : "newton", steps, worst_iterations, not_converged, rows_violated);
+  std::printf(
+      "mpc_step_driver (%s): %ld steps, worst iterations %d, %d not converged, %d with a state row "
+      "left\n",
+      fast_gradient ? "fast-gradient" : "newton", steps, worst_iterations, not_converged,
+      rows_violated);
   return not_converged == 0 ? 0 : 1;
 }

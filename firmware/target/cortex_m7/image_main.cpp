@@ -24,10 +24,8 @@ struct SelfTest {
 };
 
 // Each firmware module contributes one entry (see selftests.hpp).
-const SelfTest kSelfTests[] = {
-    {"eigen fixed-size LDLT", selftest_eigen_fixed_size},
-    NEEDLE_MODULE_SELFTESTS
-};
+const SelfTest kSelfTests[] = {{"eigen fixed-size LDLT", selftest_eigen_fixed_size},
+                               NEEDLE_MODULE_SELFTESTS};
 
 }  // namespace
 

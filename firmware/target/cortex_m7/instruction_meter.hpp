@@ -35,16 +35,21 @@ class InstructionMeter final : public timing::RegionMeter {
     ++regions_;
   }
   std::uint32_t worst_ticks() const { return worst_ticks_; }
-  double mean_ticks() const { return regions_ == 0u ? 0.0 : static_cast<double>(sum_ticks_) / regions_; }
+  double mean_ticks() const {
+    return regions_ == 0u ? 0.0 : static_cast<double>(sum_ticks_) / regions_;
+  }
 
  private:
-  static constexpr std::uint32_t kControl = 0xE000E010u, kReload = 0xE000E014u, kCurrent = 0xE000E018u;
+  static constexpr std::uint32_t kControl = 0xE000E010u, kReload = 0xE000E014u,
+                                 kCurrent = 0xE000E018u;
   static volatile std::uint32_t* reg(std::uint32_t address) {
     return reinterpret_cast<volatile std::uint32_t*>(address);
   }
   static std::uint32_t now() { return *reg(kCurrent); }
   // The 24-bit counter runs down; one region must stay below 2^24 ticks (~670 M instructions).
-  static std::uint32_t elapsed(std::uint32_t from, std::uint32_t to) { return (from - to) & 0x00FFFFFFu; }
+  static std::uint32_t elapsed(std::uint32_t from, std::uint32_t to) {
+    return (from - to) & 0x00FFFFFFu;
+  }
 
   std::uint32_t t0_ = 0u, worst_ticks_ = 0u, regions_ = 0u;
   std::uint64_t sum_ticks_ = 0u;

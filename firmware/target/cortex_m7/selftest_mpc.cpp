@@ -1,5 +1,6 @@
 // Self-test of the tracking MPC on the Cortex-M7: two cases whose answers are clear analytically.
-//  1. At rest on a constant reference: the optimum is U = 0 (V = 0), found by the unconstrained path.
+//  1. At rest on a constant reference: the optimum is U = 0 (V = 0), found by the unconstrained
+//  path.
 //  2. At rest, the reference 1 rad ahead of every joint over the whole horizon: the position
 //     weight (1e6) dominates, so every joint accelerates at its limit, u_0 = +qdd_max.
 #include "firmware/mpc/tracking_mpc.hpp"

@@ -19,8 +19,13 @@ using Handler = void (*)();
 
 // Initial stack pointer, reset, NMI, HardFault, MemManage, BusFault, UsageFault.
 extern "C" __attribute__((section(".vectors"), used)) const Handler vector_table[] = {
-    reinterpret_cast<Handler>(&__stack_top), reset_handler, fault_handler, fault_handler,
-    fault_handler, fault_handler, fault_handler,
+    reinterpret_cast<Handler>(&__stack_top),
+    reset_handler,
+    fault_handler,
+    fault_handler,
+    fault_handler,
+    fault_handler,
+    fault_handler,
 };
 
 extern "C" void fault_handler() {

@@ -21,8 +21,8 @@ void write_number(std::uint64_t value) {
 }
 
 // "<name> regions <n> failures <f> worst <instructions> mean <instructions>"
-void report(const char* name, const needle::timing::KernelTimingResult& r, const needle::m7::InstructionMeter& m,
-            double instructions_per_tick) {
+void report(const char* name, const needle::timing::KernelTimingResult& r,
+            const needle::m7::InstructionMeter& m, double instructions_per_tick) {
   needle::semihosting::write(name);
   needle::semihosting::write(" regions ");
   write_number(static_cast<std::uint64_t>(r.regions));
@@ -50,7 +50,8 @@ extern "C" int image_main() {
   report("mpc_step", mpc, mpc_meter, per_tick);
   const needle::timing::KernelTimingResult gp = needle::timing::run_gp_timing(gp_meter);
   report("gp_cycle", gp, gp_meter, per_tick);
-  const needle::timing::KernelTimingResult controller = needle::timing::run_controller_timing(controller_meter);
+  const needle::timing::KernelTimingResult controller =
+      needle::timing::run_controller_timing(controller_meter);
   report("controller_step", controller, controller_meter, per_tick);
   return mpc.failures == 0 && gp.failures == 0 && controller.failures == 0 ? 0 : 1;
 }

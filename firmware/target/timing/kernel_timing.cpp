@@ -43,7 +43,8 @@ KernelTimingResult run_mpc_timing(RegionMeter& meter) {
   const mpc::ReferenceInputs ur = mpc::ReferenceInputs::Zero();
   for (int step = 0; step < kMpcSteps; ++step) {
     for (int j = 0; j < kJoints; ++j) {
-      const double target = step < kMpcSteps / 2 ? 1.0 : mpc::generated::kPositionLimit_rad[j] + 0.1;
+      const double target =
+          step < kMpcSteps / 2 ? 1.0 : mpc::generated::kPositionLimit_rad[j] + 0.1;
       xr.col(j).setConstant(target);  // velocity references stay 0
     }
     meter.begin();
@@ -87,10 +88,13 @@ KernelTimingResult run_gp_timing(RegionMeter& meter) {
       const double phase = 2.0 * kPi * next_sample_s / kBreathPeriod_s;
       gp::TrackerSample s;
       s.t_s = next_sample_s;
-      s.position_mm = config.goal.position_mm +
-                      Eigen::Vector3d(5.0 * std::sin(phase), 1.0 * std::sin(phase + 0.5), 2.0 * std::cos(phase)) +
-                      Eigen::Vector3d(uniform_noise(noise), uniform_noise(noise), uniform_noise(noise)) * 0.2;
-      s.abc_deg = config.goal.abc_deg + Eigen::Vector3d(0.1 * std::sin(phase), 0.3 * std::cos(phase), 0.05);
+      s.position_mm =
+          config.goal.position_mm +
+          Eigen::Vector3d(5.0 * std::sin(phase), 1.0 * std::sin(phase + 0.5),
+                          2.0 * std::cos(phase)) +
+          Eigen::Vector3d(uniform_noise(noise), uniform_noise(noise), uniform_noise(noise)) * 0.2;
+      s.abc_deg =
+          config.goal.abc_deg + Eigen::Vector3d(0.1 * std::sin(phase), 0.3 * std::cos(phase), 0.05);
       s.valid = true;
       if (g_predictor.add_sample(s) != gp::SampleVerdict::kAccepted) ++result.failures;
       next_sample_s += kTrackerPeriod_s;
@@ -99,7 +103,8 @@ KernelTimingResult run_gp_timing(RegionMeter& meter) {
       g_predictor.predict_horizon(now_s, g_prediction, gp::variance_at(kHorizonSteps));
       meter.end();
       ++result.regions;
-      if (!g_prediction.mean.allFinite() || !std::isfinite(g_prediction.latent_variance(0, kHorizonSteps)))
+      if (!g_prediction.mean.allFinite() ||
+          !std::isfinite(g_prediction.latent_variance(0, kHorizonSteps)))
         ++result.failures;
     }
   }
@@ -122,7 +127,8 @@ std::array<clik::PathSample, kHoldPathSamples> g_hold_path;
 // the goal pose plus a breathing displacement.
 class HoldIo final : public control::ControllerIo {
  public:
-  HoldIo(const robot::JointVector& q0_rad, const gp::TrackedPose& goal) : q_rad_(q0_rad), goal_(goal) {}
+  HoldIo(const robot::JointVector& q0_rad, const gp::TrackedPose& goal)
+      : q_rad_(q0_rad), goal_(goal) {}
 
   void advance(double now_s, const robot::JointVector& qdd_rad_s2) {
     q_rad_ += kTs_s * qd_rad_s_ + 0.5 * kTs_s * kTs_s * qdd_rad_s2;
@@ -140,8 +146,10 @@ class HoldIo final : public control::ControllerIo {
   bool next_tracker_sample(control::TrackerMeasurement& out) override {
     if (next_sample_s_ > now_s_) return false;
     const double phase = 2.0 * kPi * next_sample_s_ / kBreathPeriod_s;
-    const Eigen::Vector3d breathing_mm(1.0 * std::sin(phase + 0.5), 0.5 * std::sin(phase), 3.0 * std::sin(phase));
-    const Eigen::Vector3d noise_mm(uniform_noise(noise_), uniform_noise(noise_), uniform_noise(noise_));
+    const Eigen::Vector3d breathing_mm(1.0 * std::sin(phase + 0.5), 0.5 * std::sin(phase),
+                                       3.0 * std::sin(phase));
+    const Eigen::Vector3d noise_mm(uniform_noise(noise_), uniform_noise(noise_),
+                                   uniform_noise(noise_));
     out.t_s = next_sample_s_;
     out.position_m = (goal_.position_mm + breathing_mm + 0.2 * noise_mm) * 1e-3;
     out.rotation = gp::rotation_from_abc_deg(goal_.abc_deg);
@@ -167,7 +175,8 @@ class HoldIo final : public control::ControllerIo {
 KernelTimingResult run_controller_timing(RegionMeter& meter) {
   KernelTimingResult result;
   robot::JointVector q0_rad;
-  q0_rad << 0.0, 0.6, 0.0, -1.3, 0.0, 1.2, 0.0;  // needle down in front of the robot, no singularity
+  q0_rad << 0.0, 0.6, 0.0, -1.3, 0.0, 1.2,
+      0.0;  // needle down in front of the robot, no singularity
   const robot::Pose flange_to_tool{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 0.15)};
   const robot::Pose tip = robot::tool_pose(q0_rad, flange_to_tool);
   // The planned path holds the tip on the goal: approach, insertion and dwell all at q0.
@@ -210,7 +219,8 @@ KernelTimingResult run_controller_timing(RegionMeter& meter) {
     meter.end();
     ++result.regions;
     const control::Telemetry& tel = g_controller.telemetry();
-    if (!io.enabled() || !tel.follow_prediction || tel.mpc_status != mpc::SolveStatus::kConverged) ++result.failures;
+    if (!io.enabled() || !tel.follow_prediction || tel.mpc_status != mpc::SolveStatus::kConverged)
+      ++result.failures;
   }
   return result;
 }

@@ -29,7 +29,8 @@ class RegionMeter {
 
 struct KernelTimingResult {
   int regions = 0;
-  int failures = 0;  // MPC steps capped / GP samples rejected / controller cycles not following the motion
+  int failures =
+      0;  // MPC steps capped / GP samples rejected / controller cycles not following the motion
 };
 
 KernelTimingResult run_mpc_timing(RegionMeter& meter);

@@ -41,7 +41,8 @@ struct Capture {
   std::FILE* out = nullptr;
   std::string interface;
   std::uint64_t frames = 0;
-  std::uint64_t not_standard = 0;  // extended, remote or error frames (not in the project's log format)
+  std::uint64_t not_standard =
+      0;  // extended, remote or error frames (not in the project's log format)
   std::uint32_t drops_reported = 0;  // latest SO_RXQ_OVFL total
 };
 
@@ -70,7 +71,9 @@ void write_frame(Capture& c, const can_frame& raw, std::int64_t stamp_us) {
 // Reads one batch without blocking; returns the number of frames, 0 if none, -1 on error.
 int read_batch(Capture& c) {
   static std::array<can_frame, kBatch> frames;
-  static std::array<std::array<char, CMSG_SPACE(sizeof(timeval)) + CMSG_SPACE(sizeof(std::uint32_t))>, kBatch> controls;
+  static std::array<
+      std::array<char, CMSG_SPACE(sizeof(timeval)) + CMSG_SPACE(sizeof(std::uint32_t))>, kBatch>
+      controls;
   static std::array<iovec, kBatch> iov;
   static std::array<mmsghdr, kBatch> msgs;
   for (int i = 0; i < kBatch; ++i) {
@@ -85,7 +88,8 @@ int read_batch(Capture& c) {
   if (n < 0) return errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR ? 0 : -1;
   for (int i = 0; i < n; ++i) {
     std::int64_t stamp_us = 0;
-    for (cmsghdr* m = CMSG_FIRSTHDR(&msgs[i].msg_hdr); m != nullptr; m = CMSG_NXTHDR(&msgs[i].msg_hdr, m)) {
+    for (cmsghdr* m = CMSG_FIRSTHDR(&msgs[i].msg_hdr); m != nullptr;
+         m = CMSG_NXTHDR(&msgs[i].msg_hdr, m)) {
       if (m->cmsg_level != SOL_SOCKET) continue;
       if (m->cmsg_type == SCM_TIMESTAMP) {
         timeval tv;
@@ -110,7 +114,8 @@ int open_socket(Capture& c, int rcvbuf_bytes) {
       setsockopt(c.fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf_bytes, sizeof rcvbuf_bytes) != 0)
     return fail("SO_RCVBUF");
   if (setsockopt(c.fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one) != 0) return fail("SO_RXQ_OVFL");
-  if (setsockopt(c.fd, SOL_SOCKET, SO_TIMESTAMP, &one, sizeof one) != 0) return fail("SO_TIMESTAMP");
+  if (setsockopt(c.fd, SOL_SOCKET, SO_TIMESTAMP, &one, sizeof one) != 0)
+    return fail("SO_TIMESTAMP");
   sockaddr_can addr{};
   addr.can_family = AF_CAN;
   addr.can_ifindex = static_cast<int>(index);
@@ -151,8 +156,9 @@ int main(int argc, char** argv) {
   std::uint32_t meminfo[SK_MEMINFO_VARS] = {};
   socklen_t len = sizeof meminfo;
   const bool have_meminfo = getsockopt(c.fd, SOL_SOCKET, SO_MEMINFO, meminfo, &len) == 0;
-  const std::uint32_t drops = have_meminfo && meminfo[SK_MEMINFO_DROPS] > c.drops_reported ? meminfo[SK_MEMINFO_DROPS]
-                                                                                             : c.drops_reported;
+  const std::uint32_t drops = have_meminfo && meminfo[SK_MEMINFO_DROPS] > c.drops_reported
+                                  ? meminfo[SK_MEMINFO_DROPS]
+                                  : c.drops_reported;
   int rcvbuf = 0;
   socklen_t rlen = sizeof rcvbuf;
   getsockopt(c.fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, &rlen);

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Style gate of the C++ sources, run first by tests/run_all.sh (it needs no build):
+#   1. every tracked C++ file is as clang-format (.clang-format, 100 columns) writes it;
+#   2. no function body of the product code (firmware, hal, sim_host, codegen) is longer than
+#      80 lines (tests/style/function_length.py); tests are exempt.
+# usage: tests/style/check_style.sh        (fix the first with: clang-format -i <file>)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+
+mapfile -t sources < <(git ls-files '*.cpp' '*.hpp' '*.h' '*.c')
+echo "check_style: clang-format on ${#sources[@]} files"
+clang-format --dry-run -Werror "${sources[@]}"
+
+mapfile -t product < <(git ls-files 'firmware/*.cpp' 'firmware/*.hpp' 'hal/*.cpp' 'hal/*.hpp' \
+  'sim_host/*.cpp' 'sim_host/*.hpp' 'codegen/*.cpp' 'codegen/*.hpp')
+echo "check_style: function length on ${#product[@]} product files"
+python3 tests/style/function_length.py --max-lines 80 "${product[@]}"
+echo "check_style: passed"
