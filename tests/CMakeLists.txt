@@ -28,10 +28,18 @@ add_subdirectory(support)
 
 # needle_add_gtest(<name> SOURCES ... [LIBS ...] LABELS ...)
 # One executable = one ctest test; under a cross toolchain ctest runs it through the emulator.
+# A gtest carrying a label of NEEDLE_TEST_EXCLUDE_LABELS is left out of the default build: the
+# preset's test filter excludes the same labels (CMakePresets.json sets both), so it never runs.
+set(NEEDLE_TEST_EXCLUDE_LABELS "" CACHE STRING "Labels whose gtests this build does not build")
 function(needle_add_gtest name)
   cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} needle_test_support GTest::gtest_main needle_warnings)
+  foreach(label IN LISTS ARG_LABELS)
+    if(label IN_LIST NEEDLE_TEST_EXCLUDE_LABELS)
+      set_target_properties(${name} PROPERTIES EXCLUDE_FROM_ALL TRUE)
+    endif()
+  endforeach()
   add_test(NAME ${name} COMMAND ${name})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 600)
@@ -61,4 +69,16 @@ endforeach()
 
 if(NOT CMAKE_CROSSCOMPILING AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
+endif()
+
+# Executables that only instruction budgets and benchmarks run: not built where those do not run
+# (sanitizer and cross builds; needle_add_instruction_budget registers no test there).
+if(NEEDLE_SANITIZE OR CMAKE_CROSSCOMPILING)
+  foreach(tool mpc_step_driver gp_cycle_driver clik_budget_driver closed_loop_budget_driver
+               display_budget_driver kernel_timing_driver mpc_certification_study
+               bench_controller_step bench_clik bench_gp bench_mpc bench_robot)
+    if(TARGET ${tool})
+      set_target_properties(${tool} PROPERTIES EXCLUDE_FROM_ALL TRUE)
+    endif()
+  endforeach()
 endif()
