@@ -13,6 +13,7 @@ clang-format --dry-run -Werror "${sources[@]}"
 
 mapfile -t product < <(git ls-files 'firmware/*.cpp' 'firmware/*.hpp' 'hal/*.cpp' 'hal/*.hpp' \
   'sim_host/*.cpp' 'sim_host/*.hpp' 'codegen/*.cpp' 'codegen/*.hpp')
+python3 tests/style/function_length_selftest.py
 echo "check_style: function length on ${#product[@]} product files"
 python3 tests/style/function_length.py --max-lines 80 "${product[@]}"
 echo "check_style: passed"
