@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "firmware/robot/joint_limits.hpp"
+#include "tests/support/default_insertion.hpp"
 
 namespace needle::fault {
 namespace {
@@ -27,14 +28,7 @@ bool unplanned_hold_or_stop(control::Mode mode, control::Reason reason) {
 }  // namespace
 
 void make_fault_setup(runner::RunSetup& setup) {
-  runner::SetupOptions o;
-  o.scenario_file = std::string(NEEDLE_SOURCE_DIR) + "/sim_host/sim/scenarios/default.json";
-  o.gp_parameters_file =
-      std::string(NEEDLE_TEST_DATA_DIR) + "/closed_loop_gp_parameters_phase_clock.json";
-  o.approach_duration_s = 2.0;
-  o.dwell_at_entry_s = 0.2;
-  o.insertion_speed_m_s = 0.02;
-  runner::make_setup(o, setup);
+  runner::make_setup(test::default_insertion(2.0, 0.2), setup);
 }
 
 FaultOutcome run_fault_case(const FaultCase& c) {
@@ -185,6 +179,20 @@ void print_table() {
   for (const std::string& r : table()) t << r << '\n';
   std::fputs(t.str().c_str(), stdout);
   std::ofstream("fault_table.md", std::ios::app) << t.str();
+}
+
+sim::TimedFault timed_fault(sim::TimedFault::Kind kind) {
+  sim::TimedFault f;
+  f.kind = kind;
+  f.at_s = kFaultOnset_s;
+  return f;
+}
+
+sim::TrackerFault tracker_fault(sim::TrackerFault::Kind kind) {
+  sim::TrackerFault f;
+  f.kind = kind;
+  f.start_s = kFaultOnset_s;
+  return f;
 }
 
 }  // namespace needle::fault

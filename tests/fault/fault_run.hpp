@@ -14,6 +14,8 @@
 #include "firmware/control/controller.hpp"
 #include "sim_host/runner/closed_loop.hpp"
 #include "sim_host/runner/run_setup.hpp"
+#include "sim_host/sim/scenario.hpp"
+#include "sim_host/sim/tracker_faults.hpp"
 
 namespace needle::fault {
 
@@ -85,6 +87,11 @@ struct FaultOutcome {
 void make_fault_setup(runner::RunSetup& setup);
 
 FaultOutcome run_fault_case(const FaultCase& c);
+
+// A fault of the simulated nodes, and one of the tracker, starting at the onset; every other
+// field keeps the scenario's default until the case sets it.
+sim::TimedFault timed_fault(sim::TimedFault::Kind kind);
+sim::TrackerFault tracker_fault(sim::TrackerFault::Kind kind);
 
 // The table (markdown), one row per case, printed by the test binary at exit and appended to
 // fault_table.md in the working directory.

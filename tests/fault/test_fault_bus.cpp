@@ -153,9 +153,7 @@ TEST(FaultBus, DriveEmcyStopsAtOnce) {
   c.name = "drive A2 fault + EMCY 0x2310";
   c.expected = "fault stop (drive_emergency) <= 2 cycles";
   c.modify = [](runner::RunSetup& s) {
-    sim::TimedFault f;
-    f.kind = sim::TimedFault::Kind::kDriveFault;
-    f.at_s = kFaultOnset_s;
+    sim::TimedFault f = timed_fault(sim::TimedFault::Kind::kDriveFault);
     f.node = 2;
     f.emcy_code = 0x2310;
     s.scenario.timed_faults.push_back(f);
@@ -176,9 +174,7 @@ TEST(FaultBus, DriveFaultWithItsEmcyLostStopsWithinACycle) {
     sim::FrameFault lost = rule(sim::FaultAction::kDrop, 1.0, 0x082, 0x7FF);
     lost.start_s = 0.0;
     s.scenario.frame_faults.push_back(lost);
-    sim::TimedFault f;
-    f.kind = sim::TimedFault::Kind::kDriveFault;
-    f.at_s = kFaultOnset_s;
+    sim::TimedFault f = timed_fault(sim::TimedFault::Kind::kDriveFault);
     f.node = 2;
     f.emcy_code = 0x2310;
     s.scenario.timed_faults.push_back(f);
@@ -197,9 +193,7 @@ TEST(FaultBus, BusOffOfTheNodesStopsSafelyAndTheBusRecovers) {
   c.expected = "fault stop (heartbeat_lost: no feedback) <= 5 cycles, latched; bus back";
   c.duration_s = 12.0;
   c.modify = [](runner::RunSetup& s) {
-    sim::TimedFault f;
-    f.kind = sim::TimedFault::Kind::kBusOff;
-    f.at_s = kFaultOnset_s;
+    sim::TimedFault f = timed_fault(sim::TimedFault::Kind::kBusOff);
     f.until_s = kFaultOnset_s + 0.5;
     s.scenario.timed_faults.push_back(f);
   };
@@ -217,9 +211,7 @@ TEST(FaultBus, RogueNodeOnADriveIdentifierStopsSafely) {
   c.name = "spoofing: rogue TPDO1 on drive A4 (valid CRC and counter)";
   c.expected = "conflicting frames detected, fault stop (rogue_sender) <= 2 cycles";
   c.modify = [](runner::RunSetup& s) {
-    sim::TimedFault f;
-    f.kind = sim::TimedFault::Kind::kSpoofFeedback;
-    f.at_s = kFaultOnset_s;
+    sim::TimedFault f = timed_fault(sim::TimedFault::Kind::kSpoofFeedback);
     f.node = 4;
     f.offset_rad = 0.002;  // plausible: 2 mrad, within any range check
     s.scenario.timed_faults.push_back(f);
@@ -243,9 +235,7 @@ TEST(FaultBus, RogueCommandSenderStopsSafelyAndTheDriveBrakes) {
       "foreign commands seen, fault stop (rogue_sender) <= 2 cycles; A4 refuses them, faults and "
       "brakes";
   c.modify = [](runner::RunSetup& s) {
-    sim::TimedFault f;
-    f.kind = sim::TimedFault::Kind::kSpoofCommand;
-    f.at_s = kFaultOnset_s;
+    sim::TimedFault f = timed_fault(sim::TimedFault::Kind::kSpoofCommand);
     f.node = 4;
     f.torque_Nm = 5.0;
     s.scenario.timed_faults.push_back(f);

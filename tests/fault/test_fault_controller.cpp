@@ -86,9 +86,7 @@ TEST(FaultController, CoughHoldsWithinLimits) {
   c.duration_s = 18.0;
   c.end_s = kFaultOnset_s + 0.8;
   c.modify = [](runner::RunSetup& s) {
-    sim::TrackerFault f;
-    f.kind = sim::TrackerFault::Kind::kCough;
-    f.start_s = kFaultOnset_s;
+    sim::TrackerFault f = tracker_fault(sim::TrackerFault::Kind::kCough);
     f.duration_s = 0.5;
     f.rise_s = 0.3;
     f.magnitude_mm = 15.0;

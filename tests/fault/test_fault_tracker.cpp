@@ -111,9 +111,7 @@ TEST(FaultTracker, OutliersNeverEnterTheWindow) {
   c.name = "outliers 5 mm, 20 % of samples for 3 s";
   c.expected = "rejected by the innovation gate, none in the GP window";
   c.modify = [](runner::RunSetup& s) {
-    sim::TrackerFault f;
-    f.kind = sim::TrackerFault::Kind::kOutlier;
-    f.start_s = kFaultOnset_s;
+    sim::TrackerFault f = tracker_fault(sim::TrackerFault::Kind::kOutlier);
     f.duration_s = 3.0;
     f.magnitude_mm = 5.0;
     f.probability = 0.2;
@@ -142,9 +140,7 @@ TEST(FaultTracker, MarkerSwapHoldsAndResumes) {
   c.end_s = kFaultOnset_s + 2.0;
   c.duration_s = 18.0;
   c.modify = [](runner::RunSetup& s) {
-    sim::TrackerFault f;
-    f.kind = sim::TrackerFault::Kind::kOffset;
-    f.start_s = kFaultOnset_s;
+    sim::TrackerFault f = tracker_fault(sim::TrackerFault::Kind::kOffset);
     f.duration_s = 2.0;
     f.magnitude_mm = 20.0;
     f.direction = {0.0, 1.0, 0.0};
@@ -169,9 +165,7 @@ TEST(FaultTracker, FrozenStreamIsDetectedAndHolds) {
   c.end_s = kFaultOnset_s + 1.0;
   c.duration_s = 17.0;
   c.modify = [](runner::RunSetup& s) {
-    sim::TrackerFault f;
-    f.kind = sim::TrackerFault::Kind::kFrozen;
-    f.start_s = kFaultOnset_s;
+    sim::TrackerFault f = tracker_fault(sim::TrackerFault::Kind::kFrozen);
     f.duration_s = 1.0;
     s.scenario.tracker.faults.push_back(f);
   };
@@ -186,9 +180,7 @@ TEST(FaultTracker, TimeStampsGoingBackwardsAreRejected) {
   c.name = "time stamps 0.5 s backwards for 0.4 s";
   c.expected = "samples rejected (not increasing), ride through";
   c.modify = [](runner::RunSetup& s) {
-    sim::TrackerFault f;
-    f.kind = sim::TrackerFault::Kind::kTimeBackwards;
-    f.start_s = kFaultOnset_s;
+    sim::TrackerFault f = tracker_fault(sim::TrackerFault::Kind::kTimeBackwards);
     f.duration_s = 0.4;
     f.time_step_s = 0.5;
     s.scenario.tracker.faults.push_back(f);

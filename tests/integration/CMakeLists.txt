@@ -6,11 +6,11 @@ if(TARGET needle_runner)
     LIBS needle_runner LABELS "unit;alloc;host" TIMEOUT 1800)
   target_compile_definitions(test_closed_loop_direct PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # In-process CAN bus, 16 s simulated: host and aarch64 (qemu), compared with the host's figures.
-  needle_add_gtest(test_closed_loop_short SOURCES test_closed_loop_short.cpp
+  needle_add_gtest(test_closed_loop_short SOURCES test_closed_loop_short.cpp closed_loop_short_checks.cpp
     LIBS needle_runner LABELS "unit;alloc;cross" TIMEOUT 1800)
   target_compile_definitions(test_closed_loop_short PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # The same run with the fast-gradient MPC solver (host only: ~10x the MPC cost).
-  needle_add_gtest(test_closed_loop_fast_gradient SOURCES test_closed_loop_fast_gradient.cpp
+  needle_add_gtest(test_closed_loop_fast_gradient SOURCES test_closed_loop_fast_gradient.cpp closed_loop_short_checks.cpp
     LIBS needle_runner LABELS "unit;alloc;host" TIMEOUT 1800)
   target_compile_definitions(test_closed_loop_fast_gradient PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -15,22 +15,13 @@
 #include "firmware/control/controller.hpp"
 #include "sim_host/runner/closed_loop.hpp"
 #include "tests/support/alloc_counter.hpp"
+#include "tests/support/default_insertion.hpp"
 
 namespace needle::runner {
 namespace {
 
-SetupOptions short_insertion() {
-  SetupOptions o;
-  o.scenario_file = std::string(NEEDLE_SOURCE_DIR) + "/sim_host/sim/scenarios/default.json";
-  // Fitted once on the default scenario's pre-operative recording (codegen gp_fit); the fit
-  // itself is tested in tests/gp and runs in the vcan0 acceptance run.
-  o.gp_parameters_file =
-      std::string(NEEDLE_TEST_DATA_DIR) + "/closed_loop_gp_parameters_phase_clock.json";
-  o.approach_duration_s = 4.0;
-  o.dwell_at_entry_s = 0.5;
-  o.insertion_speed_m_s = 0.02;  // 10 cm in ~6 s
-  return o;
-}
+// 4 s approach, 0.5 s dwell: 10 cm in ~6 s.
+SetupOptions short_insertion() { return test::default_insertion(4.0, 0.5); }
 
 struct Scored {
   nlohmann::json summary;
