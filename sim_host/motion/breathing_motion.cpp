@@ -79,9 +79,8 @@ void check(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("breathing config: " + what);
 }
 
-}  // namespace
-
-BreathingTraces generate_breathing(const BreathingConfig& c) {
+// Throws std::invalid_argument naming the first field out of its range.
+void validate_config(const BreathingConfig& c) {
   check(c.duration_s > 0.0 && c.duration_s <= 1e6, "duration_s must be in (0, 1e6]");
   check(c.sample_rate_hz >= 1.0 && c.sample_rate_hz <= 10000.0,
         "sample_rate_hz must be in [1, 10000]");
@@ -98,17 +97,10 @@ BreathingTraces generate_breathing(const BreathingConfig& c) {
   check(c.variation_time_scale_s > 0.0 && c.variation_time_scale_s <= 1e4,
         "variation_time_scale_s must be in (0, 1e4]");
   check(c.noise_sd_mm >= 0.0 && c.angle_noise_sd_deg >= 0.0, "noise sd must be >= 0");
+}
 
-  std::mt19937_64 rng(c.seed);
-  std::uniform_real_distribution<double> jitter(-c.timestamp_jitter_s, c.timestamp_jitter_s);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  SlowVariation period_error(c.variation_model, c.period_variation, c.variation_time_scale_s,
-                             c.duration_s + 1.0, rng);
-  SlowVariation amplitude_error(c.variation_model, c.amplitude_variation, c.variation_time_scale_s,
-                                c.duration_s + 1.0, rng);
-
-  BreathingTraces out;
+// The comment lines of both traces: the model, its variation and the measurement's imperfections.
+void describe_traces(const BreathingConfig& c, BreathingTraces& out) {
   for (codegen::Trace* t : {&out.measured, &out.truth}) {
     t->has_angles = c.with_angles;
     t->comments.push_back(
@@ -124,6 +116,23 @@ BreathingTraces generate_breathing(const BreathingConfig& c) {
                                   std::to_string(c.sample_rate_hz) + " Hz, jitter +-" +
                                   std::to_string(c.timestamp_jitter_s) + " s");
   out.truth.comments.push_back("truth: noise-free, every tick");
+}
+
+}  // namespace
+
+BreathingTraces generate_breathing(const BreathingConfig& c) {
+  validate_config(c);
+  std::mt19937_64 rng(c.seed);
+  std::uniform_real_distribution<double> jitter(-c.timestamp_jitter_s, c.timestamp_jitter_s);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  SlowVariation period_error(c.variation_model, c.period_variation, c.variation_time_scale_s,
+                             c.duration_s + 1.0, rng);
+  SlowVariation amplitude_error(c.variation_model, c.amplitude_variation, c.variation_time_scale_s,
+                                c.duration_s + 1.0, rng);
+
+  BreathingTraces out;
+  describe_traces(c, out);
 
   const long ticks = static_cast<long>(std::floor(c.duration_s * c.sample_rate_hz)) + 1;
   double phase = 0.0;
