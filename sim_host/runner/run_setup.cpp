@@ -41,9 +41,11 @@ void refresh_pointers(RunSetup& setup) {
   setup.controller.path_samples = setup.path.samples.size();
 }
 
-void make_setup(const SetupOptions& options, RunSetup& setup) {
-  setup.scenario = sim::load_scenario(options.scenario_file);
-  sim::Scenario& scenario = setup.scenario;
+namespace {
+
+// The scenario file with the command line's motion trace and seed in place of its own.
+sim::Scenario load_scenario_with_overrides(const SetupOptions& options) {
+  sim::Scenario scenario = sim::load_scenario(options.scenario_file);
   if (!options.motion_trace_file.empty()) {
     scenario.motion = sim::MotionSource::kTrace;
     scenario.trace_file = options.motion_trace_file;
@@ -53,12 +55,15 @@ void make_setup(const SetupOptions& options, RunSetup& setup) {
     scenario.breathing.seed = *options.seed;
     scenario.tracker.seed = *options.seed * 2 + 1;
   }
+  return scenario;
+}
 
-  // ---- path ----
+// The intervention file with the command line's overrides; its goal and home pose must be the
+// scenario's.
+path::InterventionFile read_intervention(const SetupOptions& options, const sim::Scenario& scenario,
+                                         const std::string& intervention_file) {
   path::InterventionFile intervention;
   std::string error;
-  const std::string intervention_file =
-      options.intervention_file.empty() ? default_intervention_file() : options.intervention_file;
   if (!path::read_intervention_file(intervention_file, intervention, error))
     throw std::runtime_error(intervention_file + ": " + error);
   if (options.insertion_speed_m_s)
@@ -80,6 +85,15 @@ void make_setup(const SetupOptions& options, RunSetup& setup) {
       throw std::runtime_error("the path's home pose and the scenario's initial_q_deg differ on A" +
                                std::to_string(j + 1));
   }
+  return intervention;
+}
+
+// Plans the path and finds its insertion phase (setup.path, insertion_start/end_index).
+void plan_insertion_path(const SetupOptions& options, RunSetup& setup) {
+  const std::string intervention_file =
+      options.intervention_file.empty() ? default_intervention_file() : options.intervention_file;
+  const path::InterventionFile intervention =
+      read_intervention(options, setup.scenario, intervention_file);
   path::PlanResult plan = path::plan_path(intervention.intervention, intervention.margins);
   if (!plan.ok())
     throw std::runtime_error(intervention_file + ": path planning failed: " + plan.reason);
@@ -93,21 +107,25 @@ void make_setup(const SetupOptions& options, RunSetup& setup) {
   }
   if (setup.insertion_start_index == 0 || setup.insertion_end_index <= setup.insertion_start_index)
     throw std::runtime_error("planned path has no insertion phase");
+}
 
-  // ---- GP hyperparameters ----
+// GP hyperparameters: read from the parameter file, or fitted on a pre-operative recording.
+void choose_gp_parameters(const SetupOptions& options, RunSetup& setup) {
   if (!options.gp_parameters_file.empty()) {
     setup.gp = codegen::read_gp_parameters(options.gp_parameters_file);
     setup.gp_source = options.gp_parameters_file;
-  } else {
-    const codegen::Trace recording = preop_recording(scenario, options.preop_recording_s);
-    codegen::TraceFitOptions fit;
-    fit.fit_s = std::min(60.0, recording.t_s.back() - recording.t_s.front());
-    setup.gp = codegen::fit_trace(recording, fit).parameters;
-    setup.gp_source =
-        "fitted on a " + std::to_string(static_cast<int>(fit.fit_s)) + " s pre-operative recording";
+    return;
   }
+  const codegen::Trace recording = preop_recording(setup.scenario, options.preop_recording_s);
+  codegen::TraceFitOptions fit;
+  fit.fit_s = std::min(60.0, recording.t_s.back() - recording.t_s.front());
+  setup.gp = codegen::fit_trace(recording, fit).parameters;
+  setup.gp_source =
+      "fitted on a " + std::to_string(static_cast<int>(fit.fit_s)) + " s pre-operative recording";
+}
 
-  // ---- controller ----
+void configure_controller(const SetupOptions& options, RunSetup& setup) {
+  const sim::Scenario& scenario = setup.scenario;
   control::ControllerConfig& c = setup.controller;
   c = control::ControllerConfig{};
   c.insertion_start_index = setup.insertion_start_index;
@@ -127,6 +145,15 @@ void make_setup(const SetupOptions& options, RunSetup& setup) {
   c.disturbance_observer_gain = options.disturbance_observer_gain;
   c.reference_smoothing_s = options.reference_smoothing_s;
   c.mpc_solver = options.mpc_solver;
+}
+
+}  // namespace
+
+void make_setup(const SetupOptions& options, RunSetup& setup) {
+  setup.scenario = load_scenario_with_overrides(options);
+  plan_insertion_path(options, setup);
+  choose_gp_parameters(options, setup);
+  configure_controller(options, setup);
   refresh_pointers(setup);
 }
 
