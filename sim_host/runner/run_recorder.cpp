@@ -24,6 +24,56 @@ double percentile(std::vector<double> v, double p) {
   return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
 }
 
+// The tip where it should be by the truth: the target's noise-free pose composed with the path
+// sample of the reference, and this cycle's tip errors against it.
+struct TruthComparison {
+  gp::Coordinates motion_si;  // target motion from its goal: position [m], rotation vector [rad]
+  clik::CartesianReference truth_tip;
+  double err_truth_mm;
+  double err_truth_deg;
+};
+
+TruthComparison compare_with_truth(const control::Telemetry& tel, const robot::Pose& target,
+                                   const robot::Pose& goal, const clik::PathSample& sample,
+                                   const Eigen::Vector3d& goal_position_m) {
+  TruthComparison c;
+  c.motion_si.head<3>() = target.position_m - goal.position_m;
+  c.motion_si.tail<3>() =
+      gp::rotation_vector_deg(target.rotation * goal.rotation.transpose()) * (robot::kPi / 180.0);
+  c.truth_tip =
+      clik::compose_reference(sample, goal_position_m, c.motion_si, gp::Coordinates::Zero());
+  c.err_truth_mm = (tel.tip_position_m - c.truth_tip.position_m).norm() * 1e3;
+  c.err_truth_deg =
+      robot::orientation_error_rad(c.truth_tip.rotation, tel.tip_rotation).norm() * kRadToDeg;
+  return c;
+}
+
+// One run.csv row (the columns the constructor's header names).
+void write_csv_row(std::ofstream& csv, const control::Telemetry& tel, bool in_insertion,
+                   const TruthComparison& truth, double err_ref_mm, double err_ref_deg,
+                   const Eigen::Vector3d& gp150, const Eigen::Vector3d& gp150_std,
+                   const CycleTiming& timing) {
+  csv << tel.t_s << ',' << (in_insertion ? 1 : 0) << ',' << control::mode_name(tel.mode) << ','
+      << control::reason_name(tel.reason) << ',' << tel.path_index;
+  for (int a = 0; a < 3; ++a)
+    csv << ',' << tel.tip_position_m(a) * 1e3 << ',' << tel.reference_position_m(a) * 1e3 << ','
+        << truth.truth_tip.position_m(a) * 1e3;
+  csv << ',' << err_ref_mm << ',' << err_ref_deg << ',' << truth.err_truth_mm << ','
+      << truth.err_truth_deg;
+  for (int a = 0; a < 3; ++a) {
+    csv << ',' << gp150(a) << ',' << gp150_std(a) << ',' << truth.motion_si(a) * 1e3 << ',';
+    if (tel.new_sample)
+      csv << tel.last_measurement(a);
+    else
+      csv << "nan";
+  }
+  for (int j = 0; j < kJoints; ++j)
+    csv << ',' << tel.q_rad(j) << ',' << tel.q_ref_rad(j) << ',' << tel.torque_Nm(j);
+  csv << ',' << tel.mpc_iterations << ',' << static_cast<int>(tel.mpc_status) << ','
+      << static_cast<int>(tel.clik_status) << ',' << tel.max_abs_innovation << ','
+      << timing.compute_us << ',' << timing.lateness_us << '\n';
+}
+
 }  // namespace
 
 nlohmann::json RunRecorder::Stat::json() const {
@@ -63,16 +113,11 @@ void RunRecorder::record(const control::Telemetry& tel, double truth_t_s,
   // Truth: the target's noise-free pose now, composed with the path sample of the reference.
   const robot::Pose target = truth_.truth_pose(truth_t_s);
   const robot::Pose& goal = truth_.goal();
-  gp::Coordinates motion_si;
-  motion_si.head<3>() = target.position_m - goal.position_m;
-  motion_si.tail<3>() =
-      gp::rotation_vector_deg(target.rotation * goal.rotation.transpose()) * (robot::kPi / 180.0);
   const std::size_t index = std::min(tel.reference_path_index, path_.size() - 1);
-  const clik::CartesianReference truth_tip =
-      clik::compose_reference(path_[index], goal_position_m_, motion_si, gp::Coordinates::Zero());
-  const double err_truth_mm = (tel.tip_position_m - truth_tip.position_m).norm() * 1e3;
-  const double err_truth_deg =
-      robot::orientation_error_rad(truth_tip.rotation, tel.tip_rotation).norm() * kRadToDeg;
+  const TruthComparison truth =
+      compare_with_truth(tel, target, goal, path_[index], goal_position_m_);
+  const double err_truth_mm = truth.err_truth_mm;
+  const double err_truth_deg = truth.err_truth_deg;
   const double err_ref_mm = tel.tip_error_vs_reference_m * 1e3;
   const double err_ref_deg = tel.tip_error_vs_reference_rad * kRadToDeg;
 
@@ -118,24 +163,7 @@ void RunRecorder::record(const control::Telemetry& tel, double truth_t_s,
   }
 
   if (!csv_enabled_) return;
-  csv_ << tel.t_s << ',' << (scoring_ ? 1 : 0) << ',' << control::mode_name(tel.mode) << ','
-       << control::reason_name(tel.reason) << ',' << tel.path_index;
-  for (int a = 0; a < 3; ++a)
-    csv_ << ',' << tel.tip_position_m(a) * 1e3 << ',' << tel.reference_position_m(a) * 1e3 << ','
-         << truth_tip.position_m(a) * 1e3;
-  csv_ << ',' << err_ref_mm << ',' << err_ref_deg << ',' << err_truth_mm << ',' << err_truth_deg;
-  for (int a = 0; a < 3; ++a) {
-    csv_ << ',' << gp150(a) << ',' << gp150_std(a) << ',' << motion_si(a) * 1e3 << ',';
-    if (tel.new_sample)
-      csv_ << tel.last_measurement(a);
-    else
-      csv_ << "nan";
-  }
-  for (int j = 0; j < kJoints; ++j)
-    csv_ << ',' << tel.q_rad(j) << ',' << tel.q_ref_rad(j) << ',' << tel.torque_Nm(j);
-  csv_ << ',' << tel.mpc_iterations << ',' << static_cast<int>(tel.mpc_status) << ','
-       << static_cast<int>(tel.clik_status) << ',' << tel.max_abs_innovation << ','
-       << timing.compute_us << ',' << timing.lateness_us << '\n';
+  write_csv_row(csv_, tel, scoring_, truth, err_ref_mm, err_ref_deg, gp150, gp150_std, timing);
 }
 
 nlohmann::json RunRecorder::summary(const nlohmann::json& extra) const {
