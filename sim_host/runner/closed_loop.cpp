@@ -104,58 +104,113 @@ nlohmann::json run_direct(RunSetup& setup, const LoopOptions& options,
 }
 
 // ---- over CAN ----------------------------------------------------------------------------
-nlohmann::json run_can(RunSetup& setup, const LoopOptions& options,
-                       control::Controller& controller) {
+// The simulator's and the master's ports: two ends of an in-process bus, or two sockets on vcan0.
+struct CanPorts {
   std::unique_ptr<hal::InProcessBus> bus;
-  hal::CanPort* sim_port = nullptr;
-  hal::CanPort* master_port = nullptr;
 #ifdef NEEDLE_HAVE_SOCKETCAN
   std::unique_ptr<hal::SocketCanPort> sim_socket, master_socket;
 #endif
-  if (options.bus == Bus::kInProcess) {
-    bus = std::make_unique<hal::InProcessBus>(4096);
-    sim_port = &bus->open_port();
-    master_port = &bus->open_port();
-  } else {
-#ifdef NEEDLE_HAVE_SOCKETCAN
-    std::string error;
-    hal::SocketCanOptions so;
-    so.interface = "vcan0";
-    so.receive_buffer_bytes = 1 << 20;
-    sim_socket = hal::SocketCanPort::open(so, &error);
-    if (!sim_socket) throw std::runtime_error("vcan0 (simulator side): " + error);
-    so.filters = hal::needle_master_filters();
-    master_socket = hal::SocketCanPort::open(so, &error);
-    if (!master_socket) throw std::runtime_error("vcan0 (master side): " + error);
-    sim_port = sim_socket.get();
-    master_port = master_socket.get();
-#else
-    throw std::runtime_error("this build has no SocketCAN");
-#endif
+  hal::CanPort* sim_port = nullptr;
+  hal::CanPort* master_port = nullptr;
+};
+
+void open_can_ports(Bus bus_kind, CanPorts& ports) {
+  if (bus_kind == Bus::kInProcess) {
+    ports.bus = std::make_unique<hal::InProcessBus>(4096);
+    ports.sim_port = &ports.bus->open_port();
+    ports.master_port = &ports.bus->open_port();
+    return;
   }
+#ifdef NEEDLE_HAVE_SOCKETCAN
+  std::string error;
+  hal::SocketCanOptions so;
+  so.interface = "vcan0";
+  so.receive_buffer_bytes = 1 << 20;
+  ports.sim_socket = hal::SocketCanPort::open(so, &error);
+  if (!ports.sim_socket) throw std::runtime_error("vcan0 (simulator side): " + error);
+  so.filters = hal::needle_master_filters();
+  ports.master_socket = hal::SocketCanPort::open(so, &error);
+  if (!ports.master_socket) throw std::runtime_error("vcan0 (master side): " + error);
+  ports.sim_port = ports.sim_socket.get();
+  ports.master_port = ports.master_socket.get();
+#else
+  throw std::runtime_error("this build has no SocketCAN");
+#endif
+}
+
+// Stops and joins the simulator's thread when the run leaves its scope (also on a throw).
+struct StopThread {
+  std::atomic<bool>& running;
+  std::thread& thread;
+  ~StopThread() {
+    running = false;
+    if (thread.joinable()) thread.join();
+  }
+};
+
+// The drives' own view of the run: state, brake and rejected commands of each simulated node.
+nlohmann::json drive_nodes_json(sim::Simulator& simulator) {
+  nlohmann::json drive_nodes = nlohmann::json::array();
+  for (int j = 0; j < kJoints; ++j) {
+    const sim::DriveNode& d = simulator.host().drive(j);
+    drive_nodes.push_back({{"state", can::cia402::to_string(d.state_machine().state())},
+                           {"brake_engaged", d.brake_engaged()},
+                           {"unauthenticated_commands", d.unauthenticated_commands()},
+                           {"conflicting", d.counters().rejects.conflicting}});
+  }
+  return drive_nodes;
+}
+
+// summary.json's keys of a run over CAN: the bus, the master's and the tracker's counters.
+nlohmann::json can_summary_extra(const LoopOptions& options, const hal::RobotHealth& health,
+                                 const nlohmann::json& drive_nodes, sim::Simulator& simulator,
+                                 const control::Controller& controller) {
+  return {{"bus", bus_name(options.bus)},
+          {"drive_nodes", drive_nodes},
+          {"foreign_commands", health.master.foreign_commands},
+          {"lockstep", options.lockstep},
+          {"frames_lost", hal::frames_lost(health)},
+          {"missing_feedback", health.master.missing_feedback},
+          {"tracker_samples_received", health.tracker.samples},
+          {"tracker_assembler",
+           {{"incomplete", health.tracker.incomplete},
+            {"stale", health.tracker.rejects.stale},
+            {"conflicting", health.tracker.rejects.conflicting},
+            {"sequence_gaps", health.tracker.rejects.sequence_gaps},
+            {"timestamp_not_increasing", health.tracker.timestamp_not_increasing},
+            {"bad_quaternion", health.tracker.bad_quaternion}}},
+          {"master_rejects",
+           {{"stale", health.master.rejects.stale},
+            {"conflicting", health.master.rejects.conflicting},
+            {"total", health.master.rejects.total()},
+            {"tracker_overflow", health.master.tracker_overflow}}},
+          {"tracker_samples_sent", simulator.host().tracker().samples_sent()},
+          {"tracker_outliers_sent", simulator.tracker().outlier_count()},
+          {"tracker_samples_lost", simulator.tracker().lost_count()},
+          {"tracker_samples_occluded", simulator.tracker().occluded_count()},
+          {"transitions", app::transitions_json(controller.supervisor())}};
+}
+
+nlohmann::json run_can(RunSetup& setup, const LoopOptions& options,
+                       control::Controller& controller) {
+  CanPorts ports;
+  open_can_ports(options.bus, ports);
 
   sim::SimulatorOptions sim_options;
   sim_options.clock = options.lockstep ? sim::ClockMode::kLockstep : sim::ClockMode::kRealTime;
   sim_options.interface = bus_name(options.bus);
-  sim::Simulator simulator(setup.scenario, *sim_port, sim_options);
+  sim::Simulator simulator(setup.scenario, *ports.sim_port, sim_options);
   simulator.power_on();
   std::atomic<bool> running{true};
   std::thread sim_thread([&] {
     while (running.load(std::memory_order_relaxed)) simulator.run_once(2000);
   });
-  struct StopThread {
-    std::atomic<bool>& running;
-    std::thread& thread;
-    ~StopThread() {
-      running = false;
-      if (thread.joinable()) thread.join();
-    }
-  } stop_thread{running, sim_thread};
+  StopThread stop_thread{running, sim_thread};
 
   hal::RobotInterfaceConfig rc;
   rc.period_s = kTs;
   rc.feedback_timeout_us = options.lockstep ? options.lockstep_feedback_timeout_us : 3000;
-  hal::RobotInterface robot(*master_port, rc);
+  hal::RobotInterface robot(*ports.master_port, rc);
   if (robot.start_up() != hal::HardwareReturn::kOk)
     throw std::runtime_error("CANopen start-up failed on " + std::string(bus_name(options.bus)));
   robot.request_enable(true);
@@ -199,38 +254,8 @@ nlohmann::json run_can(RunSetup& setup, const LoopOptions& options,
   robot.shut_down(now_s);
   const hal::RobotHealth health = robot.health();
   write_transitions(options.out_dir, controller.supervisor());
-  nlohmann::json drive_nodes = nlohmann::json::array();  // the drives' own view, at the end
-  for (int j = 0; j < kJoints; ++j) {
-    const sim::DriveNode& d = simulator.host().drive(j);
-    drive_nodes.push_back({{"state", can::cia402::to_string(d.state_machine().state())},
-                           {"brake_engaged", d.brake_engaged()},
-                           {"unauthenticated_commands", d.unauthenticated_commands()},
-                           {"conflicting", d.counters().rejects.conflicting}});
-  }
-  return recorder.summary({{"bus", bus_name(options.bus)},
-                           {"drive_nodes", drive_nodes},
-                           {"foreign_commands", health.master.foreign_commands},
-                           {"lockstep", options.lockstep},
-                           {"frames_lost", hal::frames_lost(health)},
-                           {"missing_feedback", health.master.missing_feedback},
-                           {"tracker_samples_received", health.tracker.samples},
-                           {"tracker_assembler",
-                            {{"incomplete", health.tracker.incomplete},
-                             {"stale", health.tracker.rejects.stale},
-                             {"conflicting", health.tracker.rejects.conflicting},
-                             {"sequence_gaps", health.tracker.rejects.sequence_gaps},
-                             {"timestamp_not_increasing", health.tracker.timestamp_not_increasing},
-                             {"bad_quaternion", health.tracker.bad_quaternion}}},
-                           {"master_rejects",
-                            {{"stale", health.master.rejects.stale},
-                             {"conflicting", health.master.rejects.conflicting},
-                             {"total", health.master.rejects.total()},
-                             {"tracker_overflow", health.master.tracker_overflow}}},
-                           {"tracker_samples_sent", simulator.host().tracker().samples_sent()},
-                           {"tracker_outliers_sent", simulator.tracker().outlier_count()},
-                           {"tracker_samples_lost", simulator.tracker().lost_count()},
-                           {"tracker_samples_occluded", simulator.tracker().occluded_count()},
-                           {"transitions", app::transitions_json(controller.supervisor())}});
+  const nlohmann::json drive_nodes = drive_nodes_json(simulator);  // the drives' view at the end
+  return recorder.summary(can_summary_extra(options, health, drive_nodes, simulator, controller));
 }
 
 }  // namespace
