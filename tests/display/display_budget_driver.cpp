@@ -12,12 +12,16 @@
 #include <memory>
 #include <thread>
 
-// The project's headers (Eigen) before httplib: <resolv.h> defines _res, an Eigen name.
-#include <httplib.h>
-
+// The project's headers (Eigen) before httplib: <resolv.h> defines _res, an Eigen name
+// (kept out of the include sorting, which would put httplib first).
+// clang-format off
 #include "sim_host/display/display_server.hpp"
 #include "sim_host/display/sample_builder.hpp"
 #include "sim_host/runner/closed_loop.hpp"
+
+#include <httplib.h>
+// clang-format on
+
 #include "tests/timing/instruction_budget.hpp"
 
 int main(int argc, char** argv) {

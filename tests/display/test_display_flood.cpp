@@ -6,7 +6,12 @@
 // display's threads run at normal priority even when created from a SCHED_FIFO thread.
 #include <gtest/gtest.h>
 
-// Eigen (through the display's headers) before httplib: <resolv.h> defines _res, an Eigen name.
+// Eigen (through the display's headers) before httplib: <resolv.h> defines _res, an Eigen name
+// (kept out of the include sorting, which would put it after httplib).
+// clang-format off
+#include "sim_host/display/display_server.hpp"
+// clang-format on
+
 #include <arpa/inet.h>
 #include <dirent.h>
 #include <httplib.h>
@@ -24,8 +29,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include "sim_host/display/display_server.hpp"
 
 namespace needle::display {
 namespace {

@@ -3,7 +3,12 @@
 // hangs up mid-stream neither stops the frames of another client nor blocks the publisher.
 #include <gtest/gtest.h>
 
-// Eigen (through the display's headers) before httplib: <resolv.h> defines _res, an Eigen name.
+// Eigen (through the display's headers) before httplib: <resolv.h> defines _res, an Eigen name
+// (kept out of the include sorting, which would put it after httplib).
+// clang-format off
+#include "sim_host/display/display_server.hpp"
+// clang-format on
+
 #include <arpa/inet.h>
 #include <httplib.h>
 #include <netinet/in.h>
@@ -16,8 +21,6 @@
 #include <fstream>
 #include <string>
 #include <thread>
-
-#include "sim_host/display/display_server.hpp"
 
 namespace needle::display {
 namespace {
