@@ -22,6 +22,14 @@ std::int64_t remaining_us(double deadline_s) {
   const double left = deadline_s - wall_s();
   return left <= 0.0 ? 0 : static_cast<std::int64_t>(left * 1e6);
 }
+// Decodes a received frame; a frame that does not decode is counted as a reject (false).
+template <typename Message>
+bool decoded_or_rejected(const can::CanFrame& frame, Message& message, MasterCounters& counters) {
+  const CodecStatus s = can::decode(frame, message);
+  if (s == CodecStatus::kOk) return true;
+  counters.rejects.count(s);
+  return false;
+}
 }  // namespace
 
 CanOpenMaster::CanOpenMaster(CanPort& port, MasterConfig config) : port_(port), config_(config) {}
@@ -63,58 +71,15 @@ void CanOpenMaster::send_nmt(can::cia301::NmtCommand command, std::uint8_t node)
 void CanOpenMaster::handle(const ReceivedFrame& rx) {
   const can::FrameAddress address = can::classify(rx.frame.id);
   switch (address.kind) {
-    case MessageKind::kHeartbeat: {
-      can::HeartbeatMessage m;
-      const CodecStatus s = can::decode(rx.frame, m);
-      if (s != CodecStatus::kOk) {
-        counters_.rejects.count(s);
-        return;
-      }
-      if (m.node == can::kMasterNode) {  // a second master
-        ++counters_.unexpected;
-        ++counters_.foreign_commands;
-        return;
-      }
-      NodeHealth& h = health_of(m.node);
-      if (m.state == NmtState::kBootUp && h.heard && h.state != NmtState::kBootUp)
-        ++h.unexpected_boots;
-      h.heard = true;
-      h.state = m.state;
-      h.last_heartbeat_s = now_s_;
+    case MessageKind::kHeartbeat:
+      handle_heartbeat(rx.frame);
       return;
-    }
-    case MessageKind::kEmergency: {
-      can::EmergencyMessage m;
-      const CodecStatus s = can::decode(rx.frame, m);
-      if (s != CodecStatus::kOk) {
-        counters_.rejects.count(s);
-        return;
-      }
-      NodeHealth& h = health_of(m.node);
-      h.last_emcy_code = m.error_code;
-      h.last_error_register = m.error_register;
-      // "No error" (error reset) is no emergency: counted apart.
-      if (m.error_code == can::cia301::emcy::kNoError)
-        ++h.emcy_reset_count;
-      else
-        ++h.emcy_count;
+    case MessageKind::kEmergency:
+      handle_emergency(rx.frame);
       return;
-    }
-    case MessageKind::kSdoResponse: {
-      can::SdoResponse m;
-      const CodecStatus s = can::decode(rx.frame, m);
-      if (s != CodecStatus::kOk) {
-        counters_.rejects.count(s);
-        return;
-      }
-      if (pending_sdo_ && m.node == pending_sdo_->node && m.index == pending_sdo_->index &&
-          m.subindex == pending_sdo_->subindex) {
-        sdo_answer_ = m;
-      } else {
-        ++counters_.unexpected;  // an answer to no open request
-      }
+    case MessageKind::kSdoResponse:
+      handle_sdo_response(rx.frame);
       return;
-    }
     case MessageKind::kDriveMotionFeedback:
     case MessageKind::kDriveStatusFeedback:
       handle_feedback(rx, address.kind);
@@ -122,19 +87,9 @@ void CanOpenMaster::handle(const ReceivedFrame& rx) {
     case MessageKind::kTrackerHeader:
     case MessageKind::kTrackerPositionXy:
     case MessageKind::kTrackerPositionZQw:
-    case MessageKind::kTrackerQuaternionXyz: {
-      can::TrackerSample sample;
-      if (!tracker_.on_frame(rx.frame, sample)) return;
-      if (tracker_size_ == kTrackerQueue) {  // keep the newest: drop the oldest
-        tracker_head_ = (tracker_head_ + 1) % kTrackerQueue;
-        --tracker_size_;
-        ++counters_.tracker_overflow;
-      }
-      tracker_queue_[static_cast<std::size_t>((tracker_head_ + tracker_size_) % kTrackerQueue)] =
-          sample;
-      ++tracker_size_;
+    case MessageKind::kTrackerQuaternionXyz:
+      handle_tracker_frame(rx.frame);
       return;
-    }
     case MessageKind::kUnknown:
       counters_.rejects.count(CodecStatus::kUnknownId);
       return;
@@ -143,6 +98,58 @@ void CanOpenMaster::handle(const ReceivedFrame& rx) {
       ++counters_.foreign_commands;
       return;
   }
+}
+
+void CanOpenMaster::handle_heartbeat(const can::CanFrame& frame) {
+  can::HeartbeatMessage m;
+  if (!decoded_or_rejected(frame, m, counters_)) return;
+  if (m.node == can::kMasterNode) {  // a second master
+    ++counters_.unexpected;
+    ++counters_.foreign_commands;
+    return;
+  }
+  NodeHealth& h = health_of(m.node);
+  if (m.state == NmtState::kBootUp && h.heard && h.state != NmtState::kBootUp) ++h.unexpected_boots;
+  h.heard = true;
+  h.state = m.state;
+  h.last_heartbeat_s = now_s_;
+}
+
+void CanOpenMaster::handle_emergency(const can::CanFrame& frame) {
+  can::EmergencyMessage m;
+  if (!decoded_or_rejected(frame, m, counters_)) return;
+  NodeHealth& h = health_of(m.node);
+  h.last_emcy_code = m.error_code;
+  h.last_error_register = m.error_register;
+  // "No error" (error reset) is no emergency: counted apart.
+  if (m.error_code == can::cia301::emcy::kNoError)
+    ++h.emcy_reset_count;
+  else
+    ++h.emcy_count;
+}
+
+void CanOpenMaster::handle_sdo_response(const can::CanFrame& frame) {
+  can::SdoResponse m;
+  if (!decoded_or_rejected(frame, m, counters_)) return;
+  if (pending_sdo_ && m.node == pending_sdo_->node && m.index == pending_sdo_->index &&
+      m.subindex == pending_sdo_->subindex) {
+    sdo_answer_ = m;
+  } else {
+    ++counters_.unexpected;  // an answer to no open request
+  }
+}
+
+void CanOpenMaster::handle_tracker_frame(const can::CanFrame& frame) {
+  can::TrackerSample sample;
+  if (!tracker_.on_frame(frame, sample)) return;
+  if (tracker_size_ == kTrackerQueue) {  // keep the newest: drop the oldest
+    tracker_head_ = (tracker_head_ + 1) % kTrackerQueue;
+    --tracker_size_;
+    ++counters_.tracker_overflow;
+  }
+  tracker_queue_[static_cast<std::size_t>((tracker_head_ + tracker_size_) % kTrackerQueue)] =
+      sample;
+  ++tracker_size_;
 }
 
 void CanOpenMaster::handle_feedback(const ReceivedFrame& rx, MessageKind kind) {

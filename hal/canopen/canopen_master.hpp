@@ -146,7 +146,12 @@ class CanOpenMaster {
 
  private:
   void handle(const ReceivedFrame& rx);
+  // One per message kind the master receives.
+  void handle_heartbeat(const can::CanFrame& frame);
+  void handle_emergency(const can::CanFrame& frame);
+  void handle_sdo_response(const can::CanFrame& frame);
   void handle_feedback(const ReceivedFrame& rx, can::MessageKind kind);
+  void handle_tracker_frame(const can::CanFrame& frame);
   bool send(const can::CanFrame& frame);
   bool transfer(const can::SdoRequest& request, can::SdoResponse& response);
   NodeHealth& health_of(std::uint8_t node);
