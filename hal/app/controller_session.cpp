@@ -157,43 +157,37 @@ void write_summary(const SessionOptions& o, nlohmann::json s) {
   std::ofstream(o.log_dir + "/summary.json") << s.dump(2) << '\n';
 }
 
-}  // namespace
-
-int run_insertion(const ProductSetup& setup, const SessionOptions& o,
-                  const std::atomic<bool>& stop) {
-  std::filesystem::create_directories(o.log_dir);
+// Real-time scheduling (unless lockstep), then the controller's configuration; false: refused.
+bool configure_controller(const ProductSetup& setup, const SessionOptions& o,
+                          control::Controller& controller) {
   if (!o.lockstep) {
     const std::string warnings = hal::enter_real_time_scheduling(o.priority, o.cpu);
     if (!warnings.empty())
       std::fprintf(stderr, "needle_controller: warning: %s\n", warnings.c_str());
   }
-  control::Controller& controller = control::controller_instance();
   const control::ConfigError config_error = controller.configure(setup.controller);
   if (config_error != control::ConfigError::kNone) {
     std::fprintf(stderr, "needle_controller: configuration refused: %s\n",
                  control::describe(config_error));
-    return kExitUsage;
+    return false;
   }
-  LoggedBus bus;
-  if (!open_bus(o, bus)) return kExitBus;
-  hal::RobotInterface robot(*bus.log, robot_config(o));
-  if (robot.start_up() != hal::HardwareReturn::kOk) {
-    std::fprintf(
-        stderr,
-        "needle_controller: CANopen start-up failed on %s (every node's boot-up within %.1f s, "
-        "then its SDO configuration)\n",
-        o.interface.c_str(), o.boot_timeout_s);
-    write_summary(o, {{"exit", "start-up failed"}});
-    return kExitStartUp;
-  }
-  const double start_s = o.acknowledge_faults ? acknowledge_drive_faults(robot, o.lockstep) : 0.0;
-  robot.request_enable(true);
-  hal::CanControllerIo io(robot);
-  io.set_enable_requested(true);
+  return true;
+}
+
+// Where the insertion's cycle loop ended: cycles run and the last cycle's time.
+struct CycleLoopEnd {
+  std::uint64_t cycles = 0;
+  double now_s = 0.0;
+};
+
+// The insertion's control cycles, each logged to cycles.csv, until the duration, a signal or a
+// start-up watchdog failure.
+CycleLoopEnd run_control_cycles(const SessionOptions& o, const std::atomic<bool>& stop,
+                                double start_s, control::Controller& controller,
+                                hal::CanControllerIo& io, LoggedBus& bus, StartUpWatch& watch) {
   hal::MonotonicClock stage_clock;
   TelemetryLogWriter log(o.log_dir + "/cycles.csv");
   CycleClock clock(o.lockstep, start_s);
-  StartUpWatch watch;
   watch.start_s = start_s;
   const auto cycles = static_cast<std::uint64_t>(std::llround(o.duration_s / kTs));
   std::uint64_t k = 0;
@@ -212,19 +206,29 @@ int run_insertion(const ProductSetup& setup, const SessionOptions& o,
   }
   if (o.progress) std::fprintf(stderr, "\n");
   log.flush();
-  // Controlled stop: drives disabled (holding brakes), nodes pre-operational.
-  now_s += kTs;
-  const bool disabled = robot.shut_down(now_s) == hal::HardwareReturn::kOk;
+  return {k, now_s};
+}
+
+// The summary's "exit": why the insertion ended.
+std::string insertion_exit(const StartUpWatch& watch, const control::Telemetry& tel,
+                           bool stopped_by_signal) {
+  const bool fault_stop = tel.mode == control::Mode::kFaultStop;
+  return !watch.failure.empty() ? "start-up: " + watch.failure
+         : fault_stop           ? std::string("fault stop: ") + control::reason_name(tel.reason)
+         : stopped_by_signal    ? "stopped by signal"
+                                : "duration reached";
+}
+
+// summary.json and the closing lines on stderr after the controlled stop.
+void report_insertion_end(const ProductSetup& setup, const SessionOptions& o,
+                          const control::Controller& controller, const hal::RobotInterface& robot,
+                          const LoggedBus& bus, const std::string& exit, std::uint64_t cycles,
+                          bool disabled) {
   const control::Telemetry& tel = controller.telemetry();
   const bool fault_stop = tel.mode == control::Mode::kFaultStop;
-  const std::string exit = !watch.failure.empty() ? "start-up: " + watch.failure
-                           : fault_stop
-                               ? std::string("fault stop: ") + control::reason_name(tel.reason)
-                           : stop.load() ? "stopped by signal"
-                                         : "duration reached";
   nlohmann::json s = health_json(robot.health(), bus.socket->counters());
   s["exit"] = exit;
-  s["cycles"] = k;
+  s["cycles"] = cycles;
   s["bus_log_lines"] = bus.log->lines();
   s["drives_disabled_at_stop"] = disabled;
   s["supervisor_final_state"] = control::mode_name(tel.mode);
@@ -234,7 +238,7 @@ int run_insertion(const ProductSetup& setup, const SessionOptions& o,
   std::fprintf(stderr,
                "needle_controller: %s after %llu cycles; final %s (%s); frames lost %llu, receive "
                "drops %llu\n",
-               exit.c_str(), static_cast<unsigned long long>(k), control::mode_name(tel.mode),
+               exit.c_str(), static_cast<unsigned long long>(cycles), control::mode_name(tel.mode),
                control::reason_name(tel.reason),
                static_cast<unsigned long long>(s["frames_lost"].get<std::uint64_t>()),
                static_cast<unsigned long long>(bus.socket->counters().rx_dropped));
@@ -247,6 +251,39 @@ int run_insertion(const ProductSetup& setup, const SessionOptions& o,
                  "lateness_us): unload it, allow SCHED_FIFO (root or CAP_SYS_NICE), or use "
                  "--lockstep with a simulator.\n",
                  kTs * 1e3, setup.controller.supervisor.deadline_miss_stop_cycles);
+}
+
+}  // namespace
+
+int run_insertion(const ProductSetup& setup, const SessionOptions& o,
+                  const std::atomic<bool>& stop) {
+  std::filesystem::create_directories(o.log_dir);
+  control::Controller& controller = control::controller_instance();
+  if (!configure_controller(setup, o, controller)) return kExitUsage;
+  LoggedBus bus;
+  if (!open_bus(o, bus)) return kExitBus;
+  hal::RobotInterface robot(*bus.log, robot_config(o));
+  if (robot.start_up() != hal::HardwareReturn::kOk) {
+    std::fprintf(
+        stderr,
+        "needle_controller: CANopen start-up failed on %s (every node's boot-up within %.1f s, "
+        "then its SDO configuration)\n",
+        o.interface.c_str(), o.boot_timeout_s);
+    write_summary(o, {{"exit", "start-up failed"}});
+    return kExitStartUp;
+  }
+  const double start_s = o.acknowledge_faults ? acknowledge_drive_faults(robot, o.lockstep) : 0.0;
+  robot.request_enable(true);
+  hal::CanControllerIo io(robot);
+  io.set_enable_requested(true);
+  StartUpWatch watch;
+  const CycleLoopEnd end = run_control_cycles(o, stop, start_s, controller, io, bus, watch);
+  // Controlled stop: drives disabled (holding brakes), nodes pre-operational.
+  double now_s = end.now_s + kTs;
+  const bool disabled = robot.shut_down(now_s) == hal::HardwareReturn::kOk;
+  const control::Telemetry& tel = controller.telemetry();
+  const std::string exit = insertion_exit(watch, tel, stop.load());
+  report_insertion_end(setup, o, controller, robot, bus, exit, end.cycles, disabled);
   if (!watch.failure.empty()) return kExitStartUp;
   return tel.mode == control::Mode::kFaultStop ? kExitFaultStop : kExitOk;
 }

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <exception>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "codegen/path/path_file.hpp"
@@ -53,19 +54,9 @@ void add_bus_options(CLI::App& app, needle::app::SessionOptions& s) {
       "--quiet", [&s](std::int64_t) { s.progress = false; }, "no progress line");
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  using namespace needle::app;
-  CLI::App app{
-      "needle_controller: GP-predictive MPC needle insertion on CiA 402 drives over SocketCAN.\n"
-      "Without a subcommand: runs the insertion. `record`: records the tracker (drives stay "
-      "braked)."};
-  SessionOptions session;
-  ProductFiles files;
-  std::vector<double> abc;
-  session.duration_s = 40.0;
-  add_bus_options(app, session);
+// The insertion's files and options (the command without a subcommand).
+void add_insertion_options(CLI::App& app, needle::app::SessionOptions& session,
+                           needle::app::ProductFiles& files, std::vector<double>& abc) {
   app.add_option("--gp-params", files.gp_parameters_file, "GP parameter file (gp_fit)")
       ->check(CLI::ExistingFile);
   app.add_option("--path", files.path_file, "planned path file (plan_path)")
@@ -77,7 +68,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--reactive", files.reactive,
                "baseline: the last measurement instead of the GP prediction");
-  add_mpc_solver_option(app, files.mpc_solver);
+  needle::app::add_mpc_solver_option(app, files.mpc_solver);
   app.add_option("--duration-s", session.duration_s, "run for this long")
       ->check(CLI::Range(0.1, 7200.0))
       ->capture_default_str();
@@ -92,61 +83,99 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--acknowledge-faults", session.acknowledge_faults,
                "reset drive faults at start-up (the operator checked the cause)");
+}
 
+// The `record` subcommand's options, as parsed.
+struct RecordCommand {
+  needle::app::SessionOptions session;
+  needle::app::RecordOptions record;
+  std::string path_file;
+  std::vector<double> target_abc_deg;
+};
+
+CLI::App* add_record_command(CLI::App& app, RecordCommand& c) {
   CLI::App* record =
       app.add_subcommand("record", "record the tracker before the intervention (trace for gp_fit)");
-  SessionOptions rec_session;
-  rec_session.duration_s = 70.0;
-  RecordOptions rec;
-  std::string rec_path;
-  std::vector<double> rec_abc;
-  add_bus_options(*record, rec_session);
-  record->add_option("--duration-s", rec_session.duration_s, "record for this long")
+  c.session.duration_s = 70.0;
+  add_bus_options(*record, c.session);
+  record->add_option("--duration-s", c.session.duration_s, "record for this long")
       ->check(CLI::Range(1.0, 3600.0))
       ->capture_default_str();
   record
-      ->add_option("--out", rec.trace_file,
+      ->add_option("--out", c.record.trace_file,
                    "trace file to write (t_s,x_mm,y_mm,z_mm,a_deg,b_deg,c_deg)")
       ->required();
   record
-      ->add_option("--path", rec_path,
+      ->add_option("--path", c.path_file,
                    "planned path file (its goal is the registered target position)")
       ->check(CLI::ExistingFile)
       ->required();
-  record->add_option("--target-abc-deg", rec_abc, "registered target orientation, KUKA A B C [deg]")
+  record
+      ->add_option("--target-abc-deg", c.target_abc_deg,
+                   "registered target orientation, KUKA A B C [deg]")
       ->expected(3)
       ->required();
-  record->add_option("--log-dir", rec_session.log_dir,
+  record->add_option("--log-dir", c.session.log_dir,
                      "bus.log, summary.json (default: beside --out)");
+  return record;
+}
+
+// `record`: the registered target's position is the path's goal.
+int run_record_command(RecordCommand& c) {
+  using namespace needle::app;
+  ProductSetup path_only;
+  needle::path::PlannerMargins margins;
+  std::string error;
+  if (!needle::path::read_path_file(c.path_file, path_only.path, margins, error)) {
+    std::fprintf(stderr, "needle_controller record: path file %s refused: %s\n",
+                 c.path_file.c_str(), error.c_str());
+    return kExitUsage;
+  }
+  c.record.target_position_m = path_only.path.goal_position_m;
+  c.record.target_abc_deg =
+      Eigen::Vector3d(c.target_abc_deg[0], c.target_abc_deg[1], c.target_abc_deg[2]);
+  if (c.session.log_dir.empty()) c.session.log_dir = c.record.trace_file + ".log";
+  return record_tracker(c.session, c.record, g_stop);
+}
+
+int run_insertion_command(needle::app::ProductFiles& files, const std::vector<double>& abc,
+                          const needle::app::SessionOptions& session) {
+  using namespace needle::app;
+  if (files.gp_parameters_file.empty() || files.path_file.empty() || abc.size() != 3 ||
+      session.log_dir.empty()) {
+    std::fprintf(stderr,
+                 "needle_controller: --gp-params, --path, --target-abc-deg and --log-dir are "
+                 "required (--help)\n");
+    return kExitUsage;
+  }
+  files.target_abc_deg = Eigen::Vector3d(abc[0], abc[1], abc[2]);
+  auto setup = std::make_unique<ProductSetup>();
+  load_product_setup(files, *setup);
+  return run_insertion(*setup, session, g_stop);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace needle::app;
+  CLI::App app{
+      "needle_controller: GP-predictive MPC needle insertion on CiA 402 drives over SocketCAN.\n"
+      "Without a subcommand: runs the insertion. `record`: records the tracker (drives stay "
+      "braked)."};
+  SessionOptions session;
+  ProductFiles files;
+  std::vector<double> abc;
+  session.duration_s = 40.0;
+  add_bus_options(app, session);
+  add_insertion_options(app, session, files, abc);
+  RecordCommand record_command;
+  CLI::App* record = add_record_command(app, record_command);
   CLI11_PARSE(app, argc, argv);
 
   install_signal_handlers();
   try {
-    if (*record) {
-      ProductSetup path_only;
-      needle::path::PlannerMargins margins;
-      std::string error;
-      if (!needle::path::read_path_file(rec_path, path_only.path, margins, error)) {
-        std::fprintf(stderr, "needle_controller record: path file %s refused: %s\n",
-                     rec_path.c_str(), error.c_str());
-        return kExitUsage;
-      }
-      rec.target_position_m = path_only.path.goal_position_m;
-      rec.target_abc_deg = Eigen::Vector3d(rec_abc[0], rec_abc[1], rec_abc[2]);
-      if (rec_session.log_dir.empty()) rec_session.log_dir = rec.trace_file + ".log";
-      return record_tracker(rec_session, rec, g_stop);
-    }
-    if (files.gp_parameters_file.empty() || files.path_file.empty() || abc.size() != 3 ||
-        session.log_dir.empty()) {
-      std::fprintf(stderr,
-                   "needle_controller: --gp-params, --path, --target-abc-deg and --log-dir are "
-                   "required (--help)\n");
-      return kExitUsage;
-    }
-    files.target_abc_deg = Eigen::Vector3d(abc[0], abc[1], abc[2]);
-    auto setup = std::make_unique<ProductSetup>();
-    load_product_setup(files, *setup);
-    return run_insertion(*setup, session, g_stop);
+    if (*record) return run_record_command(record_command);
+    return run_insertion_command(files, abc, session);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "needle_controller: %s\n", e.what());
     return kExitUsage;
