@@ -175,79 +175,66 @@ std::unique_ptr<gp::MotionPredictor> make_predictor(const GpParameterSet& parame
   return predictor;
 }
 
-}  // namespace
-
-EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& options) {
-  EvalResult result = prepare_result(trace, truth, options);
-  const int axes = trace.axis_count();
-  const gp::TrackedPose reference = trace_pose(trace, 0);
-  const std::unique_ptr<gp::MotionPredictor> predictor =
-      make_predictor(result.parameters, reference);
-  auto horizon = std::make_unique<gp::HorizonPrediction>();
-
-  const std::vector<gp::Coordinates> coordinates = trace_coordinates(trace, reference);
-  const Reference scoring(truth != nullptr ? *truth : trace);
-  const double h_s = options.horizon_ms * 1e-3;
-
+BaselineOptions baseline_options_for(const Trace& trace, const EvalResult& result,
+                                     const EvalOptions& options) {
   BaselineOptions baseline_options;
-  baseline_options.horizon_s = h_s;
+  baseline_options.horizon_s = options.horizon_ms * 1e-3;
   baseline_options.fit_end_s = result.score_begin_s;
   baseline_options.select_begin_s = trace.t_s.front() + std::min(20.0, options.fit.fit_s / 3.0);
-  baseline_options.axes = axes;
+  baseline_options.axes = trace.axis_count();
   baseline_options.hold_and_linear_only = !options.baselines;
-  const std::vector<BaselinePrediction> baselines =
-      baseline_predictions(trace.t_s, coordinates, baseline_options);
+  return baseline_options;
+}
 
-  Accumulator gp_acc;
-  std::vector<Accumulator> baseline_acc(baselines.size());
+// What the scored samples add up to: each predictor's errors, the GP's band hits, cycle time.
+struct ScoreSums {
+  Accumulator gp;
+  std::vector<Accumulator> baselines;
   std::array<long, 6> inside_band{};
   double cycle_us = 0.0;
   long cycles = 0;
-  for (std::size_t i = 0; i < trace.size(); ++i) {
-    const double t = trace.t_s[i];
-    const auto start = std::chrono::steady_clock::now();
-    predictor->add_coordinates(t, coordinates[i]);
-    predictor->predict_horizon(t + h_s, *horizon);
-    const auto stop = std::chrono::steady_clock::now();
-    if (!predictor->ready()) continue;
-    cycle_us += std::chrono::duration<double, std::micro>(stop - start).count();
-    ++cycles;
-    if (t < result.score_begin_s) continue;
-    const std::optional<Row> target = scoring.at(t + h_s);
-    if (!target) continue;
-    bool every_baseline = true;
-    for (const BaselinePrediction& b : baselines)
-      every_baseline = every_baseline && all_finite(b.prediction[i], axes);
-    if (!every_baseline) continue;  // the same samples for every predictor
-    gp_acc.add(to_row(reference, horizon->mean.col(0), trace.has_angles), *target, axes);
-    for (std::size_t b = 0; b < baselines.size(); ++b)
-      baseline_acc[b].add(to_row(reference, baselines[b].prediction[i], trace.has_angles), *target,
+};
+
+// One scored sample i: every predictor against the target, and the GP's errors against its band
+// in the predictor's own coordinates, measurement noise included.
+void score_sample(const Trace& trace, std::size_t i, const gp::TrackedPose& reference,
+                  const Row& target, const gp::MotionPredictor& predictor,
+                  const gp::HorizonPrediction& horizon,
+                  const std::vector<BaselinePrediction>& baselines, ScoreSums& sums,
+                  EvalResult& result) {
+  const int axes = trace.axis_count();
+  sums.gp.add(to_row(reference, horizon.mean.col(0), trace.has_angles), target, axes);
+  for (std::size_t b = 0; b < baselines.size(); ++b)
+    sums.baselines[b].add(to_row(reference, baselines[b].prediction[i], trace.has_angles), target,
                           axes);
-    // The band in the predictor's own coordinates, measurement noise included.
-    const gp::Coordinates target_c = row_coordinates(reference, *target, trace.has_angles);
-    std::vector<double> errors, sds;
-    for (int a = 0; a < axes; ++a) {
-      const double e = horizon->mean(a, 0) - target_c(a);
-      const double sd =
-          std::sqrt(horizon->latent_variance(a, 0) + predictor->axis(a).kernel().noise_variance());
-      if (std::abs(e) <= 2.0 * sd) ++inside_band[static_cast<std::size_t>(a)];
-      errors.push_back(e);
-      sds.push_back(sd);
-    }
-    std::vector<double> others;
-    for (const BaselinePrediction& b : baselines)
-      for (int a = 0; a < axes; ++a) others.push_back(b.prediction[i](a) - target_c(a));
-    result.baseline_errors.push_back(std::move(others));
-    result.scored_t_s.push_back(t);
-    result.gp_errors.push_back(std::move(errors));
-    result.gp_sd.push_back(std::move(sds));
+  const gp::Coordinates target_c = row_coordinates(reference, target, trace.has_angles);
+  std::vector<double> errors, sds;
+  for (int a = 0; a < axes; ++a) {
+    const double e = horizon.mean(a, 0) - target_c(a);
+    const double sd =
+        std::sqrt(horizon.latent_variance(a, 0) + predictor.axis(a).kernel().noise_variance());
+    if (std::abs(e) <= 2.0 * sd) ++sums.inside_band[static_cast<std::size_t>(a)];
+    errors.push_back(e);
+    sds.push_back(sd);
   }
-  if (gp_acc.count == 0)
+  std::vector<double> others;
+  for (const BaselinePrediction& b : baselines)
+    for (int a = 0; a < axes; ++a) others.push_back(b.prediction[i](a) - target_c(a));
+  result.baseline_errors.push_back(std::move(others));
+  result.scored_t_s.push_back(trace.t_s[i]);
+  result.gp_errors.push_back(std::move(errors));
+  result.gp_sd.push_back(std::move(sds));
+}
+
+// Every predictor's scores from the sums; the best baseline and the GP's ratio to it.
+void summarise_scores(const ScoreSums& sums, const std::vector<BaselinePrediction>& baselines,
+                      int axes, EvalResult& result) {
+  if (sums.gp.count == 0)
     throw std::invalid_argument("no sample could be scored (trace shorter than fit + horizon?)");
-  result.gp = gp_acc.score("gp", axes);
+  result.gp = sums.gp.score("gp", axes);
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t b = 0; b < baselines.size(); ++b) {
-    PredictorScore s = baseline_acc[b].score(baselines[b].name, axes);
+    PredictorScore s = sums.baselines[b].score(baselines[b].name, axes);
     s.choice = baselines[b].choice;
     s.k = baselines[b].k;
     if (s.name == "hold") result.hold = s;
@@ -261,11 +248,51 @@ EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& o
   result.gp_to_best_baseline = best > 0.0 ? result.gp.rmse_3d / best : 0.0;
   for (int a = 0; a < axes; ++a) {
     result.band_2sigma_fraction.push_back(
-        static_cast<double>(inside_band[static_cast<std::size_t>(a)]) /
-        static_cast<double>(gp_acc.count));
+        static_cast<double>(sums.inside_band[static_cast<std::size_t>(a)]) /
+        static_cast<double>(sums.gp.count));
   }
+  result.gp_cycle_us_mean =
+      sums.cycles > 0 ? sums.cycle_us / static_cast<double>(sums.cycles) : 0.0;
+}
+
+}  // namespace
+
+EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& options) {
+  EvalResult result = prepare_result(trace, truth, options);
+  const int axes = trace.axis_count();
+  const gp::TrackedPose reference = trace_pose(trace, 0);
+  const std::unique_ptr<gp::MotionPredictor> predictor =
+      make_predictor(result.parameters, reference);
+  auto horizon = std::make_unique<gp::HorizonPrediction>();
+
+  const std::vector<gp::Coordinates> coordinates = trace_coordinates(trace, reference);
+  const Reference scoring(truth != nullptr ? *truth : trace);
+  const double h_s = options.horizon_ms * 1e-3;
+  const std::vector<BaselinePrediction> baselines =
+      baseline_predictions(trace.t_s, coordinates, baseline_options_for(trace, result, options));
+
+  ScoreSums sums;
+  sums.baselines.resize(baselines.size());
+  for (std::size_t i = 0; i < trace.size(); ++i) {
+    const double t = trace.t_s[i];
+    const auto start = std::chrono::steady_clock::now();
+    predictor->add_coordinates(t, coordinates[i]);
+    predictor->predict_horizon(t + h_s, *horizon);
+    const auto stop = std::chrono::steady_clock::now();
+    if (!predictor->ready()) continue;
+    sums.cycle_us += std::chrono::duration<double, std::micro>(stop - start).count();
+    ++sums.cycles;
+    if (t < result.score_begin_s) continue;
+    const std::optional<Row> target = scoring.at(t + h_s);
+    if (!target) continue;
+    bool every_baseline = true;
+    for (const BaselinePrediction& b : baselines)
+      every_baseline = every_baseline && all_finite(b.prediction[i], axes);
+    if (!every_baseline) continue;  // the same samples for every predictor
+    score_sample(trace, i, reference, *target, *predictor, *horizon, baselines, sums, result);
+  }
+  summarise_scores(sums, baselines, axes, result);
   result.state = predictor_state(result, options, *predictor);
-  result.gp_cycle_us_mean = cycles > 0 ? cycle_us / static_cast<double>(cycles) : 0.0;
   return result;
 }
 

@@ -3,6 +3,7 @@
 #include <LBFGSB.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -129,10 +130,16 @@ double segments_log_likelihood(const std::vector<FitSegment>& segments,
   return lml;
 }
 
-AxisFit fit_axis(const std::vector<FitSegment>& segments, double period_guess_s, double noise_guess,
-                 const FitOptions& options) {
-  if (segments.empty()) throw std::invalid_argument("fit_axis: no fit segments (trace too short?)");
-  AxisFit fit;
+namespace {
+
+constexpr int kStartDesigns = 6;
+using StartDesigns = std::array<gp::QuasiPeriodicHyperparameters, kStartDesigns>;
+
+// Start designs: the autocorrelation period with three envelope/shape combinations, then half
+// and twice that period (the autocorrelation may pick a harmonic). Sets the fit's counts and
+// period guess, and warns when the period guess is out of bounds.
+StartDesigns start_designs(const std::vector<FitSegment>& segments, double period_guess_s,
+                           double noise_guess, const FitOptions& options, AxisFit& fit) {
   fit.segments = static_cast<int>(segments.size());
   double variance = 0.0;
   for (const FitSegment& s : segments) {
@@ -140,9 +147,6 @@ AxisFit fit_axis(const std::vector<FitSegment>& segments, double period_guess_s,
     variance += s.y_centred.squaredNorm();
   }
   variance /= fit.samples;
-  const LogHyperparameters lower = to_log(options.bounds.lower);
-  const LogHyperparameters upper = to_log(options.bounds.upper);
-
   double p0 = period_guess_s;
   if (!(p0 >= options.bounds.lower.period_s && p0 <= options.bounds.upper.period_s)) {
     fit.warnings.push_back("no period found in the data's autocorrelation: starting from 4 s");
@@ -154,57 +158,45 @@ AxisFit fit_axis(const std::vector<FitSegment>& segments, double period_guess_s,
   const double sn0 = std::clamp(noise_guess > 0.0 ? noise_guess : 0.01 * c0,
                                 options.bounds.lower.noise_variance * 10,
                                 options.bounds.upper.noise_variance / 10);
-  // Start designs: the autocorrelation period with three envelope/shape combinations, then
-  // half and twice that period (the autocorrelation may pick a harmonic).
-  const gp::QuasiPeriodicHyperparameters designs[] = {
-      {c0, 3.0 * p0, 1.0, p0, sn0},       {c0, 10.0 * p0, 0.6, p0, sn0},
-      {c0, 3.0 * p0, 2.0, p0, sn0},       {c0, 3.0 * p0, 1.0, 0.5 * p0, sn0},
-      {c0, 3.0 * p0, 1.0, 2.0 * p0, sn0}, {c0, 1.0, 1.0, p0, sn0}};
-  const int starts = std::clamp(options.starts, 1, static_cast<int>(std::size(designs)));
+  return {{{c0, 3.0 * p0, 1.0, p0, sn0},
+           {c0, 10.0 * p0, 0.6, p0, sn0},
+           {c0, 3.0 * p0, 2.0, p0, sn0},
+           {c0, 3.0 * p0, 1.0, 0.5 * p0, sn0},
+           {c0, 3.0 * p0, 1.0, 2.0 * p0, sn0},
+           {c0, 1.0, 1.0, p0, sn0}}};
+}
 
-  LBFGSpp::LBFGSBParam<double> param;
-  param.epsilon = 1e-6;
-  param.epsilon_rel = 1e-6;
-  param.delta = 1e-10;
-  param.past = 3;
-  param.max_iterations = options.max_iterations;
-  Objective objective(segments);
-  int best = -1;
-  bool best_inside = false;
-  for (int s = 0; s < starts; ++s) {
-    FitStart start;
-    start.initial = designs[s];
-    Eigen::VectorXd x = to_log(start.initial).cwiseMax(lower).cwiseMin(upper);
-    double fx = 0.0;
-    try {
-      LBFGSpp::LBFGSBSolver<double> solver(param);
-      start.iterations = solver.minimize(objective, x, fx, lower, upper);
-      start.converged = start.iterations < options.max_iterations;
-    } catch (const std::exception& e) {
-      // Line-search failures near the optimum are common; keep the point reached.
-      start.failure = e.what();
-      Eigen::VectorXd g(5);
-      fx = objective(x, g);
-    }
-    start.result = from_log(x);
-    start.lml = segments_log_likelihood(segments, start.result, nullptr);
-    for (int i = 0; i < 5; ++i) {
-      if (x(i) - lower(i) < kOnBoundLogTolerance || upper(i) - x(i) < kOnBoundLogTolerance) {
-        start.on_bound.push_back(kParameterNames[i]);
-      }
-    }
-    const bool inside = start.on_bound.empty();
-    const bool better =
-        best < 0 || (inside && !best_inside) ||
-        (inside == best_inside && start.lml > fit.starts[static_cast<std::size_t>(best)].lml);
-    if (std::isfinite(start.lml) && better) {
-      best = s;
-      best_inside = inside;
-    }
-    fit.starts.push_back(start);
+// One L-BFGS-B run from a start design, in log space within the bounds.
+FitStart run_start(const gp::QuasiPeriodicHyperparameters& design,
+                   const std::vector<FitSegment>& segments, Objective& objective,
+                   const LBFGSpp::LBFGSBParam<double>& param, const LogHyperparameters& lower,
+                   const LogHyperparameters& upper, int max_iterations) {
+  FitStart start;
+  start.initial = design;
+  Eigen::VectorXd x = to_log(start.initial).cwiseMax(lower).cwiseMin(upper);
+  double fx = 0.0;
+  try {
+    LBFGSpp::LBFGSBSolver<double> solver(param);
+    start.iterations = solver.minimize(objective, x, fx, lower, upper);
+    start.converged = start.iterations < max_iterations;
+  } catch (const std::exception& e) {
+    // Line-search failures near the optimum are common; keep the point reached.
+    start.failure = e.what();
+    Eigen::VectorXd g(5);
+    fx = objective(x, g);
   }
-  if (best < 0) throw std::runtime_error("fit_axis: every start failed");
-  const FitStart& chosen = fit.starts[static_cast<std::size_t>(best)];
+  start.result = from_log(x);
+  start.lml = segments_log_likelihood(segments, start.result, nullptr);
+  for (int i = 0; i < 5; ++i) {
+    if (x(i) - lower(i) < kOnBoundLogTolerance || upper(i) - x(i) < kOnBoundLogTolerance) {
+      start.on_bound.push_back(kParameterNames[i]);
+    }
+  }
+  return start;
+}
+
+// The chosen start's result, with warnings when it (or a rejected better one) is on a bound.
+void take_chosen_start(const FitStart& chosen, AxisFit& fit) {
   fit.hyperparameters = chosen.result;
   fit.lml = chosen.lml;
   fit.on_bound = !chosen.on_bound.empty();
@@ -222,6 +214,44 @@ AxisFit fit_axis(const std::vector<FitSegment>& segments, double period_guess_s,
       break;
     }
   }
+}
+
+}  // namespace
+
+AxisFit fit_axis(const std::vector<FitSegment>& segments, double period_guess_s, double noise_guess,
+                 const FitOptions& options) {
+  if (segments.empty()) throw std::invalid_argument("fit_axis: no fit segments (trace too short?)");
+  AxisFit fit;
+  const StartDesigns designs = start_designs(segments, period_guess_s, noise_guess, options, fit);
+  const int starts = std::clamp(options.starts, 1, kStartDesigns);
+  const LogHyperparameters lower = to_log(options.bounds.lower);
+  const LogHyperparameters upper = to_log(options.bounds.upper);
+
+  LBFGSpp::LBFGSBParam<double> param;
+  param.epsilon = 1e-6;
+  param.epsilon_rel = 1e-6;
+  param.delta = 1e-10;
+  param.past = 3;
+  param.max_iterations = options.max_iterations;
+  Objective objective(segments);
+  // The best start: inside the bounds before on a bound, then the highest LML.
+  int best = -1;
+  bool best_inside = false;
+  for (int s = 0; s < starts; ++s) {
+    FitStart start = run_start(designs[static_cast<std::size_t>(s)], segments, objective, param,
+                               lower, upper, options.max_iterations);
+    const bool inside = start.on_bound.empty();
+    const bool better =
+        best < 0 || (inside && !best_inside) ||
+        (inside == best_inside && start.lml > fit.starts[static_cast<std::size_t>(best)].lml);
+    if (std::isfinite(start.lml) && better) {
+      best = s;
+      best_inside = inside;
+    }
+    fit.starts.push_back(start);
+  }
+  if (best < 0) throw std::runtime_error("fit_axis: every start failed");
+  take_chosen_start(fit.starts[static_cast<std::size_t>(best)], fit);
   return fit;
 }
 

@@ -113,41 +113,38 @@ void emit_array(std::ostringstream& os, const char* name, const Eigen::MatrixXd&
   os << "\n};\n\n";
 }
 
-}  // namespace
+// The fields read before they are converted: counts read as numbers, limits in file units.
+struct UnconvertedFields {
+  double horizon = 0, max_newton_iterations = 0, max_outer_iterations = 0, braking_rows = 0;
+  std::array<double, kJoints> q_max_deg{}, qd_max_deg_per_s{};
+};
 
-bool parse_inputs(const std::string& json_text, ProblemInputs& out, std::string& error) {
-  const nlohmann::json j = nlohmann::json::parse(json_text, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) {
-    error = "inputs are not a JSON object";
-    return false;
-  }
-  double n = 0, newton = 0, outer = 0, braking = 0;
-  std::array<double, kJoints> q_deg{}, qd_deg{};
-  if (!read_number(j, "Ts_s", out.sample_period_s, error) || !read_number(j, "N", n, error) ||
-      !read_number(j, "R", out.input_weight, error) ||
-      !read_joint_array(j, "q_max_deg", q_deg, error) ||
-      !read_joint_array(j, "qd_max_deg_per_s", qd_deg, error) ||
-      !read_joint_array(j, "qdd_max_rad_per_s2", out.qdd_max_rad_per_s2, error) ||
-      !read_number(j, "margin_q_rad", out.margin_q_rad, error) ||
-      !read_number(j, "margin_qd_rad_per_s", out.margin_qd_rad_per_s, error) ||
-      !read_number(j, "margin_qdd_rad_per_s2", out.margin_qdd_rad_per_s2, error) ||
-      !read_number(j, "penalty_conditioning", out.penalty_conditioning, error) ||
-      !read_number(j, "max_newton_iterations", newton, error) ||
-      !read_number(j, "max_outer_iterations", outer, error) ||
-      !read_number(j, "primal_tolerance", out.primal_tolerance, error) ||
-      !read_number(j, "stationarity_tolerance", out.stationarity_tolerance, error) ||
-      !read_number(j, "certified_relative_suboptimality", out.certified_relative_suboptimality,
-                   error) ||
-      !read_number(j, "certified_absolute_suboptimality", out.certified_absolute_suboptimality,
-                   error) ||
-      !read_number(j, "fgm_suboptimality", out.fgm_suboptimality, error) ||
-      !read_number(j, "braking_rows", braking, error))
-    return false;
-  if (!(braking >= 1 && braking <= 16) || braking != std::floor(braking)) {
-    error = "braking_rows must be an integer in [1, 16]";
-    return false;
-  }
-  out.braking_rows = static_cast<int>(braking);
+// Every numeric field, in the file's documented order (the first one missing is reported).
+bool read_fields(const nlohmann::json& j, ProblemInputs& out, UnconvertedFields& raw,
+                 std::string& error) {
+  return read_number(j, "Ts_s", out.sample_period_s, error) &&
+         read_number(j, "N", raw.horizon, error) && read_number(j, "R", out.input_weight, error) &&
+         read_joint_array(j, "q_max_deg", raw.q_max_deg, error) &&
+         read_joint_array(j, "qd_max_deg_per_s", raw.qd_max_deg_per_s, error) &&
+         read_joint_array(j, "qdd_max_rad_per_s2", out.qdd_max_rad_per_s2, error) &&
+         read_number(j, "margin_q_rad", out.margin_q_rad, error) &&
+         read_number(j, "margin_qd_rad_per_s", out.margin_qd_rad_per_s, error) &&
+         read_number(j, "margin_qdd_rad_per_s2", out.margin_qdd_rad_per_s2, error) &&
+         read_number(j, "penalty_conditioning", out.penalty_conditioning, error) &&
+         read_number(j, "max_newton_iterations", raw.max_newton_iterations, error) &&
+         read_number(j, "max_outer_iterations", raw.max_outer_iterations, error) &&
+         read_number(j, "primal_tolerance", out.primal_tolerance, error) &&
+         read_number(j, "stationarity_tolerance", out.stationarity_tolerance, error) &&
+         read_number(j, "certified_relative_suboptimality", out.certified_relative_suboptimality,
+                     error) &&
+         read_number(j, "certified_absolute_suboptimality", out.certified_absolute_suboptimality,
+                     error) &&
+         read_number(j, "fgm_suboptimality", out.fgm_suboptimality, error) &&
+         read_number(j, "braking_rows", raw.braking_rows, error);
+}
+
+// Q and Qf: [position weight, velocity weight] each.
+bool read_state_weights(const nlohmann::json& j, ProblemInputs& out, std::string& error) {
   for (const char* key : {"Q", "Qf"}) {
     if (!j.contains(key) || !j[key].is_array() || j[key].size() != 2 || !j[key][0].is_number() ||
         !j[key][1].is_number() || !std::isfinite(j[key][0].get<double>()) ||
@@ -160,14 +157,21 @@ bool parse_inputs(const std::string& json_text, ProblemInputs& out, std::string&
   out.qd_weight = j["Q"][1].get<double>();
   out.q_terminal_weight = j["Qf"][0].get<double>();
   out.qd_terminal_weight = j["Qf"][1].get<double>();
+  return true;
+}
+
+// Ts, N and the iteration caps in range; the counts become integers.
+bool read_period_and_counts(const UnconvertedFields& raw, ProblemInputs& out, std::string& error) {
   if (!(out.sample_period_s >= 1e-4 && out.sample_period_s <= 1.0)) {
     error = "Ts_s must be in [1e-4, 1] s";
     return false;
   }
+  const double n = raw.horizon;
   if (!(n >= 2 && n <= 200) || n != std::floor(n)) {
     error = "N must be an integer in [2, 200]";
     return false;
   }
+  const double newton = raw.max_newton_iterations, outer = raw.max_outer_iterations;
   if (!(newton >= 1 && newton <= 1e6 && outer >= 1 && outer <= 1e6)) {
     error = "max_newton_iterations and max_outer_iterations must be in [1, 1e6]";
     return false;
@@ -175,45 +179,79 @@ bool parse_inputs(const std::string& json_text, ProblemInputs& out, std::string&
   out.horizon = static_cast<int>(n);
   out.max_newton_iterations = static_cast<int>(newton);
   out.max_outer_iterations = static_cast<int>(outer);
-  if (!agrees_with_firmware(out.sample_period_s, out.horizon, q_deg, qd_deg, out.qdd_max_rad_per_s2,
-                            error))
-    return false;
+  return true;
+}
+
+// The MPC's limits: the file's (in rad) tightened by the margins, each still positive.
+bool apply_margins(const UnconvertedFields& raw, ProblemInputs& out, std::string& error) {
   for (int i = 0; i < kJoints; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    out.q_max_rad[k] = q_deg[k] * kPi / 180.0 - out.margin_q_rad;
-    out.qd_max_rad_per_s[k] = qd_deg[k] * kPi / 180.0 - out.margin_qd_rad_per_s;
+    out.q_max_rad[k] = raw.q_max_deg[k] * kPi / 180.0 - out.margin_q_rad;
+    out.qd_max_rad_per_s[k] = raw.qd_max_deg_per_s[k] * kPi / 180.0 - out.margin_qd_rad_per_s;
     out.qdd_max_rad_per_s2[k] -= out.margin_qdd_rad_per_s2;
     if (out.q_max_rad[k] <= 0 || out.qd_max_rad_per_s[k] <= 0 || out.qdd_max_rad_per_s2[k] <= 0) {
       error = "a margin leaves a non-positive limit";
       return false;
     }
   }
-  // The invariance proof of the braking rows needs the first look-ahead c_0 >= Ts (an exact stop
-  // from v <= a Ts travels Ts v / 2 <= c_0 v).
+  return true;
+}
+
+// The invariance proof of the braking rows needs the first look-ahead c_0 >= Ts (an exact stop
+// from v <= a Ts travels Ts v / 2 <= c_0 v).
+bool braking_look_ahead_covers_ts(const ProblemInputs& in, std::string& error) {
   double c_max = 0.0;
   for (std::size_t k = 0; k < kJoints; ++k)
-    c_max = std::max(c_max, out.qd_max_rad_per_s[k] / out.qdd_max_rad_per_s2[k]);
-  if (!(c_max / out.braking_rows >= out.sample_period_s)) {
+    c_max = std::max(c_max, in.qd_max_rad_per_s[k] / in.qdd_max_rad_per_s2[k]);
+  if (!(c_max / in.braking_rows >= in.sample_period_s)) {
     error = "braking_rows too many: the first braking look-ahead is shorter than Ts";
     return false;
   }
-  if (!(out.q_weight >= 0 && out.qd_weight >= 0 && out.input_weight > 0 &&
-        out.q_terminal_weight >= 0 && out.qd_terminal_weight >= 0)) {
+  return true;
+}
+
+// Weights, margins, penalty, caps and tolerances: signs the solver and its proofs need.
+bool weights_and_tolerances_valid(const ProblemInputs& in, std::string& error) {
+  if (!(in.q_weight >= 0 && in.qd_weight >= 0 && in.input_weight > 0 && in.q_terminal_weight >= 0 &&
+        in.qd_terminal_weight >= 0)) {
     error = "weights must be >= 0 and R > 0 (strict convexity)";
     return false;
   }
-  if (!(out.margin_q_rad >= 0 && out.margin_qd_rad_per_s >= 0 && out.margin_qdd_rad_per_s2 >= 0)) {
+  if (!(in.margin_q_rad >= 0 && in.margin_qd_rad_per_s >= 0 && in.margin_qdd_rad_per_s2 >= 0)) {
     error = "margins must be >= 0";
     return false;
   }
-  if (!(out.penalty_conditioning > 0) || out.max_newton_iterations < 1 ||
-      out.max_outer_iterations < 1 || !(out.primal_tolerance > 0) ||
-      !(out.stationarity_tolerance > 0) || !(out.certified_relative_suboptimality > 0) ||
-      !(out.certified_absolute_suboptimality > 0) || !(out.fgm_suboptimality > 0)) {
+  if (!(in.penalty_conditioning > 0) || in.max_newton_iterations < 1 ||
+      in.max_outer_iterations < 1 || !(in.primal_tolerance > 0) ||
+      !(in.stationarity_tolerance > 0) || !(in.certified_relative_suboptimality > 0) ||
+      !(in.certified_absolute_suboptimality > 0) || !(in.fgm_suboptimality > 0)) {
     error = "penalty, iteration caps and tolerances must be positive";
     return false;
   }
   return true;
+}
+
+}  // namespace
+
+bool parse_inputs(const std::string& json_text, ProblemInputs& out, std::string& error) {
+  const nlohmann::json j = nlohmann::json::parse(json_text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) {
+    error = "inputs are not a JSON object";
+    return false;
+  }
+  UnconvertedFields raw;
+  if (!read_fields(j, out, raw, error)) return false;
+  const double braking = raw.braking_rows;
+  if (!(braking >= 1 && braking <= 16) || braking != std::floor(braking)) {
+    error = "braking_rows must be an integer in [1, 16]";
+    return false;
+  }
+  out.braking_rows = static_cast<int>(braking);
+  return read_state_weights(j, out, error) && read_period_and_counts(raw, out, error) &&
+         agrees_with_firmware(out.sample_period_s, out.horizon, raw.q_max_deg, raw.qd_max_deg_per_s,
+                              out.qdd_max_rad_per_s2, error) &&
+         apply_margins(raw, out, error) && braking_look_ahead_covers_ts(out, error) &&
+         weights_and_tolerances_valid(out, error);
 }
 
 std::uint64_t fnv1a64(const std::string& bytes) {

@@ -230,21 +230,10 @@ bool write_path_file(const std::string& file_name, const PlannedPath& path,
   return true;
 }
 
-bool path_from_json(const json& d, PlannedPath& path, PlannerMargins& margins, std::string& error) {
-  json p;
-  try {
-    p = codegen::parse_param_document(d.dump(), "path file", kPathFileFormat, kPathFileVersion,
-                                      kPathFileVersion)
-            .payload;
-  } catch (const codegen::ParamFileError& e) {
-    error = e.what();
-    return false;
-  }
-  if (!p.contains("joints") || p["joints"] != kJoints) {
-    error = "joint count differs from the firmware's";
-    return false;
-  }
-  PlannedPath loaded;
+namespace {
+
+// Sample period, goal, entry, needle axis and the flange-to-tip transform.
+bool read_path_geometry(const json& p, PlannedPath& loaded, std::string& error) {
   if (!read_number(p, "sample_period_s", loaded.sample_period_s, error)) return false;
   if (!read_vector<3>(p, "goal_position_m", loaded.goal_position_m, error)) return false;
   if (!read_vector<3>(p, "entry_position_m", loaded.entry_position_m, error)) return false;
@@ -257,15 +246,51 @@ bool path_from_json(const json& d, PlannedPath& path, PlannerMargins& margins, s
     if (error.empty()) error = "invalid flange_to_tip";
     return false;
   }
+  return true;
+}
+
+bool read_path_margins(const json& p, PlannerMargins& margins, std::string& error) {
   if (!p.contains("margins")) {
     error = "missing margins";
     return false;
   }
-  if (!read_number(p["margins"], "position_margin_rad", margins.position_margin_rad, error) ||
-      !read_number(p["margins"], "velocity_fraction", margins.velocity_fraction, error) ||
-      !read_number(p["margins"], "acceleration_fraction", margins.acceleration_fraction, error) ||
-      !read_number(p["margins"], "min_singular_value", margins.min_singular_value, error))
+  return read_number(p["margins"], "position_margin_rad", margins.position_margin_rad, error) &&
+         read_number(p["margins"], "velocity_fraction", margins.velocity_fraction, error) &&
+         read_number(p["margins"], "acceleration_fraction", margins.acceleration_fraction, error) &&
+         read_number(p["margins"], "min_singular_value", margins.min_singular_value, error);
+}
+
+// Sample i of the column arrays in `s` (their lengths checked).
+bool read_path_sample(const json& s, std::size_t i, clik::PathSample& x, Phase& phase_out,
+                      std::string& error) {
+  const json row = {{"q", s["q_rad"][i]},
+                    {"qd", s["qd_rad_s"][i]},
+                    {"qdd", s["qdd_rad_s2"][i]},
+                    {"p", s["tool_position_m"][i]},
+                    {"v", s["tool_velocity_m_s"][i]},
+                    {"w", s["tool_angular_velocity_rad_s"][i]}};
+  if (!read_vector<7>(row, "q", x.q_rad, error) || !read_vector<7>(row, "qd", x.qd_rad_s, error) ||
+      !read_vector<7>(row, "qdd", x.qdd_rad_s2, error) ||
+      !read_vector<3>(row, "p", x.tool_position_m, error) ||
+      !read_vector<3>(row, "v", x.tool_velocity_m_s, error) ||
+      !read_vector<3>(row, "w", x.tool_angular_velocity_rad_s, error) ||
+      !rotation_from_quaternion(s["tool_quaternion_wxyz"][i], x.tool_rotation) ||
+      !s["phase"][i].is_number_integer()) {
+    error = "sample " + std::to_string(i) + ": " +
+            (error.empty() ? "invalid rotation or phase" : error);
     return false;
+  }
+  const int phase = s["phase"][i].get<int>();
+  if (phase < 0 || phase > 3) {
+    error = "sample " + std::to_string(i) + ": unknown phase";
+    return false;
+  }
+  phase_out = static_cast<Phase>(phase);
+  return true;
+}
+
+// The samples: one array per column, every one `count` long.
+bool read_path_samples(const json& p, PlannedPath& loaded, std::string& error) {
   const json& s = p.value("samples", json::object());
   const std::size_t count = s.value("count", std::size_t{0});
   const char* keys[] = {"phase",
@@ -284,33 +309,31 @@ bool path_from_json(const json& d, PlannedPath& path, PlannerMargins& margins, s
   }
   loaded.samples.resize(count);
   loaded.phases.resize(count);
-  for (std::size_t i = 0; i < count; ++i) {
-    clik::PathSample& x = loaded.samples[i];
-    const json row = {{"q", s["q_rad"][i]},
-                      {"qd", s["qd_rad_s"][i]},
-                      {"qdd", s["qdd_rad_s2"][i]},
-                      {"p", s["tool_position_m"][i]},
-                      {"v", s["tool_velocity_m_s"][i]},
-                      {"w", s["tool_angular_velocity_rad_s"][i]}};
-    if (!read_vector<7>(row, "q", x.q_rad, error) ||
-        !read_vector<7>(row, "qd", x.qd_rad_s, error) ||
-        !read_vector<7>(row, "qdd", x.qdd_rad_s2, error) ||
-        !read_vector<3>(row, "p", x.tool_position_m, error) ||
-        !read_vector<3>(row, "v", x.tool_velocity_m_s, error) ||
-        !read_vector<3>(row, "w", x.tool_angular_velocity_rad_s, error) ||
-        !rotation_from_quaternion(s["tool_quaternion_wxyz"][i], x.tool_rotation) ||
-        !s["phase"][i].is_number_integer()) {
-      error = "sample " + std::to_string(i) + ": " +
-              (error.empty() ? "invalid rotation or phase" : error);
-      return false;
-    }
-    const int phase = s["phase"][i].get<int>();
-    if (phase < 0 || phase > 3) {
-      error = "sample " + std::to_string(i) + ": unknown phase";
-      return false;
-    }
-    loaded.phases[i] = static_cast<Phase>(phase);
+  for (std::size_t i = 0; i < count; ++i)
+    if (!read_path_sample(s, i, loaded.samples[i], loaded.phases[i], error)) return false;
+  return true;
+}
+
+}  // namespace
+
+bool path_from_json(const json& d, PlannedPath& path, PlannerMargins& margins, std::string& error) {
+  json p;
+  try {
+    p = codegen::parse_param_document(d.dump(), "path file", kPathFileFormat, kPathFileVersion,
+                                      kPathFileVersion)
+            .payload;
+  } catch (const codegen::ParamFileError& e) {
+    error = e.what();
+    return false;
   }
+  if (!p.contains("joints") || p["joints"] != kJoints) {
+    error = "joint count differs from the firmware's";
+    return false;
+  }
+  PlannedPath loaded;
+  if (!read_path_geometry(p, loaded, error) || !read_path_margins(p, margins, error) ||
+      !read_path_samples(p, loaded, error))
+    return false;
   std::string reason;
   const PlanError check = validate_path(loaded, margins, loaded.report, reason);
   if (check != PlanError::kNone) {
