@@ -59,21 +59,8 @@ InsertOutcome SlidingWindowGp::insert(double t_s, double y, double stamp_s) {
   const int kept = joins_newest ? n - 1 : n;
 
   // v = L^-1 k(X, t_entry): the new factor row, and the one-step prediction of the entry
-  // (L^-1 k of the kept prefix is the prefix of v). sin/cos of pi (t - t_i) / p from the stored
-  // ones of the newest entry by one rotation (no sin() per entry); k = c exp(log_shape) with the
-  // exponentials in one vectorised pass.
-  const double w = kernel_.half_phase_per_s();
-  if (n > 0) {
-    const double delta_s = t_entry_s - times_s_[n - 1];
-    const double sd = std::sin(w * delta_s), cd = std::cos(w * delta_s);
-    for (int i = 0; i < n; ++i) {
-      const double s_new = sin_newest_[i] * cd + cos_newest_[i] * sd;
-      cos_next_[i] = cos_newest_[i] * cd - sin_newest_[i] * sd;
-      sin_next_[i] = s_new;
-      row_[i] = kernel_.log_shape(t_entry_s - times_s_[i], s_new);
-    }
-    ArrayMap(row_, n) = kernel_.prior_variance() * ArrayMap(row_, n).exp();
-  }
+  // (L^-1 k of the kept prefix is the prefix of v).
+  fill_kernel_row(t_entry_s);
   factor_.forward_solve(row_, row_);
   const double prior = kernel_.prior_variance() + noise_variance;
   const double projected = dot(row_, row_, kept);
@@ -103,34 +90,58 @@ InsertOutcome SlidingWindowGp::insert(double t_s, double y, double stamp_s) {
     reset();
     return outcome;
   }
-  times_s_[kept] = t_entry_s;
-  values_[kept] = y_entry;
-  stamps_s_[kept] = stamp_entry_s;
-  u_[kept] = u_new;
-  w_[kept] = w_new;
-  std::copy(sin_next_, sin_next_ + kept, sin_newest_);
-  std::copy(cos_next_, cos_next_ + kept, cos_newest_);
-  sin_newest_[kept] = 0.0;
-  cos_newest_[kept] = 1.0;
-  counts_[kept] = count;
+  store_entry(kept, t_entry_s, y_entry, stamp_entry_s, u_new, w_new, count);
   if (!joins_newest) newest_first_s_ = t_s;
   newest_sample_s_ = t_s;
 
-  if (factor_.size() > window_samples_) {
-    factor_.drop_oldest();
-    factor_.carry_through_drop(u_);
-    factor_.carry_through_drop(w_);
-    const int m = factor_.size();
-    std::copy(times_s_ + 1, times_s_ + 1 + m, times_s_);
-    std::copy(values_ + 1, values_ + 1 + m, values_);
-    std::copy(stamps_s_ + 1, stamps_s_ + 1 + m, stamps_s_);
-    std::copy(counts_ + 1, counts_ + 1 + m, counts_);
-    std::copy(sin_newest_ + 1, sin_newest_ + 1 + m, sin_newest_);
-    std::copy(cos_newest_ + 1, cos_newest_ + 1 + m, cos_newest_);
-  }
+  if (factor_.size() > window_samples_) drop_oldest_entry();
   refresh_solution();
   outcome.inserted = true;
   return outcome;
+}
+
+void SlidingWindowGp::fill_kernel_row(double t_entry_s) {
+  // sin/cos of pi (t - t_i) / p from the stored ones of the newest entry by one rotation (no sin()
+  // per entry); k = c exp(log_shape) with the exponentials in one vectorised pass.
+  const int n = factor_.size();
+  const double w = kernel_.half_phase_per_s();
+  if (n == 0) return;
+  const double delta_s = t_entry_s - times_s_[n - 1];
+  const double sd = std::sin(w * delta_s), cd = std::cos(w * delta_s);
+  for (int i = 0; i < n; ++i) {
+    const double s_new = sin_newest_[i] * cd + cos_newest_[i] * sd;
+    cos_next_[i] = cos_newest_[i] * cd - sin_newest_[i] * sd;
+    sin_next_[i] = s_new;
+    row_[i] = kernel_.log_shape(t_entry_s - times_s_[i], s_new);
+  }
+  ArrayMap(row_, n) = kernel_.prior_variance() * ArrayMap(row_, n).exp();
+}
+
+void SlidingWindowGp::store_entry(int index, double t_entry_s, double y_entry, double stamp_entry_s,
+                                  double u_new, double w_new, int count) {
+  times_s_[index] = t_entry_s;
+  values_[index] = y_entry;
+  stamps_s_[index] = stamp_entry_s;
+  u_[index] = u_new;
+  w_[index] = w_new;
+  std::copy(sin_next_, sin_next_ + index, sin_newest_);
+  std::copy(cos_next_, cos_next_ + index, cos_newest_);
+  sin_newest_[index] = 0.0;
+  cos_newest_[index] = 1.0;
+  counts_[index] = count;
+}
+
+void SlidingWindowGp::drop_oldest_entry() {
+  factor_.drop_oldest();
+  factor_.carry_through_drop(u_);
+  factor_.carry_through_drop(w_);
+  const int m = factor_.size();
+  std::copy(times_s_ + 1, times_s_ + 1 + m, times_s_);
+  std::copy(values_ + 1, values_ + 1 + m, values_);
+  std::copy(stamps_s_ + 1, stamps_s_ + 1 + m, stamps_s_);
+  std::copy(counts_ + 1, counts_ + 1 + m, counts_);
+  std::copy(sin_newest_ + 1, sin_newest_ + 1 + m, sin_newest_);
+  std::copy(cos_newest_ + 1, cos_newest_ + 1 + m, cos_newest_);
 }
 
 void SlidingWindowGp::refresh_solution() {

@@ -90,6 +90,12 @@ class SlidingWindowGp {
  private:
   static constexpr int kCapacity = SlidingCholesky::kCapacity;
   void refresh_solution();
+  // Stages of insert(): row_ = k(X, t_entry) of the stored samples (and the rotated sin / cos of
+  // every sample in sin_next_ / cos_next_), the entry stored at `index`, the oldest entry dropped.
+  void fill_kernel_row(double t_entry_s);
+  void store_entry(int index, double t_entry_s, double y_entry, double stamp_entry_s, double u_new,
+                   double w_new, int count);
+  void drop_oldest_entry();
 
   QuasiPeriodicKernel kernel_;
   SlidingCholesky factor_;

@@ -38,8 +38,13 @@ add_dependencies(needle_firmware needle_mpc_constants)
 target_include_directories(needle_firmware PUBLIC ${NEEDLE_MPC_GENERATED_DIR})
 
 target_sources(needle_firmware PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/active_set_polish.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/augmented_lagrangian.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/dense_factorisation.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/equality_qp.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/fast_gradient.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/horizon_model.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/joint_qp.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/projected_newton.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/qp_certificate.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/tracking_mpc.cpp)

@@ -1,0 +1,249 @@
+#include "firmware/mpc/projected_newton.hpp"
+
+#include <cmath>
+
+#include "firmware/mpc/dense_factorisation.hpp"
+#include "firmware/mpc/horizon_model.hpp"
+
+namespace needle::mpc::detail {
+namespace {
+
+// Minimiser of phi(U + t d) over t in [0, t_max] (see projected_newton_step): the zero of the
+// piecewise-linear, non-decreasing slope, or t_max when the slope stays negative. The slope at a
+// point is evaluated directly (not accumulated along the walk): phi'(t) = slope0 + t curvature_v
+// + sum_i rho_i (excess_i(t) - excess_i(0)) sd_i.
+double exact_ray_minimiser(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y,
+                           const AlPoint& pt, const HorizonRows& sd, double slope0,
+                           double curvature_v, double t_max) {
+  double breakpoint[2 * kStateRows + 1];  // two per row and t_max
+  int n_break = 0;
+  for (int i = 0; i < kStateRows; ++i) {
+    if (sd(i) == 0.0) continue;
+    const double z = pt.rows(i) + y(i) / rho_rows(i);
+    const double m = p.row_limit(i);
+    const double t_low = (-m - z) / sd(i), t_high = (m - z) / sd(i);
+    if (t_low > 0.0 && t_low < t_max) breakpoint[n_break++] = t_low;
+    if (t_high > 0.0 && t_high < t_max) breakpoint[n_break++] = t_high;
+  }
+  // Insertion sort (at most 120 entries, usually a handful).
+  for (int b = 1; b < n_break; ++b) {
+    const double t = breakpoint[b];
+    int c = b - 1;
+    for (; c >= 0 && breakpoint[c] > t; --c) breakpoint[c + 1] = breakpoint[c];
+    breakpoint[c + 1] = t;
+  }
+  breakpoint[n_break++] = t_max;
+  auto slope = [&](double t) {
+    double v = slope0 + t * curvature_v;
+    for (int i = 0; i < kStateRows; ++i) {
+      if (sd(i) == 0.0) continue;
+      const double rho = rho_rows(i);
+      const double z = pt.rows(i) + y(i) / rho + t * sd(i);
+      const double excess = z - clamp(z, -p.row_limit(i), p.row_limit(i));
+      v += rho * (excess - pt.excess(i)) * sd(i);
+    }
+    return v;
+  };
+  // Find the first breakpoint with a positive slope by bisection over the sorted list (the slope
+  // is non-decreasing), then the zero on the linear piece before it.
+  if (!(slope(t_max) > 0.0)) return t_max;
+  int lo_b = -1,
+      hi_b = n_break - 1;  // slope(breakpoint[lo_b]) <= 0 (lo_b = -1: t = 0), slope(hi_b) > 0
+  double v_lo = slope0, v_hi = slope(t_max);
+  while (hi_b - lo_b > 1) {
+    const int mid = (lo_b + hi_b) / 2;
+    const double v = slope(breakpoint[mid]);
+    if (v > 0.0) {
+      hi_b = mid;
+      v_hi = v;
+    } else {
+      lo_b = mid;
+      v_lo = v;
+    }
+  }
+  const double t_lo = lo_b < 0 ? 0.0 : breakpoint[lo_b], t_hi = breakpoint[hi_b];
+  // Linear on [t_lo, t_hi]: v_lo <= 0 < v_hi.
+  double t = t_lo - v_lo * (t_hi - t_lo) / (v_hi - v_lo);
+  t = clamp(t, t_lo, t_hi);
+  return t;
+}
+
+struct PenaltySums {
+  double a1[kN], a2[kN], v0[kN];
+  double braking[kBrakingRows];  // rho of the penalised braking rows, 0 for the others
+};
+
+// Bounds that are (almost) active with the gradient pushing outwards stay fixed.
+void fix_outward_bounds(const AlPoint& pt, double a, bool (&fixed)[kN]) {
+  double width = 0.0;
+  for (int k = 0; k < kN; ++k)
+    width = max_of(
+        width,
+        std::fabs(pt.u(k) - clamp(pt.u(k) - pt.gradient(k) / gen::kHessianLipschitz, -a, a)));
+  const double epsilon = std::fmin(0.01 * a, width);
+  for (int k = 0; k < kN; ++k)
+    fixed[k] = (pt.u(k) >= a - epsilon && pt.gradient(k) < 0.0) ||
+               (pt.u(k) <= -a + epsilon && pt.gradient(k) > 0.0);
+}
+
+// Stage sums of the penalised rows' penalties (the face Hessian below); true if a braking row is
+// penalised. Rows on (or within round-off of) their kink count as penalised: the exact ray search
+// lands iterates on kinks, and leaving such a row out made the next Newton step overshoot it and
+// stall at a zero step.
+bool penalty_stage_sums(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y,
+                        const AlPoint& pt, PenaltySums& penalty_sums) {
+  bool any_braking = false;
+  for (int e = 0; e < kBrakingRows; ++e) {
+    const int i = kStageRows + e;
+    const double z = pt.rows(i) + y(i) / rho_rows(i);
+    const bool penalised =
+        !(pt.excess(i) == 0.0 && std::fabs(z) < p.row_limit(i) * (1.0 - kKinkBand));
+    penalty_sums.braking[e] = penalised ? rho_rows(i) : 0.0;
+    any_braking = any_braking || penalised;
+  }
+  double r0 = 0.0, a1 = 0.0, a2 = 0.0, v0 = 0.0;
+  for (int k = kN - 1; k >= 0; --k) {
+    double rq = 0.0, rv = 0.0;
+    for (int q = 0; q < 2; ++q) {
+      const int i = 2 * k + q;
+      const double rho = rho_rows(i);
+      const double z = pt.rows(i) + y(i) / rho;
+      if (pt.excess(i) == 0.0 && std::fabs(z) < p.row_limit(i) * (1.0 - kKinkBand)) continue;
+      (q == 0 ? rq : rv) = rho;
+    }
+    // Values at k + 1 -> k: A2 += 2 A1 + R0 (shift by one stage) before A1 += R0.
+    a2 += 2.0 * a1 + r0 + 0.25 * rq;
+    a1 += r0 + 0.5 * rq;
+    r0 += rq;
+    v0 += rv;
+    penalty_sums.a1[k] = a1;
+    penalty_sums.a2[k] = a2;
+    penalty_sums.v0[k] = v0;
+  }
+  return any_braking;
+}
+
+// Face Hessian of the current piece on the free inputs, H + sum over penalised rows of
+// rho_i s_i s_i' (lower triangle of m), and the Newton right-hand side -g in step.
+void assemble_face_system(const AlPoint& pt, const PenaltySums& penalty_sums, bool any_braking,
+                          const int (&free_index)[kN], int n_free, DenseBlock& m,
+                          double (&step)[kN]) {
+  for (int r = 0; r < n_free; ++r) {
+    for (int c = 0; c <= r; ++c) m[r][c] = gen::kHessian[free_index[r] * kN + free_index[c]];
+    step[r] = -pt.gradient(free_index[r]);
+  }
+  // The penalised rows enter through stage sums (row structure of S: q_{k+1} has
+  // Ts^2 (k - j + 1/2), qd_{k+1} has Ts for inputs j <= k), so for inputs j <= l
+  //   sum_i rho_i s_ij s_il = Ts^2 V0(l) + Ts^4 (A2(l) + (l - j) A1(l)),
+  // V0(l) = sum_{k>=l} rho_qd_k, A1(l) = sum_{k>=l} rho_q_k (k - l + 1/2), A2 the same with the
+  // square: O(N^2) instead of one rank-one update per penalised row. All terms are non-negative.
+  for (int r = 0; r < n_free; ++r) {
+    const int l = free_index[r];
+    const double v0 = kTs * kTs * penalty_sums.v0[l];
+    const double a1 = kTs4 * penalty_sums.a1[l], a2 = kTs4 * penalty_sums.a2[l];
+    for (int c = 0; c <= r; ++c) m[r][c] += v0 + a2 + static_cast<double>(l - free_index[c]) * a1;
+  }
+  // Penalised braking rows: one rank-one term rho_e b_e b_e' each (b_e depends on every input).
+  if (!any_braking) return;
+  for (int e = 0; e < kBrakingRows; ++e) {
+    if (penalty_sums.braking[e] == 0.0) continue;
+    double b[kN];
+    for (int r = 0; r < n_free; ++r) b[r] = row_entry(kStageRows + e, free_index[r]);
+    for (int r = 0; r < n_free; ++r)
+      for (int c = 0; c <= r; ++c) m[r][c] += penalty_sums.braking[e] * b[r] * b[c];
+  }
+}
+
+// The full projected step (with the fixed inputs pushed along -g) changes many bounds at once;
+// it is kept (pt <- trial, true) if it decreases phi enough (Armijo along the projection arc).
+bool accept_full_projected_step(const JointProblem& p, const HorizonRows& rho_rows,
+                                const HorizonRows& y, const HorizonInputs& direction,
+                                const bool (&fixed)[kN], AlPoint& pt, AlPoint& trial) {
+  HorizonInputs full = direction;
+  for (int k = 0; k < kN; ++k)
+    if (fixed[k]) full(k) = -pt.gradient(k) / gen::kHessianLipschitz;
+  evaluate(p, rho_rows, y, project_box(pt.u + full, p.input_limit), trial);
+  const double slack = 1e-14 * (std::fabs(pt.value) + 1.0);
+  if (trial.value <= pt.value + kArmijo * pt.gradient.dot(trial.u - pt.u) + slack) {
+    pt = trial;
+    return true;
+  }
+  return false;
+}
+
+// Largest t <= 1 keeping u + t d in the box; inputs on their bound with d pointing outwards are
+// fixed (they block the ray). True if any input was fixed.
+bool ray_length_in_box(const HorizonInputs& u, const HorizonInputs& direction, double a,
+                       bool (&fixed)[kN], double& t_max) {
+  t_max = 1.0;
+  bool blocked = false;
+  for (int k = 0; k < kN; ++k) {
+    double tk = 1.0;
+    if (direction(k) > 0.0) tk = (a - u(k)) / direction(k);
+    if (direction(k) < 0.0) tk = (-a - u(k)) / direction(k);
+    if (tk <= 1e-14) {
+      fixed[k] = true;
+      blocked = true;
+    }
+    t_max = std::fmin(t_max, tk);
+  }
+  return blocked;
+}
+
+// Exact minimiser along the ray inside the box: phi is a convex piecewise quadratic along it,
+// so its monotone derivative is searched (exact_ray_minimiser). pt <- the point found if it
+// strictly decreases phi.
+bool exact_ray_step(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y,
+                    const HorizonInputs& direction, double t_max, AlPoint& pt, AlPoint& trial) {
+  HorizonRows sd;
+  forced_rows(direction, sd);
+  const double slope0 = pt.gradient.dot(direction);
+  if (!(slope0 < 0.0)) return false;
+  double curvature_v = 2.0 * gen::kInputWeight * direction.squaredNorm();  // d'Hd of V alone
+  for (int i = 0; i < kStateRows; ++i) curvature_v += 2.0 * p.row_weight(i) * sd(i) * sd(i);
+  // phi'(t) = slope0 + t d'Hd + sum_i rho_i (excess_i(t) - excess_i(0)) sd_i is piecewise linear
+  // and non-decreasing; its pieces end where a row's z_i(t) = z_i + t sd_i meets -m_i or m_i (at
+  // most two breakpoints per row). The exact zero is found by walking the sorted breakpoints and
+  // solving the linear piece that changes sign (instead of a bisection of up to 60 evaluations).
+  double lo = exact_ray_minimiser(p, rho_rows, y, pt, sd, slope0, curvature_v, t_max);
+  if (!(lo > 0.0)) return false;
+  evaluate(p, rho_rows, y, project_box(pt.u + lo * direction, p.input_limit), trial);
+  // A step without strict decrease is a stall: hand over to the multiplier update and the polish.
+  if (!(trial.value < pt.value - 1e-15 * std::fabs(pt.value))) return false;
+  pt = trial;
+  return true;
+}
+
+}  // namespace
+
+bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y,
+                           AlPoint& pt, AlPoint& trial) {
+  const double a = p.input_limit;
+  bool fixed[kN];
+  fix_outward_bounds(pt, a, fixed);
+  PenaltySums penalty_sums;
+  const bool any_braking = penalty_stage_sums(p, rho_rows, y, pt, penalty_sums);
+  HorizonInputs direction;
+  double t_max = 1.0;
+  // A free input sitting on its bound whose Newton step points outwards blocks the ray: fix it
+  // and recompute (at most N times).
+  for (int attempt = 0; attempt <= kN; ++attempt) {
+    int free_index[kN];
+    int n_free = 0;
+    for (int k = 0; k < kN; ++k)
+      if (!fixed[k]) free_index[n_free++] = k;
+    double m[kN][kN];
+    double step[kN];
+    assemble_face_system(pt, penalty_sums, any_braking, free_index, n_free, m, step);
+    if (n_free > 0 && !cholesky_solve(m, n_free, step)) return false;
+    direction.setZero();
+    for (int r = 0; r < n_free; ++r) direction(free_index[r]) = step[r];
+    if (attempt == 0 && accept_full_projected_step(p, rho_rows, y, direction, fixed, pt, trial))
+      return true;
+    if (!ray_length_in_box(pt.u, direction, a, fixed, t_max)) break;
+  }
+  if (!(t_max > 0.0)) return false;
+  return exact_ray_step(p, rho_rows, y, direction, t_max, pt, trial);
+}
+
+}  // namespace needle::mpc::detail
