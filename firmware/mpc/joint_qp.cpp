@@ -20,8 +20,6 @@ using detail::AlPoint;
 using detail::clamp;
 using detail::evaluate;
 using detail::forced_rows;
-using detail::kHalfTs2;
-using detail::kMaxStalledSteps;
 using detail::kN;
 using detail::kTs;
 using detail::max_of;
@@ -32,6 +30,9 @@ using detail::project_box;
 using detail::projected_gradient_norm;
 using detail::projected_newton_step;
 using detail::RowMajorHessian;
+
+constexpr double kHalfTs2 = 0.5 * kTs * kTs;
+constexpr int kMaxStalledSteps = 4;  // Newton steps without a new best value before handing over
 
 // x in joint j's terminal set X_f (README.md, "Terminal braking set").
 bool in_terminal_set(int joint, double q, double qd) {

@@ -1,7 +1,8 @@
 #pragma once
 // Shared pieces of the joint QP solver (joint_qp.cpp, projected_newton.cpp,
-// active_set_polish.cpp): constants, the augmented-Lagrangian point and its evaluation, and the
-// small helpers every stage uses. Included only from firmware/mpc.
+// active_set_polish.cpp): constants, the augmented-Lagrangian point and its evaluation
+// (augmented_lagrangian.cpp), and the small helpers every stage uses. Included only from
+// firmware/mpc.
 #include <Eigen/Core>
 #include <cmath>
 
@@ -12,12 +13,6 @@ namespace needle::mpc::detail {
 namespace gen = generated;
 inline constexpr int kN = kHorizon;
 inline constexpr double kTs = gen::kSamplePeriod_s;
-inline constexpr double kHalfTs2 = 0.5 * kTs * kTs;
-inline constexpr double kTs4 = kTs * kTs * kTs * kTs;
-inline constexpr double kArmijo = 1e-4;
-inline constexpr double kKinkBand = 1e-9;
-inline constexpr int kMaxStalledSteps = 4;  // Newton steps without a new best value before handing
-                                            // over
 
 using RowMajorHessian = Eigen::Map<const Eigen::Matrix<double, kN, kN, Eigen::RowMajor>>;
 

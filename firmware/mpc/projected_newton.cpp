@@ -8,6 +8,10 @@
 namespace needle::mpc::detail {
 namespace {
 
+constexpr double kTs4 = kTs * kTs * kTs * kTs;
+constexpr double kArmijo = 1e-4;
+constexpr double kKinkBand = 1e-9;
+
 // Minimiser of phi(U + t d) over t in [0, t_max] (see projected_newton_step): the zero of the
 // piecewise-linear, non-decreasing slope, or t_max when the slope stays negative. The slope at a
 // point is evaluated directly (not accumulated along the walk): phi'(t) = slope0 + t curvature_v
