@@ -1,7 +1,6 @@
-# codegen: offline host tools. Each sub-folder is one tool or library; folders that other
-# owners add (mpc, path) are picked up when they exist.
-foreach(module trace param_file gp mpc path)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
-    add_subdirectory(${module})
-  endif()
-endforeach()
+# codegen: offline host tools. Each sub-folder is one tool or library.
+add_subdirectory(trace)
+add_subdirectory(param_file)
+add_subdirectory(gp)
+add_subdirectory(mpc)
+add_subdirectory(path)

@@ -1,11 +1,8 @@
-# sim_host: the simulator and host runner. Each sub-folder adds itself when it exists
-# (motion: synthetic breathing; sim and runner come from their owners).
-foreach(module motion sim runner display)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
-    add_subdirectory(${module})
-  endif()
-endforeach()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/nodes/CMakeLists.txt)  # CAN nodes (hal owner)
-  add_subdirectory(nodes)
-endif()
+# sim_host: the simulator and host runner (motion: synthetic breathing; nodes: the simulated
+# CAN drive and tracker nodes under the simulator).
+add_subdirectory(motion)
+add_subdirectory(sim)
+add_subdirectory(runner)
+add_subdirectory(display)
+add_subdirectory(nodes)
 add_subdirectory(robot_demo)

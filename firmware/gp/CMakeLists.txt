@@ -1,5 +1,8 @@
 # GP reference prediction: six sliding-window quasi-periodic GPs (see motion_predictor.hpp).
-target_sources(needle_firmware PRIVATE
+add_library(needle_gp STATIC)
+target_link_libraries(needle_gp PUBLIC needle_common Eigen3::Eigen PRIVATE needle_firmware_rules)
+
+target_sources(needle_gp PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/quasi_periodic_kernel.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/sliding_cholesky.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/sliding_window_gp.cpp

@@ -2,6 +2,9 @@
 # time on codegen/mpc/mpc_problem.json; the header is regenerated when the inputs or the
 # generator change. A cross build (aarch64, Cortex-M7) builds the generator with the host
 # compiler first (ExternalProject), so no manual step is needed.
+add_library(needle_mpc STATIC)
+target_link_libraries(needle_mpc PUBLIC needle_common Eigen3::Eigen PRIVATE needle_firmware_rules)
+
 set(NEEDLE_MPC_INPUTS ${PROJECT_SOURCE_DIR}/codegen/mpc/mpc_problem.json)
 set(NEEDLE_MPC_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
 set(NEEDLE_MPC_HEADER ${NEEDLE_MPC_GENERATED_DIR}/firmware/mpc/generated/mpc_constants.hpp)
@@ -34,10 +37,10 @@ add_custom_command(
   COMMENT "Generating MPC constants from codegen/mpc/mpc_problem.json"
   VERBATIM)
 add_custom_target(needle_mpc_constants DEPENDS ${NEEDLE_MPC_HEADER})
-add_dependencies(needle_firmware needle_mpc_constants)
-target_include_directories(needle_firmware PUBLIC ${NEEDLE_MPC_GENERATED_DIR})
+add_dependencies(needle_mpc needle_mpc_constants)
+target_include_directories(needle_mpc PUBLIC ${NEEDLE_MPC_GENERATED_DIR})
 
-target_sources(needle_firmware PRIVATE
+target_sources(needle_mpc PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/fast_gradient.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/horizon_model.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/joint_qp.cpp
