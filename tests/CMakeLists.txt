@@ -25,6 +25,7 @@ endif()
 find_package(nlohmann_json 3 REQUIRED)
 
 add_subdirectory(support)
+add_subdirectory(cmake)  # the firmware module link graph against the sources' includes
 
 # needle_add_gtest(<name> SOURCES ... [LIBS ...] LABELS ...)
 # One executable = one ctest test; under a cross toolchain ctest runs it through the emulator.
