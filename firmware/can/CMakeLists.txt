@@ -1,5 +1,5 @@
 # needle::can -- frames, CiA 301/402 conventions, codec with E2E protection, drive state machine,
-# tracker sample reassembly, bus-load arithmetic. Shared by firmware, HAL and simulator.
+# tracker sample reassembly. Shared by firmware, HAL and simulator.
 #
 # The frame layouts come from codegen/can/frame_table.json: the build runs the generator (a
 # python3 script, so host and cross builds alike run it on the build host) and regenerates the
@@ -23,7 +23,6 @@ add_dependencies(needle_can needle_can_layout)
 target_include_directories(needle_can PUBLIC ${NEEDLE_CAN_GENERATED_DIR})
 
 target_sources(needle_can PRIVATE
-  ${CMAKE_CURRENT_SOURCE_DIR}/bus_load.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/cia402.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/cia402_drive.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/codec.cpp

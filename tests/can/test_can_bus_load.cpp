@@ -6,7 +6,7 @@
 #include <random>
 
 #include "firmware/can/bus_layout.hpp"
-#include "firmware/can/bus_load.hpp"
+#include "tests/support/can_bus_load.hpp"
 
 namespace needle::can {
 namespace {

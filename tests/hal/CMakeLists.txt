@@ -61,7 +61,8 @@ if(NOT CMAKE_CROSSCOMPILING)
 
   if(TARGET needle_sim_nodes_main)
     add_executable(test_hal_vcan_lockstep test_hal_vcan_lockstep.cpp)
-    target_link_libraries(test_hal_vcan_lockstep PRIVATE needle_hal needle_test_dbc GTest::gtest_main needle_warnings)
+    target_link_libraries(test_hal_vcan_lockstep PRIVATE needle_hal needle_test_dbc needle_test_can_bus_load
+      GTest::gtest_main needle_warnings)
     target_compile_definitions(test_hal_vcan_lockstep PRIVATE NEEDLE_DBC_PATH="${NEEDLE_DBC_FILE}"
       NEEDLE_SIM_NODES="$<TARGET_FILE:needle_sim_nodes_main>" NEEDLE_VCAN_CAPTURE="$<TARGET_FILE:vcan_capture>")
     add_dependencies(test_hal_vcan_lockstep needle_sim_nodes_main vcan_capture)

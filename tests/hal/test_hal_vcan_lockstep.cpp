@@ -21,12 +21,12 @@
 #include <thread>
 
 #include "firmware/can/bus_layout.hpp"
-#include "firmware/can/bus_load.hpp"
 #include "firmware/can/codec.hpp"
 #include "firmware/can/e2e.hpp"
 #include "hal/robot/robot_interface.hpp"
 #include "hal/socketcan/socketcan_port.hpp"
 #include "tests/hal/dbc_parser.hpp"
+#include "tests/support/can_bus_load.hpp"
 
 extern char** environ;
 

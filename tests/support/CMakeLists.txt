@@ -5,3 +5,7 @@ target_compile_definitions(needle_test_support PUBLIC
   $<$<BOOL:${NEEDLE_SANITIZE}>:NEEDLE_SANITIZER_BUILD>)
 target_link_libraries(needle_test_support PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json GTest::gtest
   PRIVATE needle_warnings)
+
+# Exact bit lengths of CAN frames on the wire, for bus-load figures of the CAN and HAL tests.
+add_library(needle_test_can_bus_load STATIC can_bus_load.cpp)
+target_link_libraries(needle_test_can_bus_load PUBLIC needle_can PRIVATE needle_warnings)

@@ -1,7 +1,8 @@
 #pragma once
-// Bit lengths of classic CAN 2.0A data frames, for bus-load figures. A frame is SOF, 11-bit ID,
-// RTR, IDE, r0, DLC (4), data (8n), CRC (15) -- 34 + 8n bits subject to bit stuffing -- then
-// CRC delimiter, ACK slot, ACK delimiter, EOF (7) and the 3-bit intermission: 13 more bits.
+// Bit lengths of classic CAN 2.0A data frames, for the tests' bus-load figures (test_can_bus_load,
+// test_hal_vcan_lockstep); the firmware itself never needs them. A frame is SOF, 11-bit ID, RTR,
+// IDE, r0, DLC (4), data (8n), CRC (15) -- 34 + 8n bits subject to bit stuffing -- then CRC
+// delimiter, ACK slot, ACK delimiter, EOF (7) and the 3-bit intermission: 13 more bits.
 #include <cstdint>
 
 #include "firmware/can/can_frame.hpp"

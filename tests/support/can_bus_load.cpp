@@ -1,4 +1,4 @@
-#include "firmware/can/bus_load.hpp"
+#include "tests/support/can_bus_load.hpp"
 
 namespace needle::can {
 namespace {
