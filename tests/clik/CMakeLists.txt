@@ -1,4 +1,5 @@
-# Tests of the online reference generation (firmware/clik) and the offline planner (codegen/path).
+# Tests of the online reference generation (firmware/clik); the offline planner (codegen/path)
+# is tested in tests/codegen/path.
 # No independent CLIK oracle exists in shared/oracles: the tests use known motions with exact
 # derivatives, finite differences, Eigen's SVD pseudo-inverse and invariants.
 needle_add_gtest(test_clik_target_motion SOURCES test_clik_target_motion.cpp
@@ -17,16 +18,6 @@ needle_add_gtest(test_clik_tracking SOURCES test_clik_tracking.cpp
   LIBS needle_firmware needle_path_planner LABELS "unit" TIMEOUT 1200)
 needle_add_gtest(test_clik_nullspace SOURCES test_clik_nullspace.cpp
   LIBS needle_firmware needle_path_planner LABELS "unit" TIMEOUT 1200)
-needle_add_gtest(test_speed_profile SOURCES test_speed_profile.cpp
-  LIBS needle_path_planner LABELS "unit")
-needle_add_gtest(test_path_planner SOURCES test_path_planner.cpp
-  LIBS needle_path_planner LABELS "unit" TIMEOUT 1200)
-if(TARGET needle_path_file)
-  needle_add_gtest(test_path_file SOURCES test_path_file.cpp
-    LIBS needle_path_file LABELS "unit" TIMEOUT 1200)
-  target_compile_definitions(test_path_file PRIVATE
-    NEEDLE_DEFAULT_INTERVENTION_FILE="${PROJECT_SOURCE_DIR}/codegen/path/default_intervention.json")
-endif()
 
 # Instruction budget of one full horizon (callgrind, host only; see tests/timing). The budget is
 # for optimised code: registered in Release builds only (host-release preset, label timing).

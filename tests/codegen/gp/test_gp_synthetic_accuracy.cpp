@@ -30,7 +30,7 @@ EvalResult run(const sim::BreathingConfig& motion) {
   options.fit.fit_s = 30.0;
   options.fit.fit.starts = 2;
   options.baselines = false;  // hold and linear only: the AR baselines are for real traces
-                              // (tests/gp/test_real_trace_comparison.cpp)
+                              // (tests/codegen/gp/test_real_trace_comparison.cpp)
   const EvalResult r = evaluate(traces.measured, &traces.truth, options);
   std::printf("%s", to_table(r).c_str());
   return r;
