@@ -10,33 +10,15 @@
 #include "firmware/can/bus_layout.hpp"
 #include "firmware/can/e2e.hpp"
 #include "hal/robot/robot_interface.hpp"
-#include "tests/hal/node_host_thread.hpp"
+#include "tests/hal/robot_rig.hpp"
 
 namespace needle::hal {
 namespace {
 
 using can::cia402::DriveState;
 
-struct Rig {
-  InProcessBus bus;
-  test::NodeHostThread nodes{bus};
-  CanPort& port = bus.open_port();
-  RobotInterface robot{port, config()};
-  double now_s = 0.0;
-  JointState state;
-  JointCommand command;
-
-  static RobotInterfaceConfig config() {
-    RobotInterfaceConfig c;
-    c.feedback_timeout_us = 200'000;  // short: some cycles here lose feedback on purpose
-    return c;
-  }
-  void enable() {
-    nodes.start();
-    ASSERT_EQ(robot.start_up(), HardwareReturn::kOk);
-    robot.request_enable(true);
-    ASSERT_EQ(robot.run_until_drives(DriveState::kOperationEnabled, now_s), HardwareReturn::kOk);
-  }
+// One period: read the feedback of this SYNC, write the commands.
+struct Rig : test::RobotRig {
   HardwareReturn cycle() {
     const HardwareReturn r = robot.read(now_s, state);
     robot.write(command);

@@ -8,7 +8,7 @@
 #include "firmware/can/bus_layout.hpp"
 #include "firmware/can/e2e.hpp"
 #include "hal/robot/robot_interface.hpp"
-#include "tests/hal/node_host_thread.hpp"
+#include "tests/hal/robot_rig.hpp"
 
 namespace needle::hal {
 namespace {
@@ -19,27 +19,10 @@ namespace sdo = can::cia301::sdo;
 
 constexpr int kJoint = 2;  // drive A3, node 3
 
-struct Rig {
-  InProcessBus bus;
-  test::NodeHostThread nodes{bus};
-  CanPort& port = bus.open_port();
+// The rig with a second sender on the bus.
+struct Rig : test::RobotRig {
   CanPort& intruder = bus.open_port();
-  RobotInterface robot{port, config()};
-  double now_s = 0.0;
-  JointState state;
-  JointCommand command;
 
-  static RobotInterfaceConfig config() {
-    RobotInterfaceConfig c;
-    c.feedback_timeout_us = 200'000;
-    return c;
-  }
-  void enable() {
-    nodes.start();
-    ASSERT_EQ(robot.start_up(), HardwareReturn::kOk);
-    robot.request_enable(true);
-    ASSERT_EQ(robot.run_until_drives(DriveState::kOperationEnabled, now_s), HardwareReturn::kOk);
-  }
   // One period; `rogue` (if given) goes on the bus after the master's commands.
   void cycle(const can::CanFrame* rogue = nullptr) {
     robot.read(now_s, state);

@@ -20,6 +20,7 @@
 #include "firmware/mpc/tracking_mpc.hpp"
 #include "tests/mpc/dense_qp_reference.hpp"
 #include "tests/mpc/mpc_oracle_data.hpp"
+#include "tests/mpc/oracle_joint_limits.hpp"
 
 #ifndef NEEDLE_MPC_FGM_ORACLE_STRIDE
 #define NEEDLE_MPC_FGM_ORACLE_STRIDE 1
@@ -36,13 +37,7 @@ double oracle_slack(double v_star) { return 2e-12 * std::fabs(v_star) + 1e-12; }
 // written independently of the firmware (dense_qp_reference.hpp).
 double worst_row_excess(const OracleData& data, const OracleStep& st, int j,
                         const HorizonInputs& u) {
-  double c_max = 0.0;
-  for (int i = 0; i < kJoints; ++i) c_max = std::fmax(c_max, data.qd_max(i) / data.qdd_max(i));
-  JointLimits limits;
-  limits.input_limit = data.qdd_max(j);
-  limits.position_limit_rad = Eigen::VectorXd::Constant(kHorizon, data.q_max(j));
-  limits.velocity_limit_rad_per_s = Eigen::VectorXd::Constant(kHorizon, data.qd_max(j));
-  add_braking_rows(kBrakingRows, c_max, data.q_max(j), data.qdd_max(j), limits);
+  const JointLimits limits = oracle_joint_limits(data, j);
   bool softened = false;
   const JointLimits used =
       soften_for_braking(TrackingWeights{}, st.x(j), st.x(kJoints + j), limits, softened);

@@ -16,6 +16,7 @@
 #include "firmware/mpc/tracking_mpc.hpp"
 #include "tests/mpc/dense_qp_reference.hpp"
 #include "tests/mpc/mpc_oracle_data.hpp"
+#include "tests/mpc/oracle_joint_limits.hpp"
 
 namespace needle::mpc::test {
 namespace {
@@ -26,13 +27,7 @@ constexpr double kObjectiveFloor = 1e-12;
 
 // Optimum of joint j's QP with the braking rows (no softening: the oracle's states admit it).
 double braking_optimum(const OracleData& data, const OracleStep& st, int j) {
-  double c_max = 0.0;
-  for (int i = 0; i < kJoints; ++i) c_max = std::fmax(c_max, data.qd_max(i) / data.qdd_max(i));
-  JointLimits limits;
-  limits.input_limit = data.qdd_max(j);
-  limits.position_limit_rad = Eigen::VectorXd::Constant(kHorizon, data.q_max(j));
-  limits.velocity_limit_rad_per_s = Eigen::VectorXd::Constant(kHorizon, data.qd_max(j));
-  add_braking_rows(kBrakingRows, c_max, data.q_max(j), data.qdd_max(j), limits);
+  const JointLimits limits = oracle_joint_limits(data, j);
   const HorizonPoints q_ref = st.xr.col(j), qd_ref = st.xr.col(kJoints + j);
   const HorizonInputs u_ref = st.ur.col(j);
   const DenseQpSolution exact = solve_dense_qp(

@@ -13,6 +13,7 @@
 #include "firmware/mpc/joint_qp.hpp"
 #include "tests/mpc/dense_qp_reference.hpp"
 #include "tests/mpc/mpc_oracle_data.hpp"
+#include "tests/mpc/oracle_joint_limits.hpp"
 
 namespace needle::mpc::test {
 namespace {
@@ -71,13 +72,6 @@ class ReferenceShape {
   double offset_ = 0.0, amplitude_ = 0.0, omega_ = 0.0, slope_ = 0.0;
 };
 
-// The longest braking look-ahead of the README's rule, from the oracle file's limits.
-double braking_c_max(const OracleData& data) {
-  double c = 0.0;
-  for (int j = 0; j < kJoints; ++j) c = std::fmax(c, data.qd_max(j) / data.qdd_max(j));
-  return c;
-}
-
 struct Agreement {
   double worst_rel_objective = 0.0, worst_du0 = 0.0, worst_violation = 0.0,
          worst_certificate_rel = 0.0;
@@ -89,12 +83,7 @@ void compare(int joint, double q0, double qd0, const Reference& r, const JointWa
              JointSolution& sol, Agreement& agg, const char* what) {
   const OracleData& data = oracle();
   const TrackingWeights weights;
-  JointLimits limits;
-  limits.input_limit = data.qdd_max(joint);
-  limits.position_limit_rad = Eigen::VectorXd::Constant(kHorizon, data.q_max(joint));
-  limits.velocity_limit_rad_per_s = Eigen::VectorXd::Constant(kHorizon, data.qd_max(joint));
-  add_braking_rows(kBrakingRows, braking_c_max(data), data.q_max(joint), data.qdd_max(joint),
-                   limits);
+  const JointLimits limits = oracle_joint_limits(data, joint);
   bool softened = false;
   const JointLimits soft = soften_for_braking(weights, q0, qd0, limits, softened);
   const DenseQp qp = build_dense_qp(weights, q0, qd0, r.q, r.qd, r.u, soft);

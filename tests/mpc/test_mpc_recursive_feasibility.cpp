@@ -12,6 +12,7 @@
 #include "firmware/mpc/tracking_mpc.hpp"
 #include "tests/mpc/dense_qp_reference.hpp"
 #include "tests/mpc/mpc_oracle_data.hpp"
+#include "tests/mpc/oracle_joint_limits.hpp"
 
 namespace needle::mpc::test {
 namespace {
@@ -25,22 +26,7 @@ constexpr int kDivisor = 1;
 constexpr int kTerminalStates = 200000 / kDivisor;
 constexpr int kChains = 1500 / kDivisor;
 
-double braking_c_max(const OracleData& data) {
-  double c = 0.0;
-  for (int j = 0; j < kJoints; ++j) c = std::fmax(c, data.qd_max(j) / data.qdd_max(j));
-  return c;
-}
-
-JointLimits joint_limits(int joint) {
-  const OracleData& data = oracle();
-  JointLimits limits;
-  limits.input_limit = data.qdd_max(joint);
-  limits.position_limit_rad = Eigen::VectorXd::Constant(kHorizon, data.q_max(joint));
-  limits.velocity_limit_rad_per_s = Eigen::VectorXd::Constant(kHorizon, data.qd_max(joint));
-  add_braking_rows(kBrakingRows, braking_c_max(data), data.q_max(joint), data.qdd_max(joint),
-                   limits);
-  return limits;
-}
+JointLimits joint_limits(int joint) { return oracle_joint_limits(oracle(), joint); }
 
 // Largest violation of the stage limits and braking rows by a state taken as x_N.
 double terminal_violation(const JointLimits& l, double q, double qd) {
