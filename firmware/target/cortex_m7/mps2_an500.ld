@@ -8,7 +8,10 @@ MEMORY
 }
 
 ENTRY(reset_handler)
-_stack_size = 64K;
+/* The timing image's run needs 68 KiB of stack, the self-test image's 26 KiB (measured under QEMU
+   by painting the stack). The stack sits right above .bss and an overflow runs silently into the
+   last objects of .bss, so keep a margin. */
+_stack_size = 96K;
 
 SECTIONS
 {
