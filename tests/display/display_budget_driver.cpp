@@ -13,12 +13,14 @@
 #include <thread>
 
 // The project's headers (Eigen) before httplib: <resolv.h> defines _res, an Eigen name.
-#include <httplib.h>
-
+// clang-format off
 #include "sim_host/display/display_server.hpp"
 #include "sim_host/display/sample_builder.hpp"
 #include "sim_host/runner/closed_loop.hpp"
 #include "tests/timing/instruction_budget.hpp"
+// clang-format on
+
+#include <httplib.h>
 
 int main(int argc, char** argv) {
   using namespace needle;

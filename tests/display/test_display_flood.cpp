@@ -7,6 +7,10 @@
 #include <gtest/gtest.h>
 
 // Eigen (through the display's headers) before httplib: <resolv.h> defines _res, an Eigen name.
+// clang-format off
+#include "sim_host/display/display_server.hpp"
+// clang-format on
+
 #include <arpa/inet.h>
 #include <dirent.h>
 #include <httplib.h>
@@ -24,8 +28,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include "sim_host/display/display_server.hpp"
 
 namespace needle::display {
 namespace {

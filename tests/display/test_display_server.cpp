@@ -4,6 +4,10 @@
 #include <gtest/gtest.h>
 
 // Eigen (through the display's headers) before httplib: <resolv.h> defines _res, an Eigen name.
+// clang-format off
+#include "sim_host/display/display_server.hpp"
+// clang-format on
+
 #include <arpa/inet.h>
 #include <httplib.h>
 #include <netinet/in.h>
@@ -16,8 +20,6 @@
 #include <fstream>
 #include <string>
 #include <thread>
-
-#include "sim_host/display/display_server.hpp"
 
 namespace needle::display {
 namespace {
