@@ -25,6 +25,7 @@ endif()
 find_package(nlohmann_json 3 REQUIRED)
 
 add_subdirectory(support)
+add_subdirectory(cmake)  # the firmware module link graph against the sources' includes
 
 # needle_add_gtest(<name> SOURCES ... [LIBS ...] LABELS ...)
 # One executable = one ctest test; under a cross toolchain ctest runs it through the emulator.
@@ -61,13 +62,23 @@ function(needle_add_instruction_budget name)
   set_tests_properties(${name} PROPERTIES LABELS "timing" TIMEOUT 1200)
 endfunction()
 
-foreach(group robot gp mpc clik can hal sim control codegen integration timing fault fuzz display browser)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${group}/CMakeLists.txt)
-    add_subdirectory(${group})
-  endif()
-endforeach()
+add_subdirectory(robot)
+add_subdirectory(gp)
+add_subdirectory(mpc)
+add_subdirectory(clik)
+add_subdirectory(can)
+add_subdirectory(hal)
+add_subdirectory(sim)
+add_subdirectory(control)
+add_subdirectory(codegen)
+add_subdirectory(integration)
+add_subdirectory(timing)
+add_subdirectory(fault)
+add_subdirectory(fuzz)
+add_subdirectory(display)
+add_subdirectory(browser)
 
-if(NOT CMAKE_CROSSCOMPILING AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+if(NOT CMAKE_CROSSCOMPILING)
   add_subdirectory(bench)
 endif()
 
