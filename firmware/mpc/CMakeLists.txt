@@ -41,7 +41,6 @@ target_sources(needle_firmware PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/active_set_polish.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/augmented_lagrangian.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/dense_factorisation.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/equality_qp.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/fast_gradient.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/horizon_model.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/joint_qp.cpp
