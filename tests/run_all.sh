@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs every test of the project on a fresh Debian bookworm machine (as root):
-# installs dependencies, then for each preset configures, builds and runs its tests.
+# installs dependencies, checks the style (tests/style/check_style.sh: clang-format, function
+# length), then for each preset configures, builds and runs its tests.
 #   host-release : the whole host suite: unit, oracle, alloc (counting new/malloc around the hot
 #                  loops), vcan (User-Mode Linux where the kernel has no CAN), fault, timing
 #                  (callgrind instruction budgets), browser (operator display in headless Chromium)
@@ -31,6 +32,7 @@ timed() {
 
 run_start=$(date +%s)
 timed "install-deps" bash toolchains/install-deps.sh
+timed "style" bash tests/style/check_style.sh
 
 presets=("$@")
 if ((${#presets[@]} == 0)); then
