@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 9: the controller's worst step() instruction count with the operator display on (and a
+# The controller's worst step() instruction count with the operator display on (and a
 # client attached) must stay within 1 % of the count without it. Both runs under callgrind,
 # one region per step(); threads counted separately (--separate-threads) so only the control
 # thread's regions (thread 1) are compared: the display's own threads run beside it.

@@ -21,7 +21,7 @@ if(TARGET needle_runner AND NOT CMAKE_CROSSCOMPILING)
   target_compile_definitions(closed_loop_budget_driver PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(closed_loop_budget_driver PRIVATE needle_runner needle_warnings)
   # Budget: measured worst step 3 875 536 instructions (2600 steps: start-up, approach, insertion
-  # start; Release, GCC 12, x86-64; mean 1 444 929) + 27 % margin. Issue 7 aims for <= 2e6: met
+  # start; Release, GCC 12, x86-64; mean 1 444 929) + 27 % margin. The aim is <= 2e6: met
   # by the mean, not by the worst step, which is a GP sample update (6 x kernel row, forward
   # solve, rank-1 drop of the oldest bin, backward solve) plus the outlier gate's prediction plus
   # the horizon means (the 150 ms variance is carried from the cycle before in such a cycle).
@@ -37,7 +37,7 @@ if(TARGET needle_runner AND benchmark_FOUND AND NOT CMAKE_CROSSCOMPILING)
   target_link_libraries(bench_controller_step PRIVATE needle_runner benchmark::benchmark needle_warnings)
 endif()
 
-# Issue 7's acceptance run on a real vcan0 (natively or in User-Mode Linux): default scenario,
+# The acceptance run on a real vcan0 (natively or in User-Mode Linux): default scenario,
 # lockstep, predictive + reactive baseline, figures checked by check_summary.py.
 if(NOT CMAKE_CROSSCOMPILING AND TARGET needle_insertion AND NEEDLE_WITH_VCAN0)
   add_test(NAME test_closed_loop_vcan

@@ -90,11 +90,11 @@ TEST(ClosedLoopDirect, PredictiveInsertionMeetsTheAccuracyFiguresAndBeatsTheReac
   EXPECT_EQ(s["final_hold_tip_to_goal_mm"]["samples"].get<int>(), 200);
   EXPECT_LE(s["final_hold_tip_to_goal_mm"]["rms"].get<double>(), 0.1);
   EXPECT_EQ(s["constraint_violations"].get<int>(), 0);
-  // Issue 7, tip vs the true target.
+  // Acceptance: tip vs the true target.
   EXPECT_LE(s["tip_error_vs_truth_mm"]["rms"].get<double>(), 0.25);
   EXPECT_LE(s["tip_error_vs_truth_mm"]["max"].get<double>(), 1.0);
   EXPECT_LE(s["tip_error_vs_truth_deg"]["max"].get<double>(), 0.1);
-  // Issue 7, tip vs the GP reference.
+  // Acceptance: tip vs the GP reference.
   EXPECT_LE(s["tip_error_vs_reference_mm"]["max"].get<double>(), 0.1);
   EXPECT_LE(s["tip_error_vs_reference_deg"]["max"].get<double>(), 0.01);
 

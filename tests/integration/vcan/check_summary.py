@@ -27,7 +27,7 @@ def main() -> int:
         ("supervisor final state", s["supervisor_final_state"], "hold", "eq"),
         ("supervisor final reason", s["supervisor_final_reason"], "insertion_complete", "eq"),
         ("bus", s["bus"], "vcan0", "eq"),
-        # Issue 7: ends in hold with the tip within 0.1 mm of the moving goal, read as the rms over
+        # Acceptance: ends in hold with the tip within 0.1 mm of the moving goal, read as the rms over
         # the last second of the hold (the max and the last cycle are reported below: with 0.1 mm
         # tracker noise a single cycle's error is the GP's present-time estimate error).
         ("final hold tip-goal rms, last 1 s [mm]", s["final_hold_tip_to_goal_mm"]["rms"], 0.1, "le"),

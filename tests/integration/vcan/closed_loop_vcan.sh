@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 7's acceptance run: the default scenario, lockstep, on vcan0 (run inside with_vcan0.sh),
+# The acceptance run: the default scenario, lockstep, on vcan0 (run inside with_vcan0.sh),
 # predictive then reactive baseline, checked by check_summary.py.
 # usage: closed_loop_vcan.sh NEEDLE_INSERTION OUT_DIR
 set -euo pipefail
