@@ -31,3 +31,14 @@ add_test(NAME cortex_m7_timing_image_symbols
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_image_symbols.sh
           ${CMAKE_NM} ${CMAKE_SIZE} $<TARGET_FILE:firmware_timing_image>)
 set_tests_properties(cortex_m7_timing_image_symbols PROPERTIES LABELS "cross")
+
+# The stack check must be able to fail: an image that uses 80 of its 96 KiB of stack is rejected
+# by startup.cpp's high-water mark (more than 3/4 used).
+add_executable(stack_hog_image ${PROJECT_SOURCE_DIR}/firmware/target/cortex_m7/startup.cpp stack_hog.cpp)
+set_target_properties(stack_hog_image PROPERTIES SUFFIX ".elf")
+target_include_directories(stack_hog_image PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_options(stack_hog_image PRIVATE -T${PROJECT_SOURCE_DIR}/firmware/target/cortex_m7/mps2_an500.ld)
+add_test(NAME cortex_m7_stack_check_detects_overuse
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_image_qemu.sh $<TARGET_FILE:stack_hog_image>)
+set_tests_properties(cortex_m7_stack_check_detects_overuse PROPERTIES LABELS "cross" TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "FAIL stack: more than 3/4 used")

@@ -8,9 +8,8 @@ MEMORY
 }
 
 ENTRY(reset_handler)
-/* The timing image's run needs 68 KiB of stack, the self-test image's 26 KiB (measured under QEMU
-   by painting the stack). The stack sits right above .bss and an overflow runs silently into the
-   last objects of .bss, so keep a margin. */
+/* The timing image's run needs 68 KiB of stack, the self-test image's 26 KiB: startup.cpp paints
+   the stack, measures its high-water mark after the run and fails the image above 3/4 of it. */
 _stack_size = 96K;
 
 SECTIONS
@@ -33,6 +32,15 @@ SECTIONS
     __init_array_end = .;
   } > FLASH
 
+  /* The stack first, at the bottom of RAM: an overflow runs off the start of RAM into unmapped
+     memory and faults, instead of overwriting .bss. */
+  .stack (NOLOAD) : {
+    . = ALIGN(8);
+    __stack_bottom = .;
+    . = . + _stack_size;
+    __stack_top = .;
+  } > RAM
+
   .data : {
     . = ALIGN(8);
     __data_start = .;
@@ -53,11 +61,6 @@ SECTIONS
   /* Only newlib's sbrk (linked if someone calls malloc) looks at this; the firmware never does. */
   PROVIDE(end = .);
 
-  .stack (NOLOAD) : {
-    . = ALIGN(8);
-    . = . + _stack_size;
-    __stack_top = .;
-  } > RAM
 
   /DISCARD/ : { *(.ARM.attributes) }
 }

@@ -1,6 +1,8 @@
 #pragma once
 // Arm semihosting (SYS_WRITE0, SYS_EXIT) so the image can report to qemu-system-arm.
 // Only used by the test image; a production image has no debugger attached.
+#include <cstdint>
+
 namespace needle::semihosting {
 
 inline int call(int op, const void* arg) {
@@ -11,6 +13,18 @@ inline int call(int op, const void* arg) {
 }
 
 inline void write(const char* text) { call(0x04, text); }
+
+// Writes value in decimal.
+inline void write_number(std::uint64_t value) {
+  char text[24];
+  int i = 23;
+  text[i] = '\0';
+  do {
+    text[--i] = static_cast<char>('0' + value % 10u);
+    value /= 10u;
+  } while (value != 0u && i > 0);
+  write(text + i);
+}
 
 [[noreturn]] inline void exit(bool success) {
   // ADP_Stopped_ApplicationExit makes QEMU exit with 0, RunTimeErrorUnknown with 1.

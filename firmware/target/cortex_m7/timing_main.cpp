@@ -9,16 +9,7 @@
 
 namespace {
 
-void write_number(std::uint64_t value) {
-  char text[24];
-  int i = 23;
-  text[i] = '\0';
-  do {
-    text[--i] = static_cast<char>('0' + value % 10u);
-    value /= 10u;
-  } while (value != 0u && i > 0);
-  needle::semihosting::write(text + i);
-}
+using needle::semihosting::write_number;
 
 // "<name> regions <n> failures <f> worst <instructions> mean <instructions>"
 void report(const char* name, const needle::timing::KernelTimingResult& r,
