@@ -32,8 +32,9 @@ SECTIONS
     __init_array_end = .;
   } > FLASH
 
-  /* The stack first, at the bottom of RAM: an overflow runs off the start of RAM into unmapped
-     memory and faults, instead of overwriting .bss. */
+  /* The stack first, at the bottom of RAM: an overflow runs off the start of RAM instead of into
+     .bss (a bus fault where nothing is mapped below RAM; QEMU's board takes the writes, tried with
+     a 100 KiB frame) and the high-water check of startup.cpp reports the stack full. */
   .stack (NOLOAD) : {
     . = ALIGN(8);
     __stack_bottom = .;
