@@ -19,8 +19,8 @@ DbcFile parse_dbc_file(const std::string& path) {
     return dbc;
   }
   const std::regex message_re(R"(^BO_\s+(\d+)\s+(\w+)\s*:\s*(\d+)\s+(\w+)\s*$)");
-  const std::regex signal_re(
-      R"(^\s+SG_\s+(\w+)\s*:\s*(\d+)\|(\d+)@([01])([+-])\s*\(([^,]+),([^)]+)\)\s*\[([^|]+)\|([^\]]+)\]\s*\"([^\"]*)\".*$)");
+  const std::regex signal_re(R"(^\s+SG_\s+(\w+)\s*:\s*(\d+)\|(\d+)@([01])([+-])\s*)"
+                             R"(\(([^,]+),([^)]+)\)\s*\[([^|]+)\|([^\]]+)\]\s*\"([^\"]*)\".*$)");
   const std::regex comment_re(R"(^CM_ SG_\s+(\d+)\s+(\w+)\s+\"([^\"]*)\"\s*;\s*$)");
   std::string line;
   DbcMessage* current = nullptr;

@@ -126,7 +126,8 @@ TEST(SimScenario, InitialJointAnglesBeyondTheJointLimitsAreRefused) {
 
 TEST(SimScenario, FaultsAreRead) {
   const Scenario s = parse_scenario(minimal(R"(, "faults": [
-      {"kind": "drop", "id": "0x181", "probability": 0.5, "start_s": 1, "end_s": 2, "direction": "send"},
+      {"kind": "drop", "id": "0x181", "probability": 0.5, "start_s": 1, "end_s": 2,
+       "direction": "send"},
       {"kind": "corrupt", "id": 513, "byte": 2, "xor": "0x40", "max_count": 3},
       {"kind": "drive_fault", "node": 3, "at_s": 4.5, "emcy_code": "0x5530"},
       {"kind": "silence_node", "node": 16, "at_s": 1, "until_s": 2}])"),
@@ -148,11 +149,14 @@ TEST(SimScenario, FaultsAreRead) {
 TEST(SimScenario, TrackerFaultsAndSpoofingAreReadWithEveryKeyChecked) {
   const Scenario s = parse_scenario(minimal(R"(, "tracker": {"faults": [
       {"kind": "outlier", "start_s": 10, "duration_s": 3, "magnitude_mm": 5, "probability": 0.2},
-      {"kind": "offset", "start_s": 11, "duration_s": 2, "magnitude_mm": 20, "direction": [0, 1, 0]},
+      {"kind": "offset", "start_s": 11, "duration_s": 2, "magnitude_mm": 20,
+       "direction": [0, 1, 0]},
       {"kind": "frozen", "start_s": 12, "duration_s": 1},
       {"kind": "time_backwards", "start_s": 13, "duration_s": 0.4, "time_step_s": 0.5},
-      {"kind": "cough", "start_s": 14, "duration_s": 0.5, "rise_s": 0.3, "magnitude_mm": 15, "direction": [0, 0, 1]}]},
-      "faults": [{"kind": "spoof_feedback", "node": 4, "at_s": 10, "until_s": 11, "offset_rad": 0.002}])"),
+      {"kind": "cough", "start_s": 14, "duration_s": 0.5, "rise_s": 0.3, "magnitude_mm": 15,
+       "direction": [0, 0, 1]}]},
+      "faults": [{"kind": "spoof_feedback", "node": 4, "at_s": 10, "until_s": 11,
+       "offset_rad": 0.002}])"),
                                     "test.json");
   ASSERT_EQ(s.tracker.faults.size(), 5u);
   EXPECT_EQ(s.tracker.faults[0].kind, TrackerFault::Kind::kOutlier);
@@ -172,22 +176,18 @@ TEST(SimScenario, TrackerFaultsAndSpoofingAreReadWithEveryKeyChecked) {
   expect_error(minimal(R"(, "tracker": {"faults": [{"kind": "frozen", "start_s": 1}]})"),
                "needs start_s and duration_s");
   // A key of another kind is unknown for this one (no silent default).
-  expect_error(
-      minimal(
-          R"(, "tracker": {"faults": [{"kind": "frozen", "start_s": 1, "duration_s": 1, "magnitude_mm": 5}]})"),
-      "tracker.faults[0].magnitude_mm: unknown key");
-  expect_error(
-      minimal(
-          R"(, "tracker": {"faults": [{"kind": "offset", "start_s": 1, "duration_s": 1, "direction": [0, 0, 0]}]})"),
-      "tracker.faults[0].direction");
-  expect_error(
-      minimal(
-          R"(, "tracker": {"faults": [{"kind": "outlier", "start_s": 1, "duration_s": 1, "probability": 1.5}]})"),
-      "tracker.faults[0].probability");
-  expect_error(
-      minimal(
-          R"(, "tracker": {"faults": [{"kind": "cough", "start_s": 1, "duration_s": 0.2, "rise_s": 0.3}]})"),
-      "tracker.faults[0].rise_s");
+  expect_error(minimal(R"(, "tracker": {"faults": [{"kind": "frozen", )"
+                       R"("start_s": 1, "duration_s": 1, "magnitude_mm": 5}]})"),
+               "tracker.faults[0].magnitude_mm: unknown key");
+  expect_error(minimal(R"(, "tracker": {"faults": [{"kind": "offset", )"
+                       R"("start_s": 1, "duration_s": 1, "direction": [0, 0, 0]}]})"),
+               "tracker.faults[0].direction");
+  expect_error(minimal(R"(, "tracker": {"faults": [{"kind": "outlier", )"
+                       R"("start_s": 1, "duration_s": 1, "probability": 1.5}]})"),
+               "tracker.faults[0].probability");
+  expect_error(minimal(R"(, "tracker": {"faults": [{"kind": "cough", )"
+                       R"("start_s": 1, "duration_s": 0.2, "rise_s": 0.3}]})"),
+               "tracker.faults[0].rise_s");
   expect_error(minimal(R"(, "faults": [{"kind": "spoof_feedback", "node": 16, "at_s": 1}])"),
                "faults[0].node");
   expect_error(minimal(R"(, "faults": [{"kind": "emcy", "node": 2, "offset_rad": 0.1}])"),
