@@ -56,15 +56,15 @@ void write_json(const std::string& path, const nlohmann::json& j) {
   if (!out) throw std::runtime_error(path + ": write failed");
 }
 
-// Per scored sample: horizon, time, axis, gp error, its predicted sd (reliability plots), each
-// baseline's error.
+// Per scored sample: horizon, time, axis, gp error, its band's sd (calibrated; reliability
+// plots), each baseline's error, the model's own sd.
 void write_band_csv(const std::string& path, const std::vector<BatchEntry>& entries) {
   std::ofstream out(path);
   out << "trace,horizon_ms,t_s,axis,error,sd";
   if (!entries.empty() && !entries.front().by_horizon.empty())
     for (const PredictorScore& b : entries.front().by_horizon.front().baselines)
       out << ",error_" << b.name;
-  out << '\n';
+  out << ",sd_model\n";
   for (const BatchEntry& e : entries)
     for (const EvalResult& r : e.by_horizon)
       for (std::size_t i = 0; i < r.gp_errors.size(); ++i)
@@ -73,7 +73,7 @@ void write_band_csv(const std::string& path, const std::vector<BatchEntry>& entr
               << ',' << r.gp_errors[i][a] << ',' << r.gp_sd[i][a];
           for (std::size_t b = 0; b < r.baselines.size(); ++b)
             out << ',' << r.baseline_errors[i][b * r.gp_errors[i].size() + a];
-          out << '\n';
+          out << ',' << r.gp_sd_model[i][a] << '\n';
         }
   if (!out) throw std::runtime_error(path + ": write failed");
 }

@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "codegen/gp/baseline_predictors.hpp"
+#include "firmware/gp/band_calibration.hpp"
 #include "firmware/gp/motion_predictor.hpp"
 
 namespace needle::codegen {
@@ -186,11 +187,20 @@ BaselineOptions baseline_options_for(const Trace& trace, const EvalResult& resul
   return baseline_options;
 }
 
+// Latent plus noise variance of horizon point 0, per axis.
+gp::Coordinates predictive_variance(const gp::MotionPredictor& predictor,
+                                    const gp::HorizonPrediction& horizon) {
+  gp::Coordinates v;
+  for (int a = 0; a < kGpOutputs; ++a)
+    v(a) = horizon.latent_variance(a, 0) + predictor.axis(a).kernel().noise_variance();
+  return v;
+}
+
 // What the scored samples add up to: each predictor's errors, the GP's band hits, cycle time.
 struct ScoreSums {
   Accumulator gp;
   std::vector<Accumulator> baselines;
-  std::array<long, 6> inside_band{};
+  std::array<long, 6> inside_band{}, inside_model_band{};
   double cycle_us = 0.0;
   long cycles = 0;
 };
@@ -199,7 +209,7 @@ struct ScoreSums {
 // in the predictor's own coordinates, measurement noise included.
 void score_sample(const Trace& trace, std::size_t i, const gp::TrackedPose& reference,
                   const Row& target, const gp::MotionPredictor& predictor,
-                  const gp::HorizonPrediction& horizon,
+                  const gp::HorizonPrediction& horizon, const gp::Coordinates& variance_scale,
                   const std::vector<BaselinePrediction>& baselines, ScoreSums& sums,
                   EvalResult& result) {
   const int axes = trace.axis_count();
@@ -208,14 +218,17 @@ void score_sample(const Trace& trace, std::size_t i, const gp::TrackedPose& refe
     sums.baselines[b].add(to_row(reference, baselines[b].prediction[i], trace.has_angles), target,
                           axes);
   const gp::Coordinates target_c = row_coordinates(reference, target, trace.has_angles);
-  std::vector<double> errors, sds;
+  std::vector<double> errors, sds, model_sds;
   for (int a = 0; a < axes; ++a) {
     const double e = horizon.mean(a, 0) - target_c(a);
-    const double sd =
+    const double model_sd =
         std::sqrt(horizon.latent_variance(a, 0) + predictor.axis(a).kernel().noise_variance());
+    const double sd = std::sqrt(variance_scale(a)) * model_sd;
     if (std::abs(e) <= 2.0 * sd) ++sums.inside_band[static_cast<std::size_t>(a)];
+    if (std::abs(e) <= 2.0 * model_sd) ++sums.inside_model_band[static_cast<std::size_t>(a)];
     errors.push_back(e);
     sds.push_back(sd);
+    model_sds.push_back(model_sd);
   }
   std::vector<double> others;
   for (const BaselinePrediction& b : baselines)
@@ -224,6 +237,7 @@ void score_sample(const Trace& trace, std::size_t i, const gp::TrackedPose& refe
   result.scored_t_s.push_back(trace.t_s[i]);
   result.gp_errors.push_back(std::move(errors));
   result.gp_sd.push_back(std::move(sds));
+  result.gp_sd_model.push_back(std::move(model_sds));
 }
 
 // Every predictor's scores from the sums; the best baseline and the GP's ratio to it.
@@ -247,9 +261,11 @@ void summarise_scores(const ScoreSums& sums, const std::vector<BaselinePredictio
   }
   result.gp_to_best_baseline = best > 0.0 ? result.gp.rmse_3d / best : 0.0;
   for (int a = 0; a < axes; ++a) {
+    const auto count = static_cast<double>(sums.gp.count);
     result.band_2sigma_fraction.push_back(
-        static_cast<double>(sums.inside_band[static_cast<std::size_t>(a)]) /
-        static_cast<double>(sums.gp.count));
+        static_cast<double>(sums.inside_band[static_cast<std::size_t>(a)]) / count);
+    result.band_2sigma_fraction_model.push_back(
+        static_cast<double>(sums.inside_model_band[static_cast<std::size_t>(a)]) / count);
   }
   result.gp_cycle_us_mean =
       sums.cycles > 0 ? sums.cycle_us / static_cast<double>(sums.cycles) : 0.0;
@@ -271,14 +287,24 @@ EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& o
   const std::vector<BaselinePrediction> baselines =
       baseline_predictions(trace.t_s, coordinates, baseline_options_for(trace, result, options));
 
+  // The band as the controller calibrates it, on this predictor's errors known at each time. It
+  // starts cold at the scoring start, as a controller started then with these hyperparameters
+  // would: errors inside the fit interval are in-sample for the hyperparameters.
+  gp::BandCalibration band;
+  band.configure(gp::BandCalibrationConfig{});
   ScoreSums sums;
   sums.baselines.resize(baselines.size());
   for (std::size_t i = 0; i < trace.size(); ++i) {
     const double t = trace.t_s[i];
     const auto start = std::chrono::steady_clock::now();
-    predictor->add_coordinates(t, coordinates[i]);
+    const bool accepted =
+        predictor->add_coordinates(t, coordinates[i]) == gp::SampleVerdict::kAccepted;
     predictor->predict_horizon(t + h_s, *horizon);
     const auto stop = std::chrono::steady_clock::now();
+    if (accepted) band.observe(t, coordinates[i]);
+    const gp::Coordinates variance_scale = band.variance_scale();
+    if (predictor->ready() && t >= result.score_begin_s)
+      band.record(t + h_s, horizon->mean.col(0), predictive_variance(*predictor, *horizon));
     if (!predictor->ready()) continue;
     sums.cycle_us += std::chrono::duration<double, std::micro>(stop - start).count();
     ++sums.cycles;
@@ -289,7 +315,8 @@ EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& o
     for (const BaselinePrediction& b : baselines)
       every_baseline = every_baseline && all_finite(b.prediction[i], axes);
     if (!every_baseline) continue;  // the same samples for every predictor
-    score_sample(trace, i, reference, *target, *predictor, *horizon, baselines, sums, result);
+    score_sample(trace, i, reference, *target, *predictor, *horizon, variance_scale, baselines,
+                 sums, result);
   }
   summarise_scores(sums, baselines, axes, result);
   result.state = predictor_state(result, options, *predictor);
@@ -308,9 +335,11 @@ nlohmann::json to_json(const EvalResult& r) {
   };
   nlohmann::json predictors = {{"gp", scores(r.gp)}};
   for (const PredictorScore& s : r.baselines) predictors[s.name] = scores(s);
-  nlohmann::json band = nlohmann::json::object();
-  for (std::size_t a = 0; a < r.band_2sigma_fraction.size(); ++a)
+  nlohmann::json band = nlohmann::json::object(), model_band = nlohmann::json::object();
+  for (std::size_t a = 0; a < r.band_2sigma_fraction.size(); ++a) {
     band[r.axis_names[a]] = r.band_2sigma_fraction[a];
+    model_band[r.axis_names[a]] = r.band_2sigma_fraction_model[a];
+  }
   const PredictorState& st = r.state;
   nlohmann::json state = {{"phase_clock", st.phase_clock_enabled},
                           {"reference_period_s", st.reference_period_s},
@@ -325,6 +354,7 @@ nlohmann::json to_json(const EvalResult& r) {
           {"best_baseline", r.best_baseline},
           {"gp_to_best_baseline", r.gp_to_best_baseline},
           {"band_2sigma_fraction", band},
+          {"band_2sigma_fraction_model", model_band},
           {"predictor_state", state},
           {"gp_cycle_us_mean", r.gp_cycle_us_mean}};
 }
@@ -357,10 +387,10 @@ std::string to_table(const EvalResult& r) {
     std::snprintf(line, sizeof line, " %9.4f  %s\n", s->rmse_3d, s->choice.c_str());
     out << line;
   }
-  out << "gp band: errors inside +-2 sd (noise included):";
+  out << "gp band: errors inside +-2 sd (noise included), calibrated (model's own):";
   for (std::size_t a = 0; a < r.band_2sigma_fraction.size(); ++a) {
-    std::snprintf(line, sizeof line, " %s %.1f %%", r.axis_names[a].c_str(),
-                  100.0 * r.band_2sigma_fraction[a]);
+    std::snprintf(line, sizeof line, " %s %.1f %% (%.1f %%)", r.axis_names[a].c_str(),
+                  100.0 * r.band_2sigma_fraction[a], 100.0 * r.band_2sigma_fraction_model[a]);
     out << line;
   }
   out << '\n';
@@ -394,6 +424,34 @@ struct Summary {
   }
   double mean() const { return count > 0 ? sum / count : 0.0; }
 };
+
+}  // namespace
+
+namespace {
+
+// Band coverage over every trace and axis of horizon h: range and how many in 90-98 %.
+std::string band_summary(const std::vector<BatchEntry>& entries, std::size_t h) {
+  std::string out;
+  for (const bool calibrated : {true, false}) {
+    double lo = 1.0, hi = 0.0;
+    int inside = 0, total = 0;
+    for (const BatchEntry& e : entries) {
+      const EvalResult& r = e.by_horizon[h];
+      for (const double f : calibrated ? r.band_2sigma_fraction : r.band_2sigma_fraction_model) {
+        lo = std::min(lo, f);
+        hi = std::max(hi, f);
+        inside += (f >= 0.90 && f <= 0.98) ? 1 : 0;
+        ++total;
+      }
+    }
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "gp band +-2 sd per trace and axis, %s: %.1f to %.1f %%, %d of %d in 90-98 %%\n",
+                  calibrated ? "calibrated" : "model's own", 100.0 * lo, 100.0 * hi, inside, total);
+    out += line;
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -456,6 +514,7 @@ std::string batch_table(const std::vector<BatchEntry>& entries) {
                   "baseline: %.3f\n",
                   best_name.c_str(), summaries[0].mean() / best_mean, ratio.worst);
     out << line;
+    out << band_summary(entries, h);
   }
   return out.str();
 }

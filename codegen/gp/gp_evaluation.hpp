@@ -58,17 +58,20 @@ struct EvalResult {
   std::vector<PredictorScore> baselines;  // hold, linear, kalman, ar, ar_xyz (or hold, linear)
   std::string best_baseline;              // lowest rmse_3d
   double gp_to_best_baseline = 0.0;       // gp.rmse_3d / best baseline's
-  // Fraction of gp errors with |e| <= 2 sqrt(latent variance + noise variance), per column.
+  // Fraction of gp errors inside the controller's band, +-2 sd with sd^2 = scale (latent variance
+  // + noise variance) and the scale calibrated on the errors known so far
+  // (firmware/gp/band_calibration.hpp), per column; and inside the model's own band (scale 1).
   std::vector<double> band_2sigma_fraction;
+  std::vector<double> band_2sigma_fraction_model;
   PredictorState state;
   double gp_cycle_us_mean = 0.0;  // add_sample + 31-point horizon, 6 axes
   double score_begin_s = 0.0;
   bool against_truth = false;
   std::optional<TraceFit> fit;
   GpParameterSet parameters;
-  // Per scored sample (for reliability plots): gp error and predicted sd (noise included), per
-  // column.
-  std::vector<std::vector<double>> gp_errors, gp_sd;
+  // Per scored sample (for reliability plots): gp error and predicted sd (noise included; the
+  // calibrated band's and the model's), per column.
+  std::vector<std::vector<double>> gp_errors, gp_sd, gp_sd_model;
   std::vector<double> scored_t_s;  // time of each scored sample
   std::vector<std::vector<double>>
       baseline_errors;  // [sample][baseline * axes + axis], same coordinates
@@ -79,7 +82,8 @@ EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& o
 
 // {"horizon_ms": H, "predictors": {"gp": {"x_mm": {"rmse", "max"}, ..., "rmse_3d"}, "hold": ..,
 //  "linear": {.., "k": K}, "kalman": .., "ar": .., "ar_xyz": ..}, "best_baseline": ..,
-//  "gp_to_best_baseline": .., "band_2sigma_fraction": {"x_mm": ..}, "predictor_state": {...},
+//  "gp_to_best_baseline": .., "band_2sigma_fraction": {"x_mm": ..},
+//  "band_2sigma_fraction_model": {"x_mm": ..}, "predictor_state": {...},
 //  "gp_cycle_us_mean": ..}
 nlohmann::json to_json(const EvalResult& result);
 std::string to_table(const EvalResult& result);

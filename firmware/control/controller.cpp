@@ -99,11 +99,17 @@ ConfigError Controller::configure(const ControllerConfig& config) {
       config.max_missing_feedback_cycles < 0)
     return ConfigError::kTuning;
   if (!mpc::is_valid(config.mpc_solver)) return ConfigError::kMpcSolver;
-  if (!predictor_.configure(config.predictor).ok()) return ConfigError::kPredictor;
+  // step() trims one GP axis per cycle, so the cycle a new bin opens does not pay six drops.
+  gp::MotionPredictorConfig predictor_config = config.predictor;
+  predictor_config.trim_in_steps = true;
+  if (!predictor_.configure(predictor_config).ok()) return ConfigError::kPredictor;
 
   config_ = config;
+  config_.predictor = predictor_config;
   model_ = model;
   predictor_.reset();
+  band_.configure(gp::BandCalibrationConfig{});  // the defaults chosen on the real traces
+  prediction_150ms_band_sd_.setZero();
   generator_ = clik::HorizonGenerator(config.clik);
   mpc_.set_solver(config.mpc_solver);  // also forgets the warm start
   smoother_.set_time_constant(config.reference_smoothing_s);
@@ -191,6 +197,7 @@ void Controller::read_tracker(double now_s, ControllerIo& io) {
     tel.last_sample_t_s = sample.t_s;
     last_measurement_ =
         gp::relative_coordinates(config_.predictor.goal, gp::TrackedPose{g.position_mm, g.abc_deg});
+    band_.observe(sample.t_s, last_measurement_);
     have_sample_ = true;
     if (predictor_.has_innovation()) {
       const double m = max_abs(predictor_.last_innovation());
@@ -260,6 +267,7 @@ void Controller::step(double now_s, ControllerIo& io, StageClock* clock) {
   sense_joints(io, c);
   mark(Stage::kRead);
   read_tracker(now_s, io);  // takes each sample and adds it to the GP windows
+  predictor_.trim_step();   // the oldest bin of at most one axis (trim_in_steps)
   mark(Stage::kGpUpdate);
   predict(now_s, c);
   mark(Stage::kGpPredict);
@@ -332,6 +340,21 @@ void Controller::sense_joints(ControllerIo& io, ControllerCycle& c) {
 }
 
 // ---- predict: the state at the start of actuation, the GP at the horizon times -------------
+// The 150 ms latent std (the supervisor's), and the band: this prediction waits in band_ for its
+// target time, and the errors of those that passed scale its predictive variance.
+void Controller::update_band(const ControllerCycle& c) {
+  gp::Coordinates predictive_variance;
+  for (int i = 0; i < kGpOutputs; ++i) {
+    const double latent = prediction_.latent_variance(i, kHorizonSteps);
+    prediction_150ms_std_(i) = std_from_variance(latent);
+    predictive_variance(i) = prediction_150ms_std_(i) * prediction_150ms_std_(i) +
+                             predictor_.axis(i).kernel().noise_variance();
+  }
+  band_.record(c.prediction_target_t_s, c.prediction_150ms, predictive_variance);
+  prediction_150ms_band_sd_ =
+      (band_.variance_scale().array() * predictive_variance.array()).sqrt().matrix();
+}
+
 void Controller::predict(double now_s, ControllerCycle& c) {
   const double delay_s = config_.actuation_delay_cycles * kTs;
   c.q_plan_rad = c.q_rad;
@@ -352,17 +375,15 @@ void Controller::predict(double now_s, ControllerCycle& c) {
         !telemetry_.new_sample || variance_age_cycles_ >= kMaxVarianceAgeCycles;
     predictor_.predict_horizon(horizon_start_tracker_s, prediction_,
                                fresh_variance ? gp::variance_at(kHorizonSteps) : 0u);
+    // Telemetry scores the GP itself, before the smoother.
+    c.prediction_target_t_s = horizon_start_tracker_s + kHorizonSteps * kTs;
+    c.prediction_150ms = prediction_.mean.col(kHorizonSteps);
     if (fresh_variance) {
-      for (int i = 0; i < kGpOutputs; ++i) {
-        prediction_150ms_std_(i) = std_from_variance(prediction_.latent_variance(i, kHorizonSteps));
-      }
+      update_band(c);
       variance_age_cycles_ = 0;
     } else {
       ++variance_age_cycles_;
     }
-    // Telemetry scores the GP itself, before the smoother.
-    c.prediction_target_t_s = horizon_start_tracker_s + kHorizonSteps * kTs;
-    c.prediction_150ms = prediction_.mean.col(kHorizonSteps);
     smoother_.apply(prediction_);
   } else {
     smoother_.reset();

@@ -30,6 +30,7 @@
 #include "firmware/control/prediction_smoother.hpp"
 #include "firmware/control/supervisor.hpp"
 #include "firmware/control/telemetry.hpp"
+#include "firmware/gp/band_calibration.hpp"
 #include "firmware/gp/motion_predictor.hpp"
 #include "firmware/mpc/tracking_mpc.hpp"
 
@@ -73,6 +74,7 @@ class Controller {
   void sense_joints(ControllerIo& io, ControllerCycle& c);  // read, validate, disturbance observer
   void read_tracker(double now_s, ControllerIo& io);        // tracker samples into the GP windows
   void predict(double now_s, ControllerCycle& c);           // planned state, GP horizon, motion
+  void update_band(const ControllerCycle& c);               // 150 ms std and calibrated band
   void generate_reference(ControllerCycle& c);              // CLIK over the horizon
   void solve(ControllerCycle& c);                           // tracking MPC
   void linearise(ControllerCycle& c);                       // torque from u, limits
@@ -133,6 +135,10 @@ class Controller {
   static constexpr std::uint32_t kMaxVarianceAgeCycles = 2;
   gp::Coordinates prediction_150ms_std_ = gp::Coordinates::Zero();
   std::uint32_t variance_age_cycles_ = kMaxVarianceAgeCycles;
+  // The band shown to the physician: the 150 ms predictive sd (noise included) scaled by the
+  // errors of the predictions whose target time has passed (band_calibration.hpp).
+  gp::BandCalibration band_;
+  gp::Coordinates prediction_150ms_band_sd_ = gp::Coordinates::Zero();
 };
 
 // The firmware's controller instance (static storage, ~1 MB: the GP windows).

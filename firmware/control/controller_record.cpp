@@ -31,6 +31,8 @@ void Controller::record(const ControllerCycle& c) {
     tel.prediction_target_t_s = c.prediction_target_t_s;
     tel.prediction_150ms = c.prediction_150ms;
     tel.prediction_150ms_std = prediction_150ms_std_;
+    tel.prediction_150ms_band_sd = prediction_150ms_band_sd_;
+    tel.band_errors_scored = band_.scored();
   }
   tel.smoother_offset = smoother_.offset();
   tel.motion_blend = motion_blend_;  // before carry_over() moves it

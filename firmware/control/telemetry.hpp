@@ -89,6 +89,9 @@ struct Telemetry {
   double prediction_target_t_s = 0.0;                              // tracker clock
   gp::Coordinates prediction_150ms = gp::Coordinates::Zero();      // mm / deg
   gp::Coordinates prediction_150ms_std = gp::Coordinates::Zero();  // latent std, mm / deg
+  // Predictive sd (noise included) calibrated on the errors known so far: the displayed band.
+  gp::Coordinates prediction_150ms_band_sd = gp::Coordinates::Zero();  // mm / deg
+  std::uint32_t band_errors_scored = 0;  // predictions whose error the band has learnt from
   gp::Coordinates smoother_offset =
       gp::Coordinates::Zero();  // reference - GP mean at point 0, mm / deg
   bool prediction_valid = false;

@@ -76,6 +76,13 @@ SampleVerdict MotionPredictor::add_sample(const TrackerSample& sample) {
   return add_coordinates(sample.t_s, relative_coordinates(config_.goal, pose));
 }
 
+bool MotionPredictor::trim_step() {
+  for (SlidingWindowGp& axis : axes_) {
+    if (axis.trim()) return true;
+  }
+  return false;
+}
+
 SampleVerdict MotionPredictor::add_coordinates(double t_s, const Coordinates& coordinates) {
   if (!configured_) return reject(SampleVerdict::kNotConfigured);
   if (!std::isfinite(t_s) || !coordinates.allFinite()) return reject(SampleVerdict::kNotFinite);
@@ -87,11 +94,13 @@ SampleVerdict MotionPredictor::add_coordinates(double t_s, const Coordinates& co
     return reject(SampleVerdict::kNotIncreasing);
 
   // All axes share time stamps and policy, so they accept and drop the same samples.
+  const OldestBin oldest = config_.trim_in_steps ? OldestBin::kKeepUntilTrim : OldestBin::kDropNow;
   const double s = clock_.observe(t_s, coordinates(config_.phase_clock.reference_axis));
   newest_t_s_ = t_s;
   bool innovation_available = true;
   for (int i = 0; i < kGpOutputs; ++i) {
-    const InsertOutcome outcome = axes_[static_cast<std::size_t>(i)].insert(s, coordinates(i), t_s);
+    const InsertOutcome outcome =
+        axes_[static_cast<std::size_t>(i)].insert(s, coordinates(i), t_s, oldest);
     innovation_(i) = outcome.innovation;
     innovation_available = innovation_available && outcome.has_innovation;
     if (outcome.variance_clamped) ++counters_.variance_clamps;

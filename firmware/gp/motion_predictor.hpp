@@ -33,6 +33,11 @@ struct MotionPredictorConfig {
   // predict_horizon(): exact GP at knots every kHorizonKnotStride points, cubic Hermite between
   // (hermite_horizon.hpp, ~4x cheaper); false evaluates the GP at every point.
   bool interpolate_horizon = true;
+  // add_sample() keeps the oldest bin when a new one opens, and trim_step() drops it from one axis
+  // per call: a control loop calling trim_step() every cycle spreads the six O(n^2) drops over
+  // six cycles (bins open at most every min_spacing_s, ten cycles at 50 ms) instead of paying
+  // them all in the cycle the sample arrives. false: add_sample() drops them itself.
+  bool trim_in_steps = false;
   // GP input = breathing phase time (breathing_phase_clock.hpp); disabled by default. The
   // hyperparameters must have been fitted with the same clock (codegen's fit does).
   PhaseClockConfig phase_clock;
@@ -97,6 +102,10 @@ class MotionPredictor {
   // The same for samples already expressed as coordinates relative to p_goal.
   SampleVerdict add_coordinates(double t_s, const Coordinates& coordinates);
 
+  // With trim_in_steps: drops the oldest bin of the first axis whose window is over n_D (one
+  // O(n^2) drop). False, and O(1), if no axis is over. Without trim_in_steps nothing is ever over.
+  bool trim_step();
+
   // Horizon points t_first_s + k Ts, k = 0..N: t_first_s is "now" on the tracker clock (the
   // newest sample's time plus the measurement latency when a sample just arrived).
   void predict_horizon(double t_first_s, HorizonPrediction& out,
@@ -108,6 +117,7 @@ class MotionPredictor {
   // Window log marginal likelihood per axis (another model-fit signal).
   Coordinates window_log_likelihood() const;
 
+  // Bins in axis 0's window (with trim_in_steps, an axis holds one more until it is trimmed).
   int window_size() const { return axes_[0].size(); }
   // True once the window holds n_D samples.
   bool ready() const { return configured_ && window_size() >= config_.window_samples; }

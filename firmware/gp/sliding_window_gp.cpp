@@ -37,15 +37,16 @@ void SlidingWindowGp::reset() {
 
 InsertOutcome SlidingWindowGp::insert(double t_s, double y) { return insert(t_s, y, t_s); }
 
-InsertOutcome SlidingWindowGp::insert(double t_s, double y, double stamp_s) {
+InsertOutcome SlidingWindowGp::insert(double t_s, double y, double stamp_s, OldestBin oldest) {
   InsertOutcome outcome;
-  const int n = factor_.size();
   if (!configured_ || !std::isfinite(t_s) || !std::isfinite(y)) return outcome;
-  if (n > 0 && !(t_s > newest_sample_s_)) return outcome;
+  if (factor_.size() > 0 && !(t_s > newest_sample_s_)) return outcome;
 
   // The sample joins the newest bin if it is within min_spacing_s of the bin's first sample; the
   // entry to append is then the bin's new mean, with noise sn2 / count.
-  const bool joins_newest = n > 0 && (t_s - newest_first_s_) < min_spacing_s_;
+  const bool joins_newest = factor_.size() > 0 && (t_s - newest_first_s_) < min_spacing_s_;
+  if (!joins_newest && factor_.size() > window_samples_) trim();  // no room for a new bin
+  const int n = factor_.size();
   const int count = joins_newest ? counts_[n - 1] + 1 : 1;
   double t_entry_s = t_s, y_entry = y, stamp_entry_s = stamp_s;
   if (joins_newest) {
@@ -94,10 +95,17 @@ InsertOutcome SlidingWindowGp::insert(double t_s, double y, double stamp_s) {
   if (!joins_newest) newest_first_s_ = t_s;
   newest_sample_s_ = t_s;
 
-  if (factor_.size() > window_samples_) drop_oldest_entry();
+  if (oldest == OldestBin::kDropNow && factor_.size() > window_samples_) drop_oldest_entry();
   refresh_solution();
   outcome.inserted = true;
   return outcome;
+}
+
+bool SlidingWindowGp::trim() {
+  if (factor_.size() <= window_samples_) return false;
+  drop_oldest_entry();
+  refresh_solution();
+  return true;
 }
 
 void SlidingWindowGp::fill_kernel_row(double t_entry_s) {

@@ -53,6 +53,13 @@ struct InsertOutcome {
 
 enum class WindowConfigError { kNone, kHyperparameters, kWindowSize, kSpacing };
 
+// What insert() does with the oldest bin when a new bin takes the window over n_D bins.
+enum class OldestBin {
+  kDropNow,        // drop it inside insert(): the window never holds more than n_D bins
+  kKeepUntilTrim,  // keep it until trim(), so a caller can move that O(n^2) drop to another
+                   // cycle; the window holds n_D + 1 bins until then
+};
+
 class SlidingWindowGp {
  public:
   // window_samples in [2, kGpWindow]; min_spacing_s finite and >= 0.
@@ -65,8 +72,14 @@ class SlidingWindowGp {
   // than the newest sample.
   // `stamp_s` is carried with the sample and only reported back (stamp_s(i)): the tracker time of
   // a sample whose GP input t_s is a phase time; omitted, it is t_s.
+  // With OldestBin::kKeepUntilTrim, a new bin that finds the window already over n_D (trim() not
+  // called since the last new bin) drops the oldest first, so the window never exceeds n_D + 1.
   InsertOutcome insert(double t_s, double y);
-  InsertOutcome insert(double t_s, double y, double stamp_s);
+  InsertOutcome insert(double t_s, double y, double stamp_s,
+                       OldestBin oldest = OldestBin::kDropNow);
+  // Drops the oldest bin if the window holds more than n_D (after a kKeepUntilTrim insert) and
+  // updates the solution: O(n^2), the cost insert() saved. False, and O(1), if nothing to drop.
+  bool trim();
 
   // Posterior at t_first_s + k step_s, k < count (count <= kHorizonPoints).
   void predict(double t_first_s, double step_s, int count, std::uint32_t variance_mask,

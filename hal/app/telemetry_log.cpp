@@ -67,6 +67,7 @@ const std::vector<Column>& columns() {
     add_scalar(c, "prediction_target_t_s", &Telemetry::prediction_target_t_s);
     add_vector(c, "gp150_", 6, &Telemetry::prediction_150ms);
     add_vector(c, "gp150_std_", 6, &Telemetry::prediction_150ms_std);
+    add_vector(c, "gp150_band_sd_", 6, &Telemetry::prediction_150ms_band_sd);
     add_scalar(c, "new_sample", &Telemetry::new_sample);
     add_vector(c, "meas_", 6, &Telemetry::last_measurement);
     add_scalar(c, "joint_position_limit", &Telemetry::joint_position_limit);

@@ -31,8 +31,8 @@ struct DisplaySample {
   double truth_motion_mm[3] = {};
   double prediction_target_t_s = 0.0;  // tracker clock
   double prediction_mm[3] = {};
-  double prediction_std_mm[3] = {};
-  double innovation = 0.0;  // standardised, largest |.| of this cycle's samples
+  double prediction_std_mm[3] = {};  // the band's sd (calibrated, noise included)
+  double innovation = 0.0;           // standardised, largest |.| of this cycle's samples
 
   std::uint32_t tracking_age_cycles = 0;
   int tracker_samples = 0, tracker_accepted = 0;

@@ -84,7 +84,7 @@ DisplaySample SampleBuilder::build(const control::Telemetry& tel, double truth_t
   for (int a = 0; a < 3; ++a) {
     s.measured_mm[a] = tel.last_measurement(a);
     s.prediction_mm[a] = tel.prediction_150ms(a);
-    s.prediction_std_mm[a] = tel.prediction_150ms_std(a);
+    s.prediction_std_mm[a] = tel.prediction_150ms_band_sd(a);  // the calibrated band
   }
   s.prediction_target_t_s = tel.prediction_target_t_s;
   s.innovation = tel.max_abs_innovation;

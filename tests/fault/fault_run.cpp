@@ -53,13 +53,15 @@ FaultOutcome run_fault_case(const FaultCase& c) {
     if (c.on_cycle) c.on_cycle(controller, tel, ctx);
     if (ctx.truth_t_s >= c.onset_s && tel.cycle % 10 == 0 && ctx.truth != nullptr) {
       const gp::MotionPredictor& p = controller.predictor();
-      for (int i = 0; i < p.window_size(); ++i) {
-        const robot::Pose truth =
-            ctx.truth->truth_pose(p.axis(0).stamp_s(i));  // tracker time (time_s is phase time)
-        const Eigen::Vector3d truth_mm = (truth.position_m - ctx.truth->goal().position_m) * 1e3;
-        for (int a = 0; a < 3; ++a)
+      // Each axis by its own stamps: an axis holds one bin more until it is trimmed.
+      for (int a = 0; a < 3; ++a) {
+        for (int i = 0; i < p.axis(a).size(); ++i) {
+          const robot::Pose truth =
+              ctx.truth->truth_pose(p.axis(a).stamp_s(i));  // tracker time (time_s: phase time)
+          const double truth_mm = (truth.position_m(a) - ctx.truth->goal().position_m(a)) * 1e3;
           out.worst_window_error_mm =
-              std::fmax(out.worst_window_error_mm, std::fabs(p.axis(a).value(i) - truth_mm(a)));
+              std::fmax(out.worst_window_error_mm, std::fabs(p.axis(a).value(i) - truth_mm));
+        }
       }
       ++out.window_checks;
     }

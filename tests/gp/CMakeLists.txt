@@ -11,6 +11,8 @@ elseif(CMAKE_BUILD_TYPE STREQUAL "Debug" OR NEEDLE_SANITIZE)
   # -O0 makes an update ~40x slower (~1 ms): 10^5 updates keep the debug run near two minutes.
   set_tests_properties(test_sliding_window_drift PROPERTIES ENVIRONMENT "NEEDLE_GP_SLIDING_UPDATES=100000")
 endif()
+needle_add_gtest(test_band_calibration SOURCES test_band_calibration.cpp LIBS needle_firmware LABELS "unit")
+needle_add_gtest(test_window_trim SOURCES test_window_trim.cpp LIBS needle_firmware LABELS "unit")
 needle_add_gtest(test_sliding_window_bins SOURCES test_sliding_window_bins.cpp LIBS needle_firmware LABELS "unit")
 needle_add_gtest(test_gp_kernel SOURCES test_gp_kernel.cpp LIBS needle_firmware LABELS "unit")
 needle_add_gtest(test_motion_predictor SOURCES test_motion_predictor.cpp LIBS needle_firmware LABELS "unit")
@@ -27,10 +29,10 @@ if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING)
   target_link_libraries(gp_cycle_driver PRIVATE needle_firmware needle_warnings)
   if(CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$" AND NOT NEEDLE_SANITIZE)
     # Budgets = measured worst cycle + 15 % (Release, GCC 12, glibc 2.36, x86-64):
-    # one sample per arrival: worst 3 878 565 (mean 1 864 160) over 120 cycles; two samples
-    # arriving together: worst 4 869 982 (horizon: 7 exact knots + Hermite; row-wise drop in
-    # blocks of 4; no sin() per entry; z = u - m w carried through drops in O(n)).
-    foreach(case "1;4460000" "2;5600000")
+    # one sample per arrival: worst 2 685 970 (mean 1 790 079) over 120 cycles; two samples
+    # arriving together: worst 3 685 015 (the oldest bin's drop spread over the cycles, one axis
+    # per cycle; 3 878 565 and 4 869 982 with all six drops in the sample's cycle).
+    foreach(case "1;3089000" "2;4238000")
       list(GET case 0 per_arrival)
       list(GET case 1 budget)
       add_test(NAME gp_cycle_instruction_budget_${per_arrival}

@@ -1,8 +1,9 @@
 // Timing-budget driver: the GP part of the control loop under callgrind. After the window is
 // full, runs `cycles` 5 ms control cycles with tracker samples arriving at 60 Hz (jittered,
 // with `samples_per_arrival` samples delivered together to model a late batch); each cycle
-// (add the arrived samples: pop / append / rank-1 drop; predict 31 points for six axes with
-// the variance at the first and last point) is one measured region
+// (add the arrived samples: pop / append; trim one axis's oldest bin, a rank-1 drop, as the
+// controller does; predict 31 points for six axes with the variance at the first and last
+// point) is one measured region
 // (tests/timing/instruction_budget.hpp), and run_callgrind_budget.sh gates the worst one.
 // Usage: gp_cycle_driver [cycles = 120] [samples_per_arrival = 1]
 #include <cmath>
@@ -34,10 +35,12 @@ int main(int argc, char** argv) {
   const int per_arrival = argc > 2 ? std::atoi(argv[2]) : 1;
   MotionPredictorConfig config;
   for (auto& h : config.axes) h = {30.0, 12.0, 1.3, 4.1, 0.02};
+  config.trim_in_steps = true;
   if (!g_predictor.configure(config).ok()) return 2;
   long next = 0;  // next tracker sample index
   while (!g_predictor.ready()) {
     g_predictor.add_coordinates(tracker_time(next), sample_at(tracker_time(next)));
+    g_predictor.trim_step();
     ++next;
   }
   const double t0 = tracker_time(next);
@@ -49,10 +52,16 @@ int main(int argc, char** argv) {
       for (int s = 0; s < per_arrival; ++s, ++next)
         g_predictor.add_coordinates(tracker_time(next), sample_at(tracker_time(next)));
     }
+    g_predictor.trim_step();
     g_predictor.predict_horizon(now + 0.015, g_horizon);
     needle::timing::end_region();
   }
   std::printf("window %d samples, %u accepted, horizon end %.6f mm\n", g_predictor.window_size(),
               g_predictor.counters().accepted, g_horizon.mean(0, kHorizonPoints - 1));
-  return g_predictor.window_size() == config.window_samples ? 0 : 1;
+  // Every axis holds n_D bins, or n_D + 1 until its trim.
+  for (int i = 0; i < kGpOutputs; ++i) {
+    const int n = g_predictor.axis(i).size();
+    if (n < config.window_samples || n > config.window_samples + 1) return 1;
+  }
+  return 0;
 }

@@ -30,7 +30,26 @@ struct Scored {
   // (controller.cpp): its ratio to a fresh evaluation, over those cycles.
   long carried_checked = 0;
   double carried_ratio_min = 1e9, carried_ratio_max = 0.0;
+  // The displayed band's variance over the model's predictive variance (latent + noise): the
+  // calibration's scale, within its clamp [0.5, 25]; and how many errors it learnt from.
+  double band_scale_min = 1e9, band_scale_max = 0.0;
+  std::uint32_t band_errors_scored = 0;
 };
+
+void check_band(Scored& result) {
+  const control::Controller& c = control::controller_instance();
+  const control::Telemetry& tel = c.telemetry();
+  if (!tel.prediction_valid || !c.predictor().ready()) return;
+  for (int i = 0; i < 3; ++i) {
+    const double sd = tel.prediction_150ms_std(i);
+    const double predictive = sd * sd + c.predictor().axis(i).kernel().noise_variance();
+    const double scale =
+        tel.prediction_150ms_band_sd(i) * tel.prediction_150ms_band_sd(i) / predictive;
+    result.band_scale_min = std::min(result.band_scale_min, scale);
+    result.band_scale_max = std::max(result.band_scale_max, scale);
+  }
+  result.band_errors_scored = tel.band_errors_scored;
+}
 
 // Outside step(): the fresh 150 ms latent std of the position axes against what telemetry reports.
 void check_carried_variance(Scored& result) {
@@ -67,6 +86,7 @@ Scored run(bool reactive, const std::string& name) {
     result.allocations += guard->count();
     guard.reset();
     check_carried_variance(result);
+    check_band(result);
   };
   result.summary = run_closed_loop(setup, loop);
   return result;
@@ -83,6 +103,13 @@ TEST(ClosedLoopDirect, PredictiveInsertionMeetsTheAccuracyFiguresAndBeatsTheReac
   EXPECT_GT(r.carried_checked, 500) << "~12 s of 60 Hz samples after the window is full";
   EXPECT_GE(r.carried_ratio_min, 0.95) << "the carried std must not understate the fresh one";
   EXPECT_LE(r.carried_ratio_max, 1.5) << "nor be so cautious that the supervisor holds for nothing";
+  std::printf("band variance / predictive variance: %.3f .. %.3f, %u errors learnt from\n",
+              r.band_scale_min, r.band_scale_max, r.band_errors_scored);
+  EXPECT_GT(r.band_errors_scored, 2000u)
+      << "every 60 Hz sample scores the ~4 predictions it passed";
+  EXPECT_GE(r.band_scale_min, 0.5 * (1.0 - 1e-9));
+  EXPECT_LE(r.band_scale_max, 25.0 * (1.0 + 1e-9));
+  EXPECT_GT(r.band_scale_max - r.band_scale_min, 0.01) << "the calibration moved the band";
   EXPECT_GT(s["tip_error_vs_truth_mm"]["samples"].get<int>(), 1000) << "insertion never started";
   EXPECT_EQ(s["supervisor_final_state"], "hold");
   EXPECT_EQ(s["supervisor_final_reason"], "insertion_complete");

@@ -72,6 +72,7 @@ KernelTimingResult run_gp_timing(RegionMeter& meter) {
   }
   config.goal.position_mm = Eigen::Vector3d(500.0, 0.0, 300.0);
   config.goal.abc_deg = Eigen::Vector3d(0.0, 0.0, 180.0);
+  config.trim_in_steps = true;  // as the controller runs it: one axis trimmed per cycle
   if (!g_predictor.configure(config).ok()) {
     result.failures = 1;
     return result;
@@ -99,6 +100,7 @@ KernelTimingResult run_gp_timing(RegionMeter& meter) {
       if (g_predictor.add_sample(s) != gp::SampleVerdict::kAccepted) ++result.failures;
       next_sample_s += kTrackerPeriod_s;
     }
+    g_predictor.trim_step();
     if (measured) {
       g_predictor.predict_horizon(now_s, g_prediction, gp::variance_at(kHorizonSteps));
       meter.end();

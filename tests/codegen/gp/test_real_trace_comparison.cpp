@@ -7,6 +7,10 @@
 //    within 5 % of its 0.376 mm (its order grid differs slightly).
 //  - The predictor's state is reported (phase clock on/off with the reason), the band coverage
 //    is a fraction per axis, position-only traces carry no rotation axes.
+//  - The controller's band (calibrated on the errors known so far,
+//  firmware/gp/band_calibration.hpp)
+//    holds 90-98 % of the errors on every trace and axis, at 150 and at 300 ms; the model's own
+//    band did not (77-99 % at 150 ms), which shows the check can fail.
 //  - Regression gate on the predictor: mean(gp) / mean(best baseline) and the worst per-trace
 //    ratio at most the values measured at this commit + 3 % (firmware/gp/README.md has the table).
 //    This is NOT yet the target of gp <= 0.90 x the best baseline (see firmware/gp/README.md).
@@ -121,6 +125,25 @@ TEST_F(RealTraceComparison, BaselinesReproduceTheReferenceMeasurement) {
   EXPECT_NEAR(s300.mean_rmse_3d.at("ar"), 0.755, 0.05 * 0.755);
   // Tuned on the fit interval, never better than the hindsight figures (0.442 and 0.415 at 150 ms).
   EXPECT_GT(s150.mean_rmse_3d.at("linear"), 0.442 - 0.005);
+}
+
+TEST_F(RealTraceComparison, CalibratedBandHoldsNinetyToNinetyEightPercentOnEveryTrace) {
+  int model_outside = 0;
+  for (const BatchEntry& e : *entries_) {
+    for (const EvalResult& r : e.by_horizon) {
+      ASSERT_EQ(r.band_2sigma_fraction.size(), r.band_2sigma_fraction_model.size());
+      for (std::size_t a = 0; a < r.band_2sigma_fraction.size(); ++a) {
+        const double f = r.band_2sigma_fraction[a];
+        EXPECT_TRUE(f >= 0.90 && f <= 0.98)
+            << e.trace << " " << r.horizon_ms << " ms " << r.axis_names[a] << ": " << f;
+        const double model = r.band_2sigma_fraction_model[a];
+        model_outside += (model >= 0.90 && model <= 0.98) ? 0 : 1;
+      }
+    }
+  }
+  std::printf("model's own band outside 90-98 %%: %d of 108 (trace, horizon, axis)\n",
+              model_outside);
+  EXPECT_GT(model_outside, 0) << "the uncalibrated band should miss somewhere";
 }
 
 TEST_F(RealTraceComparison, PredictorNoWorseThanMeasured) {
