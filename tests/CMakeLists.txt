@@ -48,19 +48,43 @@ function(needle_add_gtest name)
   set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
 endfunction()
 
-# needle_add_instruction_budget(<name> DRIVER <target> BUDGET <instructions> [ARGS ...])
+# needle_add_instruction_budget(<name> DRIVER <target> BUDGET <instructions> [ARGS ...]
+#                               [TIMEOUT <s>])
+# needle_add_instruction_budget(<name> DRIVER <target> RUNNER <script> [ARGS ...] [TIMEOUT <s>])
 # Gates the worst measured region of a driver (tests/timing/instruction_budget.hpp) under
-# callgrind. Host, non-sanitizer builds only: valgrind counts are repeatable there.
+# callgrind: on BUDGET with tests/timing/run_callgrind_budget.sh, or with a RUNNER script that
+# sets its own limit (called as RUNNER <driver> ARGS...). Host, non-sanitizer builds only:
+# valgrind counts are repeatable there. Elsewhere no test runs the driver, so it is not built.
 function(needle_add_instruction_budget name)
-  cmake_parse_arguments(ARG "" "DRIVER;BUDGET" "ARGS" ${ARGN})
+  cmake_parse_arguments(ARG "" "DRIVER;BUDGET;RUNNER;TIMEOUT" "ARGS" ${ARGN})
+  if(NOT TARGET "${ARG_DRIVER}")
+    message(FATAL_ERROR "${name}: DRIVER '${ARG_DRIVER}' must be a target defined before the call")
+  endif()
+  if((ARG_BUDGET AND ARG_RUNNER) OR (NOT ARG_BUDGET AND NOT ARG_RUNNER))
+    message(FATAL_ERROR "${name}: give either BUDGET or RUNNER")
+  endif()
   if(CMAKE_CROSSCOMPILING OR NEEDLE_SANITIZE)
+    set_target_properties(${ARG_DRIVER} PROPERTIES EXCLUDE_FROM_ALL TRUE)
     return()
   endif()
-  add_test(NAME ${name}
-    COMMAND bash ${PROJECT_SOURCE_DIR}/tests/timing/run_callgrind_budget.sh ${name} ${ARG_BUDGET}
-            $<TARGET_FILE:${ARG_DRIVER}> ${ARG_ARGS})
-  set_tests_properties(${name} PROPERTIES LABELS "timing" TIMEOUT 1200)
+  if(ARG_RUNNER)
+    set(runner ${ARG_RUNNER})
+  else()
+    set(runner ${PROJECT_SOURCE_DIR}/tests/timing/run_callgrind_budget.sh ${name} ${ARG_BUDGET})
+  endif()
+  add_test(NAME ${name} COMMAND bash ${runner} $<TARGET_FILE:${ARG_DRIVER}> ${ARG_ARGS})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 1200)
+  endif()
+  set_tests_properties(${name} PROPERTIES LABELS "timing" TIMEOUT ${ARG_TIMEOUT})
 endfunction()
+
+# Benchmarks and hand-run studies report optimised host figures: no sanitizer or cross build.
+if(CMAKE_CROSSCOMPILING OR NEEDLE_SANITIZE)
+  set(NEEDLE_BUILD_HAND_RUN_TOOLS OFF)
+else()
+  set(NEEDLE_BUILD_HAND_RUN_TOOLS ON)
+endif()
 
 add_subdirectory(robot)
 add_subdirectory(gp)
@@ -78,18 +102,6 @@ add_subdirectory(fuzz)
 add_subdirectory(display)
 add_subdirectory(browser)
 
-if(NOT CMAKE_CROSSCOMPILING)
+if(NEEDLE_BUILD_HAND_RUN_TOOLS)
   add_subdirectory(bench)
-endif()
-
-# Executables that only instruction budgets and benchmarks run: not built where those do not run
-# (sanitizer and cross builds; needle_add_instruction_budget registers no test there).
-if(NEEDLE_SANITIZE OR CMAKE_CROSSCOMPILING)
-  foreach(tool mpc_step_driver gp_cycle_driver clik_budget_driver closed_loop_budget_driver
-               display_budget_driver kernel_timing_driver mpc_certification_study
-               bench_controller_step bench_clik bench_gp bench_mpc bench_robot)
-    if(TARGET ${tool})
-      set_target_properties(${tool} PROPERTIES EXCLUDE_FROM_ALL TRUE)
-    endif()
-  endforeach()
 endif()

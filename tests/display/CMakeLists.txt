@@ -11,16 +11,15 @@ needle_add_gtest(test_display_flood SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_displ
 
 # The controller's worst step() with the display on and a client attached vs off (< 1 %), over
 # 8 s of the closed loop (window fill and approach: 1600 steps, each run under callgrind twice).
-if(NOT NEEDLE_SANITIZE)
-  add_executable(display_budget_driver ${CMAKE_CURRENT_LIST_DIR}/display_budget_driver.cpp)
-  target_compile_definitions(display_budget_driver PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    NEEDLE_DISPLAY_WWW_DIR="${NEEDLE_DISPLAY_WWW_DIR}")
-  target_link_libraries(display_budget_driver PRIVATE needle_display needle_runner PkgConfig::CPP_HTTPLIB needle_warnings)
-  if(TARGET needle_display_page)
-    add_dependencies(display_budget_driver needle_display_page)
-  endif()
-  add_test(NAME display_step_instructions
-    COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/run_display_instructions.sh $<TARGET_FILE:display_budget_driver> 8
-            ${PROJECT_SOURCE_DIR}/tests/data/closed_loop_gp_parameters.json)
-  set_tests_properties(display_step_instructions PROPERTIES LABELS "timing" TIMEOUT 1800)
+# run_display_instructions.sh holds the 1 % limit; needle_add_instruction_budget skips sanitizer
+# builds.
+add_executable(display_budget_driver ${CMAKE_CURRENT_LIST_DIR}/display_budget_driver.cpp)
+target_compile_definitions(display_budget_driver PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  NEEDLE_DISPLAY_WWW_DIR="${NEEDLE_DISPLAY_WWW_DIR}")
+target_link_libraries(display_budget_driver PRIVATE needle_display needle_runner PkgConfig::CPP_HTTPLIB needle_warnings)
+if(TARGET needle_display_page)
+  add_dependencies(display_budget_driver needle_display_page)
 endif()
+needle_add_instruction_budget(display_step_instructions DRIVER display_budget_driver
+  RUNNER ${CMAKE_CURRENT_LIST_DIR}/run_display_instructions.sh
+  ARGS 8 ${PROJECT_SOURCE_DIR}/tests/data/closed_loop_gp_parameters.json TIMEOUT 1800)

@@ -20,12 +20,13 @@ needle_add_gtest(test_gp_alloc SOURCES test_gp_alloc.cpp LIBS needle_firmware LA
 
 # Instruction budget of the worst GP cycle (callgrind counts are repeatable; wall clock is not),
 # with the project's runner (tests/timing/run_callgrind_budget.sh). Host, optimised builds only:
-# that is where the budget was measured (and valgrind's header is not in the cross sysroot).
+# that is where the budget was measured (and valgrind's header is not in the cross sysroot);
+# needle_add_instruction_budget skips sanitizer builds.
 find_program(NEEDLE_VALGRIND valgrind)
 if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING)
   add_executable(gp_cycle_driver gp_cycle_driver.cpp)
   target_link_libraries(gp_cycle_driver PRIVATE needle_firmware needle_warnings)
-  if(CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$" AND NOT NEEDLE_SANITIZE)
+  if(CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
     # Budgets = measured worst cycle + 15 % (Release, GCC 12, glibc 2.36, x86-64):
     # one sample per arrival: worst 3 878 565 (mean 1 864 160) over 120 cycles; two samples
     # arriving together: worst 4 869 982 (horizon: 7 exact knots + Hermite; row-wise drop in
@@ -33,10 +34,8 @@ if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING)
     foreach(case "1;4460000" "2;5600000")
       list(GET case 0 per_arrival)
       list(GET case 1 budget)
-      add_test(NAME gp_cycle_instruction_budget_${per_arrival}
-        COMMAND bash ${PROJECT_SOURCE_DIR}/tests/timing/run_callgrind_budget.sh gp_cycle_${per_arrival} ${budget}
-                $<TARGET_FILE:gp_cycle_driver> 120 ${per_arrival})
-      set_tests_properties(gp_cycle_instruction_budget_${per_arrival} PROPERTIES LABELS "timing" TIMEOUT 900)
+      needle_add_instruction_budget(gp_cycle_instruction_budget_${per_arrival} DRIVER gp_cycle_driver
+        BUDGET ${budget} ARGS 120 ${per_arrival} TIMEOUT 900)
     endforeach()
   endif()
 endif()

@@ -29,9 +29,10 @@ if(TARGET needle_runner AND NOT CMAKE_CROSSCOMPILING)
     BUDGET 4920000 ARGS 13 ${NEEDLE_TEST_DATA_DIR}/closed_loop_gp_parameters_phase_clock.json)
 endif()
 
-# Google Benchmark of step() in the closed loop, with the breakdown by stage (host only).
+# Google Benchmark of step() in the closed loop, with the breakdown by stage (a hand-run tool:
+# NEEDLE_BUILD_HAND_RUN_TOOLS, tests/CMakeLists.txt).
 find_package(benchmark QUIET)
-if(TARGET needle_runner AND benchmark_FOUND AND NOT CMAKE_CROSSCOMPILING)
+if(TARGET needle_runner AND benchmark_FOUND AND NEEDLE_BUILD_HAND_RUN_TOOLS)
   add_executable(bench_controller_step bench_controller_step.cpp)
   target_compile_definitions(bench_controller_step PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(bench_controller_step PRIVATE needle_runner benchmark::benchmark needle_warnings)

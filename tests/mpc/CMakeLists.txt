@@ -43,9 +43,12 @@ if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING AND CMAKE_BUILD_TYPE MATCHES "^(
 endif()
 
 # Not a test: prints what an a-priori iteration count with the state rows would cost
-# (firmware/mpc/README.md, "Why no a-priori count for the state rows").
-add_executable(mpc_certification_study mpc_certification_study.cpp)
-target_link_libraries(mpc_certification_study PRIVATE needle_mpc_test_oracle needle_warnings)
+# (firmware/mpc/README.md, "Why no a-priori count for the state rows"), run by hand in
+# host-release (NEEDLE_BUILD_HAND_RUN_TOOLS, tests/CMakeLists.txt).
+if(NEEDLE_BUILD_HAND_RUN_TOOLS)
+  add_executable(mpc_certification_study mpc_certification_study.cpp)
+  target_link_libraries(mpc_certification_study PRIVATE needle_mpc_test_oracle needle_warnings)
+endif()
 
 needle_add_gtest(test_mpc_recursive_feasibility SOURCES test_mpc_recursive_feasibility.cpp
   LIBS needle_mpc_test_oracle needle_mpc_test_reference LABELS "unit;oracle")
