@@ -26,9 +26,9 @@ struct BandCalibrationConfig {
 
 class BandCalibration {
  public:
-  // Up to this many predictions wait for their target time (the controller records one per
-  // 5 ms cycle for 150 ms ahead: 30); when full, the oldest is dropped.
-  static constexpr int kPending = 64;
+  // Up to this many predictions wait for their target time (the controller records at most one
+  // per 5 ms cycle for 150 ms ahead: 31); when full (a tracker gap), the earliest target gives way.
+  static constexpr int kPending = 40;
 
   // False (and the calibration unchanged) for a non-finite, non-positive or inverted setting.
   bool configure(const BandCalibrationConfig& config);

@@ -84,9 +84,9 @@ def plot_gp(run, out):
     t = run["t_s"]
     for ax, axis in zip(axes, "xyz"):
         mean = run[f"gp150_{axis}_mm"]
-        std = run[f"gp150_std_{axis}_mm"]
+        std = run[f"gp150_band_sd_{axis}_mm"]
         ax.fill_between(t, mean - 2 * std, mean + 2 * std, color="tab:orange", alpha=0.3,
-                        label="GP 150 ms ahead, 2 sigma")
+                        label="GP 150 ms ahead, +-2 sd band (calibrated)")
         ax.plot(t, mean, color="tab:orange", lw=1.0, label="GP mean, predicted 150 ms earlier")
         ax.plot(t, run[f"motion_truth_{axis}_mm"], color="k", lw=0.8, label="true target motion")
         meas = run[f"meas_{axis}_mm"]

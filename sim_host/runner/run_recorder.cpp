@@ -51,7 +51,7 @@ TruthComparison compare_with_truth(const control::Telemetry& tel, const robot::P
 // One run.csv row (the columns the constructor's header names).
 void write_csv_row(std::ofstream& csv, const control::Telemetry& tel, bool in_insertion,
                    const TruthComparison& truth, double err_ref_mm, double err_ref_deg,
-                   const Eigen::Vector3d& gp150, const Eigen::Vector3d& gp150_std,
+                   const Eigen::Vector3d& gp150, const Eigen::Vector3d& gp150_band_sd,
                    const CycleTiming& timing) {
   csv << tel.t_s << ',' << (in_insertion ? 1 : 0) << ',' << control::mode_name(tel.mode) << ','
       << control::reason_name(tel.reason) << ',' << tel.path_index;
@@ -61,7 +61,7 @@ void write_csv_row(std::ofstream& csv, const control::Telemetry& tel, bool in_in
   csv << ',' << err_ref_mm << ',' << err_ref_deg << ',' << truth.err_truth_mm << ','
       << truth.err_truth_deg;
   for (int a = 0; a < 3; ++a) {
-    csv << ',' << gp150(a) << ',' << gp150_std(a) << ',' << truth.motion_si(a) * 1e3 << ',';
+    csv << ',' << gp150(a) << ',' << gp150_band_sd(a) << ',' << truth.motion_si(a) * 1e3 << ',';
     if (tel.new_sample)
       csv << tel.last_measurement(a);
     else
@@ -91,8 +91,8 @@ RunRecorder::RunRecorder(const std::string& out_dir, const std::vector<clik::Pat
     csv_ << ",tip_" << a << "_mm,ref_" << a << "_mm,truth_" << a << "_mm";
   csv_ << ",err_ref_mm,err_ref_deg,err_truth_mm,err_truth_deg";
   for (const char* a : {"x", "y", "z"})
-    csv_ << ",gp150_" << a << "_mm,gp150_std_" << a << "_mm,motion_truth_" << a << "_mm,meas_" << a
-         << "_mm";
+    csv_ << ",gp150_" << a << "_mm,gp150_band_sd_" << a << "_mm,motion_truth_" << a << "_mm,meas_"
+         << a << "_mm";
   for (int j = 1; j <= kJoints; ++j)
     csv_ << ",q" << j << "_rad,qr" << j << "_rad,tau" << j << "_Nm";
   csv_ << ",mpc_iterations,mpc_status,clik_status,innovation,compute_us,lateness_us\n";
@@ -125,11 +125,16 @@ void RunRecorder::record(const control::Telemetry& tel, double truth_t_s,
   // against the truth at its target time.
   if (tel.prediction_valid && tel.gp_ready) {
     pending_.push_back({tel.prediction_target_t_s, tel.prediction_150ms.head<3>(),
-                        tel.prediction_150ms_std.head<3>()});
+                        tel.prediction_150ms_band_sd.head<3>()});
     if (scoring_) {
       const robot::Pose future = truth_.truth_pose(tel.prediction_target_t_s);
-      gp_mm_.add(
-          (tel.prediction_150ms.head<3>() - (future.position_m - goal.position_m) * 1e3).norm());
+      const Eigen::Vector3d error_mm =
+          tel.prediction_150ms.head<3>() - (future.position_m - goal.position_m) * 1e3;
+      gp_mm_.add(error_mm.norm());
+      // The displayed band against the truth, per axis (the truth has no tracker noise).
+      for (int a = 0; a < 3; ++a)
+        band_inside_ += std::fabs(error_mm(a)) <= 2.0 * tel.prediction_150ms_band_sd(a) ? 1 : 0;
+      band_checked_ += 3;
     }
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -173,6 +178,9 @@ nlohmann::json RunRecorder::summary(const nlohmann::json& extra) const {
   s["tip_error_vs_truth_mm"] = truth_mm_.json();
   s["tip_error_vs_truth_deg"] = truth_deg_.json();
   s["gp_prediction_error_150ms_mm"] = gp_mm_.json();
+  s["gp_band_2sd_fraction"] =
+      band_checked_ > 0 ? static_cast<double>(band_inside_) / static_cast<double>(band_checked_)
+                        : 0.0;
   s["cycles"] = cycles_;
   s["deadline_misses"] = deadline_misses_;
   s["cycle_compute_us"] = {

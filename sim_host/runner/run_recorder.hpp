@@ -70,7 +70,7 @@ class RunRecorder {
   };
   struct PendingPrediction {
     double target_t_s;
-    Eigen::Vector3d mean_mm, std_mm;
+    Eigen::Vector3d mean_mm, std_mm;  // std: the displayed (calibrated) band's sd
   };
 
   std::ofstream csv_;
@@ -83,6 +83,7 @@ class RunRecorder {
   std::uint64_t cycles_ = 0, deadline_misses_ = 0, constraint_violations_ = 0, torque_clips_ = 0;
   int mpc_iterations_max_ = 0;
   Stat ref_mm_, ref_deg_, truth_mm_, truth_deg_, gp_mm_;
+  std::uint64_t band_inside_ = 0, band_checked_ = 0;  // axis errors inside +-2 band sd
   std::vector<double> compute_us_;
   double max_lateness_us_ = 0.0;
   control::Mode final_mode_ = control::Mode::kStartup;
