@@ -58,8 +58,7 @@ class BandCalibration {
   void score(const Pending& p, double t_s, const Coordinates& value);
 
   BandCalibrationConfig config_;
-  Pending pending_[kPending];
-  int first_ = 0;  // ring of pending predictions, in increasing target time
+  Pending pending_[kPending];  // pending_[0, count_), in no particular order
   int count_ = 0;
   bool have_previous_ = false;
   double previous_t_s_ = 0.0;
