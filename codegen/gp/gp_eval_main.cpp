@@ -109,8 +109,10 @@ int main(int argc, char** argv) {
       "fit on tracker time (no breathing phase clock; see firmware/gp/breathing_phase_clock.hpp)");
   app.add_option("--truth", truth_path, "noise-free trace of the same motion: score against it");
   app.add_option("--json", json_path, "write the scores as JSON");
-  app.add_option("--band-csv", band_csv_path,
-                 "write every scored error and its predicted sd (reliability plots)");
+  app.add_option(
+      "--band-csv", band_csv_path,
+      "write every scored error, its band's sd (calibrated, as the controller shows it) and "
+      "the model's own sd (sd_model) for reliability plots");
   CLI11_PARSE(app, argc, argv);
   if (trace_path.empty() == trace_dir.empty()) {
     std::fprintf(stderr, "gp_eval: give --trace FILE or --trace-dir DIR\n");

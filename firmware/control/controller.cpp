@@ -43,7 +43,7 @@ const char* describe(ConfigError error) {
     case ConfigError::kDelay:
       return "actuation_delay_cycles must be 0 or 1";
     case ConfigError::kTuning:
-      return "blend time, observer gain or limits out of range";
+      return "blend time, observer gain, band calibration or limits out of range";
     case ConfigError::kMpcSolver:
       return "mpc_solver is not a known MPC solver";
   }
@@ -96,7 +96,7 @@ ConfigError Controller::configure(const ControllerConfig& config) {
       !(config.supervisor.max_prediction_std_mm > 0.0 &&
         config.supervisor.max_prediction_std_mm <= 100.0) ||
       !(config.tracker_outlier_gate_sigma >= 0.0 && config.tracker_outlier_gate_sigma <= 1e6) ||
-      config.max_missing_feedback_cycles < 0)
+      !gp::BandCalibration::valid(config.band) || config.max_missing_feedback_cycles < 0)
     return ConfigError::kTuning;
   if (!mpc::is_valid(config.mpc_solver)) return ConfigError::kMpcSolver;
   // step() trims one GP axis per cycle, so the cycle a new bin opens does not pay six drops.
@@ -108,7 +108,7 @@ ConfigError Controller::configure(const ControllerConfig& config) {
   config_.predictor = predictor_config;
   model_ = model;
   predictor_.reset();
-  band_.configure(gp::BandCalibrationConfig{});  // the defaults chosen on the real traces
+  band_.configure(config.band);  // valid: checked with the tuning above
   prediction_150ms_band_sd_.setZero();
   generator_ = clik::HorizonGenerator(config.clik);
   mpc_.set_solver(config.mpc_solver);  // also forgets the warm start

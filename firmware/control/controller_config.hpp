@@ -7,6 +7,7 @@
 #include "firmware/clik/clik_parameters.hpp"
 #include "firmware/clik/clik_types.hpp"
 #include "firmware/control/supervisor.hpp"
+#include "firmware/gp/band_calibration.hpp"
 #include "firmware/gp/motion_predictor.hpp"
 #include "firmware/mpc/tracking_mpc.hpp"
 #include "firmware/robot/dynamics_parameters.hpp"
@@ -52,6 +53,9 @@ struct ControllerConfig {
   // gate off. 8: a false rejection of a sample that fits the model has odds below 1e-14, a 5 mm
   // spike against ~0.2 mm of predictive std is 25 sigma.
   double tracker_outlier_gate_sigma = 8.0;
+  // The physician's band: the 150 ms predictive variance scaled by the errors already known
+  // (band_calibration.hpp; the defaults were chosen on the real traces, firmware/gp/README.md).
+  gp::BandCalibrationConfig band;
   // Consecutive cycles without complete joint feedback before the supervisor is told the
   // drives are lost (until then the state is predicted from the last one).
   int max_missing_feedback_cycles = 3;

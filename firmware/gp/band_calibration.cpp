@@ -5,13 +5,16 @@
 
 namespace needle::gp {
 
+bool BandCalibration::valid(const BandCalibrationConfig& config) {
+  return std::isfinite(config.memory_s) && config.memory_s > 0.0 &&
+         std::isfinite(config.min_scale) && config.min_scale > 0.0 &&
+         std::isfinite(config.max_scale) && config.max_scale >= config.min_scale &&
+         std::isfinite(config.min_weight) && config.min_weight >= 0.0 &&
+         std::isfinite(config.max_gap_s) && config.max_gap_s > 0.0;
+}
+
 bool BandCalibration::configure(const BandCalibrationConfig& config) {
-  const bool valid = std::isfinite(config.memory_s) && config.memory_s > 0.0 &&
-                     std::isfinite(config.min_scale) && config.min_scale > 0.0 &&
-                     std::isfinite(config.max_scale) && config.max_scale >= config.min_scale &&
-                     std::isfinite(config.min_weight) && config.min_weight >= 0.0 &&
-                     std::isfinite(config.max_gap_s) && config.max_gap_s > 0.0;
-  if (!valid) return false;
+  if (!valid(config)) return false;
   config_ = config;
   reset();
   return true;

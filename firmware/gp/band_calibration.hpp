@@ -30,7 +30,9 @@ class BandCalibration {
   // per 5 ms cycle for 150 ms ahead: 31); when full (a tracker gap), the earliest target gives way.
   static constexpr int kPending = 40;
 
-  // False (and the calibration unchanged) for a non-finite, non-positive or inverted setting.
+  // False for a non-finite or non-positive setting, or a clamp with max below min.
+  static bool valid(const BandCalibrationConfig& config);
+  // False (and the calibration unchanged) if not valid().
   bool configure(const BandCalibrationConfig& config);
   // Forgets every prediction and error, keeps the configuration.
   void reset();

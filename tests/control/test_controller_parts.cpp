@@ -194,6 +194,12 @@ TEST(ControllerConfiguration, RejectsMissingPathBadIndicesAndDelay) {
   c.reference_smoothing_s = -0.01;
   EXPECT_EQ(controller.configure(c), ConfigError::kTuning);
   c.reference_smoothing_s = 0.03;
+  c.band.max_scale = 0.1;  // below min_scale
+  EXPECT_EQ(controller.configure(c), ConfigError::kTuning);
+  c.band.max_scale = 25.0;
+  c.band.memory_s = std::nan("");
+  EXPECT_EQ(controller.configure(c), ConfigError::kTuning);
+  c.band.memory_s = 20.0;
   c.mpc_solver = static_cast<mpc::MpcSolver>(2);  // corrupt configuration data
   EXPECT_EQ(controller.configure(c), ConfigError::kMpcSolver);
   EXPECT_STRNE(describe(ConfigError::kMpcSolver), "unknown");
