@@ -206,10 +206,10 @@ struct ScoreSums {
 };
 
 // One scored sample i: every predictor against the target, and the GP's errors against its band
-// in the predictor's own coordinates, measurement noise included.
+// in the predictor's own coordinates (model_variance: latent + noise, horizon point 0).
 void score_sample(const Trace& trace, std::size_t i, const gp::TrackedPose& reference,
-                  const Row& target, const gp::MotionPredictor& predictor,
-                  const gp::HorizonPrediction& horizon, const gp::Coordinates& variance_scale,
+                  const Row& target, const gp::HorizonPrediction& horizon,
+                  const gp::Coordinates& model_variance, const gp::Coordinates& variance_scale,
                   const std::vector<BaselinePrediction>& baselines, ScoreSums& sums,
                   EvalResult& result) {
   const int axes = trace.axis_count();
@@ -221,8 +221,7 @@ void score_sample(const Trace& trace, std::size_t i, const gp::TrackedPose& refe
   std::vector<double> errors, sds, model_sds;
   for (int a = 0; a < axes; ++a) {
     const double e = horizon.mean(a, 0) - target_c(a);
-    const double model_sd =
-        std::sqrt(horizon.latent_variance(a, 0) + predictor.axis(a).kernel().noise_variance());
+    const double model_sd = std::sqrt(model_variance(a));
     const double sd = std::sqrt(variance_scale(a)) * model_sd;
     if (std::abs(e) <= 2.0 * sd) ++sums.inside_band[static_cast<std::size_t>(a)];
     if (std::abs(e) <= 2.0 * model_sd) ++sums.inside_model_band[static_cast<std::size_t>(a)];
@@ -303,8 +302,9 @@ EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& o
     const auto stop = std::chrono::steady_clock::now();
     if (accepted) band.observe(t, coordinates[i]);
     const gp::Coordinates variance_scale = band.variance_scale();
+    const gp::Coordinates model_variance = predictive_variance(*predictor, *horizon);
     if (predictor->ready() && t >= result.score_begin_s)
-      band.record(t + h_s, horizon->mean.col(0), predictive_variance(*predictor, *horizon));
+      band.record(t + h_s, horizon->mean.col(0), model_variance);
     if (!predictor->ready()) continue;
     sums.cycle_us += std::chrono::duration<double, std::micro>(stop - start).count();
     ++sums.cycles;
@@ -315,7 +315,7 @@ EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& o
     for (const BaselinePrediction& b : baselines)
       every_baseline = every_baseline && all_finite(b.prediction[i], axes);
     if (!every_baseline) continue;  // the same samples for every predictor
-    score_sample(trace, i, reference, *target, *predictor, *horizon, variance_scale, baselines,
+    score_sample(trace, i, reference, *target, *horizon, model_variance, variance_scale, baselines,
                  sums, result);
   }
   summarise_scores(sums, baselines, axes, result);
@@ -424,10 +424,6 @@ struct Summary {
   }
   double mean() const { return count > 0 ? sum / count : 0.0; }
 };
-
-}  // namespace
-
-namespace {
 
 // Band coverage over every trace and axis of horizon h: range and how many in 90-98 %.
 std::string band_summary(const std::vector<BatchEntry>& entries, std::size_t h) {

@@ -45,7 +45,12 @@ InsertOutcome SlidingWindowGp::insert(double t_s, double y, double stamp_s, Olde
   // The sample joins the newest bin if it is within min_spacing_s of the bin's first sample; the
   // entry to append is then the bin's new mean, with noise sn2 / count.
   const bool joins_newest = factor_.size() > 0 && (t_s - newest_first_s_) < min_spacing_s_;
-  if (!joins_newest && factor_.size() > window_samples_) trim();  // no room for a new bin
+  if (!joins_newest && factor_.size() > window_samples_) {
+    // No room for a new bin: drop the oldest first. Only the mean is needed below (u and w are
+    // carried through the drop); the solution is refreshed once, at the end.
+    drop_oldest_entry();
+    refresh_mean();
+  }
   const int n = factor_.size();
   const int count = joins_newest ? counts_[n - 1] + 1 : 1;
   double t_entry_s = t_s, y_entry = y, stamp_entry_s = stamp_s;
@@ -152,9 +157,14 @@ void SlidingWindowGp::drop_oldest_entry() {
   std::copy(cos_newest_ + 1, cos_newest_ + 1 + m, cos_newest_);
 }
 
-void SlidingWindowGp::refresh_solution() {
+void SlidingWindowGp::refresh_mean() {
   const int n = factor_.size();
   mean_ = n > 0 ? ConstMap(values_, n).mean() : 0.0;
+}
+
+void SlidingWindowGp::refresh_solution() {
+  const int n = factor_.size();
+  refresh_mean();
   // z = L^-1 (y - m 1) = u - m w: O(n), no forward solve.
   for (int i = 0; i < n; ++i) z_[i] = u_[i] - mean_ * w_[i];
   std::copy(z_, z_ + n, alpha_);

@@ -102,7 +102,8 @@ class SlidingWindowGp {
 
  private:
   static constexpr int kCapacity = SlidingCholesky::kCapacity;
-  void refresh_solution();
+  void refresh_mean();      // mean_ of the stored values
+  void refresh_solution();  // mean_, z_ and alpha_ (one backward solve)
   // Stages of insert(): row_ = k(X, t_entry) of the stored samples (and the rotated sin / cos of
   // every sample in sin_next_ / cos_next_), the entry stored at `index`, the oldest entry dropped.
   void fill_kernel_row(double t_entry_s);

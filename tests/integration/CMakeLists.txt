@@ -20,8 +20,8 @@ if(TARGET needle_runner AND NOT CMAKE_CROSSCOMPILING)
   add_executable(closed_loop_budget_driver closed_loop_budget_driver.cpp)
   target_compile_definitions(closed_loop_budget_driver PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(closed_loop_budget_driver PRIVATE needle_runner needle_warnings)
-  # Budget: measured worst step 2 670 895 instructions (2600 steps: start-up, approach, insertion
-  # start; Release, GCC 12, x86-64; mean 1 478 869) + 27 % margin. The aim is <= 2e6: met
+  # Budget: measured worst step 2 670 965 instructions (2600 steps: start-up, approach, insertion
+  # start; Release, GCC 12, x86-64; mean 1 478 889) + 27 % margin. The aim is <= 2e6: met
   # by the mean, not by the worst step, which is a GP sample update (6 x kernel row, forward
   # solve, backward solve; the rank-1 drop of the oldest bin is spread over the next cycles, one
   # axis per cycle: 3 875 536 with all six at once) plus the outlier gate's prediction plus the

@@ -12,7 +12,7 @@ if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING AND CMAKE_BUILD_TYPE MATCHES "^(
   # last two, 16 605 044 when the stress half softened its QPs and reached the Newton cap).
   needle_add_instruction_budget(kernel_timing_mpc_instructions DRIVER kernel_timing_driver
     BUDGET 2479000 ARGS mpc)
-  # GP cycle and whole controller step: worst 2 312 719 and 3 181 126 with the oldest bin's drop
+  # GP cycle and whole controller step: worst 2 312 789 and 3 181 196 with the oldest bin's drop
   # spread over six cycles, one axis per cycle (3 508 562 and 4 379 289 with all six at once).
   needle_add_instruction_budget(kernel_timing_gp_instructions DRIVER kernel_timing_driver
     BUDGET 2660000 ARGS gp)

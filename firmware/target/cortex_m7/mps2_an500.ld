@@ -8,8 +8,8 @@ MEMORY
 }
 
 ENTRY(reset_handler)
-/* The timing image's run needs 68 KiB of stack, the self-test image's 26 KiB: startup.cpp paints
-   the stack, measures its high-water mark after the run and fails the image above 3/4 of it. */
+/* The timing image's run needs 58.7 KiB of stack, the self-test image's 25 KiB: startup.cpp
+   paints the stack, prints its high-water mark after every run and fails the image above 3/4. */
 _stack_size = 96K;
 
 SECTIONS
@@ -61,7 +61,6 @@ SECTIONS
   } > RAM
   /* Only newlib's sbrk (linked if someone calls malloc) looks at this; the firmware never does. */
   PROVIDE(end = .);
-
 
   /DISCARD/ : { *(.ARM.attributes) }
 }
