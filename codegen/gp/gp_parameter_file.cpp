@@ -170,6 +170,7 @@ gp::MotionPredictorConfig predictor_config(const GpParameterSet& set, const gp::
   config.min_spacing_s = set.min_spacing_s;
   config.phase_clock = set.phase_clock;
   config.goal = goal;
+  config.autoregression.enabled = true;  // the product's predictor: GPs stacked with the ARs
   return config;
 }
 

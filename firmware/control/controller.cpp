@@ -99,9 +99,10 @@ ConfigError Controller::configure(const ControllerConfig& config) {
       !gp::BandCalibration::valid(config.band) || config.max_missing_feedback_cycles < 0)
     return ConfigError::kTuning;
   if (!mpc::is_valid(config.mpc_solver)) return ConfigError::kMpcSolver;
-  // step() trims one GP axis per cycle, so the cycle a new bin opens does not pay six drops.
+  // step() runs one deferred predictor job per cycle (a GP axis's trim, the autoregressions'
+  // refit, the stack's record), so the cycle a new bin opens does not pay them all.
   gp::MotionPredictorConfig predictor_config = config.predictor;
-  predictor_config.trim_in_steps = true;
+  predictor_config.deferred_work = true;
   if (!predictor_.configure(predictor_config).ok()) return ConfigError::kPredictor;
 
   config_ = config;
@@ -266,8 +267,8 @@ void Controller::step(double now_s, ControllerIo& io, StageClock* clock) {
   ControllerCycle c;
   sense_joints(io, c);
   mark(Stage::kRead);
-  read_tracker(now_s, io);  // takes each sample and adds it to the GP windows
-  predictor_.trim_step();   // the oldest bin of at most one axis (trim_in_steps)
+  read_tracker(now_s, io);     // takes each sample and adds it to the GP windows
+  predictor_.deferred_step();  // at most one deferred job (deferred_work)
   mark(Stage::kGpUpdate);
   predict(now_s, c);
   mark(Stage::kGpPredict);

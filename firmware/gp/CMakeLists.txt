@@ -9,5 +9,7 @@ target_sources(needle_gp PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/pose_coordinates.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/hermite_horizon.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/breathing_phase_clock.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/lagged_autoregression.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/prediction_stack.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/motion_predictor.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/band_calibration.cpp)

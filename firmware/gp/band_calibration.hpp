@@ -9,7 +9,8 @@
 // time has passed count. Per axis, fixed size, no heap.
 //
 // Chosen on the 18 real traces (firmware/gp/README.md, "Band"): memory 20 s, scale clamped to
-// [0.5, 25]; coverage of +-2 sd then 92-97 % on every file and axis at 150 ms (77-99 % without).
+// [0.25, 25] (the stacked mean's errors are smaller than the GP variance says: 0.5 left one axis
+// at 98.4 %); coverage of +-2 sd then within 90-98 % on every file and axis (README.md).
 #include <cstdint>
 
 #include "firmware/gp/pose_coordinates.hpp"
@@ -17,8 +18,8 @@
 namespace needle::gp {
 
 struct BandCalibrationConfig {
-  double memory_s = 20.0;  // time constant of the forgetting
-  double min_scale = 0.5;  // variance scale clamp
+  double memory_s = 20.0;   // time constant of the forgetting
+  double min_scale = 0.25;  // variance scale clamp
   double max_scale = 25.0;
   double min_weight = 3.0;  // forgotten count of scored errors below which the scale is 1
   double max_gap_s = 0.5;   // no measurement interpolated across a longer tracker gap

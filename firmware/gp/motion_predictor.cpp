@@ -38,7 +38,13 @@ PredictorConfigResult MotionPredictor::configure(const MotionPredictorConfig& co
     result.error = PredictorConfigError::kPhaseClock;
     return result;
   }
+  if (!valid(config.autoregression) || !valid(config.stack)) {
+    result.error = PredictorConfigError::kAutoregression;
+    return result;
+  }
   clock_.configure(config.phase_clock);
+  ar_.configure(config.autoregression);
+  stack_.configure(config.stack);
   for (int i = 0; i < kGpOutputs; ++i) {
     axes_[static_cast<std::size_t>(i)].configure(config.axes[static_cast<std::size_t>(i)],
                                                  config.window_samples, config.min_spacing_s);
@@ -52,6 +58,10 @@ PredictorConfigResult MotionPredictor::configure(const MotionPredictorConfig& co
 void MotionPredictor::reset() {
   for (SlidingWindowGp& gp : axes_) gp.reset();
   clock_.reset();
+  ar_.reset();
+  stack_.reset();
+  refit_pending_ = false;
+  record_pending_ = false;
   newest_t_s_ = -1e300;
   innovation_.setZero();
   has_innovation_ = false;
@@ -76,11 +86,57 @@ SampleVerdict MotionPredictor::add_sample(const TrackerSample& sample) {
   return add_coordinates(sample.t_s, relative_coordinates(config_.goal, pose));
 }
 
-bool MotionPredictor::trim_step() {
+bool MotionPredictor::deferred_step() {
   for (SlidingWindowGp& axis : axes_) {
     if (axis.trim()) return true;
   }
+  if (refit_pending_) {
+    ar_.refit();
+    refit_pending_ = false;
+    return true;
+  }
+  if (record_pending_) {
+    record_stack_prediction();
+    record_pending_ = false;
+    return true;
+  }
   return false;
+}
+
+void MotionPredictor::after_insert() {
+  const WindowHistory history(axes_);
+  if (!config_.autoregression.enabled || !history.newest_bin_opened()) return;
+  refit_pending_ = ar_.add_rows(history) || refit_pending_;
+  stack_.score(history);
+  record_pending_ = true;
+  if (config_.deferred_work) return;
+  if (refit_pending_) ar_.refit();
+  record_stack_prediction();
+  refit_pending_ = false;
+  record_pending_ = false;
+}
+
+void MotionPredictor::record_stack_prediction() {
+  const WindowHistory history(axes_);
+  if (history.size() < 2) return;
+  const double lead_s = config_.stack.horizon_s;
+  const double t_target_s = history.stamp_s(0) + lead_s;
+  CandidatePredictions predicted;
+  predicted.setConstant(std::nan(""));
+  const double s = clock_.phase_time(t_target_s);
+  for (int i = 0; i < kGpOutputs; ++i) {
+    axes_[static_cast<std::size_t>(i)].predict(s, kSamplePeriod_s, 1, 0u, axis_point_);
+    predicted(i, 0) = axis_point_.mean(0);
+  }
+  ar_.knot_offsets(history, knots_);
+  double rate = 0.0;
+  for (int i = 0; i < kGpOutputs; ++i) {
+    if (knots_.axis_valid)
+      predicted(i, 1) = history.value(i, 0) + offset_at(knots_.axis, i, lead_s, rate);
+    if (knots_.cross_valid && i < kCrossAxes)
+      predicted(i, 2) = history.value(i, 0) + offset_at(knots_.cross, i, lead_s, rate);
+  }
+  stack_.record(t_target_s, predicted);
 }
 
 SampleVerdict MotionPredictor::add_coordinates(double t_s, const Coordinates& coordinates) {
@@ -94,7 +150,7 @@ SampleVerdict MotionPredictor::add_coordinates(double t_s, const Coordinates& co
     return reject(SampleVerdict::kNotIncreasing);
 
   // All axes share time stamps and policy, so they accept and drop the same samples.
-  const OldestBin oldest = config_.trim_in_steps ? OldestBin::kKeepUntilTrim : OldestBin::kDropNow;
+  const OldestBin oldest = config_.deferred_work ? OldestBin::kKeepUntilTrim : OldestBin::kDropNow;
   const double s = clock_.observe(t_s, coordinates(config_.phase_clock.reference_axis));
   newest_t_s_ = t_s;
   bool innovation_available = true;
@@ -107,6 +163,7 @@ SampleVerdict MotionPredictor::add_coordinates(double t_s, const Coordinates& co
   }
   has_innovation_ = innovation_available;
   ++counters_.accepted;
+  after_insert();
   return SampleVerdict::kAccepted;
 }
 
@@ -137,6 +194,32 @@ void MotionPredictor::predict_horizon(double t_first_s, HorizonPrediction& out,
     out.mean.row(i) = axis_prediction_.mean.transpose();
     out.mean_rate.row(i) = axis_prediction_.mean_rate.transpose() * rate;
     out.latent_variance.row(i) = axis_prediction_.latent_variance.transpose();
+  }
+  if (config_.autoregression.enabled) stack_horizon(out);
+}
+
+void MotionPredictor::stack_horizon(HorizonPrediction& out) const {
+  const StackWeights& w = stack_.weights();
+  if ((w.col(0).array() == 1.0).all()) return;  // the GPs alone
+  const WindowHistory history(axes_);
+  if (history.size() < 2) return;
+  ar_.knot_offsets(history, knots_);
+  if (!knots_.axis_valid) return;
+  const double s_n = history.stamp_s(0);
+  for (int k = 0; k < kHorizonPoints; ++k) {
+    const double h_s = out.t_first_s + k * out.step_s - s_n;
+    for (int i = 0; i < kGpOutputs; ++i) {
+      double ar_rate = 0.0, cross_rate = 0.0;
+      const double ar = offset_at(knots_.axis, i, h_s, ar_rate);
+      const bool cross = i < kCrossAxes && knots_.cross_valid;
+      const double xyz = cross ? offset_at(knots_.cross, i, h_s, cross_rate) : 0.0;
+      if (!std::isfinite(ar) || !std::isfinite(xyz)) continue;  // beyond the knots: GP alone
+      const double y_n = history.value(i, 0);
+      const double w_ar = w(i, 1), w_xyz = cross ? w(i, 2) : 0.0;
+      const double w_gp = 1.0 - w_ar - w_xyz;
+      out.mean(i, k) = w_gp * out.mean(i, k) + w_ar * (y_n + ar) + w_xyz * (y_n + xyz);
+      out.mean_rate(i, k) = w_gp * out.mean_rate(i, k) + w_ar * ar_rate + w_xyz * cross_rate;
+    }
   }
 }
 

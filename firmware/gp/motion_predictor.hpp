@@ -16,7 +16,9 @@
 #include "firmware/common/dimensions.hpp"
 #include "firmware/gp/breathing_phase_clock.hpp"
 #include "firmware/gp/hermite_horizon.hpp"
+#include "firmware/gp/lagged_autoregression.hpp"
 #include "firmware/gp/pose_coordinates.hpp"
+#include "firmware/gp/prediction_stack.hpp"
 #include "firmware/gp/quasi_periodic_kernel.hpp"
 #include "firmware/gp/sliding_window_gp.hpp"
 
@@ -33,11 +35,17 @@ struct MotionPredictorConfig {
   // predict_horizon(): exact GP at knots every kHorizonKnotStride points, cubic Hermite between
   // (hermite_horizon.hpp, ~4x cheaper); false evaluates the GP at every point.
   bool interpolate_horizon = true;
-  // add_sample() keeps the oldest bin when a new one opens, and trim_step() drops it from one axis
-  // per call: a control loop calling trim_step() every cycle spreads the six O(n^2) drops over
-  // six cycles (bins open at most every min_spacing_s, ten cycles at 50 ms) instead of paying
-  // them all in the cycle the sample arrives. false: add_sample() drops them itself.
-  bool trim_in_steps = false;
+  // add_sample() keeps the oldest bin when a new one opens, and deferred_step() drops it from one
+  // axis per call, or else refits the autoregressions, or else records the stack's next
+  // prediction: a control loop calling deferred_step() every cycle spreads these over eight
+  // cycles (bins open at most every min_spacing_s, ten cycles at 50 ms) instead of paying them
+  // all in the cycle the sample arrives. false: add_sample() does them itself.
+  bool deferred_work = false;
+  // The mean: the GPs stacked with lagged autoregressions, weighted by their recent errors at
+  // stack.horizon_s (lagged_autoregression.hpp, prediction_stack.hpp). Disabled: the GPs alone.
+  // The latent variance is the GPs' either way.
+  AutoregressionConfig autoregression;
+  StackConfig stack;
   // GP input = breathing phase time (breathing_phase_clock.hpp); disabled by default. The
   // hyperparameters must have been fitted with the same clock (codegen's fit does).
   PhaseClockConfig phase_clock;
@@ -50,7 +58,8 @@ enum class PredictorConfigError {
   kSpacing,
   kGoal,
   kLimits,
-  kPhaseClock
+  kPhaseClock,
+  kAutoregression
 };
 
 struct PredictorConfigResult {
@@ -102,9 +111,10 @@ class MotionPredictor {
   // The same for samples already expressed as coordinates relative to p_goal.
   SampleVerdict add_coordinates(double t_s, const Coordinates& coordinates);
 
-  // With trim_in_steps: drops the oldest bin of the first axis whose window is over n_D (one
-  // O(n^2) drop). False, and O(1), if no axis is over. Without trim_in_steps nothing is ever over.
-  bool trim_step();
+  // With deferred_work, one pending job: drops the oldest bin of the first axis whose window is
+  // over n_D (O(n^2)), else refits the autoregressions, else records the stack's prediction.
+  // False, and O(1), if nothing is pending (always, without deferred_work).
+  bool deferred_step();
 
   // Horizon points t_first_s + k Ts, k = 0..N: t_first_s is "now" on the tracker clock (the
   // newest sample's time plus the measurement latency when a sample just arrived).
@@ -117,7 +127,12 @@ class MotionPredictor {
   // Window log marginal likelihood per axis (another model-fit signal).
   Coordinates window_log_likelihood() const;
 
-  // Bins in axis 0's window (with trim_in_steps, an axis holds one more until it is trimmed).
+  // The stack's weights per axis (column 0 the GP; GP alone while the autoregression is disabled
+  // or not yet scored), and whether the autoregressions are fitted.
+  const StackWeights& stack_weights() const { return stack_.weights(); }
+  bool autoregression_ready() const { return ar_.ready(); }
+
+  // Bins in axis 0's window (with deferred_work, an axis holds one more until it is trimmed).
   int window_size() const { return axes_[0].size(); }
   // True once the window holds n_D samples.
   bool ready() const { return configured_ && window_size() >= config_.window_samples; }
@@ -133,6 +148,10 @@ class MotionPredictor {
 
  private:
   SampleVerdict reject(SampleVerdict verdict);
+  void after_insert();  // the autoregressions' rows and the stack's scores when a bin opened
+  void record_stack_prediction();
+  // Blends the autoregressions into the GPs' mean and rate in `out` by the stack's weights.
+  void stack_horizon(HorizonPrediction& out) const;
 
   MotionPredictorConfig config_;
   std::array<SlidingWindowGp, kGpOutputs> axes_;
@@ -142,6 +161,11 @@ class MotionPredictor {
   bool has_innovation_ = false;
   bool configured_ = false;
   PredictorCounters counters_;
+  LaggedAutoregression ar_;
+  PredictionStack stack_;
+  bool refit_pending_ = false;
+  bool record_pending_ = false;
+  mutable KnotOffsets knots_;
   mutable AxisPrediction axis_prediction_;
   mutable AxisPrediction axis_knots_;
   mutable AxisPrediction axis_point_;

@@ -18,6 +18,7 @@ needle_add_gtest(test_gp_kernel SOURCES test_gp_kernel.cpp LIBS needle_firmware 
 needle_add_gtest(test_motion_predictor SOURCES test_motion_predictor.cpp LIBS needle_firmware LABELS "unit")
 needle_add_gtest(test_breathing_phase_clock SOURCES test_breathing_phase_clock.cpp LIBS needle_firmware LABELS "unit")
 needle_add_gtest(test_hermite_horizon SOURCES test_hermite_horizon.cpp LIBS needle_firmware LABELS "unit")
+needle_add_gtest(test_prediction_stack SOURCES test_prediction_stack.cpp LIBS needle_firmware LABELS "unit")
 needle_add_gtest(test_gp_alloc SOURCES test_gp_alloc.cpp LIBS needle_firmware LABELS "alloc")
 
 # Instruction budget of the worst GP cycle (callgrind counts are repeatable; wall clock is not),

@@ -35,12 +35,14 @@ int main(int argc, char** argv) {
   const int per_arrival = argc > 2 ? std::atoi(argv[2]) : 1;
   MotionPredictorConfig config;
   for (auto& h : config.axes) h = {30.0, 12.0, 1.3, 4.1, 0.02};
-  config.trim_in_steps = true;
+  config.deferred_work = true;
+  config.autoregression.enabled = true;  // the product's predictor: GPs stacked with the ARs
   if (!g_predictor.configure(config).ok()) return 2;
   long next = 0;  // next tracker sample index
-  while (!g_predictor.ready()) {
+  while (!g_predictor.ready() || !(g_predictor.stack_weights()(0, 0) < 1.0)) {
+    if (next > 60 * 120) return 3;  // two minutes without the stack in use
     g_predictor.add_coordinates(tracker_time(next), sample_at(tracker_time(next)));
-    g_predictor.trim_step();
+    for (int step = 0; step < 3; ++step) g_predictor.deferred_step();  // 5 ms cycles at 60 Hz
     ++next;
   }
   const double t0 = tracker_time(next);
@@ -52,7 +54,7 @@ int main(int argc, char** argv) {
       for (int s = 0; s < per_arrival; ++s, ++next)
         g_predictor.add_coordinates(tracker_time(next), sample_at(tracker_time(next)));
     }
-    g_predictor.trim_step();
+    g_predictor.deferred_step();
     g_predictor.predict_horizon(now + 0.015, g_horizon);
     needle::timing::end_region();
   }

@@ -31,7 +31,7 @@ TEST(BandCalibration, ScaleIsTheMeanSquaredStandardisedErrorOfKnownSd) {
   for (int k = 0; k < 6000; ++k) {  // 600 s, 30 time constants
     const double t = k * tracker_period_s;
     Coordinates value;
-    for (int a = 0; a < kGpOutputs; ++a) value(a) = (a < 5 ? 2.0 : 0.5) * unit(rng);
+    for (int a = 0; a < kGpOutputs; ++a) value(a) = (a < 5 ? 2.0 : 0.25) * unit(rng);
     band.observe(t, value);
     if (k > 600) {  // after 3 time constants: the calibrated band's hits
       const Coordinates scale = band.variance_scale();
@@ -43,7 +43,7 @@ TEST(BandCalibration, ScaleIsTheMeanSquaredStandardisedErrorOfKnownSd) {
   const Coordinates scale = band.variance_scale();
   // A forgotten mean over ~200 errors (memory 20 s at 10 Hz): about 10 % of 4.
   for (int a = 0; a < 5; ++a) EXPECT_NEAR(scale(a), 4.0, 1.0) << a;
-  EXPECT_DOUBLE_EQ(scale(5), 0.5) << "0.25 clamped to min_scale";
+  EXPECT_DOUBLE_EQ(scale(5), 0.25) << "0.0625 clamped to min_scale";
   EXPECT_NEAR(static_cast<double>(inside) / scored, 0.954, 0.02);
   EXPECT_GT(band.scored(), 5900u);
 }

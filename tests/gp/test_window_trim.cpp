@@ -1,5 +1,5 @@
 // The oldest bin's drop moved out of insert() (OldestBin::kKeepUntilTrim, trim()) and spread
-// over cycles by MotionPredictor::trim_step(): the same posterior as dropping at once, a window
+// over cycles by MotionPredictor::deferred_step(): the same posterior as dropping at once, a window
 // never over n_D + 1 bins, and an exact factor however the two are interleaved.
 #include <gtest/gtest.h>
 
@@ -82,12 +82,12 @@ TEST(WindowTrim, WithoutTrimTheWindowHoldsOneExtraBinAndStaysExact) {
   EXPECT_LE(e.alpha, 1e-9);
 }
 
-MotionPredictorConfig predictor_config(bool trim_in_steps) {
+MotionPredictorConfig predictor_config(bool deferred_work) {
   MotionPredictorConfig config;
   for (auto& h : config.axes) h = kHyper;
   config.window_samples = kWindow;
   config.min_spacing_s = kSpacing_s;
-  config.trim_in_steps = trim_in_steps;
+  config.deferred_work = deferred_work;
   return config;
 }
 
@@ -109,9 +109,9 @@ TEST(WindowTrim, TrimStepTakesOneAxisPerCallAndEndsAtTheSamePrediction) {
     ASSERT_EQ(at_once->add_coordinates(t, pose_at(t)), SampleVerdict::kAccepted);
     ASSERT_EQ(stepped->add_coordinates(t, pose_at(t)), SampleVerdict::kAccepted);
     EXPECT_EQ(at_once->last_innovation(), stepped->last_innovation());
-    EXPECT_FALSE(at_once->trim_step()) << "without trim_in_steps no axis is ever over n_D";
+    EXPECT_FALSE(at_once->deferred_step()) << "without deferred_work no axis is ever over n_D";
     int trimmed = 0;
-    while (stepped->trim_step()) {
+    while (stepped->deferred_step()) {
       ++trimmed;
       // Axes are taken in order: the first `trimmed` are back at n_D, the others not yet.
       for (int i = 0; i < kGpOutputs; ++i)

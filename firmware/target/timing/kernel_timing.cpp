@@ -72,7 +72,8 @@ KernelTimingResult run_gp_timing(RegionMeter& meter) {
   }
   config.goal.position_mm = Eigen::Vector3d(500.0, 0.0, 300.0);
   config.goal.abc_deg = Eigen::Vector3d(0.0, 0.0, 180.0);
-  config.trim_in_steps = true;  // as the controller runs it: one axis trimmed per cycle
+  config.deferred_work = true;           // as the controller runs it: one deferred job per cycle
+  config.autoregression.enabled = true;  // the product's predictor (codegen predictor_config)
   if (!g_predictor.configure(config).ok()) {
     result.failures = 1;
     return result;
@@ -100,14 +101,15 @@ KernelTimingResult run_gp_timing(RegionMeter& meter) {
       if (g_predictor.add_sample(s) != gp::SampleVerdict::kAccepted) ++result.failures;
       next_sample_s += kTrackerPeriod_s;
     }
-    g_predictor.trim_step();
+    g_predictor.deferred_step();
     if (measured) {
       g_predictor.predict_horizon(now_s, g_prediction, gp::variance_at(kHorizonSteps));
       meter.end();
       ++result.regions;
       if (!g_prediction.mean.allFinite() ||
-          !std::isfinite(g_prediction.latent_variance(0, kHorizonSteps)))
-        ++result.failures;
+          !std::isfinite(g_prediction.latent_variance(0, kHorizonSteps)) ||
+          !g_predictor.autoregression_ready() || !(g_predictor.stack_weights()(0, 0) < 1.0))
+        ++result.failures;  // measured with the stack in use
     }
   }
   return result;
@@ -205,6 +207,7 @@ KernelTimingResult run_controller_timing(RegionMeter& meter) {
   }
   config.predictor.goal.position_mm = tip.position_m * 1e3;
   config.predictor.goal.abc_deg = gp::abc_deg_from_rotation(tip.rotation);
+  config.predictor.autoregression.enabled = true;  // the product's predictor
   config.tracker_latency_s = 0.0;
   if (g_controller.configure(config) != control::ConfigError::kNone) {
     result.failures = 1;
@@ -221,7 +224,9 @@ KernelTimingResult run_controller_timing(RegionMeter& meter) {
     meter.end();
     ++result.regions;
     const control::Telemetry& tel = g_controller.telemetry();
-    if (!io.enabled() || !tel.follow_prediction || tel.mpc_status != mpc::SolveStatus::kConverged)
+    const gp::MotionPredictor& predictor = g_controller.predictor();
+    if (!io.enabled() || !tel.follow_prediction || tel.mpc_status != mpc::SolveStatus::kConverged ||
+        !predictor.autoregression_ready() || !(predictor.stack_weights()(0, 0) < 1.0))
       ++result.failures;
   }
   return result;

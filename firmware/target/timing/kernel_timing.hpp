@@ -12,7 +12,7 @@
 //  - GP: the motion predictor (six axes, 200 bins of 50 ms) fed a 60 Hz breathing pose; once the
 //    window is full, 400 control cycles of 5 ms, each one region: the sample update when a sample
 //    is due (one cycle in three or four), the trim of one axis's oldest bin (as the controller
-//    does it, MotionPredictorConfig::trim_in_steps), then the horizon prediction with the 150 ms
+//    does it, MotionPredictorConfig::deferred_work), then the horizon prediction with the 150 ms
 //    variance.
 //  - Controller: the whole Controller::step() (read, GP, CLIK over the horizon, MPC, linearisation,
 //    supervisor) holding a needle pose while the target breathes (60 Hz tracker samples, 0.1 mm

@@ -11,8 +11,9 @@
 //  firmware/gp/band_calibration.hpp)
 //    holds 90-98 % of the errors on every trace and axis, at 150 and at 300 ms; the model's own
 //    band did not (77-99 % at 150 ms), which shows the check can fail.
-//  - Regression gate on the predictor: mean(gp) / mean(best baseline) and the worst per-trace
-//    ratio at most the values measured at this commit + 3 % (firmware/gp/README.md has the table).
+//  - The predictor (the GPs stacked with the autoregressions) beats the best baseline on the mean
+//    over the traces, and no trace is worse than 1.05 x its own best baseline; the mean ratio
+//    stays within 2 % of the value measured at this commit (firmware/gp/README.md has the table).
 //    This is NOT yet the target of gp <= 0.90 x the best baseline (see firmware/gp/README.md).
 #include <gtest/gtest.h>
 
@@ -146,16 +147,17 @@ TEST_F(RealTraceComparison, CalibratedBandHoldsNinetyToNinetyEightPercentOnEvery
   EXPECT_GT(model_outside, 0) << "the uncalibrated band should miss somewhere";
 }
 
-TEST_F(RealTraceComparison, PredictorNoWorseThanMeasured) {
-  // Measured at this commit (firmware/gp/README.md): {mean ratio, worst per-trace ratio}.
-  const double measured[2][2] = {{1.239, 1.570}, {1.249, 1.755}};
+TEST_F(RealTraceComparison, PredictorBeatsTheBestBaselineAndNoTraceIsWorseThanFivePercent) {
+  // Measured at this commit (firmware/gp/README.md): mean ratio at 150 and 300 ms.
+  const double measured[2] = {0.971, 0.963};
   for (std::size_t h = 0; h < 2; ++h) {
     const HorizonSummary s = summary(h);
     const double mean_ratio = s.mean_rmse_3d.at("gp") / best_baseline_mean(s);
     std::printf("%s ms: mean gp / mean best baseline %.3f, worst trace %.3f\n",
                 h == 0 ? "150" : "300", mean_ratio, s.worst_ratio);
-    EXPECT_LE(mean_ratio, 1.03 * measured[h][0]);
-    EXPECT_LE(s.worst_ratio, 1.03 * measured[h][1]);
+    EXPECT_LT(mean_ratio, 1.0) << "the predictor beats the best simple predictor";
+    EXPECT_LE(mean_ratio, 1.02 * measured[h]);
+    EXPECT_LE(s.worst_ratio, 1.05) << "no trace worse than 1.05 x its own best baseline";
   }
 }
 
