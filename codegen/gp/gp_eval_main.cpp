@@ -107,6 +107,8 @@ int main(int argc, char** argv) {
   app.add_flag(
       "--no-phase-clock", no_phase_clock,
       "fit on tracker time (no breathing phase clock; see firmware/gp/breathing_phase_clock.hpp)");
+  app.add_flag("--gp-only", options.gp_only,
+               "score the six GPs alone, without the autoregressions they are stacked with");
   app.add_option("--truth", truth_path, "noise-free trace of the same motion: score against it");
   app.add_option("--json", json_path, "write the scores as JSON");
   app.add_option(

@@ -167,9 +167,10 @@ EvalResult prepare_result(const Trace& trace, const Trace* truth, const EvalOpti
 
 std::unique_ptr<gp::MotionPredictor> make_predictor(const GpParameterSet& parameters,
                                                     const gp::TrackedPose& reference,
-                                                    double horizon_s) {
+                                                    const EvalOptions& options) {
   gp::MotionPredictorConfig config = predictor_config(parameters, reference);
-  config.stack.horizon_s = horizon_s;  // the stack weighs its candidates at the scored lead
+  config.stack.horizon_s = options.horizon_ms * 1e-3;  // weighed at the scored lead
+  config.autoregression.enabled = !options.gp_only;
   config.max_offset_mm = 1e4;
   config.max_rotation_deg = 90.0;
   auto predictor = std::make_unique<gp::MotionPredictor>();
@@ -279,7 +280,7 @@ EvalResult evaluate(const Trace& trace, const Trace* truth, const EvalOptions& o
   const int axes = trace.axis_count();
   const gp::TrackedPose reference = trace_pose(trace, 0);
   const std::unique_ptr<gp::MotionPredictor> predictor =
-      make_predictor(result.parameters, reference, options.horizon_ms * 1e-3);
+      make_predictor(result.parameters, reference, options);
   auto horizon = std::make_unique<gp::HorizonPrediction>();
 
   const std::vector<gp::Coordinates> coordinates = trace_coordinates(trace, reference);

@@ -25,6 +25,7 @@ struct EvalOptions {
   std::optional<TraceFit> fitted;  // a fit_trace() result of this trace to reuse (batch runs)
   TraceFitOptions fit;
   bool baselines = true;  // false: hold and linear only (faster)
+  bool gp_only = false;   // the GPs without the autoregressions (MotionPredictorConfig)
 };
 
 struct AxisScore {

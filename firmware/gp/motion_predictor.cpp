@@ -118,7 +118,8 @@ void MotionPredictor::after_insert() {
 
 void MotionPredictor::record_stack_prediction() {
   const WindowHistory history(axes_);
-  if (history.size() < 2) return;
+  // Scored only once the windows are full: a filling window's GP is not the one that will run.
+  if (!ready()) return;
   const double lead_s = config_.stack.horizon_s;
   const double t_target_s = history.stamp_s(0) + lead_s;
   CandidatePredictions predicted;

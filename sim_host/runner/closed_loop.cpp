@@ -276,6 +276,19 @@ std::string enter_real_time_scheduling(int priority) {
   return hal::enter_real_time_scheduling(priority);
 }
 
+// What the predictor ended with: the stack's weights per axis (GP, "ar", "ar_xyz").
+nlohmann::json predictor_json(const gp::MotionPredictor& predictor) {
+  static const char* const kAxes[] = {"x_mm", "y_mm", "z_mm", "rx_deg", "ry_deg", "rz_deg"};
+  nlohmann::json weights;
+  for (int i = 0; i < kGpOutputs; ++i) {
+    const auto w = predictor.stack_weights().row(i);
+    weights[kAxes[i]] = {{"gp", w(0)}, {"ar", w(1)}, {"ar_xyz", w(2)}};
+  }
+  return {{"autoregression", predictor.config().autoregression.enabled},
+          {"autoregression_ready", predictor.autoregression_ready()},
+          {"stack_weights", weights}};
+}
+
 nlohmann::json run_closed_loop(RunSetup& setup, const LoopOptions& options) {
   std::filesystem::create_directories(options.out_dir);
   refresh_pointers(setup);
@@ -288,6 +301,7 @@ nlohmann::json run_closed_loop(RunSetup& setup, const LoopOptions& options) {
   nlohmann::json summary = options.bus == Bus::kDirect ? run_direct(setup, options, controller)
                                                        : run_can(setup, options, controller);
   summary["reactive"] = config.reactive;
+  summary["predictor"] = predictor_json(controller.predictor());
   summary["gp_parameters"] = setup.gp_source;
   summary["controller_size_bytes"] = sizeof(control::Controller);
   summary["duration_s"] = options.duration_s;

@@ -80,7 +80,8 @@ KernelTimingResult run_gp_timing(RegionMeter& meter) {
   }
   std::uint32_t noise = 12345u;
   double next_sample_s = 0.0;
-  const double fill_s = config.window_samples * config.min_spacing_s + 1.0;
+  // The window's fill, then the stack's first kMinScoredRecords scored records (~1.2 s).
+  const double fill_s = config.window_samples * config.min_spacing_s + 3.0;
   const int cycles = static_cast<int>(fill_s / kTs_s) + kGpMeasuredCycles;
   for (int cycle = 0; cycle < cycles; ++cycle) {
     const double now_s = cycle * kTs_s;
@@ -120,7 +121,7 @@ KernelTimingResult run_gp_timing(RegionMeter& meter) {
 namespace needle::timing {
 namespace {
 
-constexpr int kControllerWarmUpCycles = 2400;  // 12 s: 200 bins of 50 ms, then the blend-in
+constexpr int kControllerWarmUpCycles = 3200;  // 16 s: 200 bins of 50 ms, the stack, the blend-in
 constexpr int kControllerMeasuredCycles = 800;
 constexpr std::size_t kHoldPathSamples = 64;
 
