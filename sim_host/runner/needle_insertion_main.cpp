@@ -71,6 +71,8 @@ void add_options(CLI::App& app, CommandLine& cl) {
   app.add_flag("--reactive", cl.reactive_only,
                "run only the reactive baseline (GP replaced by the last measurement)");
   app.add_flag("--no-baseline", cl.no_baseline, "skip the reactive baseline run");
+  app.add_flag("--gp-only", cl.setup_options.gp_only,
+               "predict with the six GPs alone, without the autoregressions they are stacked with");
   app.add_flag("--no-plots", cl.no_plots, "do not call plot_run.py");
   app.add_option("--gp-params", cl.setup_options.gp_parameters_file,
                  "GP parameter file (codegen gp_fit); default: fit on a pre-operative recording")

@@ -136,6 +136,7 @@ void configure_controller(const SetupOptions& options, RunSetup& setup) {
   goal.position_mm = scenario.goal.position_m * 1e3;
   goal.abc_deg = gp::abc_deg_from_rotation(scenario.goal.rotation);
   c.predictor = codegen::predictor_config(setup.gp, goal);
+  c.predictor.autoregression.enabled = !options.gp_only;
   // The 300 ms occlusion of the default scenario is bridged by the prediction: stale only
   // after 500 ms without a valid sample (the supervisor's default, 150 ms, would hold).
   c.supervisor.tracking_stale_cycles = 100;

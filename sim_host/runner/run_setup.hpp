@@ -25,6 +25,7 @@ struct SetupOptions {
   std::string gp_parameters_file;  // empty: fit on a pre-operative recording
   std::optional<std::uint64_t> seed;
   bool reactive = false;
+  bool gp_only = false;  // the GPs without the autoregressions they are stacked with
   int actuation_delay_cycles = 1;
   double disturbance_observer_gain = 0.2;
   double reference_smoothing_s = 0.03;  // fade of GP posterior jumps into the reference, 0 = off
