@@ -20,8 +20,8 @@ inline constexpr double kAutoregressionKnotStep_s = 0.05;
 inline constexpr double kAutoregressionReach_s =
     (kAutoregressionKnots - 1) * kAutoregressionKnotStep_s;
 inline constexpr int kMaxAxisLags = 20;
-inline constexpr int kMaxCrossLags = 15;
-inline constexpr int kCrossAxes = 3;  // x, y, z
+inline constexpr int kMaxCrossLags = 10;  // 15 measured worse on the real traces (README.md)
+inline constexpr int kCrossAxes = 3;      // x, y, z
 static_assert(kMaxCrossLags <= kMaxAxisLags, "lags() fills one matrix for both models");
 
 struct AutoregressionConfig {
@@ -29,7 +29,7 @@ struct AutoregressionConfig {
   int axis_lags = 20;       // K of "ar", <= kMaxAxisLags
   int cross_lags = 10;      // K of "ar_xyz", per axis, <= kMaxCrossLags
   double lag_step_s = 0.1;  // L
-  double memory_s = 30.0;   // forgetting time constant (a 60 s window's mean age)
+  double memory_s = 120.0;  // forgetting time constant (README.md: a plateau from 120 s on)
   double relative_ridge = 1e-6;
 };
 

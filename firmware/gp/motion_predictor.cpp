@@ -209,6 +209,8 @@ void MotionPredictor::stack_horizon(HorizonPrediction& out) const {
   const double s_n = history.stamp_s(0);
   for (int k = 0; k < kHorizonPoints; ++k) {
     const double h_s = out.t_first_s + k * out.step_s - s_n;
+    const double ramp_s = config_.stack.ramp_s;
+    const double ramp = ramp_s > 0.0 && h_s < ramp_s ? h_s / ramp_s : 1.0;
     for (int i = 0; i < kGpOutputs; ++i) {
       double ar_rate = 0.0, cross_rate = 0.0;
       const double ar = offset_at(knots_.axis, i, h_s, ar_rate);
@@ -216,7 +218,7 @@ void MotionPredictor::stack_horizon(HorizonPrediction& out) const {
       const double xyz = cross ? offset_at(knots_.cross, i, h_s, cross_rate) : 0.0;
       if (!std::isfinite(ar) || !std::isfinite(xyz)) continue;  // beyond the knots: GP alone
       const double y_n = history.value(i, 0);
-      const double w_ar = w(i, 1), w_xyz = cross ? w(i, 2) : 0.0;
+      const double w_ar = ramp * w(i, 1), w_xyz = cross ? ramp * w(i, 2) : 0.0;
       const double w_gp = 1.0 - w_ar - w_xyz;
       out.mean(i, k) = w_gp * out.mean(i, k) + w_ar * (y_n + ar) + w_xyz * (y_n + xyz);
       out.mean_rate(i, k) = w_gp * out.mean_rate(i, k) + w_ar * ar_rate + w_xyz * cross_rate;

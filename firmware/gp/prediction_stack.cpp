@@ -15,7 +15,8 @@ StackWeights gp_only() {
 }  // namespace
 
 bool valid(const StackConfig& c) {
-  return c.horizon_s > 0.0 && c.horizon_s <= 10.0 && c.memory_s >= 1.0 && c.memory_s <= 3600.0;
+  return c.horizon_s > 0.0 && c.horizon_s <= 10.0 && c.memory_s >= 1.0 && c.memory_s <= 3600.0 &&
+         c.ramp_s >= 0.0 && c.ramp_s <= 1.0;
 }
 
 void PredictionStack::configure(const StackConfig& config) {

@@ -24,7 +24,11 @@ using StackWeights = Eigen::Matrix<double, kGpOutputs, kStackCandidates>;
 
 struct StackConfig {
   double horizon_s = 0.15;  // the lead the weights are chosen for (the user's horizon)
-  double memory_s = 20.0;   // forgetting time constant of the error statistics
+  double memory_s = 40.0;   // forgetting time constant of the error statistics
+  // The autoregressions' weights grow from 0 at lead 0 to their fitted value at ramp_s: at short
+  // leads an autoregression repeats the newest sample with its noise, where the GP smooths it
+  // (closed loop, firmware/gp/README.md: the tip's largest error 0.171 -> 0.143 mm). 0: no ramp.
+  double ramp_s = 0.1;
 };
 
 bool valid(const StackConfig& config);

@@ -208,6 +208,32 @@ TEST(MotionPredictorStack, DeferredStepsGiveTheSamePredictionAsDoingItAllAtOnce)
             1e-8);
 }
 
+TEST(MotionPredictorStack, TheAutoregressionsRampInOverTheFirstLeads) {
+  auto p = std::make_unique<MotionPredictor>();
+  ASSERT_TRUE(p->configure(stacked_config(false)).ok());
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  for (int k = 0; k < 10 * 60; ++k) {  // 60 s at 10 Hz: one sample per bin
+    const double t = 0.1 * k;
+    Coordinates c = sinusoids(t * (1.0 + 0.003 * t));
+    for (int i = 0; i < kGpOutputs; ++i) c(i) += noise(rng);
+    ASSERT_EQ(p->add_coordinates(t, c), SampleVerdict::kAccepted);
+  }
+  ASSERT_LT(p->stack_weights()(1, 0), 1.0) << "the stack is in use";
+  const double s_n = p->newest_sample_time_s();  // = the newest bin's stamp at 10 Hz
+  auto h = std::make_unique<HorizonPrediction>();
+  p->predict_horizon(s_n, *h, 0u);
+  AxisPrediction gp;
+  for (int i = 0; i < kGpOutputs; ++i) {
+    p->axis(i).predict(p->phase_time(s_n), kSamplePeriod_s * p->phase_clock().rate(),
+                       kHorizonPoints, 0u, gp);
+    EXPECT_NEAR(h->mean(i, 0), gp.mean(0), 1e-12) << "lead 0: the GP alone, axis " << i;
+    // At and beyond ramp_s the autoregressions have their full weight: the blend moves away.
+    const int full = static_cast<int>(std::ceil(p->config().stack.ramp_s / kSamplePeriod_s));
+    EXPECT_GT(std::abs(h->mean(i, full) - gp.mean(full)), 1e-9) << i;
+  }
+}
+
 TEST(MotionPredictorStack, ThreeStepsPerSampleAt60HzFinishEveryBinsWorkBeforeTheNextBin) {
   auto p = std::make_unique<MotionPredictor>();
   ASSERT_TRUE(p->configure(stacked_config(true)).ok());

@@ -149,7 +149,7 @@ TEST_F(RealTraceComparison, CalibratedBandHoldsNinetyToNinetyEightPercentOnEvery
 
 TEST_F(RealTraceComparison, PredictorBeatsTheBestBaselineAndNoTraceIsWorseThanFivePercent) {
   // Measured at this commit (firmware/gp/README.md): mean ratio at 150 and 300 ms.
-  const double measured[2] = {0.971, 0.963};
+  const double measured[2] = {0.960, 0.953};
   for (std::size_t h = 0; h < 2; ++h) {
     const HorizonSummary s = summary(h);
     const double mean_ratio = s.mean_rmse_3d.at("gp") / best_baseline_mean(s);
