@@ -51,8 +51,10 @@ void LaggedAutoregression::reset() {
   last_anchor_s_ = -1e300;
 }
 
-bool LaggedAutoregression::lags(const WindowHistory& history, int age, int max_lags,
+bool LaggedAutoregression::lags(const WindowHistory& history, int age,
                                 Eigen::Matrix<double, kGpOutputs, kMaxAxisLags>& out) const {
+  const int max_lags =
+      config_.axis_lags > config_.cross_lags ? config_.axis_lags : config_.cross_lags;
   const double s = history.stamp_s(age);
   int hint = age;
   Coordinates y;
@@ -64,10 +66,8 @@ bool LaggedAutoregression::lags(const WindowHistory& history, int age, int max_l
 }
 
 void LaggedAutoregression::add_row(const WindowHistory& history, int age) {
-  const int max_lags =
-      config_.axis_lags > config_.cross_lags ? config_.axis_lags : config_.cross_lags;
   Eigen::Matrix<double, kGpOutputs, kMaxAxisLags> lag;
-  if (!lags(history, age, max_lags, lag)) return;  // not yet K L of history behind it
+  if (!lags(history, age, lag)) return;  // not yet K L of history behind it
   const double s = history.stamp_s(age);
   // Targets: y(s + h_j) - y(s) from the complete bins newer than the anchor (ascending in time,
   // so the search hint walks from the oldest side: start at the anchor's own age).
@@ -131,10 +131,8 @@ void LaggedAutoregression::knot_offsets(const WindowHistory& history, KnotOffset
   out.cross.setZero();
   out.axis_valid = false;
   out.cross_valid = false;
-  const int max_lags =
-      config_.axis_lags > config_.cross_lags ? config_.axis_lags : config_.cross_lags;
   Eigen::Matrix<double, kGpOutputs, kMaxAxisLags> lag;
-  if (!ready() || history.size() < 2 || !lags(history, 0, max_lags, lag)) return;
+  if (!ready() || history.size() < 2 || !lags(history, 0, lag)) return;
   for (int i = 0; i < kGpOutputs; ++i) {
     AxisModel::Inputs x = AxisModel::Inputs::Zero();
     x(0) = 1.0;

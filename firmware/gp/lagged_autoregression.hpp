@@ -66,9 +66,9 @@ class LaggedAutoregression {
   using AxisModel = ForgettingLeastSquares<kMaxAxisLags + 1, kAutoregressionKnots - 1>;
   using CrossModel =
       ForgettingLeastSquares<kCrossAxes * kMaxCrossLags + 1, kCrossAxes*(kAutoregressionKnots - 1)>;
-  // Lags of every axis at anchor age `age`, as rows [axis][k] = y(s - k L) - y(s). False if the
-  // history does not reach back K L.
-  bool lags(const WindowHistory& history, int age, int max_lags,
+  // Lags of every axis at anchor age `age`, as rows [axis][k] = y(s - k L) - y(s), as many as
+  // the larger model needs. False if the history does not reach back that far.
+  bool lags(const WindowHistory& history, int age,
             Eigen::Matrix<double, kGpOutputs, kMaxAxisLags>& out) const;
   void add_row(const WindowHistory& history, int age);
 
