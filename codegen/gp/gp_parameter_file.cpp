@@ -14,9 +14,10 @@ constexpr const char* kKernel =
     "ConstantKernel*RBF*ExpSineSquared+White)";
 // Plausibility limits across fields: what the supervisor needs to still see a 5 mm marker swap
 // and a 15 mm cough (firmware/control/supervisor.hpp: a sample is suspect when its standardised
-// innovation exceeds 4). The innovation is standardised by sqrt(noise + latent variance): a
-// swap of 5 mm stays above 4 sigma only while the noise std is below 5 / 4 = 1.25 mm; with the
-// latent part and a factor 2.5 of margin the noise std may be at most 0.5 mm (the tracker's is
+// innovation exceeds 4). The innovation is standardised by sqrt(noise + latent variance), widened
+// by the innovation calibration by at most 2 (firmware/gp/innovation_calibration.hpp): a swap of
+// 5 mm stays above 4 sigma only while the noise std is below 5 / 4 / 2 = 0.625 mm; with the
+// latent part and a factor 1.25 of margin the noise std may be at most 0.5 mm (the tracker's is
 // 0.1 mm: fitted noise variances are ~0.01 mm^2). A noise above the signal variance explains
 // every motion as noise. The window must hold enough samples at a spacing of at least one
 // control period to span one breathing period (3..60 breaths per minute).

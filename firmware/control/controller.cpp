@@ -96,7 +96,9 @@ ConfigError Controller::configure(const ControllerConfig& config) {
       !(config.supervisor.max_prediction_std_mm > 0.0 &&
         config.supervisor.max_prediction_std_mm <= 100.0) ||
       !(config.tracker_outlier_gate_sigma >= 0.0 && config.tracker_outlier_gate_sigma <= 1e6) ||
-      !gp::BandCalibration::valid(config.band) || config.max_missing_feedback_cycles < 0)
+      !gp::BandCalibration::valid(config.band) ||
+      !gp::InnovationCalibration::valid(config.innovation) ||
+      config.max_missing_feedback_cycles < 0)
     return ConfigError::kTuning;
   if (!mpc::is_valid(config.mpc_solver)) return ConfigError::kMpcSolver;
   // step() runs one deferred predictor job per cycle (a GP axis's trim, the autoregressions'
@@ -110,6 +112,7 @@ ConfigError Controller::configure(const ControllerConfig& config) {
   model_ = model;
   predictor_.reset();
   band_.configure(config.band);  // valid: checked with the tuning above
+  innovation_scale_.configure(config.innovation);
   prediction_150ms_band_sd_.setZero();
   generator_ = clik::HorizonGenerator(config.clik);
   mpc_.set_solver(config.mpc_solver);  // also forgets the warm start
@@ -163,7 +166,8 @@ void Controller::read_tracker(double now_s, ControllerIo& io) {
     if (g.valid && config_.tracker_outlier_gate_sigma > 0.0) {
       const gp::Coordinates c = gp::relative_coordinates(config_.predictor.goal,
                                                          gp::TrackedPose{g.position_mm, g.abc_deg});
-      const double z = gate_.position_residual_sigma(predictor_, g.t_s, c);
+      const double z =
+          gate_.position_residual_sigma(predictor_, g.t_s, c, innovation_scale_.sd_scale());
       if (!(z <= config_.tracker_outlier_gate_sigma)) {  // NaN too
         ++account.rejected_outlier;
         ++tel.tracker_outliers;
@@ -201,7 +205,11 @@ void Controller::read_tracker(double now_s, ControllerIo& io) {
     band_.observe(sample.t_s, last_measurement_);
     have_sample_ = true;
     if (predictor_.has_innovation()) {
-      const double m = max_abs(predictor_.last_innovation());
+      // Judged against the scale of the samples before it, then learnt from.
+      const gp::Coordinates& innovation = predictor_.last_innovation();
+      const double m =
+          max_abs((innovation.array() / innovation_scale_.sd_scale().array()).matrix().eval());
+      innovation_scale_.observe(sample.t_s, innovation);
       // A NaN is kept, not masked, and not replaced by a later sample's finite value.
       if (!std::isnan(tel.max_abs_innovation) && !(m <= tel.max_abs_innovation))
         tel.max_abs_innovation = m;

@@ -31,6 +31,7 @@
 #include "firmware/control/supervisor.hpp"
 #include "firmware/control/telemetry.hpp"
 #include "firmware/gp/band_calibration.hpp"
+#include "firmware/gp/innovation_calibration.hpp"
 #include "firmware/gp/motion_predictor.hpp"
 #include "firmware/mpc/tracking_mpc.hpp"
 
@@ -139,6 +140,9 @@ class Controller {
   // errors of the predictions whose target time has passed (band_calibration.hpp).
   gp::BandCalibration band_;
   gp::Coordinates prediction_150ms_band_sd_ = gp::Coordinates::Zero();
+  // How much wider than the model's sd the innovations of accepted samples have been: divides
+  // the innovations both gates see (innovation_calibration.hpp).
+  gp::InnovationCalibration innovation_scale_;
 };
 
 // The firmware's controller instance (static storage, ~1 MB: the GP windows).

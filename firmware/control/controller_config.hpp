@@ -8,6 +8,7 @@
 #include "firmware/clik/clik_types.hpp"
 #include "firmware/control/supervisor.hpp"
 #include "firmware/gp/band_calibration.hpp"
+#include "firmware/gp/innovation_calibration.hpp"
 #include "firmware/gp/motion_predictor.hpp"
 #include "firmware/mpc/tracking_mpc.hpp"
 #include "firmware/robot/dynamics_parameters.hpp"
@@ -56,6 +57,10 @@ struct ControllerConfig {
   // The physician's band: the 150 ms predictive variance scaled by the errors already known
   // (band_calibration.hpp; the defaults were chosen on the real traces, firmware/gp/README.md).
   gp::BandCalibrationConfig band;
+  // The innovation gates (this outlier gate and the supervisor's innovation strikes) judge a
+  // sample against the model's sd widened by the innovations already seen, by at most 2
+  // (innovation_calibration.hpp): on real breathing the model's sd is too narrow.
+  gp::InnovationCalibrationConfig innovation;
   // Consecutive cycles without complete joint feedback before the supervisor is told the
   // drives are lost (until then the state is predicted from the last one).
   int max_missing_feedback_cycles = 3;

@@ -24,6 +24,7 @@ void Controller::record(const ControllerCycle& c) {
   tel.tracker_clock_offset_s = clock_offset_s_;
   tel.last_measurement = last_measurement_;
   tel.gp_ready = predictor_.ready();
+  tel.innovation_sd_scale = innovation_scale_.sd_scale();
 
   // predict
   tel.prediction_valid = c.have_prediction;

@@ -6,7 +6,8 @@
 namespace needle::control {
 
 double OutlierGate::position_residual_sigma(const gp::MotionPredictor& predictor, double t_s,
-                                            const gp::Coordinates& coordinates) {
+                                            const gp::Coordinates& coordinates,
+                                            const gp::Coordinates& sd_scale) {
   if (!predictor.ready()) return 0.0;
   double worst = 0.0;
   const double s = predictor.phase_time(t_s);  // the GP axes run in breathing phase time
@@ -18,7 +19,7 @@ double OutlierGate::position_residual_sigma(const gp::MotionPredictor& predictor
     // A non-finite prediction or variance cannot vouch for the sample: reject it (infinity).
     if (!std::isfinite(residual) || !(variance > 0.0) || !std::isfinite(variance))
       return std::numeric_limits<double>::infinity();
-    const double z = std::fabs(residual) / std::sqrt(variance);
+    const double z = std::fabs(residual) / (sd_scale(i) * std::sqrt(variance));
     if (z > worst) worst = z;
   }
   return worst;

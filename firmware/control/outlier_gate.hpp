@@ -13,10 +13,12 @@ namespace needle::control {
 
 class OutlierGate {
  public:
-  // Largest |y - mean| / sqrt(latent variance + noise variance) over the position axes x, y, z
-  // of `coordinates` (relative to p_goal) at tracker time t_s; 0 while the window is not full.
+  // Largest |y - mean| / (sd_scale sqrt(latent variance + noise variance)) over the position
+  // axes x, y, z of `coordinates` (relative to p_goal) at tracker time t_s; 0 while the window
+  // is not full. sd_scale (>= 1 per axis) widens the model's sd by the innovations seen so far.
   double position_residual_sigma(const gp::MotionPredictor& predictor, double t_s,
-                                 const gp::Coordinates& coordinates);
+                                 const gp::Coordinates& coordinates,
+                                 const gp::Coordinates& sd_scale);
 
  private:
   gp::AxisPrediction scratch_{};  // one point used; static storage in the controller

@@ -80,7 +80,9 @@ struct Telemetry {
   double last_sample_t_s = 0.0;                                // tracker clock
   gp::Coordinates last_measurement = gp::Coordinates::Zero();  // mm / deg relative to p_goal
   double max_abs_innovation = 0.0;  // of accepted samples and of those the gate rejected
-  int tracker_outliers = 0;         // samples the innovation gate rejected this cycle
+  // Factor on the model's sd in both innovation gates (innovation_calibration.hpp), per axis.
+  gp::Coordinates innovation_sd_scale = gp::Coordinates::Ones();
+  int tracker_outliers = 0;  // samples the innovation gate rejected this cycle
   TrackerAccounting tracker_accounting;
   std::uint32_t tracking_age_cycles = 0;
   bool gp_ready = false;

@@ -12,4 +12,5 @@ target_sources(needle_gp PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/lagged_autoregression.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/prediction_stack.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/motion_predictor.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/band_calibration.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/band_calibration.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/innovation_calibration.cpp)

@@ -78,6 +78,7 @@ const std::vector<Column>& columns() {
     add_enum(c, "mpc_status", &Telemetry::mpc_status);
     add_enum(c, "clik_status", &Telemetry::clik_status);
     add_scalar(c, "max_abs_innovation", &Telemetry::max_abs_innovation);
+    add_vector(c, "innovation_sd_scale_", 6, &Telemetry::innovation_sd_scale);
     add_vector(c, "q_rad_", 7, &Telemetry::q_rad);
     add_vector(c, "q_ref_rad_", 7, &Telemetry::q_ref_rad);
     add_vector(c, "tau_Nm_", 7, &Telemetry::torque_Nm);

@@ -276,17 +276,21 @@ std::string enter_real_time_scheduling(int priority) {
   return hal::enter_real_time_scheduling(priority);
 }
 
-// What the predictor ended with: the stack's weights per axis (GP, "ar", "ar_xyz").
-nlohmann::json predictor_json(const gp::MotionPredictor& predictor) {
+// What the predictor ended with: the stack's weights per axis (GP, "ar", "ar_xyz"), and the
+// factor by which the innovation gates widened the model's sd.
+nlohmann::json predictor_json(const control::Controller& controller) {
   static const char* const kAxes[] = {"x_mm", "y_mm", "z_mm", "rx_deg", "ry_deg", "rz_deg"};
-  nlohmann::json weights;
+  const gp::MotionPredictor& predictor = controller.predictor();
+  nlohmann::json weights, innovation_scale;
   for (int i = 0; i < kGpOutputs; ++i) {
     const auto w = predictor.stack_weights().row(i);
     weights[kAxes[i]] = {{"gp", w(0)}, {"ar", w(1)}, {"ar_xyz", w(2)}};
+    innovation_scale[kAxes[i]] = controller.telemetry().innovation_sd_scale(i);
   }
   return {{"autoregression", predictor.config().autoregression.enabled},
           {"autoregression_ready", predictor.autoregression_ready()},
-          {"stack_weights", weights}};
+          {"stack_weights", weights},
+          {"innovation_sd_scale", innovation_scale}};
 }
 
 nlohmann::json run_closed_loop(RunSetup& setup, const LoopOptions& options) {
@@ -301,7 +305,7 @@ nlohmann::json run_closed_loop(RunSetup& setup, const LoopOptions& options) {
   nlohmann::json summary = options.bus == Bus::kDirect ? run_direct(setup, options, controller)
                                                        : run_can(setup, options, controller);
   summary["reactive"] = config.reactive;
-  summary["predictor"] = predictor_json(controller.predictor());
+  summary["predictor"] = predictor_json(controller);
   summary["gp_parameters"] = setup.gp_source;
   summary["controller_size_bytes"] = sizeof(control::Controller);
   summary["duration_s"] = options.duration_s;

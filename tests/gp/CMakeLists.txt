@@ -12,6 +12,8 @@ elseif(CMAKE_BUILD_TYPE STREQUAL "Debug" OR NEEDLE_SANITIZE)
   set_tests_properties(test_sliding_window_drift PROPERTIES ENVIRONMENT "NEEDLE_GP_SLIDING_UPDATES=100000")
 endif()
 needle_add_gtest(test_band_calibration SOURCES test_band_calibration.cpp LIBS needle_firmware LABELS "unit")
+needle_add_gtest(test_innovation_calibration SOURCES test_innovation_calibration.cpp LIBS needle_firmware
+  LABELS "unit")
 needle_add_gtest(test_window_trim SOURCES test_window_trim.cpp LIBS needle_firmware LABELS "unit")
 needle_add_gtest(test_sliding_window_bins SOURCES test_sliding_window_bins.cpp LIBS needle_firmware LABELS "unit")
 needle_add_gtest(test_gp_kernel SOURCES test_gp_kernel.cpp LIBS needle_firmware LABELS "unit")

@@ -13,6 +13,10 @@ if(TARGET needle_runner)
   needle_add_gtest(test_closed_loop_fast_gradient SOURCES test_closed_loop_fast_gradient.cpp closed_loop_short_checks.cpp
     LIBS needle_runner LABELS "unit;alloc;host" TIMEOUT 1800)
   target_compile_definitions(test_closed_loop_fast_gradient PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # A real breathing trace, 2 x 40 s simulated, with and without the innovation calibration.
+  needle_add_gtest(test_closed_loop_real_trace SOURCES test_closed_loop_real_trace.cpp
+    LIBS needle_runner LABELS "unit;host" TIMEOUT 1800)
+  target_compile_definitions(test_closed_loop_real_trace PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 # Worst controller step() over a closed-loop run, in instructions (callgrind, deterministic).
