@@ -31,9 +31,9 @@ class ForgettingLeastSquares {
 
   // Scales what was added before by `decay` (in (0, 1]), then adds the row (x, z).
   void add(const Inputs& x, const Targets& z, double decay) {
-    for (int j = 0; j < n_; ++j) {
-      for (int i = j; i < n_; ++i) gram_(i, j) = decay * gram_(i, j) + x(i) * x(j);
-      cross_.row(j) = decay * cross_.row(j) + x(j) * z.transpose();
+    for (int i = 0; i < n_; ++i) {
+      for (int j = 0; j <= i; ++j) gram_(i, j) = decay * gram_(i, j) + x(i) * x(j);
+      cross_.row(i) = decay * cross_.row(i) + x(i) * z.transpose();
     }
     ++rows_;
   }
@@ -45,36 +45,36 @@ class ForgettingLeastSquares {
     for (int i = 0; i < n_; ++i) trace += gram_(i, i);
     const double ridge = relative_ridge * trace / n_;
     if (!(trace > 0.0) || !std::isfinite(trace)) return false;
-    for (int j = 0; j < n_; ++j) {  // lower Cholesky factor of G + ridge I, column by column
-      double d = gram_(j, j) + ridge;
-      for (int k = 0; k < j; ++k) d -= factor_(j, k) * factor_(j, k);
-      if (!(d > 0.0)) return false;
-      factor_(j, j) = std::sqrt(d);
-      for (int i = j + 1; i < n_; ++i) {
-        double s = gram_(i, j);
+    // Lower Cholesky factor of G + ridge I, row by row (rows are contiguous: every inner
+    // product runs along two rows).
+    for (int i = 0; i < n_; ++i) {
+      for (int j = 0; j <= i; ++j) {
+        double s = gram_(i, j) + (i == j ? ridge : 0.0);
         for (int k = 0; k < j; ++k) s -= factor_(i, k) * factor_(j, k);
-        factor_(i, j) = s / factor_(j, j);
+        if (i == j) {
+          if (!(s > 0.0)) return false;
+          factor_(i, i) = std::sqrt(s);
+        } else {
+          factor_(i, j) = s / factor_(j, j);
+        }
       }
     }
-    for (int t = 0; t < kTargets; ++t) {
-      for (int i = 0; i < n_; ++i) {  // L y = b
-        double s = cross_(i, t);
-        for (int k = 0; k < i; ++k) s -= factor_(i, k) * solution_(k);
-        solution_(i) = s / factor_(i, i);
-      }
-      for (int i = n_ - 1; i >= 0; --i) {  // L^T c = y
-        double s = solution_(i);
-        for (int k = i + 1; k < n_; ++k) s -= factor_(k, i) * solution_(k);
-        solution_(i) = s / factor_(i, i);
-      }
-      if (!solution_.head(n_).allFinite()) return false;
-      scratch_.col(t) = solution_;
+    // L Y = B, then L^T C = Y, all targets at once: each step scales and subtracts whole rows
+    // of the targets (contiguous, kTargets long), one factor entry per row operation.
+    scratch_ = cross_;
+    for (int i = 0; i < n_; ++i) {
+      for (int k = 0; k < i; ++k) scratch_.row(i) -= factor_(i, k) * scratch_.row(k);
+      scratch_.row(i) /= factor_(i, i);
     }
+    for (int i = n_ - 1; i >= 0; --i) {
+      for (int k = i + 1; k < n_; ++k) scratch_.row(i) -= factor_(k, i) * scratch_.row(k);
+      scratch_.row(i) /= factor_(i, i);
+    }
+    if (!scratch_.topRows(n_).allFinite()) return false;
     coefficients_ = scratch_;
     fitted_ = true;
     return true;
   }
-
   // C^T x (zero until the first successful refit()).
   Targets predict(const Inputs& x) const {
     Targets out = Targets::Zero();
@@ -83,8 +83,10 @@ class ForgettingLeastSquares {
   }
 
  private:
-  using Square = Eigen::Matrix<double, kMaxInputs, kMaxInputs>;
-  using Columns = Eigen::Matrix<double, kMaxInputs, kTargets>;
+  // Row-major: the Cholesky's inner products and the solves' row operations run along rows.
+  using Square = Eigen::Matrix<double, kMaxInputs, kMaxInputs, Eigen::RowMajor>;
+  using Columns = Eigen::Matrix<double, kMaxInputs, kTargets,
+                                kTargets == 1 ? Eigen::ColMajor : Eigen::RowMajor>;
   int n_ = 1;
   long rows_ = 0;
   bool fitted_ = false;
@@ -93,7 +95,6 @@ class ForgettingLeastSquares {
   Columns cross_ = Columns::Zero();
   Columns coefficients_ = Columns::Zero();
   Columns scratch_ = Columns::Zero();
-  Inputs solution_ = Inputs::Zero();
 };
 
 }  // namespace needle::gp

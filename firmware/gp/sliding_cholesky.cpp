@@ -20,11 +20,31 @@ void SlidingCholesky::forward_solve(const double* b, double* x) const {
 }
 
 void SlidingCholesky::backward_solve(double* x) const {
-  // L^T x = b by columns of L^T = rows of L, so every access is contiguous (axpy form).
-  for (int i = size_ - 1; i >= 0; --i) {
+  // L^T x = b by columns of L^T = rows of L, so every access is contiguous (axpy form). Rows
+  // are taken four at a time: their small triangle first, then one pass subtracts all four
+  // from the entries below, loading and storing each entry of x once instead of four times.
+  // The subtractions keep the one-row order, so the result is the same to the bit.
+  int i = size_ - 1;
+  for (; i >= 4; i -= 4) {
+    const double* r0 = row(i);
+    const double* r1 = row(i - 1);
+    const double* r2 = row(i - 2);
+    const double* r3 = row(i - 3);
+    const double x0 = x[i] / r0[i];
+    const double x1 = (x[i - 1] - x0 * r0[i - 1]) / r1[i - 1];
+    const double x2 = (x[i - 2] - x0 * r0[i - 2] - x1 * r1[i - 2]) / r2[i - 2];
+    const double x3 = (x[i - 3] - x0 * r0[i - 3] - x1 * r1[i - 3] - x2 * r2[i - 3]) / r3[i - 3];
+    x[i] = x0;
+    x[i - 1] = x1;
+    x[i - 2] = x2;
+    x[i - 3] = x3;
+    for (int k = 0; k < i - 3; ++k)
+      x[k] = x[k] - x0 * r0[k] - x1 * r1[k] - x2 * r2[k] - x3 * r3[k];
+  }
+  for (; i >= 0; --i) {
     const double* li = row(i);
     x[i] /= li[i];
-    if (i > 0) Map(x, i) -= x[i] * ConstMap(li, i);
+    for (int k = 0; k < i; ++k) x[k] -= x[i] * li[k];
   }
 }
 
