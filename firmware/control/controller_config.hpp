@@ -52,7 +52,8 @@ struct ControllerConfig {
   // Innovation gate (outlier_gate.hpp): a sample farther than this many predictive standard
   // deviations (position axes) from the GP's prediction never enters the window; 0 switches the
   // gate off. 8: a false rejection of a sample that fits the model has odds below 1e-14, a 5 mm
-  // spike against ~0.2 mm of predictive std is 25 sigma.
+  // spike against ~0.2 mm of predictive std is 25 sigma (12.5 with the widest calibrated sd,
+  // `innovation` below).
   double tracker_outlier_gate_sigma = 8.0;
   // The physician's band: the 150 ms predictive variance scaled by the errors already known
   // (band_calibration.hpp; the defaults were chosen on the real traces, firmware/gp/README.md).

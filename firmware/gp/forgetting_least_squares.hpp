@@ -75,6 +75,7 @@ class ForgettingLeastSquares {
     fitted_ = true;
     return true;
   }
+
   // C^T x (zero until the first successful refit()).
   Targets predict(const Inputs& x) const {
     Targets out = Targets::Zero();

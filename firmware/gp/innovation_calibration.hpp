@@ -11,8 +11,6 @@
 // by at most sqrt(max_scale). That bound is what keeps a 5 mm marker swap detectable with the
 // largest noise a parameter file may hold (codegen/gp/gp_parameter_file.cpp). Per axis, O(1)
 // per sample, fixed size, no heap.
-#include <cstdint>
-
 #include "firmware/gp/pose_coordinates.hpp"
 
 namespace needle::gp {
