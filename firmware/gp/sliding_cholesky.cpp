@@ -38,8 +38,7 @@ void SlidingCholesky::backward_solve(double* x) const {
     x[i - 1] = x1;
     x[i - 2] = x2;
     x[i - 3] = x3;
-    for (int k = 0; k < i - 3; ++k)
-      x[k] = x[k] - x0 * r0[k] - x1 * r1[k] - x2 * r2[k] - x3 * r3[k];
+    for (int k = 0; k < i - 3; ++k) x[k] = x[k] - x0 * r0[k] - x1 * r1[k] - x2 * r2[k] - x3 * r3[k];
   }
   for (; i >= 0; --i) {
     const double* li = row(i);
