@@ -5,14 +5,17 @@
 // against the model's sd alone the supervisor held on "prediction untrusted" ~26 times in 40 s,
 // and while holding the needle did not follow the breathing. With the innovation calibration
 // (firmware/gp/innovation_calibration.hpp) it does not hold, and the run without it shows that
-// the check can fail.
+// the check can fail. The calibration widens the gates by up to 2 on this trace; a 5 mm marker
+// swap (the size the parameter-file check guarantees to see) must still stop the insertion.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "firmware/control/controller.hpp"
 #include "sim_host/runner/closed_loop.hpp"
@@ -22,10 +25,12 @@ namespace {
 
 struct Outcome {
   nlohmann::json summary;
-  int untrusted_holds = 0;  // supervisor transitions with reason prediction_untrusted
+  int untrusted_holds = 0;             // supervisor transitions with reason prediction_untrusted
+  std::vector<double> untrusted_at_s;  // their times
 };
 
-Outcome run(double max_scale, const std::string& name) {
+Outcome run(double max_scale, const std::string& name,
+            const std::function<void(RunSetup&)>& modify = {}) {
   SetupOptions o;
   o.scenario_file = std::string(NEEDLE_SOURCE_DIR) + "/sim_host/sim/scenarios/default.json";
   o.motion_trace_file =
@@ -33,6 +38,7 @@ Outcome run(double max_scale, const std::string& name) {
   RunSetup setup;
   make_setup(o, setup);
   setup.controller.innovation.max_scale = max_scale;
+  if (modify) modify(setup);
   LoopOptions loop;
   loop.bus = Bus::kDirect;
   loop.duration_s = 40.0;
@@ -40,12 +46,18 @@ Outcome run(double max_scale, const std::string& name) {
   loop.progress = false;
   Outcome out;
   out.summary = run_closed_loop(setup, loop);
+  // Lines "cycle t_s from -> to (reason)".
   std::ifstream transitions(loop.out_dir + "/transitions.txt");
-  std::stringstream text;
-  text << transitions.rdbuf();
-  for (std::size_t at = text.str().find("prediction_untrusted"); at != std::string::npos;
-       at = text.str().find("prediction_untrusted", at + 1))
+  std::string line;
+  while (std::getline(transitions, line)) {
+    if (line.find("(prediction_untrusted)") == std::string::npos) continue;
+    std::istringstream fields(line);
+    long cycle = 0;
+    double t_s = 0.0;
+    fields >> cycle >> t_s;
     ++out.untrusted_holds;
+    out.untrusted_at_s.push_back(t_s);
+  }
   const nlohmann::json& s = out.summary;
   std::printf(
       "%s: %d untrusted holds, tip vs truth rms %.3f max %.3f mm, sd scale x %.2f y %.2f "
@@ -77,6 +89,30 @@ TEST(ClosedLoopRealTrace, NormalBreathingDoesNotHoldTheInsertion) {
   EXPECT_GE(model_sd.untrusted_holds, 5);
   EXPECT_GT(model_sd.summary["tip_error_vs_truth_mm"]["max"].get<double>(),
             s["tip_error_vs_truth_mm"]["max"].get<double>());
+}
+
+TEST(ClosedLoopRealTrace, AFiveMillimetreMarkerSwapIsStillCaughtWithTheWidenedGates) {
+  constexpr double kSwap_s = 26.0;  // in the insertion (approach ends at ~21 s)
+  const Outcome o = run(gp::InnovationCalibrationConfig{}.max_scale, "swap", [](RunSetup& s) {
+    sim::TrackerFault f;
+    f.kind = sim::TrackerFault::Kind::kOffset;
+    f.start_s = kSwap_s;
+    f.duration_s = 1.0;
+    f.magnitude_mm = 5.0;
+    f.direction = {0.0, 1.0, 0.0};
+    s.scenario.tracker.faults.push_back(f);
+  });
+  const nlohmann::json& s = o.summary;
+  SCOPED_TRACE(s.dump(1));
+  ASSERT_EQ(o.untrusted_holds, 1) << "one hold, for the swap, none for the breathing";
+  std::printf("swap at %.3f s, held at %.3f s\n", kSwap_s, o.untrusted_at_s[0]);
+  // Three suspect samples at 60 Hz after the tracker's latency: well within 0.1 s.
+  EXPECT_GE(o.untrusted_at_s[0], kSwap_s);
+  EXPECT_LE(o.untrusted_at_s[0], kSwap_s + 0.1);
+  for (const char* axis : {"x_mm", "y_mm", "z_mm"})
+    EXPECT_GT(s["predictor"]["innovation_sd_scale"][axis].get<double>(), 1.2)
+        << axis << ": the gates were widened when the swap came";
+  EXPECT_EQ(s["supervisor_final_reason"], "insertion_complete") << "resumes after the swap";
 }
 
 }  // namespace
