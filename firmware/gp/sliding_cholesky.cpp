@@ -7,7 +7,6 @@
 namespace needle::gp {
 namespace {
 using ConstMap = Eigen::Map<const Eigen::VectorXd>;
-using Map = Eigen::Map<Eigen::VectorXd>;
 }  // namespace
 
 void SlidingCholesky::forward_solve(const double* b, double* x) const {
