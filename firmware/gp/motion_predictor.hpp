@@ -33,7 +33,7 @@ struct MotionPredictorConfig {
   double max_offset_mm = 100.0;    // samples farther from p_goal are rejected
   double max_rotation_deg = 45.0;  // relative rotations larger than this are rejected
   // predict_horizon(): exact GP at knots every kHorizonKnotStride points, cubic Hermite between
-  // (hermite_horizon.hpp, ~4x cheaper); false evaluates the GP at every point.
+  // (hermite_horizon.hpp, ~7x cheaper); false evaluates the GP at every point.
   bool interpolate_horizon = true;
   // add_sample() keeps the oldest bin when a new one opens, and deferred_step() drops it from one
   // axis per call, or else refits the autoregressions, or else records the stack's next

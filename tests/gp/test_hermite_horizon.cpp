@@ -91,7 +91,7 @@ TEST(HermiteHorizon, InterpolatedPredictorMatchesTheExactOneOnNoisyBreathing) {
   char text[64];
   std::snprintf(text, sizeof text, "%.3g mm, %.3g mm/s", worst_mean, worst_rate);
   RecordProperty("worst_difference", text);
-  EXPECT_LT(worst_mean, 1e-5) << "mm";  // the header's bound
+  EXPECT_LT(worst_mean, 1e-5) << "mm";  // measured 2.5e-6 (the header's analytic bound: 1.7e-4)
   EXPECT_LT(worst_rate, 3e-3) << "mm/s";
   EXPECT_GT(worst_mean, 0.0) << "the comparison compared something";
 }
