@@ -3,7 +3,8 @@
 //   lbr_sim --bus vcan0 --scenario sim_host/sim/scenarios/default.json --seed 3 --log-dir out/
 // Lockstep (default): one period per SYNC, deterministic; realtime: node time = wall clock.
 // Accepts --interface as a synonym of --bus, so it can stand in for needle_sim_nodes.
-// Exits after --idle-exit-s without frames, after --max-sim-s of node time, or on SIGINT/SIGTERM.
+// Exits after --idle-exit-s without frames (--first-frame-wait-s before the first), after
+// --max-sim-s of node time, or on SIGINT/SIGTERM.
 // --log-dir also gets the truth a scorer needs (target_truth.csv, truth_meta.json:
 // sim_host/runner/truth_log.hpp) and drive_events.csv: every change of a drive's CiA 402 state
 // with the node time (and the wall time), whether its power stage follows the command and
@@ -75,6 +76,7 @@ struct SimCli {
   std::string log_dir;
   std::int64_t seed = -1;
   double idle_exit_s = 5.0;
+  double first_frame_wait_s = 60.0;
   double max_sim_s = 0.0;
   int priority = 0;
 };
@@ -89,7 +91,13 @@ void add_options(CLI::App& app, SimCli& cli) {
       ->capture_default_str();
   app.add_option("--log-dir", cli.log_dir,
                  "write bus.log (candump), joints.csv, tracker_truth.csv here");
-  app.add_option("--idle-exit-s", cli.idle_exit_s, "exit after this long without frames")
+  app.add_option("--idle-exit-s", cli.idle_exit_s,
+                 "once frames have arrived, exit after this long without one")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--first-frame-wait-s", cli.first_frame_wait_s,
+                 "exit if no frame arrives this long after start (a controller started on a "
+                 "loaded host can take seconds to send its first)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--max-sim-s", cli.max_sim_s, "exit after this much node time (0: no limit)")
@@ -124,18 +132,25 @@ std::unique_ptr<needle::hal::SocketCanPort> open_node_port(const std::string& bu
   return needle::hal::SocketCanPort::open(options, error);
 }
 
-// Serves the bus until a signal, --idle-exit-s without frames or --max-sim-s of node time.
+// Serves the bus until a signal, --idle-exit-s without frames (--first-frame-wait-s before the
+// first one) or --max-sim-s of node time.
 void serve(const SimCli& cli, needle::sim::Simulator& simulator, needle::hal::SocketCanPort& port,
            DriveEventLog* events) {
   double idle_s = 0.0;
+  double idle_limit_s = cli.first_frame_wait_s;
   // Real time: the drives' heartbeat consumers (150 ms) are checked at least every 10 ms (and
   // on every frame); each wake-up costs system calls, which User-Mode Linux traps.
   const std::int64_t wait_us = cli.clock == "lockstep" ? 20000 : 10000;
-  while (!g_stop && idle_s < cli.idle_exit_s &&
+  while (!g_stop && idle_s < idle_limit_s &&
          (cli.max_sim_s <= 0.0 || simulator.now_s() < cli.max_sim_s)) {
     // The nodes' answers to a batch of frames go out in one system call (sendmmsg).
     port.hold_sends();
-    idle_s = simulator.run_once(wait_us) ? 0.0 : idle_s + wait_us * 1e-6;
+    if (simulator.run_once(wait_us)) {
+      idle_s = 0.0;
+      idle_limit_s = cli.idle_exit_s;
+    } else {
+      idle_s += wait_us * 1e-6;
+    }
     port.flush_sends();
     if (events) events->poll(simulator);
   }
