@@ -5,7 +5,8 @@
 # (tests/hal/vcan/vcan_capture.cpp) records the bus losslessly, or fails saying what it dropped.
 # Checks: lbr_sim counted 200 SYNCs and ~60 tracker samples (1 s at 60 Hz, 3 % dropouts), its
 # own candump-format log (bus.log) holds the frames candump saw, and canplayer replays that log
-# onto vcan0 frame for frame, in order.
+# onto vcan0 frame for frame, in order, and the simulator waited for a master that started after
+# its idle timeout.
 set -u
 sim=$1
 capture=$2
@@ -27,7 +28,11 @@ stop_capture() {  # stop_capture LOG: every frame read, none dropped
 start_capture "$out/candump.log"
 timeout 120 "$sim" --bus vcan0 --clock lockstep --log-dir "$out" --idle-exit-s 2 > "$out/sim.out" 2> "$out/sim.err" &
 simpid=$!
-sleep 1
+# The master starts more than --idle-exit-s after the simulator is up: the simulator must wait
+# for its first frame (--first-frame-wait-s), as for a controller slow to start on a loaded host.
+for _ in $(seq 1 400); do grep -q "^lbr_sim: .* on " "$out/sim.err" && break; sleep 0.05; done
+grep -q "^lbr_sim: .* on " "$out/sim.err" || fail "lbr_sim did not start: $(cat "$out/sim.err")"
+sleep 3
 {
   echo "(0000000000.000000) vcan0 000#0100"  # NMT start, all nodes
   for i in $(seq 1 200); do
