@@ -12,6 +12,7 @@ sim=$1
 capture=$2
 out=$(mktemp -d /dev/shm/lbr_sim_vcan.XXXXXX 2>/dev/null || mktemp -d)
 fail() { echo "lbr_sim_vcan_smoke: $*" >&2; exit 1; }
+source "$(dirname "$0")/../../../sim_host/runner/wait_for_sim.sh"
 
 # start_capture LOG: vcan_capture creates LOG once its socket is bound.
 start_capture() {
@@ -30,8 +31,7 @@ timeout 120 "$sim" --bus vcan0 --clock lockstep --log-dir "$out" --idle-exit-s 2
 simpid=$!
 # The master starts more than --idle-exit-s after the simulator is up: the simulator must wait
 # for its first frame (--first-frame-wait-s), as for a controller slow to start on a loaded host.
-for _ in $(seq 1 400); do grep -q "^lbr_sim: .* on " "$out/sim.err" && break; sleep 0.05; done
-grep -q "^lbr_sim: .* on " "$out/sim.err" || fail "lbr_sim did not start: $(cat "$out/sim.err")"
+wait_for_sim "$out/sim.err" "$simpid" || fail "lbr_sim did not start"
 sleep 3
 {
   echo "(0000000000.000000) vcan0 000#0100"  # NMT start, all nodes
