@@ -48,6 +48,15 @@ function(needle_add_gtest name)
   set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
 endfunction()
 
+# needle_start_early(<test> <seconds>): a fresh clone has no CTest cost data, so ctest would
+# start its longest tests in declaration order and end the run on one of them alone; a COST (the
+# seconds measured on the 2-core machine) starts them first. Call it where the test is added.
+function(needle_start_early name seconds)
+  if(TEST ${name})
+    set_tests_properties(${name} PROPERTIES COST ${seconds})
+  endif()
+endfunction()
+
 # needle_add_instruction_budget(<name> DRIVER <target> BUDGET <instructions> [ARGS ...]
 #                               [TIMEOUT <s>])
 # needle_add_instruction_budget(<name> DRIVER <target> RUNNER <script> [ARGS ...] [TIMEOUT <s>])

@@ -23,8 +23,4 @@ endif()
 needle_add_instruction_budget(display_step_instructions DRIVER display_budget_driver
   RUNNER ${CMAKE_CURRENT_LIST_DIR}/run_display_instructions.sh
   ARGS 8 ${PROJECT_SOURCE_DIR}/tests/data/closed_loop_gp_parameters.json TIMEOUT 1800)
-# COST = seconds measured on the 2-core machine: a fresh clone has no CTest cost data, so
-# without it ctest would start this test late and end the run on it alone.
-if(TEST display_step_instructions)
-  set_tests_properties(display_step_instructions PROPERTIES COST 70)
-endif()
+needle_start_early(display_step_instructions 70)

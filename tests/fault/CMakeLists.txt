@@ -29,9 +29,7 @@ needle_add_fault_test(test_fault_soak)  # 120 s simulated; NEEDLE_SOAK_S=3600 fo
 # Randomised campaign: 50 runs in CI; the 500-run version carries the label "long", which the
 # host-release test preset excludes (run it with `ctest --test-dir build/host-release -L long`).
 needle_add_fault_test(test_fault_campaign)
-# COST = seconds measured on the 2-core machine: a fresh clone has no CTest cost data, so
-# without it ctest would start this test late and end the run on it alone.
-set_tests_properties(test_fault_campaign PROPERTIES COST 110)
+needle_start_early(test_fault_campaign 110)
 add_test(NAME test_fault_campaign_long COMMAND test_fault_campaign)
 set_tests_properties(test_fault_campaign_long PROPERTIES LABELS "fault;host;long" TIMEOUT 7200
   ENVIRONMENT "NEEDLE_CAMPAIGN_RUNS=500")

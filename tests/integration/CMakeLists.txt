@@ -33,9 +33,7 @@ if(TARGET needle_runner AND NOT CMAKE_CROSSCOMPILING)
   # horizon means (the 150 ms variance is carried from the cycle before in such a cycle).
   needle_add_instruction_budget(timing_controller_step_instructions DRIVER closed_loop_budget_driver
     BUDGET 2772000 ARGS 13 ${NEEDLE_TEST_DATA_DIR}/closed_loop_gp_parameters_phase_clock.json)
-  if(TEST timing_controller_step_instructions)  # COST: see test_two_process_lockstep_vcan below
-    set_tests_properties(timing_controller_step_instructions PROPERTIES COST 60)
-  endif()
+  needle_start_early(timing_controller_step_instructions 60)
 endif()
 
 # Google Benchmark of step() in the closed loop, with the breakdown by stage (a hand-run tool:
@@ -54,7 +52,10 @@ if(NOT CMAKE_CROSSCOMPILING AND TARGET needle_insertion AND NEEDLE_WITH_VCAN0)
     COMMAND bash ${NEEDLE_WITH_VCAN0} bash ${CMAKE_CURRENT_SOURCE_DIR}/vcan/closed_loop_vcan.sh
             $<TARGET_FILE:needle_insertion> ${CMAKE_CURRENT_BINARY_DIR}/closed_loop_vcan)
   set_tests_properties(test_closed_loop_vcan PROPERTIES LABELS "vcan;integration" TIMEOUT 1200 RESOURCE_LOCK vcan0
-    SKIP_RETURN_CODE 77 FIXTURES_REQUIRED vcan0 COST 100)  # COST: see below
+    SKIP_RETURN_CODE 77 FIXTURES_REQUIRED vcan0)
+  # The vcan0 tests hold one lock, so they run one after the other: started early, the other
+  # core runs the rest meanwhile.
+  needle_start_early(test_closed_loop_vcan 100)
 endif()
 
 # The runner's real-time mode (clock_nanosleep at Ts, SCHED_FIFO/mlockall or a warning), 3 s.
@@ -81,11 +82,7 @@ if(NOT CMAKE_CROSSCOMPILING AND NEEDLE_WITH_VCAN0 AND TARGET needle_controller A
     set_tests_properties(test_${name}_vcan PROPERTIES LABELS "vcan;integration" TIMEOUT 900 RESOURCE_LOCK vcan0
       SKIP_RETURN_CODE 77)
   endforeach()
-  # COST = seconds measured on the 2-core machine: a fresh clone has no CTest cost data, so
-  # without it ctest would start this test late and end the run on it alone.
-  # The vcan0 tests hold one lock, so they run one after the other: started early, the other
-  # core runs the rest meanwhile.
-  set_tests_properties(test_two_process_lockstep_vcan PROPERTIES COST 50)
+  needle_start_early(test_two_process_lockstep_vcan 50)  # the vcan0 lock: see above
   # The real-time ones: User-Mode Linux at host SCHED_FIFO 1, on one host CPU
   # (hal/socketcan/with_vcan0.sh says why). RUN_SERIAL: that UML takes its CPU from whatever
   # else runs there (CI: a lockstep fault-campaign run beside it lost 3 feedbacks in a row to the

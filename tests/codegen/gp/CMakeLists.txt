@@ -19,7 +19,5 @@ if(TARGET needle_gp_fit AND NOT CMAKE_CROSSCOMPILING)
     LABELS "host" TIMEOUT 1800)
   target_compile_definitions(test_real_trace_comparison PRIVATE
     NEEDLE_REAL_TRACES_DIR="${PROJECT_SOURCE_DIR}/tests/data/real_traces")
-  # COST = seconds measured on the 2-core machine: a fresh clone has no CTest cost data, so
-  # without it ctest would start this test late and end the run on it alone.
-  set_tests_properties(test_real_trace_comparison PROPERTIES COST 100)
+  needle_start_early(test_real_trace_comparison 100)
 endif()
