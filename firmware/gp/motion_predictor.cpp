@@ -1,6 +1,7 @@
 #include "firmware/gp/motion_predictor.hpp"
 
 #include <cmath>
+#include <limits>
 
 namespace needle::gp {
 
@@ -176,16 +177,21 @@ void MotionPredictor::predict_horizon(double t_first_s, HorizonPrediction& out,
   const double s_first = clock_.phase_time(t_first_s);
   const double rate = clock_.rate();
   const double step = kSamplePeriod_s * rate;
-  std::uint32_t off_knot = 0;
-  const std::uint32_t knot_mask = knot_variance_mask(variance_mask, off_knot);
+  HorizonKnots knots = knots_covering(s_first, s_first + kHorizonSteps * step);
+  const bool interpolate = config_.interpolate_horizon && knots.count > 0;
   for (int i = 0; i < kGpOutputs; ++i) {
     const SlidingWindowGp& gp = axes_[static_cast<std::size_t>(i)];
-    if (config_.interpolate_horizon) {
-      gp.predict(s_first, kHorizonKnotStride * step, kHorizonKnots, knot_mask, axis_knots_);
-      interpolate_horizon(axis_knots_, step, axis_prediction_);
-      // A variance asked for between knots: one exact evaluation at that point.
-      for (int k = 0; k < kHorizonPoints && off_knot != 0; ++k) {
-        if ((off_knot & variance_at(k)) == 0) continue;
+    if (interpolate) {
+      for (int j = 0; j < knots.count; ++j) {
+        gp.predict_at_knot(knots.time_s(j), j < SlidingWindowGp::kCachedKnots, knots.mean[j],
+                           knots.rate[j]);
+      }
+      axis_prediction_.latent_variance.setConstant(std::numeric_limits<double>::quiet_NaN());
+      for (int k = 0; k < kHorizonPoints; ++k) {
+        interpolate_knots(knots, s_first + k * step, axis_prediction_.mean(k),
+                          axis_prediction_.mean_rate(k));
+        // A variance is one exact evaluation at its point.
+        if ((variance_mask & variance_at(k)) == 0) continue;
         gp.predict(s_first + k * step, step, 1, variance_at(0), axis_point_);
         axis_prediction_.latent_variance(k) = axis_point_.latent_variance(0);
       }

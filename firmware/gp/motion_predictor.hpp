@@ -8,7 +8,7 @@
 // hyperparameters the posterior variance does not depend on the data, so this residual (not the
 // variance) tells the supervisor whether the motion still follows the model.
 //
-// About 1 MB: allocate it statically (or on the heap at start-up), never on a thread stack.
+// About 1.4 MB: allocate it statically (or on the heap at start-up), never on a thread stack.
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
@@ -32,8 +32,8 @@ struct MotionPredictorConfig {
   TrackedPose goal;  // p_goal in the tracker frame
   double max_offset_mm = 100.0;    // samples farther from p_goal are rejected
   double max_rotation_deg = 45.0;  // relative rotations larger than this are rejected
-  // predict_horizon(): exact GP at knots every kHorizonKnotStride points, cubic Hermite between
-  // (hermite_horizon.hpp, ~7x cheaper); false evaluates the GP at every point.
+  // predict_horizon(): exact GP at knots 50 ms apart, their kernel rows kept from cycle to cycle,
+  // cubic Hermite between (hermite_horizon.hpp); false evaluates the GP at every point.
   bool interpolate_horizon = true;
   // add_sample() keeps the oldest bin when a new one opens, and deferred_step() drops it from one
   // axis per call, or else refits the autoregressions, or else records the stack's next
@@ -167,7 +167,6 @@ class MotionPredictor {
   bool record_pending_ = false;
   mutable KnotOffsets knots_;
   mutable AxisPrediction axis_prediction_;
-  mutable AxisPrediction axis_knots_;
   mutable AxisPrediction axis_point_;
 };
 

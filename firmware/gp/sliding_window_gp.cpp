@@ -33,6 +33,11 @@ WindowConfigError SlidingWindowGp::configure(const QuasiPeriodicHyperparameters&
 void SlidingWindowGp::reset() {
   factor_.clear();
   mean_ = 0.0;
+  invalidate_knots();
+}
+
+void SlidingWindowGp::invalidate_knots() {
+  for (KnotRow& row : knots_) row.valid = false;
 }
 
 InsertOutcome SlidingWindowGp::insert(double t_s, double y) { return insert(t_s, y, t_s); }
@@ -142,6 +147,10 @@ void SlidingWindowGp::store_entry(int index, double t_entry_s, double y_entry, d
   sin_newest_[index] = 0.0;
   cos_newest_[index] = 1.0;
   counts_[index] = count;
+  // The cached knot rows: entries before `index` are unchanged, this one is new.
+  for (KnotRow& row : knots_) {
+    if (row.valid) fill_knot_entry(row, index);
+  }
 }
 
 void SlidingWindowGp::drop_oldest_entry() {
@@ -155,6 +164,11 @@ void SlidingWindowGp::drop_oldest_entry() {
   std::copy(counts_ + 1, counts_ + 1 + m, counts_);
   std::copy(sin_newest_ + 1, sin_newest_ + 1 + m, sin_newest_);
   std::copy(cos_newest_ + 1, cos_newest_ + 1 + m, cos_newest_);
+  for (KnotRow& row : knots_) {
+    if (!row.valid) continue;
+    std::copy(row.k + 1, row.k + 1 + m, row.k);
+    std::copy(row.dk + 1, row.dk + 1 + m, row.dk);
+  }
 }
 
 void SlidingWindowGp::refresh_mean() {
@@ -218,6 +232,66 @@ void SlidingWindowGp::predict(double t_first_s, double step_s, int count,
       out.latent_variance(k) = std::max(c - dot(v_, v_, n), 0.0);
     }
   }
+}
+
+void SlidingWindowGp::fill_knot_entry(KnotRow& row, int i) const {
+  const double tau = row.t_s - times_s_[i];
+  const double phase = kernel_.half_phase_per_s() * tau;
+  const double sin_phase = std::sin(phase), cos_phase = std::cos(phase);
+  row.k[i] = kernel_.prior_variance() * std::exp(kernel_.log_shape(tau, sin_phase));
+  row.dk[i] = row.k[i] * kernel_.log_shape_rate(tau, sin_phase, cos_phase);
+}
+
+void SlidingWindowGp::fill_knot_row(double t_s, double* k, double* dk) const {
+  // As predict(): sin/cos from the newest entry's by one rotation, one vectorised exp() pass.
+  const int n = factor_.size();
+  if (n == 0) return;
+  const double w = kernel_.half_phase_per_s();
+  const double delta_s = t_s - times_s_[n - 1];
+  const double sd = std::sin(w * delta_s), cd = std::cos(w * delta_s);
+  for (int i = 0; i < n; ++i) {
+    const double tau = t_s - times_s_[i];
+    const double sin_phase = sin_newest_[i] * cd + cos_newest_[i] * sd;
+    const double cos_phase = cos_newest_[i] * cd - sin_newest_[i] * sd;
+    k[i] = kernel_.log_shape(tau, sin_phase);
+    dk[i] = kernel_.log_shape_rate(tau, sin_phase, cos_phase);
+  }
+  ArrayMap(k, n) = kernel_.prior_variance() * ArrayMap(k, n).exp();
+  ArrayMap(dk, n) *= ArrayMap(k, n);
+}
+
+void SlidingWindowGp::predict_at_knot(double t_s, bool cache, double& mean,
+                                      double& mean_rate) const {
+  const int n = factor_.size();
+  const double* k = k_star_;
+  const double* dk = dk_star_;
+  if (cache) {
+    ++knot_clock_;
+    KnotRow* row = nullptr;
+    for (KnotRow& candidate : knots_) {
+      if (candidate.valid && candidate.t_s == t_s) row = &candidate;
+    }
+    if (row == nullptr) {  // a new knot takes the slot used least recently
+      row = &knots_[0];
+      for (KnotRow& candidate : knots_) {
+        if (!candidate.valid) {
+          row = &candidate;
+          break;
+        }
+        if (candidate.last_use < row->last_use) row = &candidate;
+      }
+      row->valid = true;
+      row->t_s = t_s;
+      fill_knot_row(t_s, row->k, row->dk);
+    }
+    row->last_use = knot_clock_;
+    k = row->k;
+    dk = row->dk;
+  } else {
+    fill_knot_row(t_s, k_star_, dk_star_);
+  }
+  mean = mean_ + dot(k, alpha_, n);
+  mean_rate = dot(dk, alpha_, n);
 }
 
 double SlidingWindowGp::log_marginal_likelihood() const {

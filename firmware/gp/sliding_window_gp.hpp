@@ -17,7 +17,7 @@
 // vectors u = L^-1 y, w = L^-1 1 carried along in O(n), and alpha = L^-T z.
 // Mean: constant window mean m (as the oracles), subtracted before regression, added back.
 //
-// The object is large (~175 kB): allocate it statically, never on a thread stack.
+// The object is large (~215 kB): allocate it statically, never on a thread stack.
 #include <Eigen/Core>
 #include <cstdint>
 
@@ -85,6 +85,13 @@ class SlidingWindowGp {
   void predict(double t_first_s, double step_s, int count, std::uint32_t variance_mask,
                AxisPrediction& out) const;
 
+  // Posterior mean and d mean / dt at t_s, as predict() gives them. With `cache`, t_s is a knot
+  // that later calls ask for again (hermite_horizon.hpp): its kernel row is kept, updated through
+  // inserts and drops (one exp() per appended entry), so a repeated call is O(n) with no exp().
+  // Up to kCachedKnots knots are kept; a new one replaces the one used least recently.
+  static constexpr int kCachedKnots = 6;
+  void predict_at_knot(double t_s, bool cache, double& mean, double& mean_rate) const;
+
   // Log marginal likelihood of the centred window under the frozen hyperparameters.
   double log_marginal_likelihood() const;
 
@@ -110,6 +117,19 @@ class SlidingWindowGp {
   void store_entry(int index, double t_entry_s, double y_entry, double stamp_entry_s, double u_new,
                    double w_new, int count);
   void drop_oldest_entry();
+
+  // A knot's kernel row k(X, t_s) and its derivative d k / d t_s (predict_at_knot()).
+  struct KnotRow {
+    bool valid = false;
+    double t_s = 0.0;
+    std::uint32_t last_use = 0;
+    double k[kCapacity];
+    double dk[kCapacity];
+  };
+  // Entry i of a knot's row (one sin/cos and one exp()), or all n of them (one of each in all).
+  void fill_knot_entry(KnotRow& row, int i) const;
+  void fill_knot_row(double t_s, double* k, double* dk) const;
+  void invalidate_knots();
 
   QuasiPeriodicKernel kernel_;
   SlidingCholesky factor_;
@@ -143,6 +163,9 @@ class SlidingWindowGp {
   mutable double k_star_[kCapacity];
   mutable double dk_star_[kCapacity];
   mutable double v_[kCapacity];
+
+  mutable KnotRow knots_[kCachedKnots];
+  mutable std::uint32_t knot_clock_ = 0;  // counts predict_at_knot() calls, for last_use
 };
 
 }  // namespace needle::gp

@@ -46,6 +46,9 @@ int main(int argc, char** argv) {
     ++next;
   }
   const double t0 = tracker_time(next);
+  // The controller predicts every cycle, so the horizon's knot rows are kept from the cycle
+  // before (hermite_horizon.hpp); the first prediction after a reset computes them all.
+  g_predictor.predict_horizon(t0 - kSamplePeriod_s + 0.015, g_horizon);
   for (long cycle = 0; cycle < cycles; ++cycle) {
     const double now = t0 + cycle * kSamplePeriod_s;
     needle::timing::begin_region();

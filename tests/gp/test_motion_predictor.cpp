@@ -212,8 +212,8 @@ TEST(MotionPredictor, HorizonRowsAreTheAxisPredictions) {
     AxisPrediction a;
     p->axis(axis).predict(t_first, kSamplePeriod_s, kHorizonPoints, kVarianceFirstAndLast, a);
     for (int k = 0; k < kHorizonPoints; ++k) {
-      // Exact at the knots, cubic Hermite between them (test_hermite_horizon.cpp bounds it).
-      const double tolerance = k % kHorizonKnotStride == 0 ? 1e-12 : 1e-5;
+      // Cubic Hermite between exact knots 50 ms apart (test_hermite_horizon.cpp bounds it).
+      const double tolerance = 1e-5;
       EXPECT_NEAR(horizon->mean(axis, k), a.mean(k), tolerance) << k;
       EXPECT_NEAR(horizon->mean_rate(axis, k), a.mean_rate(k), 1e3 * tolerance) << k;
     }

@@ -12,12 +12,13 @@ if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING AND CMAKE_BUILD_TYPE MATCHES "^(
   # last two, 16 605 044 when the stress half softened its QPs and reached the Newton cap).
   needle_add_instruction_budget(kernel_timing_mpc_instructions DRIVER kernel_timing_driver
     BUDGET 2479000 ARGS mpc)
-  # GP cycle and whole controller step: worst 1 850 436 and 2 719 064 with the stack, the oldest
+  # GP cycle and whole controller step: worst 1 668 700 and 2 441 411 with the stack, the oldest
   # bin's drop spread over six cycles (one axis per cycle), the four-row backward solve and
-  # horizon knots 50 ms apart (2 097 957 and 2 966 576 with knots 25 ms apart; 2 389 956 and
-  # 3 269 779 before the four-row solve; 3 508 562 and 4 379 289 with all six drops at once).
+  # horizon knots on a 50 ms grid with their kernel rows kept (1 850 436 and 2 719 064 computing
+  # them every cycle; 2 097 957 and 2 966 576 with knots 25 ms apart; 2 389 956 and 3 269 779
+  # before the four-row solve; 3 508 562 and 4 379 289 with all six drops at once).
   needle_add_instruction_budget(kernel_timing_gp_instructions DRIVER kernel_timing_driver
-    BUDGET 2129000 ARGS gp)
+    BUDGET 1919000 ARGS gp)
   needle_add_instruction_budget(kernel_timing_controller_instructions DRIVER kernel_timing_driver
-    BUDGET 3127000 ARGS controller)
+    BUDGET 2808000 ARGS controller)
 endif()
