@@ -275,8 +275,8 @@ void Controller::step(double now_s, ControllerIo& io, StageClock* clock) {
   ControllerCycle c;
   sense_joints(io, c);
   mark(Stage::kRead);
-  read_tracker(now_s, io);     // takes each sample and adds it to the GP windows
-  predictor_.deferred_step();  // at most one deferred job (deferred_work)
+  read_tracker(now_s, io);  // takes each sample and adds it to the GP windows
+  predictor_.deferred_step(telemetry_.new_sample);  // at most one deferred job (deferred_work)
   mark(Stage::kGpUpdate);
   predict(now_s, c);
   mark(Stage::kGpPredict);

@@ -16,6 +16,13 @@ HorizonKnots knots_covering(double s_first, double s_last) {
   return knots;
 }
 
+HorizonKnots knot_interval(double s) {
+  HorizonKnots knots;
+  knots.first_index = std::floor(s / kKnotSpacing_s);
+  knots.count = 2;
+  return knots;
+}
+
 void interpolate_knots(const HorizonKnots& knots, double s, double& mean, double& rate) {
   const double h = kKnotSpacing_s;
   const double position = s / h - knots.first_index;  // knot intervals from knot 0

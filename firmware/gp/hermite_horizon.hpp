@@ -36,6 +36,9 @@ struct HorizonKnots {
 // mean and rate are left to the caller.
 HorizonKnots knots_covering(double s_first, double s_last);
 
+// The two grid knots of the interval holding s (finite): s in [time_s(0), time_s(1)).
+HorizonKnots knot_interval(double s);
+
 // Mean and d mean / ds at s inside the knots' span, by cubic Hermite on the interval holding s.
 void interpolate_knots(const HorizonKnots& knots, double s, double& mean, double& rate);
 

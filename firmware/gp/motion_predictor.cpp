@@ -62,7 +62,7 @@ void MotionPredictor::reset() {
   ar_.reset();
   stack_.reset();
   refit_pending_ = false;
-  record_pending_ = false;
+  steps_since_new_bin_ = 0;
   newest_t_s_ = -1e300;
   innovation_.setZero();
   has_innovation_ = false;
@@ -87,21 +87,30 @@ SampleVerdict MotionPredictor::add_sample(const TrackerSample& sample) {
   return add_coordinates(sample.t_s, relative_coordinates(config_.goal, pose));
 }
 
-bool MotionPredictor::deferred_step() {
+int MotionPredictor::pending_drops() const {
+  int count = 0;
+  for (const SlidingWindowGp& axis : axes_) count += axis.size() > config_.window_samples ? 1 : 0;
+  return count;
+}
+
+bool MotionPredictor::deferred_step(bool cycle_inserted_samples) {
+  // Calls (one per Ts) before the next bin can open, this one included.
+  const double bin_calls = config_.min_spacing_s / (clock_.rate() * kSamplePeriod_s);
+  const int calls_left = static_cast<int>(std::floor(bin_calls + 1e-9)) - steps_since_new_bin_;
+  if (steps_since_new_bin_ < 1000000) ++steps_since_new_bin_;
+  const int jobs = pending_drops() + (refit_pending_ ? 1 : 0);
+  if (cycle_inserted_samples && jobs < calls_left) return false;  // a quieter cycle will do
+  return run_job();
+}
+
+bool MotionPredictor::run_job() {
   for (SlidingWindowGp& axis : axes_) {
     if (axis.trim()) return true;
   }
-  if (refit_pending_) {
-    ar_.refit();
-    refit_pending_ = false;
-    return true;
-  }
-  if (record_pending_) {
-    record_stack_prediction();
-    record_pending_ = false;
-    return true;
-  }
-  return false;
+  if (!refit_pending_) return false;
+  ar_.refit();
+  refit_pending_ = false;
+  return true;
 }
 
 void MotionPredictor::after_insert() {
@@ -109,12 +118,11 @@ void MotionPredictor::after_insert() {
   if (!config_.autoregression.enabled || !history.newest_bin_opened()) return;
   refit_pending_ = ar_.add_rows(history) || refit_pending_;
   stack_.score(history);
-  record_pending_ = true;
-  if (config_.deferred_work) return;
-  if (refit_pending_) ar_.refit();
+  // The prediction 150 ms ahead of the sample that opened the bin, recorded now (O(n), from the
+  // horizon's kept knots), so its lead does not depend on when the jobs run: from the windows
+  // and the fit as they stand, the oldest bins not yet dropped and the refit not yet done, in
+  // both modes alike.
   record_stack_prediction();
-  refit_pending_ = false;
-  record_pending_ = false;
 }
 
 void MotionPredictor::record_stack_prediction() {
@@ -126,10 +134,7 @@ void MotionPredictor::record_stack_prediction() {
   CandidatePredictions predicted;
   predicted.setConstant(std::nan(""));
   const double s = clock_.phase_time(t_target_s);
-  for (int i = 0; i < kGpOutputs; ++i) {
-    axes_[static_cast<std::size_t>(i)].predict(s, kSamplePeriod_s, 1, 0u, axis_point_);
-    predicted(i, 0) = axis_point_.mean(0);
-  }
+  for (int i = 0; i < kGpOutputs; ++i) predicted(i, 0) = gp_mean(i, s);
   ar_.knot_offsets(history, knots_);
   double rate = 0.0;
   for (int i = 0; i < kGpOutputs; ++i) {
@@ -139,6 +144,20 @@ void MotionPredictor::record_stack_prediction() {
       predicted(i, 2) = history.value(i, 0) + offset_at(knots_.cross, i, lead_s, rate);
   }
   stack_.record(t_target_s, predicted);
+}
+
+double MotionPredictor::gp_mean(int axis, double s) const {
+  const SlidingWindowGp& gp = axes_[static_cast<std::size_t>(axis)];
+  if (config_.interpolate_horizon) {
+    HorizonKnots knots = knot_interval(s);
+    for (int j = 0; j < knots.count; ++j)
+      gp.predict_at_knot(knots.time_s(j), true, knots.mean[j], knots.rate[j]);
+    double mean = 0.0, rate = 0.0;
+    interpolate_knots(knots, s, mean, rate);
+    return mean;
+  }
+  gp.predict(s, kSamplePeriod_s, 1, 0u, axis_point_);
+  return axis_point_.mean(0);
 }
 
 SampleVerdict MotionPredictor::add_coordinates(double t_s, const Coordinates& coordinates) {
@@ -151,8 +170,9 @@ SampleVerdict MotionPredictor::add_coordinates(double t_s, const Coordinates& co
   if (window_size() > 0 && !(t_s > newest_sample_time_s()))
     return reject(SampleVerdict::kNotIncreasing);
 
-  // All axes share time stamps and policy, so they accept and drop the same samples.
-  const OldestBin oldest = config_.deferred_work ? OldestBin::kKeepUntilTrim : OldestBin::kDropNow;
+  // All axes share time stamps and policy, so they accept and drop the same samples. The oldest
+  // bin stays until the jobs run (below, or deferred_step()), so both modes do the same work.
+  const OldestBin oldest = OldestBin::kKeepUntilTrim;
   const double s = clock_.observe(t_s, coordinates(config_.phase_clock.reference_axis));
   newest_t_s_ = t_s;
   bool innovation_available = true;
@@ -165,7 +185,12 @@ SampleVerdict MotionPredictor::add_coordinates(double t_s, const Coordinates& co
   }
   has_innovation_ = innovation_available;
   ++counters_.accepted;
+  if (WindowHistory(axes_).newest_bin_opened()) steps_since_new_bin_ = 0;
   after_insert();
+  if (!config_.deferred_work) {
+    for (int job = 0; job <= kGpOutputs && run_job(); ++job) {  // six drops and the refit at most
+    }
+  }
   return SampleVerdict::kAccepted;
 }
 

@@ -35,11 +35,12 @@ struct MotionPredictorConfig {
   // predict_horizon(): exact GP at knots 50 ms apart, their kernel rows kept from cycle to cycle,
   // cubic Hermite between (hermite_horizon.hpp); false evaluates the GP at every point.
   bool interpolate_horizon = true;
-  // add_sample() keeps the oldest bin when a new one opens, and deferred_step() drops it from one
-  // axis per call, or else refits the autoregressions, or else records the stack's next
-  // prediction: a control loop calling deferred_step() every cycle spreads these over eight
-  // cycles (bins open at most every min_spacing_s, ten cycles at 50 ms) instead of paying them
-  // all in the cycle the sample arrives. false: add_sample() does them itself.
+  // A new bin brings O(n^2) jobs: each axis's drop of its oldest bin and the autoregressions'
+  // refit (the stack's record of its next prediction is O(n) and made at once). With
+  // deferred_work add_sample() leaves them to deferred_step(), one per call: a control loop
+  // calling it every cycle (Ts) spreads them over seven cycles (bins open at most every
+  // min_spacing_s, ten cycles at 50 ms) and keeps them out of the cycles that insert a sample
+  // while the cycles left before the next bin suffice. false: add_sample() runs them itself.
   bool deferred_work = false;
   // The mean: the GPs stacked with lagged autoregressions, weighted by their recent errors at
   // stack.horizon_s (lagged_autoregression.hpp, prediction_stack.hpp). Disabled: the GPs alone.
@@ -112,9 +113,14 @@ class MotionPredictor {
   SampleVerdict add_coordinates(double t_s, const Coordinates& coordinates);
 
   // With deferred_work, one pending job: drops the oldest bin of the first axis whose window is
-  // over n_D (O(n^2)), else refits the autoregressions, else records the stack's prediction.
-  // False, and O(1), if nothing is pending (always, without deferred_work).
-  bool deferred_step();
+  // over n_D, else refits the autoregressions. A control loop calls it once per cycle;
+  // `cycle_inserted_samples` (that cycle already paid add_sample()'s inserts) makes the job wait
+  // for a quieter cycle unless the jobs need every cycle left before the next bin can open
+  // (min_spacing_s of GP input time at the phase clock's rate); a bin that opens with a drop
+  // still pending drops first (sliding_window_gp.hpp), so lateness costs time, never
+  // correctness. False, and O(1), if nothing is pending or it waits (always without
+  // deferred_work).
+  bool deferred_step(bool cycle_inserted_samples = false);
 
   // Horizon points t_first_s + k Ts, k = 0..N: t_first_s is "now" on the tracker clock (the
   // newest sample's time plus the measurement latency when a sample just arrived).
@@ -150,6 +156,11 @@ class MotionPredictor {
   SampleVerdict reject(SampleVerdict verdict);
   void after_insert();  // the autoregressions' rows and the stack's scores when a bin opened
   void record_stack_prediction();
+  // GP mean of axis i at input time s: by the horizon's kept knots (hermite_horizon.hpp) when
+  // interpolate_horizon, else exact.
+  double gp_mean(int axis, double s) const;
+  int pending_drops() const;  // axes whose window holds a bin over n_D
+  bool run_job();             // one drop, else the refit; false if none is pending
   // Blends the autoregressions into the GPs' mean and rate in `out` by the stack's weights.
   void stack_horizon(HorizonPrediction& out) const;
 
@@ -164,7 +175,7 @@ class MotionPredictor {
   LaggedAutoregression ar_;
   PredictionStack stack_;
   bool refit_pending_ = false;
-  bool record_pending_ = false;
+  int steps_since_new_bin_ = 0;  // deferred_step() calls since the newest bin opened
   mutable KnotOffsets knots_;
   mutable AxisPrediction axis_prediction_;
   mutable AxisPrediction axis_point_;

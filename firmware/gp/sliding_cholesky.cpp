@@ -7,12 +7,49 @@
 namespace needle::gp {
 namespace {
 using ConstMap = Eigen::Map<const Eigen::VectorXd>;
+using Packet = Eigen::internal::packet_traits<double>::type;  // double where there is no SIMD
+constexpr int kLanes = Eigen::internal::packet_traits<double>::size;
+
+// d[r] = rows[r](0..n-1) . x(0..n-1) for kRows rows: each load of x serves all of them. The
+// sums run in SIMD packets because GCC does not reassociate a scalar sum to vectorise it.
+template <int kRows>
+void block_dots(const double* const rows[kRows], const double* x, int n, double d[kRows]) {
+  using Eigen::internal::ploadu;
+  using Eigen::internal::pmadd;
+  Packet s[kRows];
+  for (int r = 0; r < kRows; ++r) s[r] = Eigen::internal::pset1<Packet>(0.0);
+  int k = 0;
+  for (; k + kLanes <= n; k += kLanes) {
+    const Packet xk = ploadu<Packet>(x + k);
+    for (int r = 0; r < kRows; ++r) s[r] = pmadd(ploadu<Packet>(rows[r] + k), xk, s[r]);
+  }
+  for (int r = 0; r < kRows; ++r) d[r] = Eigen::internal::predux(s[r]);
+  for (; k < n; ++k) {
+    for (int r = 0; r < kRows; ++r) d[r] += rows[r][k] * x[k];
+  }
+}
 }  // namespace
 
 void SlidingCholesky::forward_solve(const double* b, double* x) const {
-  for (int i = 0; i < size_; ++i) {
+  // Row i of L is contiguous: x_i = (b_i - L(i, 0..i-1) . x) / L(i, i). Rows are taken kRows at
+  // a time: their dots with the part of x solved before the block share its loads, then the
+  // block's own small triangle, row by row. b is read at i before x is written at i (they may
+  // alias).
+  constexpr int kRows = 8;
+  int i = 0;
+  for (; i + kRows <= size_; i += kRows) {
+    const double* r[kRows];
+    for (int j = 0; j < kRows; ++j) r[j] = row(i + j);
+    double d[kRows];
+    block_dots<kRows>(r, x, i, d);
+    for (int j = 0; j < kRows; ++j) {
+      double sum = b[i + j] - d[j];
+      for (int m = 0; m < j; ++m) sum -= r[j][i + m] * x[i + m];
+      x[i + j] = sum / r[j][i + j];
+    }
+  }
+  for (; i < size_; ++i) {
     const double* li = row(i);
-    // Row i is contiguous: a vectorised dot product with the solved part.
     const double dot = i == 0 ? 0.0 : ConstMap(li, i).dot(ConstMap(x, i));
     x[i] = (b[i] - dot) / li[i];
   }
@@ -20,24 +57,25 @@ void SlidingCholesky::forward_solve(const double* b, double* x) const {
 
 void SlidingCholesky::backward_solve(double* x) const {
   // L^T x = b by columns of L^T = rows of L, so every access is contiguous (axpy form). Rows
-  // are taken four at a time: their small triangle first, then one pass subtracts all four
-  // from the entries below, loading and storing each entry of x once instead of four times.
+  // are taken eight at a time: their small triangle first, then one pass subtracts all eight
+  // from the entries below, loading and storing each entry of x once instead of eight times.
   // The subtractions keep the one-row order, so the result is the same to the bit.
+  constexpr int kRows = 8;
   int i = size_ - 1;
-  for (; i >= 4; i -= 4) {
-    const double* r0 = row(i);
-    const double* r1 = row(i - 1);
-    const double* r2 = row(i - 2);
-    const double* r3 = row(i - 3);
-    const double x0 = x[i] / r0[i];
-    const double x1 = (x[i - 1] - x0 * r0[i - 1]) / r1[i - 1];
-    const double x2 = (x[i - 2] - x0 * r0[i - 2] - x1 * r1[i - 2]) / r2[i - 2];
-    const double x3 = (x[i - 3] - x0 * r0[i - 3] - x1 * r1[i - 3] - x2 * r2[i - 3]) / r3[i - 3];
-    x[i] = x0;
-    x[i - 1] = x1;
-    x[i - 2] = x2;
-    x[i - 3] = x3;
-    for (int k = 0; k < i - 3; ++k) x[k] = x[k] - x0 * r0[k] - x1 * r1[k] - x2 * r2[k] - x3 * r3[k];
+  for (; i >= kRows; i -= kRows) {
+    const double* r[kRows];
+    double v[kRows];
+    for (int j = 0; j < kRows; ++j) {
+      r[j] = row(i - j);
+      double value = x[i - j];
+      for (int m = 0; m < j; ++m) value = value - v[m] * r[m][i - j];
+      v[j] = value / r[j][i - j];
+    }
+    for (int j = 0; j < kRows; ++j) x[i - j] = v[j];
+    for (int k = 0; k <= i - kRows; ++k) {
+      x[k] = x[k] - v[0] * r[0][k] - v[1] * r[1][k] - v[2] * r[2][k] - v[3] * r[3][k] -
+             v[4] * r[4][k] - v[5] * r[5][k] - v[6] * r[6][k] - v[7] * r[7][k];
+    }
   }
   for (; i >= 0; --i) {
     const double* li = row(i);

@@ -32,6 +32,7 @@ WindowConfigError SlidingWindowGp::configure(const QuasiPeriodicHyperparameters&
 
 void SlidingWindowGp::reset() {
   factor_.clear();
+  ++factor_version_;
   mean_ = 0.0;
   invalidate_knots();
 }
@@ -70,21 +71,31 @@ InsertOutcome SlidingWindowGp::insert(double t_s, double y, double stamp_s, Olde
   const int kept = joins_newest ? n - 1 : n;
 
   // v = L^-1 k(X, t_entry): the new factor row, and the one-step prediction of the entry
-  // (L^-1 k of the kept prefix is the prefix of v).
-  fill_kernel_row(t_entry_s);
-  factor_.forward_solve(row_, row_);
+  // (L^-1 k of the kept prefix is the prefix of v). A sample that opens a bin at the time a
+  // point prediction with variance was just made for (the outlier gate's) has it already: the
+  // same arithmetic on the same factor, so the copy is the same to the bit.
+  const bool solved = !joins_newest && point_solve_.version == factor_version_ &&
+                      point_solve_.t_s == t_entry_s && point_solve_.valid;
+  fill_kernel_row(t_entry_s, !solved);
+  if (solved) {
+    std::copy(v_, v_ + n, row_);
+  } else {
+    factor_.forward_solve(row_, row_);
+  }
   const double prior = kernel_.prior_variance() + noise_variance;
   const double projected = dot(row_, row_, kept);
+  const double row_u = dot(row_, u_, kept), row_w = dot(row_, w_, kept);
   if (kept > 0) {
     // Posterior of the kept window: mean m_k, z_k = u - m_k w (O(n), no solve).
     const double kept_mean = joins_newest ? (n * mean_ - values_[n - 1]) / kept : mean_;
-    const double predicted = kept_mean + dot(row_, u_, kept) - kept_mean * dot(row_, w_, kept);
+    const double predicted = kept_mean + row_u - kept_mean * row_w;
     const double predictive_variance = std::max(prior - projected, noise_variance);
     outcome.residual = y_entry - predicted;
     outcome.innovation = outcome.residual / std::sqrt(predictive_variance);
     outcome.has_innovation = true;
   }
 
+  ++factor_version_;
   if (joins_newest) factor_.pop_newest();
   double diagonal_squared = prior - projected;
   if (diagonal_squared < noise_variance) {
@@ -93,8 +104,8 @@ InsertOutcome SlidingWindowGp::insert(double t_s, double y, double stamp_s, Olde
   }
   const double diagonal = std::sqrt(diagonal_squared);
   // The new entries of u = L^-1 y and w = L^-1 1 (the row is the new row of L).
-  const double u_new = (y_entry - dot(row_, u_, kept)) / diagonal;
-  const double w_new = (1.0 - dot(row_, w_, kept)) / diagonal;
+  const double u_new = (y_entry - row_u) / diagonal;
+  const double w_new = (1.0 - row_w) / diagonal;
   if (!factor_.append_row(row_, diagonal)) {
     // Unreachable with a valid configuration (capacity n_D + 1, diagonal >= sn2 / count > 0):
     // start over rather than keep a factor that no longer matches the stored samples.
@@ -118,7 +129,7 @@ bool SlidingWindowGp::trim() {
   return true;
 }
 
-void SlidingWindowGp::fill_kernel_row(double t_entry_s) {
+void SlidingWindowGp::fill_kernel_row(double t_entry_s, bool values) {
   // sin/cos of pi (t - t_i) / p from the stored ones of the newest entry by one rotation (no sin()
   // per entry); k = c exp(log_shape) with the exponentials in one vectorised pass.
   const int n = factor_.size();
@@ -130,9 +141,9 @@ void SlidingWindowGp::fill_kernel_row(double t_entry_s) {
     const double s_new = sin_newest_[i] * cd + cos_newest_[i] * sd;
     cos_next_[i] = cos_newest_[i] * cd - sin_newest_[i] * sd;
     sin_next_[i] = s_new;
-    row_[i] = kernel_.log_shape(t_entry_s - times_s_[i], s_new);
+    if (values) row_[i] = kernel_.log_shape(t_entry_s - times_s_[i], s_new);
   }
-  ArrayMap(row_, n) = kernel_.prior_variance() * ArrayMap(row_, n).exp();
+  if (values) ArrayMap(row_, n) = kernel_.prior_variance() * ArrayMap(row_, n).exp();
 }
 
 void SlidingWindowGp::store_entry(int index, double t_entry_s, double y_entry, double stamp_entry_s,
@@ -155,6 +166,7 @@ void SlidingWindowGp::store_entry(int index, double t_entry_s, double y_entry, d
 
 void SlidingWindowGp::drop_oldest_entry() {
   factor_.drop_oldest();
+  ++factor_version_;
   factor_.carry_through_drop(u_);
   factor_.carry_through_drop(w_);
   const int m = factor_.size();
@@ -190,6 +202,7 @@ void SlidingWindowGp::predict(double t_first_s, double step_s, int count,
   const int n = factor_.size();
   const int points = std::clamp(count, 0, kHorizonPoints);
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  point_solve_.valid = false;  // k_star_ and v_ are about to change
   out.mean.setConstant(nan);
   out.mean_rate.setConstant(nan);
   out.latent_variance.setConstant(nan);
@@ -230,6 +243,7 @@ void SlidingWindowGp::predict(double t_first_s, double step_s, int count,
     if ((variance_mask & variance_at(k)) != 0) {
       factor_.forward_solve(k_star_, v_);
       out.latent_variance(k) = std::max(c - dot(v_, v_, n), 0.0);
+      point_solve_ = {points == 1, t_first_s, factor_version_};  // insert() may reuse v_
     }
   }
 }
@@ -288,6 +302,7 @@ void SlidingWindowGp::predict_at_knot(double t_s, bool cache, double& mean,
     k = row->k;
     dk = row->dk;
   } else {
+    point_solve_.valid = false;  // k_star_ changes
     fill_knot_row(t_s, k_star_, dk_star_);
   }
   mean = mean_ + dot(k, alpha_, n);

@@ -113,7 +113,8 @@ class SlidingWindowGp {
   void refresh_solution();  // mean_, z_ and alpha_ (one backward solve)
   // Stages of insert(): row_ = k(X, t_entry) of the stored samples (and the rotated sin / cos of
   // every sample in sin_next_ / cos_next_), the entry stored at `index`, the oldest entry dropped.
-  void fill_kernel_row(double t_entry_s);
+  // Without `values`, only the rotated sin / cos (insert() has the row already).
+  void fill_kernel_row(double t_entry_s, bool values);
   void store_entry(int index, double t_entry_s, double y_entry, double stamp_entry_s, double u_new,
                    double w_new, int count);
   void drop_oldest_entry();
@@ -163,6 +164,15 @@ class SlidingWindowGp {
   mutable double k_star_[kCapacity];
   mutable double dk_star_[kCapacity];
   mutable double v_[kCapacity];
+
+  // The last one-point predict() with variance: v_ = L^-1 k(X, t_s) for factor version `version`.
+  struct PointSolve {
+    bool valid = false;
+    double t_s = 0.0;
+    std::uint32_t version = 0;
+  };
+  std::uint32_t factor_version_ = 0;  // changes with every change of the factor
+  mutable PointSolve point_solve_;
 
   mutable KnotRow knots_[kCachedKnots];
   mutable std::uint32_t knot_clock_ = 0;  // counts predict_at_knot() calls, for last_use

@@ -33,12 +33,12 @@ if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING)
   target_link_libraries(gp_cycle_driver PRIVATE needle_firmware needle_warnings)
   if(CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
     # Budgets = measured worst cycle + 15 % (Release, GCC 12, glibc 2.36, x86-64):
-    # one sample per arrival: worst 2 212 198 (mean 1 453 340) over 120 cycles; two samples
-    # arriving together: worst 2 972 288 (horizon knots on a 50 ms grid, their kernel rows kept;
-    # 2 223 558 and 2 976 586 computing them every cycle; 2 471 078 and 3 224 106 with knots
+    # one sample per arrival: worst 1 735 494 (mean 1 209 886) over 120 cycles; two samples
+    # arriving together: worst 2 256 340 (jobs kept out of the sample cycles, eight-row solves;
+    # 2 212 198 and 2 972 288 with the knot grid alone; 2 223 558 and 2 976 586 before it; 2 471 078 and 3 224 106 with knots
     # 25 ms apart; 2 768 830 and 3 762 230 before the four-row backward solve,
     # 3 878 565 and 4 869 982 with all six drops of the oldest bin in the sample's cycle).
-    foreach(case "1;2544000" "2;3418000")
+    foreach(case "1;1996000" "2;2595000")
       list(GET case 0 per_arrival)
       list(GET case 1 budget)
       needle_add_instruction_budget(gp_cycle_instruction_budget_${per_arrival} DRIVER gp_cycle_driver

@@ -53,11 +53,13 @@ int main(int argc, char** argv) {
     const double now = t0 + cycle * kSamplePeriod_s;
     needle::timing::begin_region();
     // Samples arrive in groups of per_arrival (a late packet carries several).
+    bool inserted = false;
     while (tracker_time(next + per_arrival - 1) <= now) {
       for (int s = 0; s < per_arrival; ++s, ++next)
         g_predictor.add_coordinates(tracker_time(next), sample_at(tracker_time(next)));
+      inserted = true;
     }
-    g_predictor.deferred_step();
+    g_predictor.deferred_step(inserted);  // as Controller::step() calls it
     g_predictor.predict_horizon(now + 0.015, g_horizon);
     needle::timing::end_region();
   }

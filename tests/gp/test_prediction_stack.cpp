@@ -227,7 +227,8 @@ TEST(MotionPredictorStack, TheAutoregressionsRampInOverTheFirstLeads) {
   for (int i = 0; i < kGpOutputs; ++i) {
     p->axis(i).predict(p->phase_time(s_n), kSamplePeriod_s * p->phase_clock().rate(),
                        kHorizonPoints, 0u, gp);
-    EXPECT_NEAR(h->mean(i, 0), gp.mean(0), 1e-12) << "lead 0: the GP alone, axis " << i;
+    // s_n is a knot of the horizon (on the 50 ms grid): its kept kernel row, to rounding.
+    EXPECT_NEAR(h->mean(i, 0), gp.mean(0), 1e-9) << "lead 0: the GP alone, axis " << i;
     // At and beyond ramp_s the autoregressions have their full weight: the blend moves away.
     const int full = static_cast<int>(std::ceil(p->config().stack.ramp_s / kSamplePeriod_s));
     EXPECT_GT(std::abs(h->mean(i, full) - gp.mean(full)), 1e-9) << i;

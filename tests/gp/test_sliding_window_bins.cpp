@@ -164,3 +164,52 @@ TEST_F(BinnedWindow, JoiningABinGivesTheInnovationOfTheMeanAgainstTheOtherBins) 
 
 }  // namespace
 }  // namespace needle::gp
+
+namespace needle::gp {
+namespace {
+
+// insert() reuses the solve of a one-point prediction with variance made just before at the
+// sample's own time (the outlier gate's) when the sample opens a bin: the window must end the
+// same to the bit as without that prediction, with predictions at other times, bins that merge
+// and drops in between.
+TEST(SlidingWindowBins, AGatePredictionBeforeAnInsertChangesNothing) {
+  auto plain = std::make_unique<SlidingWindowGp>();
+  auto gated = std::make_unique<SlidingWindowGp>();
+  const QuasiPeriodicHyperparameters h{30.0, 12.0, 1.3, 4.1, 0.02};
+  ASSERT_EQ(plain->configure(h, 60, 0.05), WindowConfigError::kNone);
+  ASSERT_EQ(gated->configure(h, 60, 0.05), WindowConfigError::kNone);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  AxisPrediction scratch;
+  double bin_first_s = -1.0;
+  for (int k = 0; k < 900; ++k) {  // 15 s at 60 Hz: 60 bins fill in 3 s, then slide
+    const double t = k / 60.0 + 0.002 * std::sin(1.3 * k);
+    const double y = -10.0 * std::pow(std::cos(M_PI * t / 4.1), 4) + noise(rng);
+    const bool opens_bin = k == 0 || t - bin_first_s >= 0.05;
+    if (opens_bin) bin_first_s = t;
+    if (k % 5 == 0) gated->predict(t - 0.01, kSamplePeriod_s, 1, variance_at(0), scratch);
+    if (k % 7 != 0) gated->predict(t, kSamplePeriod_s, 1, variance_at(0), scratch);  // the gate
+    // Every other bin, the last bin's drop is made after the gate: its solve is then stale.
+    if (opens_bin && k % 2 == 0) {
+      plain->trim();
+      gated->trim();
+    }
+    const InsertOutcome a = plain->insert(t, y, t, OldestBin::kKeepUntilTrim);
+    const InsertOutcome b = gated->insert(t, y, t, OldestBin::kKeepUntilTrim);
+    ASSERT_TRUE(a.inserted && b.inserted);
+    ASSERT_EQ(a.innovation, b.innovation) << k;
+    ASSERT_EQ(plain->size(), gated->size());
+    for (int i = 0; i < plain->size(); ++i) {
+      for (int j = 0; j <= i; ++j)
+        ASSERT_EQ(plain->factor().at(i, j), gated->factor().at(i, j)) << k << " " << i << " " << j;
+    }
+  }
+  AxisPrediction a, b;
+  plain->predict(16.0, kSamplePeriod_s, kHorizonPoints, kVarianceAllPoints, a);
+  gated->predict(16.0, kSamplePeriod_s, kHorizonPoints, kVarianceAllPoints, b);
+  EXPECT_EQ(a.mean, b.mean);
+  EXPECT_EQ(a.latent_variance, b.latent_variance);
+}
+
+}  // namespace
+}  // namespace needle::gp

@@ -24,16 +24,15 @@ if(TARGET needle_runner AND NOT CMAKE_CROSSCOMPILING)
   add_executable(closed_loop_budget_driver closed_loop_budget_driver.cpp)
   target_compile_definitions(closed_loop_budget_driver PRIVATE NEEDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(closed_loop_budget_driver PRIVATE needle_runner needle_warnings)
-  # Budget: measured worst step 1 955 954 instructions (2600 steps: start-up, approach, insertion
-  # start; Release, GCC 12, x86-64; mean 1 109 146; 2 182 124 and 1 258 386 computing the horizon
-  # knots' kernel rows every cycle, 2 429 626 and 1 442 443 with knots 25 ms apart, 2 723 926
-  # before the four-row backward solve) + 15 % margin. The aim is <= 2e6, and
-  # this workload's worst step now meets it: a GP sample update (6 x kernel row, forward
+  # Budget: the aim, 2e6 instructions; measured worst step 1 811 333 (2600 steps: start-up,
+  # approach, insertion start; Release, GCC 12, x86-64; mean 1 044 157; 1 955 954 and 1 109 146
+  # with the knot grid alone, 2 182 124 and 1 258 386 before it, 2 723 926 before the four-row
+  # backward solve). The worst step is a GP sample update (6 x kernel row, forward
   # solve, backward solve; the rank-1 drop of the oldest bin is spread over the next cycles, one
   # axis per cycle: 3 875 536 with all six at once) plus the outlier gate's prediction plus the
   # horizon means (the 150 ms variance is carried from the cycle before in such a cycle).
   needle_add_instruction_budget(timing_controller_step_instructions DRIVER closed_loop_budget_driver
-    BUDGET 2249000 ARGS 13 ${NEEDLE_TEST_DATA_DIR}/closed_loop_gp_parameters_phase_clock.json)
+    BUDGET 2000000 ARGS 13 ${NEEDLE_TEST_DATA_DIR}/closed_loop_gp_parameters_phase_clock.json)
   needle_start_early(timing_controller_step_instructions 60)
 endif()
 

@@ -12,13 +12,15 @@ if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING AND CMAKE_BUILD_TYPE MATCHES "^(
   # last two, 16 605 044 when the stress half softened its QPs and reached the Newton cap).
   needle_add_instruction_budget(kernel_timing_mpc_instructions DRIVER kernel_timing_driver
     BUDGET 2479000 ARGS mpc)
-  # GP cycle and whole controller step: worst 1 668 700 and 2 441 411 with the stack, the oldest
-  # bin's drop spread over six cycles (one axis per cycle), the four-row backward solve and
-  # horizon knots on a 50 ms grid with their kernel rows kept (1 850 436 and 2 719 064 computing
-  # them every cycle; 2 097 957 and 2 966 576 with knots 25 ms apart; 2 389 956 and 3 269 779
-  # before the four-row solve; 3 508 562 and 4 379 289 with all six drops at once).
+  # GP cycle and whole controller step: worst 1 184 292 and 1 941 144 with the stack, its
+  # deferred jobs kept out of the cycles that insert a sample, eight-row triangular solves, the
+  # gate's solve reused by the insert, and the horizon's knots on a 50 ms grid with their kernel
+  # rows kept (firmware/target/timing/README.md has the steps: 1 668 700 and 2 441 411 with the
+  # knot grid alone; 1 850 436 and 2 719 064 before it; 3 508 562 and 4 379 289 with all six
+  # drops of the oldest bin at once). The GP's budget is the measured worst + 15 %; the
+  # controller's is the target the issue set for a Cortex-M7 cycle's x86-64 count, 2.0 M.
   needle_add_instruction_budget(kernel_timing_gp_instructions DRIVER kernel_timing_driver
-    BUDGET 1919000 ARGS gp)
+    BUDGET 1362000 ARGS gp)
   needle_add_instruction_budget(kernel_timing_controller_instructions DRIVER kernel_timing_driver
-    BUDGET 2808000 ARGS controller)
+    BUDGET 2000000 ARGS controller)
 endif()

@@ -87,7 +87,8 @@ KernelTimingResult run_gp_timing(RegionMeter& meter) {
     const double now_s = cycle * kTs_s;
     const bool measured = cycle >= cycles - kGpMeasuredCycles;
     if (measured) meter.begin();
-    if (now_s >= next_sample_s) {
+    const bool sample_due = now_s >= next_sample_s;
+    if (sample_due) {
       const double phase = 2.0 * kPi * next_sample_s / kBreathPeriod_s;
       gp::TrackerSample s;
       s.t_s = next_sample_s;
@@ -102,7 +103,7 @@ KernelTimingResult run_gp_timing(RegionMeter& meter) {
       if (g_predictor.add_sample(s) != gp::SampleVerdict::kAccepted) ++result.failures;
       next_sample_s += kTrackerPeriod_s;
     }
-    g_predictor.deferred_step();
+    g_predictor.deferred_step(sample_due);  // as Controller::step() calls it
     if (measured) {
       g_predictor.predict_horizon(now_s, g_prediction, gp::variance_at(kHorizonSteps));
       meter.end();
