@@ -235,26 +235,52 @@ TEST(MotionPredictorStack, TheAutoregressionsRampInOverTheFirstLeads) {
   }
 }
 
-TEST(MotionPredictorStack, ThreeStepsPerSampleAt60HzFinishEveryBinsWorkBeforeTheNextBin) {
+// The control loop's schedule: one deferred_step() per 5 ms cycle, told whether the cycle
+// inserted a sample. A bin's seven jobs (six drops, the refit) finish before the next bin opens
+// at 60 and 120 Hz; at 60 Hz (three or four samples per bin: at least seven quiet cycles) none
+// runs in a cycle that inserted a sample, at 120 Hz (six or seven per bin) some must.
+struct ScheduleCount {
+  int bins = 0;  // bins opened on a full window
+  int late = 0;  // bins that opened before the last bin's drops were made
+  int jobs_in_sample_cycles = 0;
+};
+
+ScheduleCount run_control_loop(double rate_hz) {
   auto p = std::make_unique<MotionPredictor>();
-  ASSERT_TRUE(p->configure(stacked_config(true)).ok());
-  int bins = 0;
-  double bin_first_s = -1e9;
-  for (int k = 0; k < 60 * 60; ++k) {  // 60 s at 60 Hz, a 5 ms control cycle: 3.3 steps/sample
-    const double t = k / 60.0;
-    if (t - bin_first_s >= p->config().min_spacing_s) {
-      ++bins;
-      bin_first_s = t;
+  ScheduleCount count;
+  if (!p->configure(stacked_config(true)).ok()) return count;
+  int next = 0;
+  for (int cycle = 0; cycle < 60 * 200; ++cycle) {  // 60 s of 5 ms cycles
+    const double now_s = cycle * kSamplePeriod_s;
+    bool inserted = false;
+    while (next / rate_hz <= now_s + 1e-12) {
+      const double t = next / rate_hz;
+      const bool full = p->ready();
+      int over = 0;
+      for (int i = 0; i < kGpOutputs; ++i) over += p->axis(i).size() > kGpWindow ? 1 : 0;
+      if (p->add_coordinates(t, sinusoids(t)) != SampleVerdict::kAccepted) return count;
+      const SlidingWindowGp& axis = p->axis(0);
+      if (full && axis.count(axis.size() - 1) == 1) {
+        ++count.bins;
+        if (over > 0) ++count.late;
+      }
+      inserted = true;
+      ++next;
     }
-    ASSERT_EQ(p->add_coordinates(t, sinusoids(t)), SampleVerdict::kAccepted);
-    for (int s = 0; s < 3; ++s) p->deferred_step();
-    EXPECT_LE(p->window_size(), kGpWindow + 1);
+    if (p->deferred_step(inserted) && inserted) ++count.jobs_in_sample_cycles;
   }
-  // Six trims, the refit and the record per bin in nine steps: nothing waits for the next bin.
-  EXPECT_FALSE(p->deferred_step());
-  EXPECT_TRUE(p->autoregression_ready());
-  EXPECT_EQ(p->window_size(), kGpWindow);
-  EXPECT_GT(bins, 900);
+  return count;
+}
+
+TEST(MotionPredictorStack, AControlLoopFinishesEveryBinsJobsBeforeTheNextBin) {
+  const ScheduleCount at60 = run_control_loop(60.0);
+  EXPECT_GT(at60.bins, 700);  // ~50 s on a full window, bins of 50 or 67 ms
+  EXPECT_EQ(at60.late, 0);
+  EXPECT_EQ(at60.jobs_in_sample_cycles, 0);
+  const ScheduleCount at120 = run_control_loop(120.0);
+  EXPECT_GT(at120.bins, 800);
+  EXPECT_EQ(at120.late, 0);
+  EXPECT_GT(at120.jobs_in_sample_cycles, 0) << "six samples per bin leave four quiet cycles";
 }
 
 TEST(MotionPredictorStack, InvalidSettingsAreRefused) {
