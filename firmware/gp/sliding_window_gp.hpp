@@ -148,7 +148,10 @@ class SlidingWindowGp {
   double w_[kCapacity];      // L^-1 1
   double z_[kCapacity];      // L^-1 (y - m) = u - m w
   double alpha_[kCapacity];  // K^-1 (y - m)
-  double row_[kCapacity];    // insert: kernel row, then L^-1 of it
+  // insert: kernel row, then L^-1 of it. It and k_star_ are aligned alike, so Eigen's vectorised
+  // exp() takes the same entries by packet and the same by scalar in both: the gate's solve that
+  // insert() reuses is then the one it would compute, to the bit.
+  alignas(64) double row_[kCapacity];
   // sin / cos of pi (t_newest - t_i) / p for every sample i: rotated forward on each insert
   // (~360 rotations in a sample's life at 60 Hz: rounding stays ~1e-15), so neither insert nor
   // predict calls sin() per entry.
@@ -161,7 +164,7 @@ class SlidingWindowGp {
   mutable double tau_s_[kCapacity];
   mutable double sin_[kCapacity];
   mutable double cos_[kCapacity];
-  mutable double k_star_[kCapacity];
+  alignas(64) mutable double k_star_[kCapacity];
   mutable double dk_star_[kCapacity];
   mutable double v_[kCapacity];
 
