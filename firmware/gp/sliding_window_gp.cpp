@@ -207,37 +207,9 @@ void SlidingWindowGp::predict(double t_first_s, double step_s, int count,
   out.mean_rate.setConstant(nan);
   out.latent_variance.setConstant(nan);
 
-  // sin/cos of pi tau / p: from the newest sample's by one rotation, then advanced by a fixed
-  // rotation per step, instead of a sin() per entry.
-  const double w = kernel_.half_phase_per_s();
-  if (n > 0) {
-    const double delta_s = t_first_s - times_s_[n - 1];
-    const double sd = std::sin(w * delta_s), cd = std::cos(w * delta_s);
-    for (int i = 0; i < n; ++i) {
-      tau_s_[i] = t_first_s - times_s_[i];
-      sin_[i] = sin_newest_[i] * cd + cos_newest_[i] * sd;
-      cos_[i] = cos_newest_[i] * cd - sin_newest_[i] * sd;
-    }
-  }
-  const double step_sin = std::sin(w * step_s);
-  const double step_cos = std::cos(w * step_s);
   const double c = kernel_.prior_variance();
-
   for (int k = 0; k < points; ++k) {
-    const double offset_s = k * step_s;
-    // Three passes so the arithmetic and the exp() calls vectorise.
-    for (int i = 0; i < n; ++i) {
-      const double tau = tau_s_[i] + offset_s;
-      k_star_[i] = kernel_.log_shape(tau, sin_[i]);
-      dk_star_[i] = kernel_.log_shape_rate(tau, sin_[i], cos_[i]);
-      const double s_next = sin_[i] * step_cos + cos_[i] * step_sin;
-      cos_[i] = cos_[i] * step_cos - sin_[i] * step_sin;
-      sin_[i] = s_next;
-    }
-    if (n > 0) {
-      ArrayMap(k_star_, n) = c * ArrayMap(k_star_, n).exp();
-      ArrayMap(dk_star_, n) *= ArrayMap(k_star_, n);
-    }
+    fill_prediction_row(t_first_s + k * step_s, k_star_, dk_star_);
     out.mean(k) = mean_ + dot(k_star_, alpha_, n);
     out.mean_rate(k) = dot(dk_star_, alpha_, n);
     if ((variance_mask & variance_at(k)) != 0) {
@@ -256,8 +228,9 @@ void SlidingWindowGp::fill_knot_entry(KnotRow& row, int i) const {
   row.dk[i] = row.k[i] * kernel_.log_shape_rate(tau, sin_phase, cos_phase);
 }
 
-void SlidingWindowGp::fill_knot_row(double t_s, double* k, double* dk) const {
-  // As predict(): sin/cos from the newest entry's by one rotation, one vectorised exp() pass.
+void SlidingWindowGp::fill_prediction_row(double t_s, double* k, double* dk) const {
+  // sin/cos of pi tau / p from the newest entry's by one rotation (no sin() per entry); the
+  // arithmetic and the exp() in separate passes so both vectorise.
   const int n = factor_.size();
   if (n == 0) return;
   const double w = kernel_.half_phase_per_s();
@@ -296,14 +269,14 @@ void SlidingWindowGp::predict_at_knot(double t_s, bool cache, double& mean,
       }
       row->valid = true;
       row->t_s = t_s;
-      fill_knot_row(t_s, row->k, row->dk);
+      fill_prediction_row(t_s, row->k, row->dk);
     }
     row->last_use = knot_clock_;
     k = row->k;
     dk = row->dk;
   } else {
     point_solve_.valid = false;  // k_star_ changes
-    fill_knot_row(t_s, k_star_, dk_star_);
+    fill_prediction_row(t_s, k_star_, dk_star_);
   }
   mean = mean_ + dot(k, alpha_, n);
   mean_rate = dot(dk, alpha_, n);

@@ -17,7 +17,7 @@
 // vectors u = L^-1 y, w = L^-1 1 carried along in O(n), and alpha = L^-T z.
 // Mean: constant window mean m (as the oracles), subtracted before regression, added back.
 //
-// The object is large (~215 kB): allocate it statically, never on a thread stack.
+// The object is large (~210 kB): allocate it statically, never on a thread stack.
 #include <Eigen/Core>
 #include <cstdint>
 
@@ -127,9 +127,10 @@ class SlidingWindowGp {
     double k[kCapacity];
     double dk[kCapacity];
   };
-  // Entry i of a knot's row (one sin/cos and one exp()), or all n of them (one of each in all).
+  // k(X, t_s) and d k / d t_s at all n entries (one sin/cos and one exp() pass in all): a
+  // predicted point's or a knot's row; or entry i of a kept knot's row (one sin/cos, one exp()).
+  void fill_prediction_row(double t_s, double* k, double* dk) const;
   void fill_knot_entry(KnotRow& row, int i) const;
-  void fill_knot_row(double t_s, double* k, double* dk) const;
   void invalidate_knots();
 
   QuasiPeriodicKernel kernel_;
@@ -160,10 +161,8 @@ class SlidingWindowGp {
   double sin_next_[kCapacity];  // insert scratch
   double cos_next_[kCapacity];
 
-  // predict() scratch (mutable: results do not depend on it between calls).
-  mutable double tau_s_[kCapacity];
-  mutable double sin_[kCapacity];
-  mutable double cos_[kCapacity];
+  // predict() scratch (mutable: no result depends on it, except that insert() may copy the
+  // solve v_ that point_solve_ describes instead of repeating it).
   alignas(64) mutable double k_star_[kCapacity];
   mutable double dk_star_[kCapacity];
   mutable double v_[kCapacity];
