@@ -44,6 +44,7 @@ target_sources(needle_mpc PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/active_set_polish.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/augmented_lagrangian.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/dense_factorisation.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/face_riccati.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/fast_gradient.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/horizon_model.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/joint_qp.cpp

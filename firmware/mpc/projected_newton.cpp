@@ -2,13 +2,12 @@
 
 #include <cmath>
 
-#include "firmware/mpc/dense_factorisation.hpp"
+#include "firmware/mpc/face_riccati.hpp"
 #include "firmware/mpc/horizon_model.hpp"
 
 namespace needle::mpc::detail {
 namespace {
 
-constexpr double kTs4 = kTs * kTs * kTs * kTs;
 constexpr double kArmijo = 1e-4;
 constexpr double kKinkBand = 1e-9;
 
@@ -72,11 +71,6 @@ double exact_ray_minimiser(const JointProblem& p, const HorizonRows& rho_rows, c
   return t;
 }
 
-struct PenaltySums {
-  double a1[kN], a2[kN], v0[kN];
-  double braking[kBrakingRows];  // rho of the penalised braking rows, 0 for the others
-};
-
 // Bounds that are (almost) active with the gradient pushing outwards stay fixed.
 void fix_outward_bounds(const AlPoint& pt, double a, bool (&fixed)[kN]) {
   double width = 0.0;
@@ -90,72 +84,23 @@ void fix_outward_bounds(const AlPoint& pt, double a, bool (&fixed)[kN]) {
                (pt.u(k) <= -a + epsilon && pt.gradient(k) > 0.0);
 }
 
-// Stage sums of the penalised rows' penalties (the face Hessian below); true if a braking row is
-// penalised. Rows on (or within round-off of) their kink count as penalised: the exact ray search
-// lands iterates on kinks, and leaving such a row out made the next Newton step overshoot it and
-// stall at a zero step.
-bool penalty_stage_sums(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y,
-                        const AlPoint& pt, PenaltySums& penalty_sums) {
-  bool any_braking = false;
-  for (int e = 0; e < kBrakingRows; ++e) {
-    const int i = kStageRows + e;
-    const double z = pt.rows(i) + y(i) / rho_rows(i);
+// The penalties of the rows the current piece penalises (face_riccati.hpp). Rows on (or within
+// round-off of) their kink count as penalised: the exact ray search lands iterates on kinks, and
+// leaving such a row out made the next Newton step overshoot it and stall at a zero step.
+void penalised_rows(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y,
+                    const AlPoint& pt, RowPenalties& penalties) {
+  auto penalty = [&](int i) {
+    const double rho = rho_rows(i);
+    const double z = pt.rows(i) + y(i) / rho;
     const bool penalised =
         !(pt.excess(i) == 0.0 && std::fabs(z) < p.row_limit(i) * (1.0 - kKinkBand));
-    penalty_sums.braking[e] = penalised ? rho_rows(i) : 0.0;
-    any_braking = any_braking || penalised;
+    return penalised ? rho : 0.0;
+  };
+  for (int k = 0; k < kN; ++k) {
+    penalties.q[k] = penalty(2 * k);
+    penalties.qd[k] = penalty(2 * k + 1);
   }
-  double r0 = 0.0, a1 = 0.0, a2 = 0.0, v0 = 0.0;
-  for (int k = kN - 1; k >= 0; --k) {
-    double rq = 0.0, rv = 0.0;
-    for (int q = 0; q < 2; ++q) {
-      const int i = 2 * k + q;
-      const double rho = rho_rows(i);
-      const double z = pt.rows(i) + y(i) / rho;
-      if (pt.excess(i) == 0.0 && std::fabs(z) < p.row_limit(i) * (1.0 - kKinkBand)) continue;
-      (q == 0 ? rq : rv) = rho;
-    }
-    // Values at k + 1 -> k: A2 += 2 A1 + R0 (shift by one stage) before A1 += R0.
-    a2 += 2.0 * a1 + r0 + 0.25 * rq;
-    a1 += r0 + 0.5 * rq;
-    r0 += rq;
-    v0 += rv;
-    penalty_sums.a1[k] = a1;
-    penalty_sums.a2[k] = a2;
-    penalty_sums.v0[k] = v0;
-  }
-  return any_braking;
-}
-
-// Face Hessian of the current piece on the free inputs, H + sum over penalised rows of
-// rho_i s_i s_i' (lower triangle of m), and the Newton right-hand side -g in step.
-void assemble_face_system(const AlPoint& pt, const PenaltySums& penalty_sums, bool any_braking,
-                          const int (&free_index)[kN], int n_free, DenseBlock& m,
-                          double (&step)[kN]) {
-  for (int r = 0; r < n_free; ++r) {
-    for (int c = 0; c <= r; ++c) m[r][c] = gen::kHessian[free_index[r] * kN + free_index[c]];
-    step[r] = -pt.gradient(free_index[r]);
-  }
-  // The penalised rows enter through stage sums (row structure of S: q_{k+1} has
-  // Ts^2 (k - j + 1/2), qd_{k+1} has Ts for inputs j <= k), so for inputs j <= l
-  //   sum_i rho_i s_ij s_il = Ts^2 V0(l) + Ts^4 (A2(l) + (l - j) A1(l)),
-  // V0(l) = sum_{k>=l} rho_qd_k, A1(l) = sum_{k>=l} rho_q_k (k - l + 1/2), A2 the same with the
-  // square: O(N^2) instead of one rank-one update per penalised row. All terms are non-negative.
-  for (int r = 0; r < n_free; ++r) {
-    const int l = free_index[r];
-    const double v0 = kTs * kTs * penalty_sums.v0[l];
-    const double a1 = kTs4 * penalty_sums.a1[l], a2 = kTs4 * penalty_sums.a2[l];
-    for (int c = 0; c <= r; ++c) m[r][c] += v0 + a2 + static_cast<double>(l - free_index[c]) * a1;
-  }
-  // Penalised braking rows: one rank-one term rho_e b_e b_e' each (b_e depends on every input).
-  if (!any_braking) return;
-  for (int e = 0; e < kBrakingRows; ++e) {
-    if (penalty_sums.braking[e] == 0.0) continue;
-    double b[kN];
-    for (int r = 0; r < n_free; ++r) b[r] = row_entry(kStageRows + e, free_index[r]);
-    for (int r = 0; r < n_free; ++r)
-      for (int c = 0; c <= r; ++c) m[r][c] += penalty_sums.braking[e] * b[r] * b[c];
-  }
+  for (int e = 0; e < kBrakingRows; ++e) penalties.braking[e] = penalty(kStageRows + e);
 }
 
 // The full projected step (with the fixed inputs pushed along -g) changes many bounds at once;
@@ -225,23 +170,14 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, c
   const double a = p.input_limit;
   bool fixed[kN];
   fix_outward_bounds(pt, a, fixed);
-  PenaltySums penalty_sums;
-  const bool any_braking = penalty_stage_sums(p, rho_rows, y, pt, penalty_sums);
+  RowPenalties penalties;
+  penalised_rows(p, rho_rows, y, pt, penalties);
   HorizonInputs direction;
   double t_max = 1.0;
   // A free input sitting on its bound whose Newton step points outwards blocks the ray: fix it
   // and recompute (at most N times).
   for (int attempt = 0; attempt <= kN; ++attempt) {
-    int free_index[kN];
-    int n_free = 0;
-    for (int k = 0; k < kN; ++k)
-      if (!fixed[k]) free_index[n_free++] = k;
-    double m[kN][kN];
-    double step[kN];
-    assemble_face_system(pt, penalty_sums, any_braking, free_index, n_free, m, step);
-    if (n_free > 0 && !cholesky_solve(m, n_free, step)) return false;
-    direction.setZero();
-    for (int r = 0; r < n_free; ++r) direction(free_index[r]) = step[r];
+    if (!face_newton_direction(penalties, fixed, pt.gradient, direction)) return false;
     if (attempt == 0 && accept_full_projected_step(p, rho_rows, y, direction, fixed, pt, trial))
       return true;
     if (!ray_length_in_box(pt.u, direction, a, fixed, t_max)) break;

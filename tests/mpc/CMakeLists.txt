@@ -35,11 +35,11 @@ find_program(NEEDLE_VALGRIND valgrind)
 if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
   add_executable(mpc_step_driver ${PROJECT_SOURCE_DIR}/tests/timing/mpc_step_driver.cpp)
   target_link_libraries(mpc_step_driver PRIVATE needle_mpc_test_oracle needle_warnings)
-  # Budget = measured worst step + 15 % (Release, GCC 12, glibc 2.36, x86-64): worst 4 311 576
-  # instructions (mean 196 744) over the 900 stored steps (S3 near-limit approach, the cold step),
-  # with the terminal braking rows, the velocity-run elimination and the 4-row Cholesky (before
-  # the last two 4 628 700 / 201 757; before the braking rows 4 499 979 / 209 006).
-  needle_add_instruction_budget(mpc_step_instruction_budget DRIVER mpc_step_driver BUDGET 4959000)
+  # Budget = measured worst step + 15 % (Release, GCC 12, glibc 2.36, x86-64): worst 2 582 304
+  # instructions (mean 172 139) over the 900 stored steps (S3 near-limit approach, the cold step),
+  # with the Newton step's face system by a Riccati recursion (4 311 576 / 196 744 with its dense
+  # Cholesky; 4 628 700 / 201 757 before the velocity-run elimination and the 4-row Cholesky).
+  needle_add_instruction_budget(mpc_step_instruction_budget DRIVER mpc_step_driver BUDGET 2970000)
 endif()
 
 # Not a test: prints what an a-priori iteration count with the state rows would cost
@@ -56,3 +56,6 @@ if(CMAKE_CROSSCOMPILING)
   # 75 s under qemu-aarch64 with the host's case counts; a fifth keeps the cross check short.
   target_compile_definitions(test_mpc_recursive_feasibility PRIVATE NEEDLE_MPC_FEASIBILITY_DIVISOR=5)
 endif()
+
+needle_add_gtest(test_mpc_face_riccati SOURCES test_mpc_face_riccati.cpp
+  LIBS needle_mpc_test_oracle needle_mpc_test_reference LABELS "unit;oracle")
