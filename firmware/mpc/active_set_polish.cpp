@@ -36,14 +36,14 @@ void solve_r_transposed(const DenseBlock& r_factor, const double (&target)[kN], 
 
 // Rows 0..n_null-1 of work[] get Z' (one null-space basis vector Z = Q[:, m:] per row), rows
 // n_null..2 n_null-1 get (H_FF Z)' (2 n_null < n_free <= N).
-void form_null_space_basis(const DenseBlock& h_ff, const DenseBlock& reflector, int n_free,
+void form_null_space_basis(const DenseBlock& h_ff, const Reflectors& reflector, int n_free,
                            int n_rows, DenseBlock& work) {
   const int n_null = n_free - n_rows;
   for (int b = 0; b < n_null; ++b) {
     double* z = work[b];
     for (int r = 0; r < n_free; ++r) z[r] = 0.0;
     z[n_rows + b] = 1.0;
-    apply_reflectors(reflector, n_free, n_rows, z);
+    apply_reflectors(reflector, n_rows, z);
     double* hz = work[n_null + b];
     for (int r = 0; r < n_free; ++r) {
       double t = 0.0;
@@ -68,7 +68,7 @@ void stationarity_residual(const DenseBlock& h_ff, const double (&rhs)[kN], cons
 //   Z'H_FF Z y2 = Z'(r - H_FF u_Y),  u_Y = Q (y1, 0);  R lambda = Q1'(r - H_FF u_F).
 // `reduced` is storage the caller no longer needs (stack on the M7).
 bool solve_by_null_space_basis(const DenseBlock& h_ff, const double (&rhs)[kN],
-                               const DenseBlock& reflector, const DenseBlock& r_factor, int n_free,
+                               const Reflectors& reflector, const DenseBlock& r_factor, int n_free,
                                int n_rows, DenseBlock& reduced, double (&v)[kN],
                                double (&u_free)[kN], double (&lambda)[kN]) {
   const int n_null = n_free - n_rows;
@@ -77,7 +77,7 @@ bool solve_by_null_space_basis(const DenseBlock& h_ff, const double (&rhs)[kN],
   double residual[kN];  // r - H_FF u_Y
   double u_y[kN];
   for (int r = 0; r < n_free; ++r) u_y[r] = r < n_rows ? v[r] : 0.0;
-  apply_reflectors(reflector, n_free, n_rows, u_y);
+  apply_reflectors(reflector, n_rows, u_y);
   stationarity_residual(h_ff, rhs, u_y, n_free, residual);
   if (n_null > 0) {
     double y2[kN];
@@ -95,10 +95,10 @@ bool solve_by_null_space_basis(const DenseBlock& h_ff, const double (&rhs)[kN],
     for (int b = 0; b < n_null; ++b) v[n_rows + b] = y2[b];
   }
   for (int r = 0; r < n_free; ++r) u_free[r] = v[r];
-  apply_reflectors(reflector, n_free, n_rows, u_free);
+  apply_reflectors(reflector, n_rows, u_free);
   double q_residual[kN];  // Q'(r - H_FF u_F)
   stationarity_residual(h_ff, rhs, u_free, n_free, q_residual);
-  apply_reflectors_transposed(reflector, n_free, n_rows, q_residual);
+  apply_reflectors_transposed(reflector, n_rows, q_residual);
   for (int c = n_rows - 1; c >= 0; --c) {
     double t = q_residual[c];
     for (int k = c + 1; k < n_rows; ++k) t -= r_factor[c][k] * lambda[k];
@@ -110,12 +110,12 @@ bool solve_by_null_space_basis(const DenseBlock& h_ff, const double (&rhs)[kN],
 // Q' H_FF Q, one reflector P = I - 2 v v' at a time as the symmetric rank-2 update
 // P M P = M - h w' - w h',  p = M h,  w = 2 p - 2 (h'p) h  (h: reflector j),
 // on the lower triangle (rows >= j change, h is zero above j), mirrored at the end.
-void reflect_hessian(const DenseBlock& h_ff, const DenseBlock& reflector, int n_free, int n_rows,
+void reflect_hessian(const DenseBlock& h_ff, const Reflectors& reflector, int n_free, int n_rows,
                      DenseBlock& qhq) {
   for (int r = 0; r < n_free; ++r)
     for (int c = 0; c <= r; ++c) qhq[r][c] = h_ff[r][c];
   for (int j = 0; j < n_rows; ++j) {
-    const double* h = reflector[j];
+    const double* h = reflector.v[j];
     // p = M h from the lower triangle, row by row (contiguous): row r >= j gives its part of
     // p_r (columns j..r) and M[r][c] h_r to p_c for c < r.
     double w[kN];
@@ -143,7 +143,7 @@ void reflect_hessian(const DenseBlock& h_ff, const DenseBlock& reflector, int n_
 // Many free directions: the whole of Q'H_FF Q is formed (reflect_hessian) and partitioned.
 // `reduced` is storage the caller no longer needs (stack on the M7).
 bool solve_by_reflected_hessian(const DenseBlock& h_ff, const double (&rhs)[kN],
-                                const DenseBlock& reflector, const DenseBlock& r_factor, int n_free,
+                                const Reflectors& reflector, const DenseBlock& r_factor, int n_free,
                                 int n_rows, DenseBlock& reduced, double (&v)[kN],
                                 double (&u_free)[kN], double (&lambda)[kN]) {
   const int n_null = n_free - n_rows;
@@ -151,7 +151,7 @@ bool solve_by_reflected_hessian(const DenseBlock& h_ff, const double (&rhs)[kN],
   reflect_hessian(h_ff, reflector, n_free, n_rows, qhq);
   double q_rhs[kN];
   for (int r = 0; r < n_free; ++r) q_rhs[r] = rhs[r];
-  apply_reflectors_transposed(reflector, n_free, n_rows, q_rhs);
+  apply_reflectors_transposed(reflector, n_rows, q_rhs);
   if (n_null > 0) {
     double y2[kN];
     for (int r = 0; r < n_null; ++r) {
@@ -171,24 +171,26 @@ bool solve_by_reflected_hessian(const DenseBlock& h_ff, const double (&rhs)[kN],
     lambda[c] = t / r_factor[c][c];
   }
   for (int r = 0; r < n_free; ++r) u_free[r] = v[r];
-  apply_reflectors(reflector, n_free, n_rows, u_free);
+  apply_reflectors(reflector, n_rows, u_free);
   return true;
 }
 
 // Solves H_FF u_F - r + A' lambda = 0, A u_F = t for n_free inputs and n_rows <= n_free rows.
 // h_ff: the full n_free x n_free block (overwritten when n_rows = 0); rhs = r; a_transposed: A'
-// stored as in householder_qr (row c = active row c over the free inputs; overwritten); target = t.
+// stored as in householder_qr (row c = active row c over the free inputs; overwritten), non-zero
+// in its first row_support[c] entries only; target = t.
 EqualityQpOutcome solve_equality_qp(DenseBlock& h_ff, const double (&rhs)[kN],
-                                    DenseBlock& a_transposed, const double (&target)[kN],
-                                    int n_free, int n_rows, double (&u_free)[kN],
-                                    double (&lambda)[kN]) {
+                                    DenseBlock& a_transposed, const int (&row_support)[kN],
+                                    const double (&target)[kN], int n_free, int n_rows,
+                                    double (&u_free)[kN], double (&lambda)[kN]) {
   if (n_rows == 0) {
     for (int r = 0; r < n_free; ++r) u_free[r] = rhs[r];
     if (!cholesky_solve(h_ff, n_free, u_free)) return EqualityQpOutcome::kNotPositiveDefinite;
     return EqualityQpOutcome::kSolved;
   }
-  double reflector[kN][kN], r_factor[kN][kN];
-  if (!householder_qr(a_transposed, n_free, n_rows, reflector, r_factor))
+  Reflectors reflector;
+  double r_factor[kN][kN];
+  if (!householder_qr(a_transposed, n_free, n_rows, row_support, reflector, r_factor))
     return EqualityQpOutcome::kDependentRows;
   double v[kN];  // u_F in Q coordinates: v = (y1, y2), R' y1 = target
   solve_r_transposed(r_factor, target, n_rows, v);
@@ -304,10 +306,12 @@ void select_active_set(const AlPoint& pt, const bool (&fixed)[kN],
 
 // The equality system of the free inputs, given u with the free inputs at zero: rhs
 // r = -(f + H u_fixed)_F (stationarity H_FF u_F - r + A' lambda = 0), H_FF, A' (row c = active
-// row c over the free inputs) and the rows' targets.
+// row c over the free inputs, which depends on the first row_support[c] of them: those up to its
+// stage) and the rows' targets.
 void build_equality_system(const JointProblem& p, const HorizonInputs& linear, const AlPoint& pt,
                            const ActiveSet& set, const HorizonInputs& u, double (&rhs)[kN],
-                           DenseBlock& h_ff, DenseBlock& a_transposed, double (&target)[kN]) {
+                           DenseBlock& h_ff, DenseBlock& a_transposed, int (&row_support)[kN],
+                           double (&target)[kN]) {
   HorizonRows rows0;  // rows with the free inputs at zero
   forced_rows(u, rows0);
   rows0 += p.free_response;
@@ -321,6 +325,9 @@ void build_equality_system(const JointProblem& p, const HorizonInputs& linear, c
   for (int c = 0; c < set.n_rows; ++c) {
     const int i = set.row_index[c];
     target[c] = (pt.excess(i) > 0.0 ? p.row_limit(i) : -p.row_limit(i)) - rows0(i);
+    int support = 0;
+    while (support < set.n_free && set.free_index[support] <= row_stage(i)) ++support;
+    row_support[c] = support;
     for (int r = 0; r < set.n_free; ++r) a_transposed[c][r] = row_entry(i, set.free_index[r]);
   }
 }
@@ -434,11 +441,12 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
     if (set.runs.zero_input[k]) u(k) = 0.0;
   double rhs[kN], target[kN];
   double h_ff[kN][kN], a_transposed[kN][kN];
-  build_equality_system(p, linear, pt, set, u, rhs, h_ff, a_transposed, target);
+  int row_support[kN];
+  build_equality_system(p, linear, pt, set, u, rhs, h_ff, a_transposed, row_support, target);
   double u_free[kN];
   double lambda[kN];
-  const EqualityQpOutcome solved =
-      solve_equality_qp(h_ff, rhs, a_transposed, target, set.n_free, set.n_rows, u_free, lambda);
+  const EqualityQpOutcome solved = solve_equality_qp(h_ff, rhs, a_transposed, row_support, target,
+                                                     set.n_free, set.n_rows, u_free, lambda);
   if (solved == EqualityQpOutcome::kDependentRows) return PolishOutcome::kDependent;
   if (solved != EqualityQpOutcome::kSolved) return PolishOutcome::kRejected;
   if (find_blocking_input(pt, set, u_free, a, rejection)) return PolishOutcome::kRejected;

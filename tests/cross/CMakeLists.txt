@@ -21,8 +21,9 @@ set_tests_properties(cortex_m7_symbol_check_detects_heap PROPERTIES LABELS "cros
 # The kernels' fixed workload on the Cortex-M7, counted by QEMU's instruction counter (the host
 # counts the same workload in tests/timing). Budgets = measured worst + 15 %, Thumb-2
 # instructions (arm-none-eabi-g++ 12, Release -O3, toolchains/cortex-m7.cmake): MPC step (worst
-# 1 572 984 with the Newton step's face system by a Riccati recursion, 2 597 440 with its dense
-# Cholesky, 3 413 332 with the terminal braking rows alone, 19 855 983 before), GP cycle (worst 1 584 504 with the stack, its jobs kept
+# 1 085 697 with the Newton step's face system by a Riccati recursion and the exact solve's QR
+# inside the rows' supports, 1 572 984 with the Riccati step alone, 2 597 440 with the dense
+# face Cholesky, 3 413 332 with the terminal braking rows alone, 19 855 983 before), GP cycle (worst 1 584 504 with the stack, its jobs kept
 # out of the sample cycles, eight-row triangular solves, the gate's solve reused and the
 # horizon's knots on a 50 ms grid with their rows kept; 2 615 160 with the knot grid alone,
 # 2 848 763 before it, 4 279 065 with all six drops at once), whole controller step (worst
@@ -30,7 +31,7 @@ set_tests_properties(cortex_m7_symbol_check_detects_heap PROPERTIES LABELS "cros
 # is the target, 2.5 M.
 add_test(NAME cortex_m7_kernel_timing_qemu
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_timing_qemu.sh $<TARGET_FILE:firmware_timing_image>
-          1809000 1822000 2500000)
+          1249000 1822000 2500000)
 set_tests_properties(cortex_m7_kernel_timing_qemu PROPERTIES LABELS "cross;timing" TIMEOUT 900)
 add_test(NAME cortex_m7_timing_image_symbols
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_image_symbols.sh

@@ -7,11 +7,11 @@ if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING AND CMAKE_BUILD_TYPE MATCHES "^(
   target_link_libraries(kernel_timing_driver PRIVATE needle_kernel_timing needle_warnings)
   target_include_directories(kernel_timing_driver PRIVATE ${PROJECT_SOURCE_DIR})
   # Budgets = measured worst region + 15 % (Release, GCC 12, x86-64), see firmware/target/timing.
-  # MPC: worst 1 266 505 instructions with the Newton step's face system by a Riccati recursion
-  # (2 155 442 with its dense Cholesky, 2 724 912 before the velocity-row runs, 16 605 044 when
-  # the stress half softened its QPs and reached the Newton cap).
+  # MPC: worst 921 118 instructions with the Newton step's face system by a Riccati recursion and
+  # the exact solve's QR kept inside the rows' supports (1 266 505 with the Riccati step alone,
+  # 2 155 442 with the dense face Cholesky, 16 605 044 when the stress half softened its QPs).
   needle_add_instruction_budget(kernel_timing_mpc_instructions DRIVER kernel_timing_driver
-    BUDGET 1457000 ARGS mpc)
+    BUDGET 1060000 ARGS mpc)
   # GP cycle and whole controller step: worst 1 184 292 and 1 941 144 with the stack, its
   # deferred jobs kept out of the cycles that insert a sample, eight-row triangular solves, the
   # gate's solve reused by the insert, and the horizon's knots on a 50 ms grid with their kernel
