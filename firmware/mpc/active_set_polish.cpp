@@ -465,7 +465,7 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
   if (max_row_violation(rows, p.row_limit) > gen::kPrimalTolerance) return PolishOutcome::kRejected;
   if (!assign_pinned_multipliers(p, pt, set, u, rows, tolerance, y, lagrangian_gradient))
     return PolishOutcome::kRejected;
-  evaluate(p, rho_rows, y, u, result);
+  evaluate(p, rho_rows, y.cwiseQuotient(rho_rows), u, result);
   y_out = y;
   return PolishOutcome::kAccepted;
 }

@@ -5,7 +5,7 @@
 
 namespace needle::mpc::detail {
 
-void evaluate(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y,
+void evaluate(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y_over_rho,
               const HorizonInputs& u, AlPoint& pt) {
   pt.u = u;
   forced_rows(u, pt.rows);
@@ -15,7 +15,7 @@ void evaluate(const JointProblem& p, const HorizonRows& rho_rows, const HorizonR
   for (int i = 0; i < kStateRows; ++i) {
     const double e = pt.rows(i) - p.reference(i);
     const double rho = rho_rows(i);
-    const double z = pt.rows(i) + y(i) / rho;
+    const double z = pt.rows(i) + y_over_rho(i);
     const double excess = z - clamp(z, -p.row_limit(i), p.row_limit(i));
     pt.excess(i) = excess;
     value += p.row_weight(i) * e * e + 0.5 * rho * excess * excess;

@@ -103,12 +103,12 @@ bool accept_unconstrained_optimum(const JointProblem& p, const HorizonInputs& un
 
 // The first iterate: the box projection of the unconstrained optimum, or of the warm start if
 // that is better.
-void start_iterate(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y,
-                   const JointWarmStart& warm, const HorizonInputs& unconstrained, AlPoint& pt,
-                   AlPoint& trial) {
-  evaluate(p, rho_rows, y, project_box(unconstrained, p.input_limit), pt);
+void start_iterate(const JointProblem& p, const HorizonRows& rho_rows,
+                   const HorizonRows& y_over_rho, const JointWarmStart& warm,
+                   const HorizonInputs& unconstrained, AlPoint& pt, AlPoint& trial) {
+  evaluate(p, rho_rows, y_over_rho, project_box(unconstrained, p.input_limit), pt);
   if (warm.valid) {
-    evaluate(p, rho_rows, y, project_box(warm.inputs, p.input_limit), trial);
+    evaluate(p, rho_rows, y_over_rho, project_box(warm.inputs, p.input_limit), trial);
     if (trial.value < pt.value) pt = trial;
   }
 }
@@ -117,8 +117,8 @@ void start_iterate(const JointProblem& p, const HorizonRows& rho_rows, const Hor
 // newton_iterations, capped in total); true if its projected gradient met the tolerance.
 // stationarity: the last projected-gradient norm computed.
 bool minimise_inner_problem(const JointProblem& p, const HorizonRows& rho_rows,
-                            const HorizonRows& y, double tolerance, AlPoint& pt, AlPoint& trial,
-                            int& newton_iterations, double& stationarity) {
+                            const HorizonRows& y_over_rho, double tolerance, AlPoint& pt,
+                            AlPoint& trial, int& newton_iterations, double& stationarity) {
   // The full projected step is accepted with a rounding slack, so at the rounding floor two
   // iterates can alternate without progress: a few steps without a new best value end the
   // inner loop and hand over to the multiplier update and the exact polish.
@@ -128,7 +128,7 @@ bool minimise_inner_problem(const JointProblem& p, const HorizonRows& rho_rows,
     stationarity = projected_gradient_norm(pt.u, pt.gradient, p.input_limit);
     if (stationarity <= tolerance) return true;
     ++newton_iterations;
-    if (!projected_newton_step(p, rho_rows, y, pt, trial)) return false;
+    if (!projected_newton_step(p, rho_rows, y_over_rho, pt, trial)) return false;
     if (pt.value < best_value) {
       best_value = pt.value;
       stalled_steps = 0;
@@ -141,11 +141,11 @@ bool minimise_inner_problem(const JointProblem& p, const HorizonRows& rho_rows,
 
 // Residual of primal feasibility and complementarity together: s - Pi(s + y/rho) = 0 iff
 // s is feasible and y is a valid multiplier for it (y != 0 only on a row at its limit).
-double multiplier_residual(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y,
+double multiplier_residual(const JointProblem& p, const HorizonRows& y_over_rho,
                            const AlPoint& pt) {
   double primal = 0.0;
   for (int i = 0; i < kStateRows; ++i) {
-    const double z = pt.rows(i) + y(i) / rho_rows(i);
+    const double z = pt.rows(i) + y_over_rho(i);
     primal = max_of(primal, std::fabs(pt.rows(i) - clamp(z, -p.row_limit(i), p.row_limit(i))));
   }
   return primal;
@@ -236,15 +236,16 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
 
   // 2. Augmented Lagrangian on the state rows, projected Newton on the input box.
   if (warm.valid) y = warm.multipliers;
-  start_iterate(p, rho_rows, y, warm, unconstrained, pt, trial);
+  HorizonRows y_over_rho = y.cwiseQuotient(rho_rows);  // refreshed whenever y or rho changes
+  start_iterate(p, rho_rows, y_over_rho, warm, unconstrained, pt, trial);
   bool converged = false;
   double primal = 0.0, stationarity = 0.0;
   double previous_primal = INFINITY, rho_growth = 1.0;
   constexpr double kMaxPenaltyGrowth = 1e6;
   for (int outer = 0; outer < gen::kMaxOuterIterations && !converged; ++outer) {
-    const bool inner_done = minimise_inner_problem(p, rho_rows, y, tolerance, pt, trial,
+    const bool inner_done = minimise_inner_problem(p, rho_rows, y_over_rho, tolerance, pt, trial,
                                                    out.newton_iterations, stationarity);
-    primal = multiplier_residual(p, rho_rows, y, pt);
+    primal = multiplier_residual(p, y_over_rho, pt);
     // Multiplier update y <- rho (z - Pi(z)); the gradient at pt is then the Lagrangian's.
     y = (pt.excess.array() * rho_rows.array()).matrix();
     ++out.outer_iterations;
@@ -264,7 +265,10 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
       rho_growth *= 10.0;
     }
     previous_primal = primal;
-    if (!converged) evaluate(p, rho_rows, y, pt.u, pt);
+    if (!converged) {
+      y_over_rho = y.cwiseQuotient(rho_rows);
+      evaluate(p, rho_rows, y_over_rho, pt.u, pt);
+    }
   }
   finish_solution(p, pt.u, y, primal, stationarity, tolerance, converged, out);
 }

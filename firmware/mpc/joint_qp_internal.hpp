@@ -45,8 +45,10 @@ struct AlPoint {
   double value = 0.0;
 };
 
-// The augmented Lagrangian (penalties rho_rows, multipliers y) and its gradient at u.
-void evaluate(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y,
+// The augmented Lagrangian (penalties rho_rows, multipliers y) and its gradient at u. y enters
+// only as y / rho (y_over_rho: computed once per multiplier or penalty update, not per row and
+// evaluation; a divide costs ~30 cycles on the Cortex-M7's double-precision FPU).
+void evaluate(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y_over_rho,
               const HorizonInputs& u, AlPoint& pt);
 
 // max |projected gradient| over the input box.

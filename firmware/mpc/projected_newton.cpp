@@ -15,14 +15,14 @@ constexpr double kKinkBand = 1e-9;
 // piecewise-linear, non-decreasing slope, or t_max when the slope stays negative. The slope at a
 // point is evaluated directly (not accumulated along the walk): phi'(t) = slope0 + t curvature_v
 // + sum_i rho_i (excess_i(t) - excess_i(0)) sd_i.
-double exact_ray_minimiser(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y,
-                           const AlPoint& pt, const HorizonRows& sd, double slope0,
-                           double curvature_v, double t_max) {
+double exact_ray_minimiser(const JointProblem& p, const HorizonRows& rho_rows,
+                           const HorizonRows& y_over_rho, const AlPoint& pt, const HorizonRows& sd,
+                           double slope0, double curvature_v, double t_max) {
   double breakpoint[2 * kStateRows + 1];  // two per row and t_max
   int n_break = 0;
   for (int i = 0; i < kStateRows; ++i) {
     if (sd(i) == 0.0) continue;
-    const double z = pt.rows(i) + y(i) / rho_rows(i);
+    const double z = pt.rows(i) + y_over_rho(i);
     const double m = p.row_limit(i);
     const double t_low = (-m - z) / sd(i), t_high = (m - z) / sd(i);
     if (t_low > 0.0 && t_low < t_max) breakpoint[n_break++] = t_low;
@@ -41,7 +41,7 @@ double exact_ray_minimiser(const JointProblem& p, const HorizonRows& rho_rows, c
     for (int i = 0; i < kStateRows; ++i) {
       if (sd(i) == 0.0) continue;
       const double rho = rho_rows(i);
-      const double z = pt.rows(i) + y(i) / rho + t * sd(i);
+      const double z = pt.rows(i) + y_over_rho(i) + t * sd(i);
       const double excess = z - clamp(z, -p.row_limit(i), p.row_limit(i));
       v += rho * (excess - pt.excess(i)) * sd(i);
     }
@@ -87,11 +87,11 @@ void fix_outward_bounds(const AlPoint& pt, double a, bool (&fixed)[kN]) {
 // The penalties of the rows the current piece penalises (face_riccati.hpp). Rows on (or within
 // round-off of) their kink count as penalised: the exact ray search lands iterates on kinks, and
 // leaving such a row out made the next Newton step overshoot it and stall at a zero step.
-void penalised_rows(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y,
-                    const AlPoint& pt, RowPenalties& penalties) {
+void penalised_rows(const JointProblem& p, const HorizonRows& rho_rows,
+                    const HorizonRows& y_over_rho, const AlPoint& pt, RowPenalties& penalties) {
   auto penalty = [&](int i) {
     const double rho = rho_rows(i);
-    const double z = pt.rows(i) + y(i) / rho;
+    const double z = pt.rows(i) + y_over_rho(i);
     const bool penalised =
         !(pt.excess(i) == 0.0 && std::fabs(z) < p.row_limit(i) * (1.0 - kKinkBand));
     return penalised ? rho : 0.0;
@@ -106,12 +106,12 @@ void penalised_rows(const JointProblem& p, const HorizonRows& rho_rows, const Ho
 // The full projected step (with the fixed inputs pushed along -g) changes many bounds at once;
 // it is kept (pt <- trial, true) if it decreases phi enough (Armijo along the projection arc).
 bool accept_full_projected_step(const JointProblem& p, const HorizonRows& rho_rows,
-                                const HorizonRows& y, const HorizonInputs& direction,
+                                const HorizonRows& y_over_rho, const HorizonInputs& direction,
                                 const bool (&fixed)[kN], AlPoint& pt, AlPoint& trial) {
   HorizonInputs full = direction;
   for (int k = 0; k < kN; ++k)
     if (fixed[k]) full(k) = -pt.gradient(k) / gen::kHessianLipschitz;
-  evaluate(p, rho_rows, y, project_box(pt.u + full, p.input_limit), trial);
+  evaluate(p, rho_rows, y_over_rho, project_box(pt.u + full, p.input_limit), trial);
   const double slack = 1e-14 * (std::fabs(pt.value) + 1.0);
   if (trial.value <= pt.value + kArmijo * pt.gradient.dot(trial.u - pt.u) + slack) {
     pt = trial;
@@ -142,8 +142,9 @@ bool ray_length_in_box(const HorizonInputs& u, const HorizonInputs& direction, d
 // Exact minimiser along the ray inside the box: phi is a convex piecewise quadratic along it,
 // so its monotone derivative is searched (exact_ray_minimiser). pt <- the point found if it
 // strictly decreases phi.
-bool exact_ray_step(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y,
-                    const HorizonInputs& direction, double t_max, AlPoint& pt, AlPoint& trial) {
+bool exact_ray_step(const JointProblem& p, const HorizonRows& rho_rows,
+                    const HorizonRows& y_over_rho, const HorizonInputs& direction, double t_max,
+                    AlPoint& pt, AlPoint& trial) {
   HorizonRows sd;
   forced_rows(direction, sd);
   const double slope0 = pt.gradient.dot(direction);
@@ -154,9 +155,9 @@ bool exact_ray_step(const JointProblem& p, const HorizonRows& rho_rows, const Ho
   // and non-decreasing; its pieces end where a row's z_i(t) = z_i + t sd_i meets -m_i or m_i (at
   // most two breakpoints per row). The exact zero is found by walking the sorted breakpoints and
   // solving the linear piece that changes sign (instead of a bisection of up to 60 evaluations).
-  double lo = exact_ray_minimiser(p, rho_rows, y, pt, sd, slope0, curvature_v, t_max);
+  double lo = exact_ray_minimiser(p, rho_rows, y_over_rho, pt, sd, slope0, curvature_v, t_max);
   if (!(lo > 0.0)) return false;
-  evaluate(p, rho_rows, y, project_box(pt.u + lo * direction, p.input_limit), trial);
+  evaluate(p, rho_rows, y_over_rho, project_box(pt.u + lo * direction, p.input_limit), trial);
   // A step without strict decrease is a stall: hand over to the multiplier update and the polish.
   if (!(trial.value < pt.value - 1e-15 * std::fabs(pt.value))) return false;
   pt = trial;
@@ -165,25 +166,26 @@ bool exact_ray_step(const JointProblem& p, const HorizonRows& rho_rows, const Ho
 
 }  // namespace
 
-bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y,
-                           AlPoint& pt, AlPoint& trial) {
+bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows,
+                           const HorizonRows& y_over_rho, AlPoint& pt, AlPoint& trial) {
   const double a = p.input_limit;
   bool fixed[kN];
   fix_outward_bounds(pt, a, fixed);
   RowPenalties penalties;
-  penalised_rows(p, rho_rows, y, pt, penalties);
+  penalised_rows(p, rho_rows, y_over_rho, pt, penalties);
   HorizonInputs direction;
   double t_max = 1.0;
   // A free input sitting on its bound whose Newton step points outwards blocks the ray: fix it
   // and recompute (at most N times).
   for (int attempt = 0; attempt <= kN; ++attempt) {
     if (!face_newton_direction(penalties, fixed, pt.gradient, direction)) return false;
-    if (attempt == 0 && accept_full_projected_step(p, rho_rows, y, direction, fixed, pt, trial))
+    if (attempt == 0 &&
+        accept_full_projected_step(p, rho_rows, y_over_rho, direction, fixed, pt, trial))
       return true;
     if (!ray_length_in_box(pt.u, direction, a, fixed, t_max)) break;
   }
   if (!(t_max > 0.0)) return false;
-  return exact_ray_step(p, rho_rows, y, direction, t_max, pt, trial);
+  return exact_ray_step(p, rho_rows, y_over_rho, direction, t_max, pt, trial);
 }
 
 }  // namespace needle::mpc::detail

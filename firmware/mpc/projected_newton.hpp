@@ -6,8 +6,9 @@
 namespace needle::mpc::detail {
 
 // One projected Newton step on the augmented Lagrangian from pt (penalties rho_rows, multipliers
-// y); pt becomes the new iterate, trial is scratch. False if no descent was possible.
-bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y,
-                           AlPoint& pt, AlPoint& trial);
+// y as y / rho, see evaluate()); pt becomes the new iterate, trial is scratch. False if no descent
+// was possible.
+bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows,
+                           const HorizonRows& y_over_rho, AlPoint& pt, AlPoint& trial);
 
 }  // namespace needle::mpc::detail
