@@ -39,9 +39,10 @@ bool face_newton_direction(const RowPenalties& rho, const bool (&fixed)[kN],
       if (!(h > 0.0)) return false;
       const double c1 = beta1, c2 = beta1 * kTs + beta2;  // B'P A
       const double l = gradient(k) + kB1 * s1 + kB2 * s2;
-      gain_q[k] = -c1 / h;
-      gain_qd[k] = -c2 / h;
-      feedforward[k] = -l / h;
+      const double inverse_h = 1.0 / h;  // one divide per stage, not three
+      gain_q[k] = -c1 * inverse_h;
+      gain_qd[k] = -c2 * inverse_h;
+      feedforward[k] = -l * inverse_h;
       p11 += gain_q[k] * c1;  // P - c'c / h
       p12 = a12 + gain_q[k] * c2;
       p22 = a22 + gain_qd[k] * c2;

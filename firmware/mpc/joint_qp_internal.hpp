@@ -47,7 +47,8 @@ struct AlPoint {
 
 // The augmented Lagrangian (penalties rho_rows, multipliers y) and its gradient at u. y enters
 // only as y / rho (y_over_rho: computed once per multiplier or penalty update, not per row and
-// evaluation; a divide costs ~30 cycles on the Cortex-M7's double-precision FPU).
+// evaluation: a double-precision divide is many times slower than a multiply on FPUs such as the
+// Cortex-M7's).
 void evaluate(const JointProblem& p, const HorizonRows& rho_rows, const HorizonRows& y_over_rho,
               const HorizonInputs& u, AlPoint& pt);
 

@@ -24,7 +24,8 @@ double exact_ray_minimiser(const JointProblem& p, const HorizonRows& rho_rows,
     if (sd(i) == 0.0) continue;
     const double z = pt.rows(i) + y_over_rho(i);
     const double m = p.row_limit(i);
-    const double t_low = (-m - z) / sd(i), t_high = (m - z) / sd(i);
+    const double inverse_sd = 1.0 / sd(i);  // one divide per row, not two
+    const double t_low = (-m - z) * inverse_sd, t_high = (m - z) * inverse_sd;
     if (t_low > 0.0 && t_low < t_max) breakpoint[n_break++] = t_low;
     if (t_high > 0.0 && t_high < t_max) breakpoint[n_break++] = t_high;
   }
