@@ -10,8 +10,8 @@
 //    solve_joint_fgm in firmware/mpc/fast_gradient.hpp): the generated a-priori count per joint on
 //    the input box, the state rows checked afterwards (what an a-priori-certified first-order
 //    solver costs here), minimum of kFgmRepetitions.
-// The label prints the exact solvers' figures measured elsewhere (DAQP, qpOASES, this project at
-// d1a9663) as a dated reference, not as figures of this binary. The machine is shared: compare
+// The label prints the exact solvers' figures measured elsewhere (DAQP, qpOASES) as a dated
+// reference, not as figures of this binary. The machine is shared: compare
 // rows of one run.
 #include <benchmark/benchmark.h>
 
@@ -36,20 +36,22 @@ constexpr int kFgmRepetitions = 3;
 
 enum class Method { kMpc, kUnconstrained, kFgm };
 
-// Dated reference figures (same QPs, 7 joints x N = 30, other run), us per 7-joint step, mean / p99
-// / max.
+// Dated reference figures (same QPs, 7 joints x N = 30, other runs), us per 7-joint step, mean /
+// p99 / max: DAQP v0.9.1 (11e0fd8, hot-started workspace per joint, primal_tol 1e-9) measured
+// 2026-12-25 next to this project at e3b4702 in one process by a harness outside the project
+// (firmware/mpc/README.md, Benchmark); qpOASES from the 2026-12-16 table (at d1a9663).
 const char* reference(const std::string& scenario) {
   if (scenario == "S1_step")
-    return "reference, not this run (DAQP column of firmware/mpc/README.md, measured 2026-12-16 at "
-           "d1a9663): DAQP 23.9 / 39.5 / 647, "
-           "qpOASES 65.4 / 107 / 2601, project then 16.0 / 38.3 / 378 us";
+    return "reference, not this run (firmware/mpc/README.md, Benchmark): 2026-12-25 DAQP 18.2 / "
+           "30.7 / 516 with the project at e3b4702 12.2 / 24.9 / 207 us; 2026-12-16 qpOASES 65.4 "
+           "/ 107 / 2601 us";
   if (scenario == "S2_breathing")
-    return "reference, not this run (DAQP column of firmware/mpc/README.md, measured 2026-12-16 at "
-           "d1a9663): DAQP 13.1 / 13.5 / 13.5, "
-           "qpOASES 31.7 / 32.7 / 33.3, project then 6.3 / 6.3 / 6.3 us";
-  return "reference, not this run (DAQP column of firmware/mpc/README.md, measured 2026-12-16 at "
-         "d1a9663): DAQP 16.5 / 50.4 / 99, "
-         "qpOASES 41.2 / 136 / 468, project then 18.6 / 50.1 / 130 us";
+    return "reference, not this run (firmware/mpc/README.md, Benchmark): 2026-12-25 DAQP 9.97 / "
+           "10.0 / 10.0 with the project at e3b4702 3.82 / 3.87 / 3.90 us; 2026-12-16 qpOASES "
+           "31.7 / 32.7 / 33.3 us";
+  return "reference, not this run (firmware/mpc/README.md, Benchmark): 2026-12-25 DAQP 12.6 / "
+         "34.2 / 63.9 with the project at e3b4702 9.34 / 25.1 / 95.3 us; 2026-12-16 qpOASES "
+         "41.2 / 136 / 468 us";
 }
 
 // One control step of the unconstrained baseline: input u_0 of each joint.
