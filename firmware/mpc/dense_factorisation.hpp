@@ -32,8 +32,10 @@ struct Reflectors {
 inline bool householder_qr(DenseBlock& at, int n, int m, const int (&column_end)[kHorizon],
                            Reflectors& reflector, DenseBlock& r_factor) {
   double first_norm = 0.0;
+  int end = 0;
   for (int j = 0; j < m; ++j) {
-    const int end = column_end[j] < n ? column_end[j] : n;
+    // Kept non-decreasing: a reflector's fill-in must stay inside the later columns' supports.
+    end = column_end[j] > end ? (column_end[j] < n ? column_end[j] : n) : end;
     reflector.end[j] = end;
     const double* column = at[j];
     double norm2 = 0.0;

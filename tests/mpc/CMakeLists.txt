@@ -59,3 +59,6 @@ endif()
 
 needle_add_gtest(test_mpc_face_riccati SOURCES test_mpc_face_riccati.cpp
   LIBS needle_mpc_test_oracle needle_mpc_test_reference LABELS "unit;oracle")
+# The exact solve's QR with each reflector inside its row's support against the full QR.
+needle_add_gtest(test_mpc_dense_factorisation SOURCES test_mpc_dense_factorisation.cpp
+  LIBS needle_mpc LABELS "unit")
