@@ -32,7 +32,9 @@ struct ControllerConfig {
 
   // Cycles between a measurement and the start of the torque computed from it: 0 when the torque
   // acts at once, 1 on a CiA 402 bus (the command answering SYNC k takes effect at SYNC k+1).
-  // The controller then plans from the state predicted at the start of actuation.
+  // The controller then plans from the state predicted at the start of actuation. It must match
+  // the actuators: one cycle off, the loop limit-cycles with the commanded accelerations on their
+  // bounds (firmware/target/timing/README.md, the hold workload's plant).
   int actuation_delay_cycles = 1;
   // Tracker measurement latency: a sample stamped t describes the target at t (not at arrival).
   double tracker_latency_s = 0.015;

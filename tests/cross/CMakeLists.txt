@@ -27,8 +27,9 @@ set_tests_properties(cortex_m7_symbol_check_detects_heap PROPERTIES LABELS "cros
 # out of the sample cycles, eight-row triangular solves, the gate's solve reused and the
 # horizon's knots on a 50 ms grid with their rows kept; 2 615 160 with the knot grid alone,
 # 2 848 763 before it, 4 279 065 with all six drops at once), whole controller step (worst
-# 1 952 150 with the Riccati face step; 2 351 356; 3 285 930; 3 660 056; 5 074 197): its budget
-# is the target, 2.5 M.
+# 1 751 227 with the hold workload's plant on the controller's actuation delay; 1 952 150 with
+# the Riccati face step; 2 351 356; 3 285 930; 3 660 056; 5 074 197): its budget is the target,
+# 2.5 M.
 add_test(NAME cortex_m7_kernel_timing_qemu
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_timing_qemu.sh $<TARGET_FILE:firmware_timing_image>
           1249000 1822000 2500000)

@@ -17,8 +17,11 @@ if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING AND CMAKE_BUILD_TYPE MATCHES "^(
   # gate's solve reused by the insert, and the horizon's knots on a 50 ms grid with their kernel
   # rows kept (firmware/target/timing/README.md has the steps: 1 668 700 and 2 441 411 with the
   # knot grid alone; 1 850 436 and 2 719 064 before it; 3 508 562 and 4 379 289 with all six
-  # drops of the oldest bin at once). The GP's budget is the measured worst + 15 %; the
-  # controller's is the target the issue set for a Cortex-M7 cycle's x86-64 count, 2.0 M.
+  # drops of the oldest bin at once). The controller step with the MPC's Riccati face step and
+  # the hold workload's plant on the controller's actuation delay: 1 415 987 (1 587 078 before
+  # the plant's fix, whose timing had put the loop into a limit cycle on the acceleration bounds).
+  # The GP's budget is the measured worst + 15 %; the controller's is the target set for a
+  # Cortex-M7 cycle's x86-64 count, 2.0 M.
   needle_add_instruction_budget(kernel_timing_gp_instructions DRIVER kernel_timing_driver
     BUDGET 1362000 ARGS gp)
   needle_add_instruction_budget(kernel_timing_controller_instructions DRIVER kernel_timing_driver

@@ -136,9 +136,14 @@ class HoldIo final : public control::ControllerIo {
   HoldIo(const robot::JointVector& q0_rad, const gp::TrackedPose& goal)
       : q_rad_(q0_rad), goal_(goal) {}
 
-  void advance(double now_s, const robot::JointVector& qdd_rad_s2) {
-    q_rad_ += kTs_s * qd_rad_s_ + 0.5 * kTs_s * kTs_s * qdd_rad_s2;
-    qd_rad_s_ += kTs_s * qdd_rad_s2;
+  // One cycle of actuation delay, as on the bus and as the controller is configured by default
+  // (ControllerConfig::actuation_delay_cycles = 1): the command computed in cycle k acts from
+  // cycle k + 1 on. (Applied at once, the plant contradicted the controller's model of its own
+  // command, and the loop settled into a limit cycle with u_0 at the acceleration bound.)
+  void advance(double now_s, const robot::JointVector& latest_qdd_rad_s2) {
+    q_rad_ += kTs_s * qd_rad_s_ + 0.5 * kTs_s * kTs_s * acting_qdd_rad_s2_;
+    qd_rad_s_ += kTs_s * acting_qdd_rad_s2_;
+    acting_qdd_rad_s2_ = latest_qdd_rad_s2;
     now_s_ = now_s;
   }
   bool read_joints(control::JointMeasurements& out) override {
@@ -170,11 +175,22 @@ class HoldIo final : public control::ControllerIo {
  private:
   robot::JointVector q_rad_;
   robot::JointVector qd_rad_s_ = robot::JointVector::Zero();
+  robot::JointVector acting_qdd_rad_s2_ = robot::JointVector::Zero();
   gp::TrackedPose goal_;
   double now_s_ = 0.0, next_sample_s_ = 0.0;
   std::uint32_t noise_ = 777u;
   bool enabled_ = false;
 };
+
+// Holding against millimetres of breathing takes a small fraction of the acceleration limits; a
+// command near them is a limit cycle (as with the plant's actuation timing off by a cycle).
+bool holds_quietly(const robot::JointVector& qdd_rad_s2) {
+  for (int j = 0; j < kJoints; ++j) {
+    if (!(std::fabs(qdd_rad_s2(j)) < 0.5 * mpc::generated::kAccelerationLimit_rad_per_s2[j]))
+      return false;
+  }
+  return true;
+}
 
 }  // namespace
 
@@ -228,7 +244,8 @@ KernelTimingResult run_controller_timing(RegionMeter& meter) {
     const control::Telemetry& tel = g_controller.telemetry();
     const gp::MotionPredictor& predictor = g_controller.predictor();
     if (!io.enabled() || !tel.follow_prediction || tel.mpc_status != mpc::SolveStatus::kConverged ||
-        !predictor.autoregression_ready() || !(predictor.stack_weights()(0, 0) < 1.0))
+        !predictor.autoregression_ready() || !(predictor.stack_weights()(0, 0) < 1.0) ||
+        !holds_quietly(tel.qdd_command_rad_s2))
       ++result.failures;
   }
   return result;
