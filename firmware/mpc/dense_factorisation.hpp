@@ -2,6 +2,7 @@
 // Dense factorisations of the joint QP solver on fixed kHorizon x kHorizon arrays (leading blocks
 // used): no heap, no Eigen decompositions, loops over contiguous rows. Included only from
 // firmware/mpc.
+#include <algorithm>
 #include <cmath>
 
 #include "firmware/mpc/joint_qp.hpp"
@@ -35,7 +36,7 @@ inline bool householder_qr(DenseBlock& at, int n, int m, const int (&column_end)
   int end = 0;
   for (int j = 0; j < m; ++j) {
     // Kept non-decreasing: a reflector's fill-in must stay inside the later columns' supports.
-    end = column_end[j] > end ? (column_end[j] < n ? column_end[j] : n) : end;
+    end = std::max(end, std::min(column_end[j], n));
     reflector.end[j] = end;
     const double* column = at[j];
     double norm2 = 0.0;
