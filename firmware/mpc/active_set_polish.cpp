@@ -274,12 +274,25 @@ struct ActiveSet {
   int first_free = kN;
 };
 
-// Why an exact solve was rejected: a missing bound (blocking_input >= 0, its bound value) or a row
-// whose multiplier has the wrong sign (wrong_sign_row >= 0); both -1 otherwise.
+// Why an exact solve was rejected: a constraint the segment from the iterate to the solution
+// meets first (a free input's bound, blocking_input >= 0 with its bound value, or a row the
+// solution leaves, blocking_row >= 0 with the side it leaves on; blocking_t is where on the
+// segment, and the solution is kept so the caller can move there), or a row whose multiplier has
+// the wrong sign (wrong_sign_row >= 0); all -1 otherwise.
 struct Rejection {
   int blocking_input = -1;
   double blocking_value = 0.0;
+  int blocking_row = -1;
+  double blocking_side = 0.0;
+  double blocking_t = 0.0;
+  HorizonInputs solution_u;
+  HorizonRows solution_rows;
   int wrong_sign_row = -1;
+
+  void clear() {
+    blocking_input = blocking_row = wrong_sign_row = -1;
+    blocking_value = blocking_side = blocking_t = 0.0;
+  }
 };
 
 void select_active_set(const AlPoint& pt, const bool (&fixed)[kN],
@@ -332,23 +345,53 @@ void build_equality_system(const JointProblem& p, const HorizonInputs& linear, c
   }
 }
 
-// A free input outside the box: the active set misses a bound. Reports the first bound met on
-// the segment from pt.u (inside the box) to this solution, as a primal active-set step would.
-bool find_blocking_input(const AlPoint& pt, const ActiveSet& set, const double (&u_free)[kN],
-                         double a, Rejection& rejection) {
+// The solution u (free inputs not clamped) leaves the box or a row's limits: the active set misses
+// a constraint. Reports the first one met on the segment from the iterate pt (inside the box, its
+// rows within their limits up to the solver's tolerance) to u, as a primal active-set step would:
+// moving there and adding it lowers the objective, which is what ends the sequence of steps.
+bool find_blocking_constraint(const JointProblem& p, const AlPoint& pt, const ActiveSet& set,
+                              const bool (&dropped)[kStateRows], const HorizonInputs& u,
+                              const HorizonRows& rows, Rejection& rejection) {
+  const double a = p.input_limit;
   double t_block = INFINITY;
   for (int r = 0; r < set.n_free; ++r) {
     const int k = set.free_index[r];
-    if (std::fabs(u_free[r]) <= a * (1.0 + 1e-12)) continue;  // round-off at a degenerate vertex
-    const double bound = u_free[r] > 0.0 ? a : -a;
-    const double t = (bound - pt.u(k)) / (u_free[r] - pt.u(k));
+    if (std::fabs(u(k)) <= a * (1.0 + 1e-12)) continue;  // round-off at a degenerate vertex
+    const double bound = u(k) > 0.0 ? a : -a;
+    const double t = (bound - pt.u(k)) / (u(k) - pt.u(k));
     if (t < t_block) {
       t_block = t;
       rejection.blocking_input = k;
       rejection.blocking_value = bound;
     }
   }
-  return rejection.blocking_input >= 0;
+  bool set_row_violated = false;
+  for (int i = 0; i < kStateRows; ++i) {
+    const double m = p.row_limit(i);
+    if (!(std::fabs(rows(i)) > m + gen::kPrimalTolerance)) continue;
+    if (pt.excess(i) != 0.0 && !dropped[i]) {  // in the set (a pinned row the bounds break)
+      set_row_violated = true;
+      continue;
+    }
+    const double side = rows(i) > 0.0 ? 1.0 : -1.0;
+    const double to_limit = side * m - pt.rows(i);  // along the side: > 0 while inside
+    const double t = side * to_limit <= 0.0 ? 0.0 : to_limit / (rows(i) - pt.rows(i));
+    if (t < t_block) {
+      t_block = t;
+      rejection.blocking_input = -1;
+      rejection.blocking_row = i;
+      rejection.blocking_side = side;
+    }
+  }
+  if (set_row_violated) {
+    rejection.clear();
+    return true;
+  }
+  if (!(t_block < INFINITY)) return false;
+  rejection.blocking_t = t_block;
+  rejection.solution_u = u;
+  rejection.solution_rows = rows;
+  return true;
 }
 
 // Multiplier signs of the equality rows (and the eliminated run rows), in row order: the first
@@ -430,7 +473,7 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
                                   const bool (&fixed)[kN], const bool (&dropped)[kStateRows],
                                   double tolerance, AlPoint& result, HorizonRows& y_out,
                                   Rejection& rejection) {
-  rejection = Rejection{};
+  rejection.clear();
   const double a = p.input_limit;
   ActiveSet set;
   select_active_set(pt, fixed, dropped, set);
@@ -449,20 +492,31 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
                                                      set.n_free, set.n_rows, u_free, lambda);
   if (solved == EqualityQpOutcome::kDependentRows) return PolishOutcome::kDependent;
   if (solved != EqualityQpOutcome::kSolved) return PolishOutcome::kRejected;
-  if (find_blocking_input(pt, set, u_free, a, rejection)) return PolishOutcome::kRejected;
-  for (int r = 0; r < set.n_free; ++r) u(set.free_index[r]) = clamp(u_free[r], -a, a);
-  HorizonRows y = HorizonRows::Zero();
-  for (int c = 0; c < set.n_rows; ++c) y(set.row_index[c]) = lambda[c];
   HorizonRows rows;
+  bool outside_box = false;
+  for (int r = 0; r < set.n_free; ++r) outside_box = outside_box || std::fabs(u_free[r]) > a;
+  if (outside_box) {  // the rows at the unclamped solution, for the segment to it
+    HorizonInputs u_star = u;
+    for (int r = 0; r < set.n_free; ++r) u_star(set.free_index[r]) = u_free[r];
+    forced_rows(u_star, rows);
+    rows += p.free_response;
+    if (find_blocking_constraint(p, pt, set, dropped, u_star, rows, rejection))
+      return PolishOutcome::kRejected;
+  }
+  for (int r = 0; r < set.n_free; ++r) u(set.free_index[r]) = clamp(u_free[r], -a, a);
   HorizonInputs objective_g, lagrangian_gradient;
   objective_gradient(p, u, rows, objective_g);
+  // KKT test: feasibility of all rows (a missing row is added as above), the multipliers' signs,
+  // the sign of the reduced gradient on the fixed bounds.
+  if (find_blocking_constraint(p, pt, set, dropped, u, rows, rejection))
+    return PolishOutcome::kRejected;
+  HorizonRows y = HorizonRows::Zero();
+  for (int c = 0; c < set.n_rows; ++c) y(set.row_index[c]) = lambda[c];
   adjoint_rows(y, lagrangian_gradient);
   lagrangian_gradient += objective_g;
   recover_run_multipliers(set.runs, y, lagrangian_gradient);
   rejection.wrong_sign_row = first_wrong_sign_row(pt, dropped, set.first_free, y);
   if (rejection.wrong_sign_row >= 0) return PolishOutcome::kRejected;
-  // KKT test: feasibility of all rows, sign of the reduced gradient on the fixed bounds.
-  if (max_row_violation(rows, p.row_limit) > gen::kPrimalTolerance) return PolishOutcome::kRejected;
   if (!assign_pinned_multipliers(p, pt, set, u, rows, tolerance, y, lagrangian_gradient))
     return PolishOutcome::kRejected;
   evaluate(p, rho_rows, y.cwiseQuotient(rho_rows), u, result);
@@ -479,24 +533,34 @@ bool polish_active_set(const JointProblem& p, const HorizonRows& rho_rows,
   for (int k = 0; k < kN; ++k) fixed[k] = std::fabs(pt.u(k)) >= p.input_limit;
   bool dropped[kStateRows];
   for (int i = 0; i < kStateRows; ++i) dropped[i] = false;
-  // A missing bound (the iterate stalled just inside it) is added and the solve repeated, and a
-  // row with a wrong-signed multiplier is dropped and the solve repeated (a dual active-set step;
-  // typical: the last velocity row, active in the shifted warm start, inactive at the optimum).
-  // At most kN attempts, of them at most kMaxRowDrops drops; the KKT test decides each attempt.
-  constexpr int kMaxRowDrops = 3;
-  int drops = 0;
+  // A missing bound (the iterate stalled just inside it) or row (the solution leaves it: a joint
+  // held on its position limit, whose iterate has rows 1e-7 inside between the active ones) is
+  // added and the solve repeated, and a row with a wrong-signed multiplier is dropped and the
+  // solve repeated (a dual active-set step; typical: the last velocity row, active in the
+  // shifted warm start, inactive at the optimum). At most kN attempts; the KKT test decides each.
   AlPoint base = pt;
   for (int attempt = 0; attempt < kN; ++attempt) {
     Rejection rejection;
     const PolishOutcome outcome = solve_on_active_set(p, rho_rows, linear, base, fixed, dropped,
                                                       tolerance, result, y_out, rejection);
     if (outcome == PolishOutcome::kAccepted) return true;
-    if (rejection.blocking_input >= 0) {
-      fixed[rejection.blocking_input] = true;
-      base.u(rejection.blocking_input) = rejection.blocking_value;
-    } else if (rejection.wrong_sign_row >= 0 && drops < kMaxRowDrops) {
+    if (rejection.blocking_input >= 0 || rejection.blocking_row >= 0) {
+      // Move to where the segment meets the constraint and add it (a primal active-set step).
+      const double t = rejection.blocking_t;
+      base.u += t * (rejection.solution_u - base.u);
+      base.rows += t * (rejection.solution_rows - base.rows);
+      if (rejection.blocking_input >= 0) {
+        fixed[rejection.blocking_input] = true;
+        base.u(rejection.blocking_input) = rejection.blocking_value;
+      } else {
+        // The row joins the equalities on the side the solution leaves it: marked by a non-zero
+        // excess, what selects the rows and their sides (a dropped row may return).
+        const int i = rejection.blocking_row;
+        base.excess(i) = rejection.solution_rows(i) - rejection.blocking_side * p.row_limit(i);
+        dropped[i] = false;
+      }
+    } else if (rejection.wrong_sign_row >= 0) {
       dropped[rejection.wrong_sign_row] = true;
-      ++drops;
     } else {
       return false;
     }

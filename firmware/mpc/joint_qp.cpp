@@ -1,5 +1,6 @@
 #include "firmware/mpc/joint_qp.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "firmware/mpc/active_set_polish.hpp"
@@ -32,7 +33,11 @@ using detail::projected_newton_step;
 using detail::RowMajorHessian;
 
 constexpr double kHalfTs2 = 0.5 * kTs * kTs;
-constexpr int kMaxStalledSteps = 4;  // Newton steps without a new best value before handing over
+// Newton steps of one inner problem before handing over to the multiplier update and the polish
+// (which then mostly finishes: 15 or 10 cost more steps and outer rounds in the oracle scenarios).
+constexpr int kMaxInnerSteps = 25;
+constexpr int kMaxStalledSteps = 4;  // Newton steps in a row without progress before handing over
+constexpr double kNegligibleDecrease = gen::kCertifiedRelativeSuboptimality;  // of phi, per step
 
 // x in joint j's terminal set X_f (README.md, "Terminal braking set").
 bool in_terminal_set(int joint, double q, double qd) {
@@ -44,6 +49,16 @@ bool in_terminal_set(int joint, double q, double qd) {
           q_max + gen::kBrakingOffset_rad[joint * kBrakingRows + e]))
       return false;
   return true;
+}
+
+// A row limit widened to the braking trajectory's value where that exceeds it by more than the
+// primal tolerance (softened). Within the tolerance it stays: a state a rounding beyond its limit
+// is pulled back by the first input (Ts^2 / 2 a >= 1e-5 rad against 1e-11), where a limit widened
+// to it let a joint held on its limit creep outwards by up to the tolerance per step.
+double widened(double limit, double braking_value, bool& softened) {
+  if (!(braking_value > limit + gen::kPrimalTolerance)) return limit;
+  softened = true;
+  return braking_value;
 }
 
 // The softening rule (README.md, "Status semantics"): the braking trajectory from x_0 - moving
@@ -62,17 +77,13 @@ void widen_for_braking(double q0_rad, double qd0_rad_per_s, JointProblem& p) {
     q_brake += kTs * qd_brake + kHalfTs2 * u_brake;
     qd_brake += kTs * u_brake;
     q_excursion = max_of(q_excursion, std::fabs(q_brake));
-    p.row_limit(2 * k) = max_of(q_max, q_excursion);
-    p.row_limit(2 * k + 1) = max_of(qd_max, std::fabs(qd_brake));
-    p.softened = p.softened || std::fabs(q_brake) > q_max + gen::kPrimalTolerance ||
-                 std::fabs(qd_brake) > qd_max + gen::kPrimalTolerance;
+    p.row_limit(2 * k) = widened(q_max, q_excursion, p.softened);
+    p.row_limit(2 * k + 1) = widened(qd_max, std::fabs(qd_brake), p.softened);
   }
   for (int e = 0; e < kBrakingRows; ++e) {
     const int i = kStageRows + e;
-    const double limit = p.row_limit(i);
     const double b_brake = std::fabs(q_brake + gen::kBrakingLookahead_s[e] * qd_brake);
-    p.row_limit(i) = max_of(limit, b_brake);
-    p.softened = p.softened || b_brake > limit + gen::kPrimalTolerance;
+    p.row_limit(i) = widened(p.row_limit(i), b_brake, p.softened);
   }
 }
 
@@ -119,18 +130,22 @@ void start_iterate(const JointProblem& p, const HorizonRows& rho_rows,
 bool minimise_inner_problem(const JointProblem& p, const HorizonRows& rho_rows,
                             const HorizonRows& y_over_rho, double tolerance, AlPoint& pt,
                             AlPoint& trial, int& newton_iterations, double& stationarity) {
-  // The full projected step is accepted with a rounding slack, so at the rounding floor two
-  // iterates can alternate without progress: a few steps without a new best value end the
-  // inner loop and hand over to the multiplier update and the exact polish.
-  double best_value = pt.value;
+  // A few steps in a row without real progress end the inner loop and hand over to the
+  // multiplier update and the exact polish: steps that decrease phi by less than
+  // kNegligibleDecrease of its value (what the certificate could never tell apart), and steps
+  // that raise it (the full projected step is accepted with a rounding slack, so at the rounding
+  // floor two iterates can alternate). With penalties ~1e11, rho times the rounding of a row near
+  // 3 rad leaves ~1e-4 in the gradient: a joint held on its position limit crawled to the Newton
+  // cap in steps of 1e-8 to 4e-8 of the value.
   int stalled_steps = 0;
-  while (newton_iterations < gen::kMaxNewtonIterations) {
+  const int step_cap = std::min(gen::kMaxNewtonIterations, newton_iterations + kMaxInnerSteps);
+  while (newton_iterations < step_cap) {
     stationarity = projected_gradient_norm(pt.u, pt.gradient, p.input_limit);
     if (stationarity <= tolerance) return true;
     ++newton_iterations;
+    const double previous_value = pt.value;
     if (!projected_newton_step(p, rho_rows, y_over_rho, pt, trial)) return false;
-    if (pt.value < best_value) {
-      best_value = pt.value;
+    if (pt.value < previous_value - kNegligibleDecrease * std::fabs(previous_value)) {
       stalled_steps = 0;
     } else if (++stalled_steps >= kMaxStalledSteps) {
       return false;
@@ -271,6 +286,13 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
     }
   }
   finish_solution(p, pt.u, y, primal, stationarity, tolerance, converged, out);
+  // Converged by the loop's residuals, yet not certified: on a small objective (V* ~ 1e-5, a joint
+  // tracking closely) the residuals of the penalised point leave a gap above rel V* + abs. The
+  // exact solve on the point's active set closes it.
+  if (converged && out.status == SolveStatus::kIterationCap &&
+      polish_active_set(p, rho_rows, linear, pt, tolerance, trial, y))
+    finish_solution(p, trial.u, y, std::fmax(0.0, max_row_violation(trial.rows, p.row_limit)), 0.0,
+                    tolerance, true, out);
 }
 
 void shift_into_warm_start(const JointSolution& s, JointWarmStart& warm) {

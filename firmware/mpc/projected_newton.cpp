@@ -88,20 +88,49 @@ void fix_outward_bounds(const AlPoint& pt, double a, bool (&fixed)[kN]) {
 // The penalties of the rows the current piece penalises (face_riccati.hpp). Rows on (or within
 // round-off of) their kink count as penalised: the exact ray search lands iterates on kinks, and
 // leaving such a row out made the next Newton step overshoot it and stall at a zero step.
-void penalised_rows(const JointProblem& p, const HorizonRows& rho_rows,
-                    const HorizonRows& y_over_rho, const AlPoint& pt, RowPenalties& penalties) {
+// Returns the number of rows penalised only for lying on their kink (excess 0).
+int penalised_rows(const JointProblem& p, const HorizonRows& rho_rows,
+                   const HorizonRows& y_over_rho, const AlPoint& pt, RowPenalties& penalties) {
+  int on_kink = 0;
   auto penalty = [&](int i) {
     const double rho = rho_rows(i);
+    if (pt.excess(i) != 0.0) return rho;
     const double z = pt.rows(i) + y_over_rho(i);
-    const bool penalised =
-        !(pt.excess(i) == 0.0 && std::fabs(z) < p.row_limit(i) * (1.0 - kKinkBand));
-    return penalised ? rho : 0.0;
+    if (std::fabs(z) < p.row_limit(i) * (1.0 - kKinkBand)) return 0.0;
+    ++on_kink;
+    return rho;
   };
   for (int k = 0; k < kN; ++k) {
     penalties.q[k] = penalty(2 * k);
     penalties.qd[k] = penalty(2 * k + 1);
   }
   for (int e = 0; e < kBrakingRows; ++e) penalties.braking[e] = penalty(kStageRows + e);
+  return on_kink;
+}
+
+// Rows on their kink enter the Newton Hessian (penalised_rows); one that the direction moves
+// inwards, where it is not penalised, leaves it (true if any did; the direction is then made
+// again). Kept in, such a row held the step to ~1e-7 of the value per Newton step when a
+// joint's reference sat on its position limit, and the inner loop crawled to the Newton cap.
+bool release_inward_kink_rows(const HorizonRows& y_over_rho, const AlPoint& pt,
+                              const HorizonInputs& direction, RowPenalties& penalties) {
+  HorizonRows sd;
+  forced_rows(direction, sd);
+  bool released = false;
+  auto release = [&](int i, double& penalty) {
+    if (penalty == 0.0 || pt.excess(i) != 0.0) return;  // unpenalised, or off its kink
+    const double z = pt.rows(i) + y_over_rho(i);
+    if ((z > 0.0 && sd(i) < 0.0) || (z < 0.0 && sd(i) > 0.0)) {
+      penalty = 0.0;
+      released = true;
+    }
+  };
+  for (int k = 0; k < kN; ++k) {
+    release(2 * k, penalties.q[k]);
+    release(2 * k + 1, penalties.qd[k]);
+  }
+  for (int e = 0; e < kBrakingRows; ++e) release(kStageRows + e, penalties.braking[e]);
+  return released;
 }
 
 // The full projected step (with the fixed inputs pushed along -g) changes many bounds at once;
@@ -173,17 +202,24 @@ bool projected_newton_step(const JointProblem& p, const HorizonRows& rho_rows,
   bool fixed[kN];
   fix_outward_bounds(pt, a, fixed);
   RowPenalties penalties;
-  penalised_rows(p, rho_rows, y_over_rho, pt, penalties);
+  const int on_kink = penalised_rows(p, rho_rows, y_over_rho, pt, penalties);
   HorizonInputs direction;
   double t_max = 1.0;
   // A free input sitting on its bound whose Newton step points outwards blocks the ray: fix it
-  // and recompute (at most N times).
-  for (int attempt = 0; attempt <= kN; ++attempt) {
+  // and recompute (at most N times). Before, rows on their kink that the step moves inwards are
+  // released (at most as many passes as there are such rows).
+  int releases = 0, blocked = 0;
+  while (true) {
     if (!face_newton_direction(penalties, fixed, pt.gradient, direction)) return false;
-    if (attempt == 0 &&
+    if (blocked == 0 && releases < on_kink &&
+        release_inward_kink_rows(y_over_rho, pt, direction, penalties)) {
+      ++releases;
+      continue;
+    }
+    if (blocked == 0 &&
         accept_full_projected_step(p, rho_rows, y_over_rho, direction, fixed, pt, trial))
       return true;
-    if (!ray_length_in_box(pt.u, direction, a, fixed, t_max)) break;
+    if (!ray_length_in_box(pt.u, direction, a, fixed, t_max) || ++blocked > kN) break;
   }
   if (!(t_max > 0.0)) return false;
   return exact_ray_step(p, rho_rows, y_over_rho, direction, t_max, pt, trial);

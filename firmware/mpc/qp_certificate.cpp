@@ -33,7 +33,8 @@ QpCertificate certify_evaluated(const JointProblem& p, const HorizonInputs& u, c
   }
   const double mu = generated::kHessianStrongConvexity;
   const double a = p.input_limit;
-  double gap = 0.0, magnitude = 0.0;  // magnitude: sum of |terms|, scales the rounding allowance
+  // Sums of |terms| that scale the rounding allowance: of the complementarity and the box part.
+  double gap = 0.0, row_magnitude = 0.0, box_magnitude = 0.0;
   c.max_row_violation = -INFINITY;
   if (y_zero) {  // the complementarity terms are exactly zero
     for (int i = 0; i < kStateRows; ++i)
@@ -42,7 +43,7 @@ QpCertificate certify_evaluated(const JointProblem& p, const HorizonInputs& u, c
     for (int i = 0; i < kStateRows; ++i) {
       gap +=
           std::fabs(y(i)) * p.row_limit(i) - y(i) * rows(i);  // complementarity, >= 0 if feasible
-      magnitude += std::fabs(y(i)) * (p.row_limit(i) + std::fabs(rows(i)));
+      row_magnitude += std::fabs(y(i)) * (p.row_limit(i) + std::fabs(rows(i)));
       c.max_row_violation = max_of(c.max_row_violation, std::fabs(rows(i)) - p.row_limit(i));
     }
   }
@@ -54,12 +55,18 @@ QpCertificate certify_evaluated(const JointProblem& p, const HorizonInputs& u, c
     const double w = w_low < a ? w_low : a;
     const double d = w - u(k);
     gap -= g(k) * d + 0.5 * mu * d * d;  // box part of the dual bound, >= 0 for u in the box
-    magnitude += std::fabs(g(k) * d) + 0.5 * mu * d * d;
+    box_magnitude += std::fabs(g(k) * d) + 0.5 * mu * d * d;
     c.max_box_violation = max_of(c.max_box_violation, std::fabs(u(k)) - a);
   }
-  // Rounding allowance: each term and the sums carry a few ulps of their magnitude (the rows and
-  // g themselves are O(N) recursions); 64 eps of the total is generous for N = 30.
-  c.suboptimality_bound = gap + 64.0 * 2.220446049250313e-16 * magnitude;
+  // Rounding allowance: each term and the sums carry a few ulps of their magnitude. g is an O(N)
+  // recursion: 64 eps of the box part is generous for N = 30. A row is q_0 + (k + 1) Ts qd_0 plus
+  // the inputs' part, small beside it (|S U| <= 0.5 rad over 150 ms at the velocity limits, its
+  // recursion's error ~N eps of that): a few ulps of |s|, and m - s is exact near the limit
+  // (Sterbenz). 16 eps of the complementarity part covers it; with 64 there, the allowance alone
+  // (1.6e-12 for a joint pressed against its limit, sum |y| = 19, V* = 6e-6) exceeded what the
+  // certificate may grant, though the gap was 4e-23.
+  constexpr double kEps = 2.220446049250313e-16;
+  c.suboptimality_bound = gap + 16.0 * kEps * row_magnitude + 64.0 * kEps * box_magnitude;
   return c;
 }
 

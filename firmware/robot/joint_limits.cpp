@@ -24,19 +24,21 @@ const JointLimits& lbr_med7_limits() {
   return limits;
 }
 
-JointCheckResult check_symmetric_limit(const JointVector& value, const JointVector& limit) {
+JointCheckResult check_symmetric_limit(const JointVector& value, const JointVector& limit,
+                                       double slack) {
   for (int j = 0; j < kJoints; ++j)
     if (!std::isfinite(value(j))) return JointCheckResult{JointCheck::kNotFinite, j};
   for (int j = 0; j < kJoints; ++j)
-    if (!(std::abs(value(j)) <= limit(j))) return JointCheckResult{JointCheck::kOutOfRange, j};
+    if (!(std::abs(value(j)) <= limit(j) + slack))
+      return JointCheckResult{JointCheck::kOutOfRange, j};
   return JointCheckResult{JointCheck::kOk, -1};
 }
 
 JointCheckResult check_position(const JointLimits& limits, const JointVector& q_rad) {
-  return check_symmetric_limit(q_rad, limits.position_rad);
+  return check_symmetric_limit(q_rad, limits.position_rad, kStateCheckSlack);
 }
 JointCheckResult check_velocity(const JointLimits& limits, const JointVector& qd_rad_s) {
-  return check_symmetric_limit(qd_rad_s, limits.velocity_rad_s);
+  return check_symmetric_limit(qd_rad_s, limits.velocity_rad_s, kStateCheckSlack);
 }
 JointCheckResult check_acceleration(const JointLimits& limits, const JointVector& qdd_rad_s2) {
   return check_symmetric_limit(qdd_rad_s2, limits.acceleration_rad_s2);

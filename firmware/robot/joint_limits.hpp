@@ -38,8 +38,16 @@ struct JointCheckResult {
   bool ok() const { return status == JointCheck::kOk; }
 };
 
-// NaN/inf are reported before range: a NaN never passes a check.
-JointCheckResult check_symmetric_limit(const JointVector& value, const JointVector& limit);
+// A joint held on its position or velocity limit by the MPC sits up to its constraint tolerance
+// beyond it (rows met to ~1e-11 relative, then the plant's rounding: 4e-13 rad measured pressing
+// a limit). The state checks accept that much and nothing a joint could travel: 1e-9 rad is
+// 0.4 nm at the needle tip.
+inline constexpr double kStateCheckSlack = 1e-9;  // rad for positions, rad/s for velocities
+
+// NaN/inf are reported before range: a NaN never passes a check. |value_j| <= limit_j + slack.
+JointCheckResult check_symmetric_limit(const JointVector& value, const JointVector& limit,
+                                       double slack = 0.0);
+// Position and velocity: with kStateCheckSlack; acceleration and torque: exact.
 JointCheckResult check_position(const JointLimits& limits, const JointVector& q_rad);
 JointCheckResult check_velocity(const JointLimits& limits, const JointVector& qd_rad_s);
 JointCheckResult check_acceleration(const JointLimits& limits, const JointVector& qdd_rad_s2);

@@ -57,6 +57,9 @@ if(CMAKE_CROSSCOMPILING)
   target_compile_definitions(test_mpc_recursive_feasibility PRIVATE NEEDLE_MPC_FEASIBILITY_DIVISOR=5)
 endif()
 
+# A joint held on its position limit by a clamped reference (the CLIK's at the end of its range).
+needle_add_gtest(test_mpc_held_at_limit SOURCES test_mpc_held_at_limit.cpp
+  LIBS needle_mpc_test_oracle needle_mpc_test_reference needle_robot LABELS "unit;oracle")
 needle_add_gtest(test_mpc_face_riccati SOURCES test_mpc_face_riccati.cpp
   LIBS needle_mpc_test_oracle needle_mpc_test_reference LABELS "unit;oracle")
 # The exact solve's QR with each reflector inside its row's support against the full QR.

@@ -209,6 +209,10 @@ DenseQpSolution solve_dense_qp(const DenseQp& qp) {
   return out;
 }
 
+// The README's primal tolerance: a limit is widened where the braking trajectory exceeds it by
+// more.
+constexpr double kPrimalTolerance = 1e-11;
+
 JointLimits soften_for_braking(const TrackingWeights& w, double q0, double qd0,
                                const JointLimits& limits, bool& softened) {
   JointLimits out = limits;
@@ -221,18 +225,18 @@ JointLimits soften_for_braking(const TrackingWeights& w, double q0, double qd0,
     q += ts * qd + 0.5 * ts * ts * u;
     qd += ts * u;
     excursion = std::max(excursion, std::fabs(q));
-    if (excursion > out.position_limit_rad(k)) {
+    if (excursion > out.position_limit_rad(k) + kPrimalTolerance) {
       out.position_limit_rad(k) = excursion;
       softened = true;
     }
-    if (std::fabs(qd) > out.velocity_limit_rad_per_s(k)) {
+    if (std::fabs(qd) > out.velocity_limit_rad_per_s(k) + kPrimalTolerance) {
       out.velocity_limit_rad_per_s(k) = std::fabs(qd);
       softened = true;
     }
   }
   for (Eigen::Index e = 0; e < out.braking_lookahead_s.size(); ++e) {
     const double b = std::fabs(q + out.braking_lookahead_s(e) * qd);
-    if (b > out.braking_limit_rad(e)) {
+    if (b > out.braking_limit_rad(e) + kPrimalTolerance) {
       out.braking_limit_rad(e) = b;
       softened = true;
     }

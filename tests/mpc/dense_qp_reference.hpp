@@ -68,7 +68,8 @@ DenseQpSolution solve_dense_qp(const DenseQp& qp);
 // The documented softening of the firmware (firmware/mpc/README.md), written out from the text:
 // the braking trajectory from x_0 (towards the nearer position limit u_k = clamp(-2 qd_k / Ts, -a,
 // a), otherwise u_k = clamp(-qd_k / Ts, -a, a)); every row limit is widened to that trajectory's
-// largest |q| so far, its |qd_k| and its |q_N + c_e qd_N| where that exceeds the limit.
+// largest |q| so far, its |qd_k| and its |q_N + c_e qd_N| where that exceeds the limit by more
+// than the primal tolerance (1e-11).
 JointLimits soften_for_braking(const TrackingWeights& w, double q0, double qd0,
                                const JointLimits& limits, bool& softened);
 

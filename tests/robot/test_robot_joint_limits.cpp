@@ -29,8 +29,15 @@ TEST(JointLimits, ChecksReportTheFirstOffendingJoint) {
   EXPECT_TRUE(check_position(limits, limits.position_rad).ok());  // the limit itself is allowed
   EXPECT_TRUE(check_velocity(limits, -limits.velocity_rad_s).ok());
 
+  // A state held on its limit sits up to the MPC's row tolerance beyond it: accepted; more is not.
+  JointVector q_held = limits.position_rad;
+  q_held(2) += 0.5 * kStateCheckSlack;
+  EXPECT_TRUE(check_position(limits, q_held).ok());
+  EXPECT_TRUE(check_velocity(limits, limits.velocity_rad_s.array() + 0.5 * kStateCheckSlack).ok());
+  EXPECT_FALSE(check_velocity(limits, limits.velocity_rad_s.array() + 2 * kStateCheckSlack).ok());
+
   JointVector q = JointVector::Zero();
-  q(3) = limits.position_rad(3) + 1e-9;
+  q(3) = limits.position_rad(3) + 2 * kStateCheckSlack;
   q(5) = -limits.position_rad(5) - 1.0;
   JointCheckResult r = check_position(limits, q);
   EXPECT_EQ(r.status, JointCheck::kOutOfRange);

@@ -2,7 +2,7 @@
 // on the host under callgrind, one region per MPC step or GP cycle. The Cortex-M7 image runs the
 // same workload under QEMU's instruction counter (firmware/target/cortex_m7/timing_main.cpp), so
 // the two counts compare the same work on x86-64 and Thumb-2.
-// Usage: kernel_timing_driver mpc|gp|controller
+// Usage: kernel_timing_driver mpc|gp|controller|controller-limits
 #include <cstdio>
 #include <cstring>
 
@@ -21,14 +21,18 @@ int main(int argc, char** argv) {
   const bool mpc = argc > 1 && std::strcmp(argv[1], "mpc") == 0;
   const bool gp = argc > 1 && std::strcmp(argv[1], "gp") == 0;
   const bool controller = argc > 1 && std::strcmp(argv[1], "controller") == 0;
-  if (!mpc && !gp && !controller) {
-    std::fprintf(stderr, "usage: kernel_timing_driver mpc|gp|controller\n");
+  const bool limits = argc > 1 && std::strcmp(argv[1], "controller-limits") == 0;
+  if (!mpc && !gp && !controller && !limits) {
+    std::fprintf(stderr, "usage: kernel_timing_driver mpc|gp|controller|controller-limits\n");
     return 2;
   }
   CallgrindMeter meter;
-  const needle::timing::KernelTimingResult r = mpc  ? needle::timing::run_mpc_timing(meter)
-                                               : gp ? needle::timing::run_gp_timing(meter)
-                                                    : needle::timing::run_controller_timing(meter);
-  std::printf("kernel_timing_driver %s: %d regions, %d failures\n", argv[1], r.regions, r.failures);
+  namespace timing = needle::timing;
+  const timing::KernelTimingResult r = mpc          ? timing::run_mpc_timing(meter)
+                                       : gp         ? timing::run_gp_timing(meter)
+                                       : controller ? timing::run_controller_timing(meter)
+                                                    : timing::run_controller_limits_timing(meter);
+  std::printf("kernel_timing_driver %s: %d regions, %d failures, %d constrained\n", argv[1],
+              r.regions, r.failures, r.constrained);
   return r.failures == 0 ? 0 : 1;
 }

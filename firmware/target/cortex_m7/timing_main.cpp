@@ -44,5 +44,11 @@ extern "C" int image_main() {
   const needle::timing::KernelTimingResult controller =
       needle::timing::run_controller_timing(controller_meter);
   report("controller_step", controller, controller_meter, per_tick);
-  return mpc.failures == 0 && gp.failures == 0 && controller.failures == 0 ? 0 : 1;
+  needle::m7::InstructionMeter limits_meter;
+  const needle::timing::KernelTimingResult limits =
+      needle::timing::run_controller_limits_timing(limits_meter);
+  report("controller_limits_step", limits, limits_meter, per_tick);
+  return mpc.failures == 0 && gp.failures == 0 && controller.failures == 0 && limits.failures == 0
+             ? 0
+             : 1;
 }

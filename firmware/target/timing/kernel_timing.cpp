@@ -1,5 +1,6 @@
 #include "firmware/target/timing/kernel_timing.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -171,6 +172,7 @@ class HoldIo final : public control::ControllerIo {
   control::BusHealth health() override { return control::BusHealth{}; }
   void write(const control::TorqueCommand& command) override { enabled_ = command.enable; }
   bool enabled() const { return enabled_; }
+  const robot::JointVector& q_rad() const { return q_rad_; }
 
  private:
   robot::JointVector q_rad_;
@@ -194,11 +196,22 @@ bool holds_quietly(const robot::JointVector& qdd_rad_s2) {
 
 }  // namespace
 
-KernelTimingResult run_controller_timing(RegionMeter& meter) {
+namespace {
+
+// Per-cycle checks of a workload (the cycle counts as a failure when one fails).
+enum class ControllerWorkload { kHold, kAtLimits };
+
+// Largest amount by which a plant joint is beyond its position limit (0 inside).
+double limit_excess_rad(const robot::JointVector& q_rad) {
+  double excess = 0.0;
+  for (int j = 0; j < kJoints; ++j)
+    excess = std::max(excess, std::fabs(q_rad(j)) - mpc::generated::kPositionLimit_rad[j]);
+  return excess;
+}
+
+KernelTimingResult run_controller_workload(RegionMeter& meter, const robot::JointVector& q0_rad,
+                                           ControllerWorkload workload) {
   KernelTimingResult result;
-  robot::JointVector q0_rad;
-  q0_rad << 0.0, 0.6, 0.0, -1.3, 0.0, 1.2,
-      0.0;  // needle down in front of the robot, no singularity
   const robot::Pose flange_to_tool{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 0.15)};
   const robot::Pose tip = robot::tool_pose(q0_rad, flange_to_tool);
   // The planned path holds the tip on the goal: approach, insertion and dwell all at q0.
@@ -232,6 +245,7 @@ KernelTimingResult run_controller_timing(RegionMeter& meter) {
     return result;
   }
   HoldIo io(q0_rad, config.predictor.goal);
+  int constrained_cycles = 0;
   for (int cycle = 0; cycle < kControllerWarmUpCycles + kControllerMeasuredCycles; ++cycle) {
     const double now_s = cycle * kTs_s;
     io.advance(now_s, g_controller.telemetry().qdd_command_rad_s2);
@@ -243,12 +257,41 @@ KernelTimingResult run_controller_timing(RegionMeter& meter) {
     ++result.regions;
     const control::Telemetry& tel = g_controller.telemetry();
     const gp::MotionPredictor& predictor = g_controller.predictor();
-    if (!io.enabled() || !tel.follow_prediction || tel.mpc_status != mpc::SolveStatus::kConverged ||
-        !predictor.autoregression_ready() || !(predictor.stack_weights()(0, 0) < 1.0) ||
-        !holds_quietly(tel.qdd_command_rad_s2))
-      ++result.failures;
+    bool ok = io.enabled() && tel.follow_prediction &&
+              tel.mpc_status == mpc::SolveStatus::kConverged && predictor.autoregression_ready() &&
+              predictor.stack_weights()(0, 0) < 1.0;
+    if (workload == ControllerWorkload::kHold) ok = ok && holds_quietly(tel.qdd_command_rad_s2);
+    if (workload == ControllerWorkload::kAtLimits)
+      ok = ok && limit_excess_rad(io.q_rad()) <= robot::kStateCheckSlack;
+    if (tel.mpc_iterations > 0) ++constrained_cycles;
+    if (!ok) ++result.failures;
   }
+  // Pressed against the limits, the MPC must have left its unconstrained check in a good share
+  // of the cycles, or the workload measured the hold again.
+  if (workload == ControllerWorkload::kAtLimits && 4 * constrained_cycles < result.regions)
+    ++result.failures;
+  result.constrained = constrained_cycles;
   return result;
+}
+
+}  // namespace
+
+KernelTimingResult run_controller_timing(RegionMeter& meter) {
+  robot::JointVector q0_rad;
+  q0_rad << 0.0, 0.6, 0.0, -1.3, 0.0, 1.2, 0.0;  // needle down in front of the robot
+  return run_controller_workload(meter, q0_rad, ControllerWorkload::kHold);
+}
+
+KernelTimingResult run_controller_limits_timing(RegionMeter& meter) {
+  // Every joint kLimitMargin_rad inside a position limit, alternating sides; A2, A4 and A6 far
+  // from 0, so no singularity. The breathing moves the joints by more than the margin.
+  constexpr double kLimitMargin_rad = 0.002;
+  robot::JointVector q0_rad;
+  for (int j = 0; j < kJoints; ++j) {
+    const double side = (j % 2 == 0) == (j / 2 % 2 == 0) ? 1.0 : -1.0;
+    q0_rad(j) = side * (mpc::generated::kPositionLimit_rad[j] - kLimitMargin_rad);
+  }
+  return run_controller_workload(meter, q0_rad, ControllerWorkload::kAtLimits);
 }
 
 }  // namespace needle::timing

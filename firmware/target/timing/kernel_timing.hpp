@@ -16,8 +16,12 @@
 //    variance.
 //  - Controller: the whole Controller::step() (read, GP, CLIK over the horizon, MPC, linearisation,
 //    supervisor) holding a needle pose while the target breathes (60 Hz tracker samples, 0.1 mm
-//    noise), the plant following the commanded accelerations exactly. After 12 s (the GP window
+//    noise), the plant following the commanded accelerations exactly. After 16 s (the GP window
 //    full, the motion followed) 800 cycles are measured, each one region.
+//  - Controller at the limits: the same with every joint 2 mrad inside a position limit, so the
+//    breathing asks for more range than the joints have: the CLIK clamps the references and the
+//    MPC presses the joints against their limits (its constrained path in most cycles). Every
+//    cycle must converge and keep the plant within robot::kStateCheckSlack of the limits.
 namespace needle::timing {
 
 class RegionMeter {
@@ -33,10 +37,12 @@ struct KernelTimingResult {
   int regions = 0;
   int failures =
       0;  // MPC steps capped / GP samples rejected / controller cycles not following the motion
+  int constrained = 0;  // controller cycles whose MPC left the unconstrained check
 };
 
 KernelTimingResult run_mpc_timing(RegionMeter& meter);
 KernelTimingResult run_gp_timing(RegionMeter& meter);
 KernelTimingResult run_controller_timing(RegionMeter& meter);
+KernelTimingResult run_controller_limits_timing(RegionMeter& meter);
 
 }  // namespace needle::timing
