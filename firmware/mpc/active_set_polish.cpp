@@ -506,10 +506,6 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
   for (int r = 0; r < set.n_free; ++r) u(set.free_index[r]) = clamp(u_free[r], -a, a);
   HorizonInputs objective_g, lagrangian_gradient;
   objective_gradient(p, u, rows, objective_g);
-  // KKT test: feasibility of all rows (a missing row is added as above), the multipliers' signs,
-  // the sign of the reduced gradient on the fixed bounds.
-  if (find_blocking_constraint(p, pt, set, dropped, u, rows, rejection))
-    return PolishOutcome::kRejected;
   HorizonRows y = HorizonRows::Zero();
   for (int c = 0; c < set.n_rows; ++c) y(set.row_index[c]) = lambda[c];
   adjoint_rows(y, lagrangian_gradient);
@@ -517,6 +513,10 @@ PolishOutcome solve_on_active_set(const JointProblem& p, const HorizonRows& rho_
   recover_run_multipliers(set.runs, y, lagrangian_gradient);
   rejection.wrong_sign_row = first_wrong_sign_row(pt, dropped, set.first_free, y);
   if (rejection.wrong_sign_row >= 0) return PolishOutcome::kRejected;
+  // KKT test: feasibility of all rows (a missing row is added as above), the multipliers' signs,
+  // the sign of the reduced gradient on the fixed bounds.
+  if (find_blocking_constraint(p, pt, set, dropped, u, rows, rejection))
+    return PolishOutcome::kRejected;
   if (!assign_pinned_multipliers(p, pt, set, u, rows, tolerance, y, lagrangian_gradient))
     return PolishOutcome::kRejected;
   evaluate(p, rho_rows, y.cwiseQuotient(rho_rows), u, result);
