@@ -39,9 +39,9 @@ struct JointCheckResult {
 };
 
 // A joint held on its position or velocity limit by the MPC sits up to its constraint tolerance
-// beyond it (rows met to ~1e-11 relative, then the plant's rounding: 4e-13 rad measured pressing
-// a limit). The state checks accept that much and nothing a joint could travel: 1e-9 rad is
-// 0.4 nm at the needle tip.
+// beyond it (rows met to 1e-11, then the plant's rounding: 4e-13 rad measured pressing a limit).
+// The state checks accept that much and nothing a joint could travel: 1e-9 rad is 0.4 nm at the
+// needle tip.
 inline constexpr double kStateCheckSlack = 1e-9;  // rad for positions, rad/s for velocities
 
 // NaN/inf are reported before range: a NaN never passes a check. |value_j| <= limit_j + slack.

@@ -198,7 +198,8 @@ bool holds_quietly(const robot::JointVector& qdd_rad_s2) {
 
 namespace {
 
-// Per-cycle checks of a workload (the cycle counts as a failure when one fails).
+// The whole step's two workloads: holding a pose, or holding it with every joint pressed against
+// a position limit; each has its own per-cycle checks (run_controller_workload).
 enum class ControllerWorkload { kHold, kAtLimits };
 
 // Largest amount by which a plant joint is beyond its position limit (0 inside).
