@@ -257,6 +257,12 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
   double primal = 0.0, stationarity = 0.0;
   double previous_primal = INFINITY, rho_growth = 1.0;
   constexpr double kMaxPenaltyGrowth = 1e6;
+  // The polish's exact point replaces the iterate: its rows met up to rounding, stationary.
+  auto take_polished_point = [&]() {
+    pt = trial;
+    primal = std::fmax(0.0, max_row_violation(pt.rows, p.row_limit));
+    stationarity = 0.0;
+  };
   for (int outer = 0; outer < gen::kMaxOuterIterations && !converged; ++outer) {
     const bool inner_done = minimise_inner_problem(p, rho_rows, y_over_rho, tolerance, pt, trial,
                                                    out.newton_iterations, stationarity);
@@ -266,9 +272,7 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
     ++out.outer_iterations;
     converged = inner_done && primal <= gen::kPrimalTolerance;
     if (!converged && polish_active_set(p, rho_rows, linear, pt, tolerance, trial, y)) {
-      pt = trial;
-      primal = std::fmax(0.0, max_row_violation(pt.rows, p.row_limit));
-      stationarity = 0.0;
+      take_polished_point();
       converged = true;
     }
     if (!converged && out.newton_iterations >= gen::kMaxNewtonIterations) break;
@@ -290,9 +294,10 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
   // tracking closely) the residuals of the penalised point leave a gap above rel V* + abs. The
   // exact solve on the point's active set closes it.
   if (converged && out.status == SolveStatus::kIterationCap &&
-      polish_active_set(p, rho_rows, linear, pt, tolerance, trial, y))
-    finish_solution(p, trial.u, y, std::fmax(0.0, max_row_violation(trial.rows, p.row_limit)), 0.0,
-                    tolerance, true, out);
+      polish_active_set(p, rho_rows, linear, pt, tolerance, trial, y)) {
+    take_polished_point();
+    finish_solution(p, pt.u, y, primal, stationarity, tolerance, true, out);
+  }
 }
 
 void shift_into_warm_start(const JointSolution& s, JointWarmStart& warm) {
