@@ -1,5 +1,7 @@
 #include "firmware/clik/clik_horizon.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "firmware/clik/damped_least_squares.hpp"
@@ -24,17 +26,81 @@ struct PointEvaluation {
   double linear_shortfall_m_s;
   double angular_shortfall_rad_s;
   bool velocity_scaled;
+  int locked_joints;
 };
+
+// Joints held at their reference limits: +1 at the upper, -1 at the lower, 0 free.
+using JointLocks = std::array<signed char, kJoints>;
+
+// Which side's reference limit q_j is at or beyond (0: inside).
+signed char limit_side(const ClikParameters& p, const JointVector& q, int j) {
+  const double limit = p.limits.position_rad(j) - p.position_limit_margin_rad;
+  return q(j) >= limit ? 1 : (q(j) <= -limit ? -1 : 0);
+}
 
 Eigen::Vector3d saturated(const Eigen::Vector3d& v, double max_norm) {
   const double norm = v.norm();
   return norm > max_norm ? Eigen::Vector3d(v * (max_norm / norm)) : v;
 }
 
+// The damped least-squares velocity with the joints at their reference limits locked.
+// A joint at (or past) its reference limit that would move outwards is locked: its column
+// leaves the Jacobian, its velocity is zero and the other joints take over the task. The
+// reference then holds the joint at rest there, which the MPC's integrator chain can follow
+// (a clamped position with an outward velocity it cannot). An active set on the bounds of the
+// least-squares problem, started from the previous point's locks (the same joints, as a rule):
+// a free joint moving outwards is locked, a locked one whose descent direction z_j + J_j^T y
+// points inwards is freed. Bounded passes; the last solve is used as it is.
+DampedSolution solve_with_locks(const ClikParameters& p, const JointVector& q,
+                                const robot::Jacobian& full_jacobian, const CartesianVector& r,
+                                const JointVector& z, SingularValue mode, JointLocks& locks,
+                                int& locked_joints) {
+  for (int j = 0; j < kJoints; ++j)
+    if (locks[j] != 0 && limit_side(p, q, j) != locks[j]) locks[j] = 0;
+  DampedSolution solution;
+  for (int pass = 0; pass <= kJoints; ++pass) {
+    locked_joints = 0;
+    for (int j = 0; j < kJoints; ++j) locked_joints += locks[j] != 0 ? 1 : 0;
+    if (locked_joints == 0) {
+      solution = solve_damped_least_squares(full_jacobian, r, z, p.singular_value_threshold,
+                                            p.max_damping, mode);
+    } else {
+      robot::Jacobian jacobian = full_jacobian;
+      JointVector z_free = z;
+      for (int j = 0; j < kJoints; ++j) {
+        if (locks[j] == 0) continue;
+        jacobian.col(j).setZero();
+        z_free(j) = 0.0;
+      }
+      solution = solve_damped_least_squares(jacobian, r, z_free, p.singular_value_threshold,
+                                            p.max_damping, mode, kJoints - locked_joints);
+    }
+    bool changed = false;
+    for (int j = 0; j < kJoints; ++j) {
+      if (locks[j] != 0) {
+        const double would = z(j) + full_jacobian.col(j).dot(solution.task_multiplier);
+        if (would * locks[j] <= 0.0) {
+          locks[j] = 0;
+          changed = true;
+        }
+      } else {
+        const signed char side = limit_side(p, q, j);
+        if (side != 0 && solution.qd_rad_s(j) * side > 0.0) {
+          locks[j] = side;
+          changed = true;
+        }
+      }
+    }
+    if (!changed) break;
+  }
+  return solution;
+}
+
 PointEvaluation evaluate(const ClikParameters& p, const JointVector& q,
                          const CartesianReference& reference, const PathSample& path,
-                         SingularValue mode) {
+                         SingularValue mode, JointLocks& locks) {
   const robot::ToolKinematics kinematics = robot::tool_kinematics(q, p.flange_to_tool);
+  const robot::Jacobian& full_jacobian = kinematics.geometric_jacobian;
   const Eigen::Vector3d position_error = reference.position_m - kinematics.pose.position_m;
   const Eigen::Vector3d orientation_error =
       robot::orientation_error_rad(reference.rotation, kinematics.pose.rotation);
@@ -46,8 +112,9 @@ PointEvaluation evaluate(const ClikParameters& p, const JointVector& q,
                 p.orientation_gain_1_s * saturated(orientation_error, p.max_orientation_error_rad);
   const JointVector z = path.qd_rad_s + p.nullspace_posture_gain_1_s * (path.q_rad - q);
 
-  const DampedSolution solution = solve_damped_least_squares(
-      kinematics.geometric_jacobian, r, z, p.singular_value_threshold, p.max_damping, mode);
+  int locked_joints = 0;
+  const DampedSolution solution =
+      solve_with_locks(p, q, full_jacobian, r, z, mode, locks, locked_joints);
 
   PointEvaluation evaluation;
   evaluation.qd_rad_s = solution.qd_rad_s;
@@ -57,6 +124,7 @@ PointEvaluation evaluate(const ClikParameters& p, const JointVector& q,
   evaluation.singular_value_exact = solution.singular_value_exact;
   evaluation.damping = solution.damping;
   evaluation.velocity_scaled = false;
+  evaluation.locked_joints = locked_joints;
   CartesianVector shortfall = solution.shortfall;
 
   // Keep the direction, scale the magnitude into the velocity limits (never clip one joint:
@@ -69,22 +137,27 @@ PointEvaluation evaluate(const ClikParameters& p, const JointVector& q,
   if (ratio > 1.0) {
     evaluation.qd_rad_s /= ratio;
     evaluation.velocity_scaled = true;
-    shortfall = r - kinematics.geometric_jacobian * evaluation.qd_rad_s;
+    shortfall = r - full_jacobian * evaluation.qd_rad_s;  // locked joints: qd_j = 0
   }
   evaluation.linear_shortfall_m_s = shortfall.head<3>().norm();
   evaluation.angular_shortfall_rad_s = shortfall.tail<3>().norm();
   return evaluation;
 }
 
-bool clamp_to_position_limits(const ClikParameters& p, JointVector& q) {
+// Holds q_next inside the reference limits (position limit - margin), except where q was
+// already beyond them: there it may not move further out, and never past the position limit.
+bool clamp_to_position_limits(const ClikParameters& p, const JointVector& q, JointVector& q_next) {
   bool clamped = false;
   for (int j = 0; j < kJoints; ++j) {
-    const double limit = p.limits.position_rad(j);
-    if (q(j) > limit) {
-      q(j) = limit;
+    const double hard = p.limits.position_rad(j);
+    const double reference = hard - p.position_limit_margin_rad;
+    const double upper = std::fmin(hard, std::fmax(reference, q(j)));
+    const double lower = std::fmax(-hard, std::fmin(-reference, q(j)));
+    if (q_next(j) > upper) {
+      q_next(j) = upper;
       clamped = true;
-    } else if (q(j) < -limit) {
-      q(j) = -limit;
+    } else if (q_next(j) < lower) {
+      q_next(j) = lower;
       clamped = true;
     }
   }
@@ -108,6 +181,7 @@ void record(int k, const PointEvaluation& e, HorizonDiagnostics& d) {
       std::fmax(d.max_angular_velocity_shortfall_rad_s, e.angular_shortfall_rad_s);
   d.damped = d.damped || e.damping > 0.0;
   d.velocity_scaled = d.velocity_scaled || e.velocity_scaled;
+  d.max_locked_joints = std::max(d.max_locked_joints, e.locked_joints);
 }
 
 HorizonDiagnostics empty_diagnostics() {
@@ -166,7 +240,8 @@ ClikStatus generate_horizon(const ClikParameters& p, const JointVector& q_start,
   HorizonDiagnostics d = empty_diagnostics();
   JointVector q = q_start;
   // sigma_min exactly at the first and last point (and wherever damping is needed).
-  PointEvaluation current = evaluate(p, q, targets[0], path[0], SingularValue::kExact);
+  JointLocks locks{};
+  PointEvaluation current = evaluate(p, q, targets[0], path[0], SingularValue::kExact, locks);
   record(0, current, d);
   reference.q_rad.row(0) = q.transpose();
   reference.qd_rad_s.row(0) = current.qd_rad_s.transpose();
@@ -174,15 +249,17 @@ ClikStatus generate_horizon(const ClikParameters& p, const JointVector& q_start,
   for (int k = 0; k < kHorizonSteps; ++k) {
     const auto next = static_cast<std::size_t>(k + 1);
     JointVector q_next = q + kTs * current.qd_rad_s;
+    JointLocks predicted_locks = locks;
     for (int pass = 0; pass < p.corrector_iterations; ++pass) {
-      const PointEvaluation predicted =
-          evaluate(p, q_next, targets[next], path[next], SingularValue::kWhenDamped);
+      const PointEvaluation predicted = evaluate(p, q_next, targets[next], path[next],
+                                                 SingularValue::kWhenDamped, predicted_locks);
       q_next = q + (0.5 * kTs) * (current.qd_rad_s + predicted.qd_rad_s);
     }
-    d.position_clamped = clamp_to_position_limits(p, q_next) || d.position_clamped;
+    d.position_clamped = clamp_to_position_limits(p, q, q_next) || d.position_clamped;
     const SingularValue mode =
         k + 1 == kHorizonSteps ? SingularValue::kExact : SingularValue::kWhenDamped;
-    const PointEvaluation following = evaluate(p, q_next, targets[next], path[next], mode);
+    locks = predicted_locks;
+    const PointEvaluation following = evaluate(p, q_next, targets[next], path[next], mode, locks);
     record(k + 1, following, d);
 
     const JointVector model_gap =
@@ -196,8 +273,8 @@ ClikStatus generate_horizon(const ClikParameters& p, const JointVector& q_start,
   }
 
   diagnostics = d;
-  return (d.damped || d.velocity_scaled || d.position_clamped) ? ClikStatus::kAccuracyLoss
-                                                               : ClikStatus::kOk;
+  const bool limited = d.position_clamped || d.max_locked_joints > 0;
+  return (d.damped || d.velocity_scaled || limited) ? ClikStatus::kAccuracyLoss : ClikStatus::kOk;
 }
 
 HorizonGenerator::HorizonGenerator(const ClikParameters& parameters) : parameters_(parameters) {}

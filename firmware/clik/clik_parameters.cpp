@@ -35,7 +35,9 @@ bool is_valid(const ClikParameters& p) {
   const bool geometry =
       p.goal_position_m.allFinite() && robot::is_valid_pose(p.flange_to_tool, 1e-9);
   const bool limits =
-      positive_vector(p.limits.position_rad) && positive_vector(p.limits.velocity_rad_s);
+      positive_vector(p.limits.position_rad) && positive_vector(p.limits.velocity_rad_s) &&
+      std::isfinite(p.position_limit_margin_rad) && p.position_limit_margin_rad >= 0.0 &&
+      p.position_limit_margin_rad < p.limits.position_rad.minCoeff();
   return gains && damping && bounds && geometry && limits;
 }
 

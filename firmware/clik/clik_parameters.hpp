@@ -46,6 +46,10 @@ struct ClikParameters {
   Eigen::Vector3d goal_position_m = Eigen::Vector3d::Zero();
   robot::Pose flange_to_tool{Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero()};
   robot::JointLimits limits = robot::lbr_med7_limits();
+  // The references stop this far inside each position limit (the MPC's rows stay a safety net,
+  // inactive while the plant follows a reference held there). A start already inside the margin
+  // is not pulled in; the references only never move further out.
+  double position_limit_margin_rad = 1e-3;
 };
 
 inline constexpr int kMaxCorrectorIterations = 4;

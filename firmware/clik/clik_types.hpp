@@ -59,7 +59,7 @@ struct CartesianReference {
 
 enum class ClikStatus : std::uint8_t {
   kOk,            // tracked, no damping, no clamping
-  kAccuracyLoss,  // damped near a singularity, velocity scaled or position clamped: see diagnostics
+  kAccuracyLoss,  // damped, velocity scaled, position clamped or a joint locked: see diagnostics
   kInvalidInput,  // NaN/inf or out-of-range input: nothing was written, do not use the output
   kNotStarted,    // HorizonGenerator::generate before reset(): no start point
 };
@@ -87,6 +87,9 @@ struct HorizonDiagnostics {
   bool damped;
   bool velocity_scaled;
   bool position_clamped;
+  // Most joints locked at one point: at their reference limit with an outward velocity, so held
+  // there while the others take the task (ClikParameters::position_limit_margin_rad).
+  int max_locked_joints;
   // Continuity with the previous horizon (HorizonGenerator only, else zero):
   // |q_r,0 - previous q_r,1|_inf, |qd_r,0 - previous qd_r,1|_inf, and how much the composed
   // reference at point 0 moved against the previous point 1 (what the new prediction changed).

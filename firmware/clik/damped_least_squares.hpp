@@ -20,6 +20,9 @@ using CartesianVector = Eigen::Matrix<double, 6, 1>;  // (linear, angular)
 // sigma_min > threshold, no damping is needed and sigma_min is not computed.
 enum class SingularValue : unsigned char { kExact, kWhenDamped };
 
+// nonzero_columns: how many of J's columns the caller left non-zero (joints locked at a limit
+// have theirs zeroed). Below six, J has rank < 6: sigma_min = 0 without an eigenvalue solve.
+
 struct DampedSolution {
   robot::JointVector qd_rad_s;
   // sigma_min of J when singular_value_exact, else `threshold` as a certified lower bound.
@@ -27,11 +30,15 @@ struct DampedSolution {
   bool singular_value_exact;
   double damping;             // lambda used
   CartesianVector shortfall;  // r - J qd
+  // y in qd = z + J^T y. For a joint j held at qd_j = 0 (its column zeroed), z_j + J_j^T y is
+  // the descent direction of the least-squares objective in qd_j: where it would move.
+  CartesianVector task_multiplier;
 };
 
 DampedSolution solve_damped_least_squares(const robot::Jacobian& jacobian, const CartesianVector& r,
                                           const robot::JointVector& z,
                                           double singular_value_threshold, double max_damping,
-                                          SingularValue mode = SingularValue::kExact);
+                                          SingularValue mode = SingularValue::kExact,
+                                          int nonzero_columns = kJoints);
 
 }  // namespace needle::clik

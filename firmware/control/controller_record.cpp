@@ -42,6 +42,7 @@ void Controller::record(const ControllerCycle& c) {
   // reference
   tel.clik_status = c.clik_status;
   tel.clik_max_position_error_m = c.reference_ok ? diagnostics_.max_position_error_m : 0.0;
+  tel.clik_locked_joints = c.reference_ok ? diagnostics_.max_locked_joints : 0;
   tel.q_ref_rad = reference_.q_rad.row(0).transpose();
   tel.qd_ref_rad_s = reference_.qd_rad_s.row(0).transpose();
   tel.reference_valid = c.reference_valid;

@@ -101,6 +101,7 @@ struct Telemetry {
   // Reference generation and MPC.
   clik::ClikStatus clik_status = clik::ClikStatus::kNotStarted;
   double clik_max_position_error_m = 0.0;
+  int clik_locked_joints = 0;  // most joints the horizon held at their reference limits
   robot::JointVector q_ref_rad = robot::JointVector::Zero();  // horizon point 0
   robot::JointVector qd_ref_rad_s = robot::JointVector::Zero();
   mpc::SolveStatus mpc_status = mpc::SolveStatus::kInvalidInput;  // as the supervisor saw it

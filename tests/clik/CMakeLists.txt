@@ -18,6 +18,8 @@ needle_add_gtest(test_clik_tracking SOURCES test_clik_tracking.cpp
   LIBS needle_firmware needle_path_planner LABELS "unit" TIMEOUT 1200)
 needle_add_gtest(test_clik_nullspace SOURCES test_clik_nullspace.cpp
   LIBS needle_firmware needle_path_planner LABELS "unit" TIMEOUT 1200)
+needle_add_gtest(test_clik_joint_limits SOURCES test_clik_joint_limits.cpp
+  LIBS needle_firmware needle_path_planner LABELS "unit")
 
 # Instruction budget of one full horizon (callgrind, host only; see tests/timing). The budget is
 # for optimised code: registered in Release builds only (host-release preset, label timing).

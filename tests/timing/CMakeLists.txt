@@ -29,10 +29,11 @@ if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING AND CMAKE_BUILD_TYPE MATCHES "^(
   needle_add_instruction_budget(kernel_timing_controller_instructions DRIVER kernel_timing_driver
     BUDGET 2000000 ARGS controller)
   # The whole controller step with every joint pressed against a position limit (the stress
-  # workload: the MPC leaves its unconstrained check in 614 of 800 cycles): worst 4 826 857, more
-  # than twice the 2.0 M target (firmware/target/timing/README.md); gated at measured + 15 %
-  # until the MPC's worst steps there come down. 8 980 158 with the solver of the previous
-  # commit, whose caps in 314 of the cycles the workload now counts as failures.
+  # workload: the CLIK holds joints at their reference limits, 1 mrad inside, in 738 of 800
+  # cycles): worst 1 725 547, gated at the same 2.0 M target. 4 826 857 when the CLIK clamped
+  # positions onto the limits and kept their outward velocities (the MPC then pressed the joints
+  # on their rows in 614 cycles), 3 925 508 with the lock but no margin (firmware/target/timing/
+  # README.md); 8 980 158 with the MPC of two commits before, which hit its caps there.
   needle_add_instruction_budget(kernel_timing_controller_limits_instructions
-    DRIVER kernel_timing_driver BUDGET 5551000 ARGS controller-limits)
+    DRIVER kernel_timing_driver BUDGET 2000000 ARGS controller-limits)
 endif()

@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
                                        : gp         ? timing::run_gp_timing(meter)
                                        : controller ? timing::run_controller_timing(meter)
                                                     : timing::run_controller_limits_timing(meter);
-  std::printf("kernel_timing_driver %s: %d regions, %d failures, %d constrained\n", argv[1],
-              r.regions, r.failures, r.constrained);
+  std::printf("kernel_timing_driver %s: %d regions, %d failures, %d constrained, %d locked\n",
+              argv[1], r.regions, r.failures, r.constrained, r.locked);
   return r.failures == 0 ? 0 : 1;
 }

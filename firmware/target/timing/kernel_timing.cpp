@@ -247,6 +247,7 @@ KernelTimingResult run_controller_workload(RegionMeter& meter, const robot::Join
   }
   HoldIo io(q0_rad, config.predictor.goal);
   int constrained_cycles = 0;
+  int locked_cycles = 0;
   for (int cycle = 0; cycle < kControllerWarmUpCycles + kControllerMeasuredCycles; ++cycle) {
     const double now_s = cycle * kTs_s;
     io.advance(now_s, g_controller.telemetry().qdd_command_rad_s2);
@@ -265,13 +266,15 @@ KernelTimingResult run_controller_workload(RegionMeter& meter, const robot::Join
     if (workload == ControllerWorkload::kAtLimits)
       ok = ok && limit_excess_rad(io.q_rad()) <= robot::kStateCheckSlack;
     if (tel.mpc_iterations > 0) ++constrained_cycles;
+    if (tel.clik_locked_joints > 0) ++locked_cycles;
     if (!ok) ++result.failures;
   }
-  // Pressed against the limits, the MPC must have left its unconstrained check in a good share
-  // of the cycles, or the workload measured the hold again.
-  if (workload == ControllerWorkload::kAtLimits && 4 * constrained_cycles < result.regions)
+  // Pressed against the limits, the references must have held joints at their limits in a good
+  // share of the cycles, or the workload measured the hold again.
+  if (workload == ControllerWorkload::kAtLimits && 4 * locked_cycles < result.regions)
     ++result.failures;
   result.constrained = constrained_cycles;
+  result.locked = locked_cycles;
   return result;
 }
 

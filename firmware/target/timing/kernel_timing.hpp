@@ -19,9 +19,9 @@
 //    noise), the plant following the commanded accelerations exactly. After 16 s (the GP window
 //    full, the motion followed) 800 cycles are measured, each one region.
 //  - Controller at the limits: the same with every joint 2 mrad inside a position limit, so the
-//    breathing asks for more range than the joints have: the CLIK clamps the references and the
-//    MPC presses the joints against their limits (its constrained path in most cycles). Every
-//    cycle must converge and keep the plant within robot::kStateCheckSlack of the limits.
+//    breathing asks for more range than the joints have: the CLIK locks joints at their
+//    reference limits (1 mrad inside) in most cycles and the others take the task. Every cycle
+//    must converge and keep the plant within robot::kStateCheckSlack of the limits.
 namespace needle::timing {
 
 class RegionMeter {
@@ -38,6 +38,7 @@ struct KernelTimingResult {
   int failures =
       0;  // MPC steps capped / GP samples rejected / controller cycles not following the motion
   int constrained = 0;  // controller cycles whose MPC left the unconstrained check
+  int locked = 0;       // controller cycles whose references held a joint at its limit
 };
 
 KernelTimingResult run_mpc_timing(RegionMeter& meter);
