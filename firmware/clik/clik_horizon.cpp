@@ -49,8 +49,11 @@ Eigen::Vector3d saturated(const Eigen::Vector3d& v, double max_norm) {
 // reference then holds the joint at rest there, which the MPC's integrator chain can follow
 // (a clamped position with an outward velocity it cannot). An active set on the bounds of the
 // least-squares problem, started from the previous point's locks (the same joints, as a rule):
-// a free joint moving outwards is locked, a locked one whose descent direction z_j + J_j^T y
-// points inwards is freed. Bounded passes; the last solve is used as it is.
+// a free joint moving outwards is locked; a lock carried over whose descent direction
+// z_j + J_j^T y points inwards is freed, in the first pass only. The damping depends on the
+// set (a rank-deficient J' takes the full damping), so a set's optimum need not agree with its
+// neighbour's and free-lock-free could cycle; after the first pass the set only grows, so at
+// most kJoints + 1 solves.
 DampedSolution solve_with_locks(const ClikParameters& p, const JointVector& q,
                                 const robot::Jacobian& full_jacobian, const CartesianVector& r,
                                 const JointVector& z, SingularValue mode, JointLocks& locks,
@@ -78,6 +81,7 @@ DampedSolution solve_with_locks(const ClikParameters& p, const JointVector& q,
     bool changed = false;
     for (int j = 0; j < kJoints; ++j) {
       if (locks[j] != 0) {
+        if (pass > 0) continue;
         const double would = z(j) + full_jacobian.col(j).dot(solution.task_multiplier);
         if (would * locks[j] <= 0.0) {
           locks[j] = 0;

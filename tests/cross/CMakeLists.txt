@@ -29,7 +29,7 @@ set_tests_properties(cortex_m7_symbol_check_detects_heap PROPERTIES LABELS "cros
 # 2 848 763 before it, 4 279 065 with all six drops at once), whole controller step (worst
 # 1 751 227 with the hold workload's plant on the controller's actuation delay; 1 952 150 with
 # the Riccati face step; 2 351 356; 3 285 930; 3 660 056; 5 074 197): its budget is the target,
-# 2.5 M. The whole controller step pressed against the position limits: worst 2 037 831 with the
+# 2.5 M. The whole controller step pressed against the position limits: worst 2 047 951 with the
 # CLIK holding joints at their reference limits (5 923 650 when it clamped onto the limits with
 # outward velocities; firmware/target/timing/README.md), gated at the same 2.5 M target.
 add_test(NAME cortex_m7_kernel_timing_qemu

@@ -30,7 +30,7 @@ if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING AND CMAKE_BUILD_TYPE MATCHES "^(
     BUDGET 2000000 ARGS controller)
   # The whole controller step with every joint pressed against a position limit (the stress
   # workload: the CLIK holds joints at their reference limits, 1 mrad inside, in 738 of 800
-  # cycles): worst 1 725 547, gated at the same 2.0 M target. 4 826 857 when the CLIK clamped
+  # cycles): worst 1 727 639, gated at the same 2.0 M target. 4 826 857 when the CLIK clamped
   # positions onto the limits and kept their outward velocities (the MPC then pressed the joints
   # on their rows in 614 cycles), 3 925 508 with the lock but no margin (firmware/target/timing/
   # README.md); 8 980 158 with the MPC of two commits before, which hit its caps there.
