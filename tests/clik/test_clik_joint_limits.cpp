@@ -31,17 +31,8 @@ FreeHorizon free_horizon() {
   f.q0_rad << 0.2, 0.6, 0.3, -1.3, 0.2, 1.2, 0.3;
   f.parameters.flange_to_tool =
       robot::Pose{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 0.15)};
-  const robot::Pose tip = robot::tool_pose(f.q0_rad, f.parameters.flange_to_tool);
-  f.parameters.goal_position_m = tip.position_m;
-  for (PathSample& sample : f.window) {
-    sample.q_rad = f.q0_rad;
-    sample.qd_rad_s.setZero();
-    sample.qdd_rad_s2.setZero();
-    sample.tool_position_m = tip.position_m;
-    sample.tool_rotation = tip.rotation;
-    sample.tool_velocity_m_s.setZero();
-    sample.tool_angular_velocity_rad_s.setZero();
-  }
+  f.parameters.goal_position_m = robot::tool_pose(f.q0_rad, f.parameters.flange_to_tool).position_m;
+  f.window = held_window(f.q0_rad, f.parameters.flange_to_tool);
   SinusoidalMotion breathing;
   breathing.scale = 2.0;  // 20 mm, 31 mm/s at its fastest: the joints move by mrad per horizon
   breathing.fill(1.0, f.motion);
@@ -145,16 +136,21 @@ TEST(ClikJointLimits, JointPushedOutwardsIsHeldAndTheOthersKeepTheTool) {
   EXPECT_LE(broken_steps, 2);
 }
 
-TEST(ClikJointLimits, JointInsideTheMarginMovingInwardsIsFree) {
-  const FreeHorizon f = free_horizon();
-  const MovingJoint m = moving_joint(f, false);
-  ASSERT_GE(m.joint, 0);
-  // q0 half a margin beyond the reference limit on the side the joint moves away from.
+// The horizon from q0 half a margin beyond joint m's reference limit (inside the margin).
+ClikStatus start_inside_margin(const FreeHorizon& f, const MovingJoint& m,
+                               HorizonReference& reference, HorizonDiagnostics& d) {
   const ClikParameters p =
       with_reference_limit(f, m, -0.5 * f.parameters.position_limit_margin_rad);
+  return generate_horizon(p, f.q0_rad, f.window, f.motion, reference, d);
+}
+
+TEST(ClikJointLimits, JointInsideTheMarginMovingInwardsIsFree) {
+  const FreeHorizon f = free_horizon();
+  const MovingJoint m = moving_joint(f, false);  // the limit on the side it moves away from
+  ASSERT_GE(m.joint, 0);
   HorizonReference inwards;
   HorizonDiagnostics d;
-  ASSERT_EQ(generate_horizon(p, f.q0_rad, f.window, f.motion, inwards, d), ClikStatus::kOk);
+  ASSERT_EQ(start_inside_margin(f, m, inwards, d), ClikStatus::kOk);
   EXPECT_EQ(d.max_locked_joints, 0);
   EXPECT_TRUE(inwards.q_rad == f.reference.q_rad);  // exactly the free horizon
 }
@@ -163,11 +159,9 @@ TEST(ClikJointLimits, JointInsideTheMarginMovingOutwardsStaysWhereItIs) {
   const FreeHorizon f = free_horizon();
   const MovingJoint m = moving_joint(f, true);
   ASSERT_GE(m.joint, 0);
-  const ClikParameters p =
-      with_reference_limit(f, m, -0.5 * f.parameters.position_limit_margin_rad);
   HorizonReference held;
   HorizonDiagnostics d;
-  ASSERT_EQ(generate_horizon(p, f.q0_rad, f.window, f.motion, held, d), ClikStatus::kAccuracyLoss);
+  ASSERT_EQ(start_inside_margin(f, m, held, d), ClikStatus::kAccuracyLoss);
   for (int k = 0; k < kHorizonPoints; ++k) {
     EXPECT_EQ(held.q_rad(k, m.joint), f.q0_rad(m.joint)) << "point " << k;  // not pulled in
     EXPECT_EQ(held.qd_rad_s(k, m.joint), 0.0) << "point " << k;

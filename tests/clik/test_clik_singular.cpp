@@ -38,16 +38,7 @@ TEST(ClikSingular, NoNanBoundedVelocityAndReportedAccuracyLoss) {
     const robot::JointVector& q = pose.q;
     const robot::Pose at_q = robot::tool_pose(q, p.flange_to_tool);
     p.goal_position_m = at_q.position_m;
-    PathWindow window;
-    for (PathSample& s : window) {
-      s.q_rad = q;
-      s.qd_rad_s.setZero();
-      s.qdd_rad_s2.setZero();
-      s.tool_position_m = at_q.position_m;
-      s.tool_rotation = at_q.rotation;
-      s.tool_velocity_m_s.setZero();
-      s.tool_angular_velocity_rad_s.setZero();
-    }
+    const PathWindow window = held_window(q, p.flange_to_tool);
     HorizonGenerator generator(p);
     ASSERT_TRUE(generator.reset(q));
     PredictedTargetMotion motion;
