@@ -1,11 +1,13 @@
-// A joint held on its position limit: the reference the CLIK hands over when the target asks for
-// more range than the joint has. Its positions are clamped to the limit while its velocities and
-// accelerations still point beyond it (the unclamped motion's), so the optimum presses the
-// trajectory against the limit over much of the horizon with rows on and just inside it. Each
-// step's solution is compared with the dense active-set reference (tests/mpc/dense_qp_reference),
-// the plant (the MPC's own double integrator) must stay within the limit, and every solve must
-// converge: before the solver's fixes here, 314 of 800 controller cycles pressed against the
-// limits reached the Newton cap (firmware/target/timing, the at-limits workload).
+// A joint held on its position limit: the reference the CLIK handed over when the target asked for
+// more range than the joint has, before it locked such joints at rest 1 mrad inside the limit
+// (and one any other reference source may). Its positions are clamped to the limit while its
+// velocities and accelerations still point beyond it (the unclamped motion's), so the optimum
+// presses the trajectory against the limit over much of the horizon with rows on and just
+// inside it. Each step's solution is compared with the dense active-set reference
+// (tests/mpc/dense_qp_reference), the plant (the MPC's own double integrator) must stay within
+// the limit, and every solve must converge: before the solver's fixes here, 314 of 800
+// controller cycles pressed against the limits reached the Newton cap (firmware/target/timing,
+// the at-limits workload).
 #include <gtest/gtest.h>
 
 #include <cmath>
