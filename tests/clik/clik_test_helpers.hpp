@@ -117,17 +117,8 @@ inline ClikParameters parameters_for(const path::PlannedPath& path) {
 
 // A path window holding the tool at its pose at q: every sample at q, at rest.
 inline PathWindow held_window(const robot::JointVector& q, const robot::Pose& flange_to_tool) {
-  const robot::Pose tool = robot::tool_pose(q, flange_to_tool);
   PathWindow window;
-  for (PathSample& s : window) {
-    s.q_rad = q;
-    s.qd_rad_s.setZero();
-    s.qdd_rad_s2.setZero();
-    s.tool_position_m = tool.position_m;
-    s.tool_rotation = tool.rotation;
-    s.tool_velocity_m_s.setZero();
-    s.tool_angular_velocity_rad_s.setZero();
-  }
+  window.fill(held_path_sample(q, flange_to_tool));
   return window;
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "firmware/clik/clik_horizon.hpp"
+#include "firmware/clik/path_window.hpp"
 #include "firmware/robot/kinematics.hpp"
 #include "firmware/target/cortex_m7/selftests.hpp"
 
@@ -19,21 +20,8 @@ PredictedTargetMotion g_motion;
 HorizonReference g_reference;
 HorizonDiagnostics g_diagnostics;
 
-void hold_window_at(const JointVector& q, const needle::robot::Pose& tool) {
-  const needle::robot::Pose pose = needle::robot::tool_pose(q, tool);
-  for (PathSample& s : g_window) {
-    s.q_rad = q;
-    s.qd_rad_s.setZero();
-    s.qdd_rad_s2.setZero();
-    s.tool_position_m = pose.position_m;
-    s.tool_rotation = pose.rotation;
-    s.tool_velocity_m_s.setZero();
-    s.tool_angular_velocity_rad_s.setZero();
-  }
-}
-
 bool check_closes_a_displacement(const ClikParameters& p, const JointVector& q) {
-  hold_window_at(q, p.flange_to_tool);
+  g_window.fill(held_path_sample(q, p.flange_to_tool));
   g_motion.mean.setZero();
   g_motion.rate.setZero();
   g_motion.mean.col(0).setConstant(0.001);  // the target moved 1 mm along x
@@ -54,7 +42,7 @@ bool check_closes_a_displacement(const ClikParameters& p, const JointVector& q) 
 
 bool check_singular_pose_is_damped(const ClikParameters& p) {
   const JointVector q = JointVector::Zero();
-  hold_window_at(q, p.flange_to_tool);
+  g_window.fill(held_path_sample(q, p.flange_to_tool));
   g_motion.mean.setZero();
   g_motion.rate.setZero();
   g_motion.rate.col(2).setConstant(0.01);  // 10 mm/s straight up: along the lost direction
@@ -64,7 +52,7 @@ bool check_singular_pose_is_damped(const ClikParameters& p) {
 }
 
 bool check_nan_is_rejected(const ClikParameters& p, const JointVector& q) {
-  hold_window_at(q, p.flange_to_tool);
+  g_window.fill(held_path_sample(q, p.flange_to_tool));
   g_motion.mean.setZero();
   g_motion.rate.setZero();
   g_motion.mean(12, 4) = std::nan("");

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "firmware/clik/path_window.hpp"
 #include "firmware/common/dimensions.hpp"
 #include "firmware/control/controller.hpp"
 #include "firmware/gp/motion_predictor.hpp"
@@ -216,15 +217,7 @@ KernelTimingResult run_controller_workload(RegionMeter& meter, const robot::Join
   const robot::Pose flange_to_tool{Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 0.15)};
   const robot::Pose tip = robot::tool_pose(q0_rad, flange_to_tool);
   // The planned path holds the tip on the goal: approach, insertion and dwell all at q0.
-  for (clik::PathSample& s : g_hold_path) {
-    s.q_rad = q0_rad;
-    s.qd_rad_s.setZero();
-    s.qdd_rad_s2.setZero();
-    s.tool_position_m = tip.position_m;
-    s.tool_rotation = tip.rotation;
-    s.tool_velocity_m_s.setZero();
-    s.tool_angular_velocity_rad_s.setZero();
-  }
+  g_hold_path.fill(clik::held_path_sample(q0_rad, flange_to_tool));
   control::ControllerConfig config;
   config.path = g_hold_path.data();
   config.path_samples = g_hold_path.size();
