@@ -20,9 +20,6 @@ using CartesianVector = Eigen::Matrix<double, 6, 1>;  // (linear, angular)
 // sigma_min > threshold, no damping is needed and sigma_min is not computed.
 enum class SingularValue : unsigned char { kExact, kWhenDamped };
 
-// nonzero_columns: how many of J's columns the caller left non-zero (joints locked at a limit
-// have theirs zeroed). Below six, J has rank < 6: sigma_min = 0 without an eigenvalue solve.
-
 struct DampedSolution {
   robot::JointVector qd_rad_s;
   // sigma_min of J when singular_value_exact, else `threshold` as a certified lower bound.
@@ -35,6 +32,8 @@ struct DampedSolution {
   CartesianVector task_multiplier;
 };
 
+// nonzero_columns: how many of J's columns the caller left non-zero (joints locked at a limit
+// have theirs zeroed). Below six, J has rank < 6: sigma_min = 0 without an eigenvalue solve.
 DampedSolution solve_damped_least_squares(const robot::Jacobian& jacobian, const CartesianVector& r,
                                           const robot::JointVector& z,
                                           double singular_value_threshold, double max_damping,
