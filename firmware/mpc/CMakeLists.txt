@@ -43,6 +43,7 @@ target_include_directories(needle_mpc PUBLIC ${NEEDLE_MPC_GENERATED_DIR})
 target_sources(needle_mpc PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/active_set_polish.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/augmented_lagrangian.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/box_face_solve.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/dense_factorisation.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/face_riccati.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/fast_gradient.cpp

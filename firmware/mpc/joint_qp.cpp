@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "firmware/mpc/active_set_polish.hpp"
+#include "firmware/mpc/box_face_solve.hpp"
 #include "firmware/mpc/horizon_model.hpp"
 #include "firmware/mpc/joint_qp_internal.hpp"
 #include "firmware/mpc/projected_newton.hpp"
@@ -17,6 +18,7 @@ namespace needle::mpc {
 namespace {
 
 namespace gen = generated;
+using detail::accept_box_point;
 using detail::AlPoint;
 using detail::clamp;
 using detail::evaluate;
@@ -89,27 +91,14 @@ void widen_for_braking(double q0_rad, double qd0_rad_per_s, JointProblem& p) {
 
 // 1. The unconstrained optimum, if it meets every limit, is the exact solution (true: `out` is
 // complete). One evaluation of its rows and grad V serves the limit check, the stationarity
-// residual, V(U) and the certificate (the same numbers the separate calls computed, bit for bit).
+// residual, V(U) and the certificate.
 bool accept_unconstrained_optimum(const JointProblem& p, const HorizonInputs& unconstrained,
                                   double tolerance, JointSolution& out) {
-  const double a = p.input_limit;
-  if (!(unconstrained.cwiseAbs().maxCoeff() <= a)) return false;
+  if (!(unconstrained.cwiseAbs().maxCoeff() <= p.input_limit)) return false;
   HorizonRows rows;
   HorizonInputs gradient;
   objective_gradient(p, unconstrained, rows, gradient);
-  if (!(max_row_violation(rows, p.row_limit) <= 0.0)) return false;
-  out.inputs = unconstrained;
-  out.multipliers.setZero();
-  out.primal_residual = 0.0;
-  out.stationarity_residual =
-      projected_gradient_norm(unconstrained, gradient, a) / tolerance * gen::kStationarityTolerance;
-  out.objective = detail::objective_value(p, unconstrained, rows);
-  const QpCertificate certificate =
-      certify_evaluated(p, out.inputs, out.multipliers, rows, gradient);
-  out.suboptimality_bound = certificate.suboptimality_bound;
-  if (!certificate_accepts(certificate, out.objective)) return false;
-  out.status = p.softened ? SolveStatus::kStateConstraintsSoftened : SolveStatus::kConverged;
-  return true;
+  return accept_box_point(p, unconstrained, rows, gradient, tolerance, out);
 }
 
 // The first iterate: the box projection of the unconstrained optimum, or of the warm start if
@@ -248,8 +237,13 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
   out.newton_iterations = 0;
   out.outer_iterations = 0;
   if (accept_unconstrained_optimum(p, unconstrained, tolerance, out)) return;
+  // 2. No state row active in the shifted previous solution: the active-set method on the box's
+  // faces from its face (box_face_solve.hpp), which the rows then only have to meet.
+  if (warm.valid && warm.multipliers.isZero(0.0) &&
+      detail::solve_on_box_faces(p, warm.inputs, tolerance, out))
+    return;
 
-  // 2. Augmented Lagrangian on the state rows, projected Newton on the input box.
+  // 3. Augmented Lagrangian on the state rows, projected Newton on the input box.
   if (warm.valid) y = warm.multipliers;
   HorizonRows y_over_rho = y.cwiseQuotient(rho_rows);  // refreshed whenever y or rho changes
   start_iterate(p, rho_rows, y_over_rho, warm, unconstrained, pt, trial);

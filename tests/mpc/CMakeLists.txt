@@ -65,3 +65,6 @@ needle_add_gtest(test_mpc_face_riccati SOURCES test_mpc_face_riccati.cpp
 # The exact solve's QR with each reflector inside its row's support against the full QR.
 needle_add_gtest(test_mpc_dense_factorisation SOURCES test_mpc_dense_factorisation.cpp
   LIBS needle_mpc LABELS "unit")
+# The active-set method on the input box's faces against the dense reference.
+needle_add_gtest(test_mpc_box_face_solve SOURCES test_mpc_box_face_solve.cpp
+  LIBS needle_mpc_test_oracle needle_mpc_test_reference LABELS "unit;oracle")
