@@ -18,7 +18,7 @@ namespace needle::mpc {
 namespace {
 
 namespace gen = generated;
-using detail::accept_box_point;
+using detail::accept_face_point;
 using detail::AlPoint;
 using detail::clamp;
 using detail::evaluate;
@@ -98,7 +98,9 @@ bool accept_unconstrained_optimum(const JointProblem& p, const HorizonInputs& un
   HorizonRows rows;
   HorizonInputs gradient;
   objective_gradient(p, unconstrained, rows, gradient);
-  return accept_box_point(p, unconstrained, rows, gradient, tolerance, out);
+  if (!(max_row_violation(rows, p.row_limit) <= 0.0)) return false;
+  return accept_face_point(p, unconstrained, HorizonRows::Zero(), rows, gradient, gradient,
+                           tolerance, out);
 }
 
 // The first iterate: the box projection of the unconstrained optimum, or of the warm start if
@@ -237,11 +239,9 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
   out.newton_iterations = 0;
   out.outer_iterations = 0;
   if (accept_unconstrained_optimum(p, unconstrained, tolerance, out)) return;
-  // 2. No state row active in the shifted previous solution: the active-set method on the box's
-  // faces from its face (box_face_solve.hpp), which the rows then only have to meet.
-  if (warm.valid && warm.multipliers.isZero(0.0) &&
-      detail::solve_on_box_faces(p, warm.inputs, tolerance, out))
-    return;
+  // 2. The shifted previous solution holds no state row, or only a prefix of position rows: the
+  // active-set method on the box's faces from its face (box_face_solve.hpp).
+  if (warm.valid && detail::solve_on_box_faces(p, warm, tolerance, out)) return;
 
   // 3. Augmented Lagrangian on the state rows, projected Newton on the input box.
   if (warm.valid) y = warm.multipliers;

@@ -1,11 +1,15 @@
-// The active-set method on the input box's faces (firmware/mpc/box_face_solve.hpp) against the
-// independent exact solver (tests/mpc/dense_qp_reference.hpp: the QP built from the state-space
-// model, solved by a dual active-set method; limits from the oracle file). Random joint states and
-// references that drive the inputs onto their bounds, each started from the exact optimum's face,
-// from a face one bound short or one too many (a primal and a dual step), and one control step
-// later from the shifted optimum (the controller's warm start).
-// A returned point must be the exact optimum; a problem whose optimum holds a state row on its
-// limit must be refused.
+// The active-set method on the input box's faces with a held prefix of position rows
+// (firmware/mpc/box_face_solve.hpp) against the independent exact solver
+// (tests/mpc/dense_qp_reference.hpp: the QP built from the state-space model, solved by a dual
+// active-set method; limits from the oracle file).
+// 1. Random joint states and references that drive the inputs onto their bounds, each started
+//    from the exact optimum's face, from a face one bound short or one too many (a primal and a
+//    dual step), and one control step later from the shifted optimum (the controller's warm start).
+// 2. Joints at or just inside a position limit, moving slowly, with a reference beyond it: the
+//    optimum holds q_1..q_K on the limit. Started from the optimum's face (its multipliers) and
+//    from the shifted optimum with shift_into_warm_start's multipliers.
+// A returned point must be the exact optimum with the reference's multipliers; an optimum holding
+// any other row must be refused.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -50,7 +54,9 @@ Case random_case(std::mt19937_64& rng, const OracleData& data) {
 struct Exact {
   DenseQp qp;
   DenseQpSolution solution;
-  bool row_active = false;  // a state row of the optimum on its limit (multiplier > 0)
+  HorizonRows y = HorizonRows::Zero();  // the state rows' multipliers, + on upper limits
+  bool row_active = false;              // a state row of the optimum on its limit
+  bool prefix_only = false;             // ... and those rows are q_1..q_K on one limit
 };
 
 Exact exact_solution(const Case& c) {
@@ -58,8 +64,26 @@ Exact exact_solution(const Case& c) {
   Exact e;
   e.qp = build_dense_qp(TrackingWeights{}, c.q0, c.qd0, c.q_ref, c.qd_ref, c.u_ref, limits);
   e.solution = solve_dense_qp(e.qp);
-  for (Eigen::Index i = 2 * kN; i < e.solution.multipliers.size(); ++i)
-    e.row_active = e.row_active || e.solution.multipliers(i) > 0.0;
+  // G's rows: u upper, u lower, then per stage q upper, q lower, qd upper, qd lower, then each
+  // braking row upper, lower.
+  const Eigen::VectorXd& m = e.solution.multipliers;
+  for (int k = 0; k < kN; ++k) {
+    e.y(2 * k) = m(2 * kN + 4 * k) - m(2 * kN + 4 * k + 1);
+    e.y(2 * k + 1) = m(2 * kN + 4 * k + 2) - m(2 * kN + 4 * k + 3);
+  }
+  for (int b = 0; b < kBrakingRows; ++b)
+    e.y(kStageRows + b) = m(6 * kN + 2 * b) - m(6 * kN + 2 * b + 1);
+  int prefix = 0;
+  bool other = false;
+  for (int i = 0; i < kStateRows; ++i) {
+    if (e.y(i) == 0.0) continue;
+    e.row_active = true;
+    if (i == 2 * prefix && (prefix == 0 || e.y(i) * e.y(0) > 0.0))
+      ++prefix;
+    else
+      other = true;
+  }
+  e.prefix_only = e.row_active && !other;
   return e;
 }
 
@@ -83,26 +107,28 @@ double stationarity_tolerance(const JointProblem& p) {
 }
 
 struct Tally {
-  int offered = 0, accepted = 0, refused_with_active_row = 0, accepted_with_active_row = 0;
-  double worst_rel_objective = 0.0, worst_du0 = 0.0;
+  int offered = 0, accepted = 0, accepted_box_only = 0, accepted_prefix = 0, accepted_other = 0;
+  double worst_rel_objective = 0.0, worst_du0 = 0.0, worst_multiplier = 0.0;
 };
 
-// Runs the method from `start`; an accepted point must match the exact optimum.
-void check_from(const Case& c, const Exact& e, const HorizonInputs& start, Tally& t,
+// Runs the method from `warm`; an accepted point must match the exact optimum.
+void check_from(const Case& c, const Exact& e, const JointWarmStart& warm, Tally& t,
                 const char* what) {
   const JointProblem p = build_joint_problem(c.joint, c.q0, c.qd0, c.q_ref, c.qd_ref, c.u_ref);
   ASSERT_FALSE(p.softened);
   JointSolution out;
   ++t.offered;
-  const bool accepted = detail::solve_on_box_faces(p, start, stationarity_tolerance(p), out);
-  if (!accepted) {
-    t.refused_with_active_row += e.row_active;
-    return;
-  }
+  if (!detail::solve_on_box_faces(p, warm, stationarity_tolerance(p), out)) return;
   ++t.accepted;
-  t.accepted_with_active_row += e.row_active;
+  t.accepted_box_only += !e.row_active;
+  t.accepted_prefix += e.prefix_only;
+  t.accepted_other += e.row_active && !e.prefix_only;
   EXPECT_EQ(out.status, SolveStatus::kConverged) << what;
-  EXPECT_EQ(out.multipliers.cwiseAbs().maxCoeff(), 0.0) << what;
+  // The multipliers are unique here (the held rows fix their inputs one by one).
+  const double y_scale = std::fmax(1.0, e.y.cwiseAbs().maxCoeff());
+  EXPECT_LE((out.multipliers - e.y).cwiseAbs().maxCoeff(), 1e-6 * y_scale) << what;
+  t.worst_multiplier =
+      std::fmax(t.worst_multiplier, (out.multipliers - e.y).cwiseAbs().maxCoeff() / y_scale);
   const double v = dense_objective(e.qp, out.inputs), v_star = e.solution.objective;
   const double rel = std::fabs(v - v_star) / std::fmax(std::fabs(v_star), 1e-300);
   const double rounding =
@@ -133,10 +159,39 @@ HorizonInputs perturbed_face(const Exact& e, double a, int extra, int fewer) {
   return u;
 }
 
-TEST(MpcBoxFaceSolve, AcceptedPointsAreTheExactOptimumAndActiveRowsAreRefused) {
+JointWarmStart warm_from(const HorizonInputs& inputs, const HorizonRows& multipliers) {
+  JointWarmStart warm;
+  warm.inputs = inputs;
+  warm.multipliers = multipliers;
+  warm.valid = true;
+  return warm;
+}
+
+// The controller's warm start one control step later: the exact solution shifted as
+// shift_into_warm_start does, and the state after u_0 (the same target).
+void next_step(const Case& c, const Exact& e, Case& next, JointWarmStart& warm) {
+  JointSolution solution;
+  solution.inputs = e.solution.inputs;
+  solution.multipliers = e.y;
+  solution.status = SolveStatus::kConverged;
+  shift_into_warm_start(solution, warm);
+  const double u0 = e.solution.inputs(0), ts = kSamplePeriod_s;
+  next = c;
+  next.q0 = c.q0 + ts * c.qd0 + 0.5 * ts * ts * u0;
+  next.qd0 = c.qd0 + ts * u0;
+}
+
+void print_tally(const char* what, const Tally& t) {
+  std::printf(
+      "  %-22s accepted %4d / %4d (box-only %d, held prefix %d); worst rel objective %.2e, "
+      "|du0| %.2e rad/s^2, multipliers %.2e relative\n",
+      what, t.accepted, t.offered, t.accepted_box_only, t.accepted_prefix, t.worst_rel_objective,
+      t.worst_du0, t.worst_multiplier);
+}
+
+TEST(MpcBoxFaceSolve, SaturatedInputsFromTheOptimumsFaceOneChangeAwayAndTheShiftedOptimum) {
   const OracleData& data = oracle();
   std::mt19937_64 rng(20261225);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
   Tally exact_face, primal, dual, shifted_start;
   int box_only = 0, saturated = 0, shifted_box_only = 0;
   for (int n = 0; n < kCases && !::testing::Test::HasFailure(); ++n) {
@@ -148,47 +203,89 @@ TEST(MpcBoxFaceSolve, AcceptedPointsAreTheExactOptimumAndActiveRowsAreRefused) {
     for (int k = 0; k < kN; ++k) at_bound += std::fabs(e.solution.inputs(k)) >= a * (1 - 1e-12);
     box_only += !e.row_active;
     saturated += at_bound > 0;
-    check_from(c, e, e.solution.inputs, exact_face, "exact face");
-    check_from(c, e, perturbed_face(e, a, 0, 1), primal, "one bound short");
-    check_from(c, e, perturbed_face(e, a, 1, 0), dual, "one bound too many");
-    // One control step later (u_0 applied, the same target), from the shifted optimum.
-    const double u0 = e.solution.inputs(0), ts = kSamplePeriod_s;
-    Case next = c;
-    next.q0 = c.q0 + ts * c.qd0 + 0.5 * ts * ts * u0;
-    next.qd0 = c.qd0 + ts * u0;
+    const HorizonRows none = HorizonRows::Zero();
+    check_from(c, e, warm_from(e.solution.inputs, none), exact_face, "exact face");
+    check_from(c, e, warm_from(perturbed_face(e, a, 0, 1), none), primal, "one bound short");
+    check_from(c, e, warm_from(perturbed_face(e, a, 1, 0), none), dual, "one bound too many");
+    Case next;
+    JointWarmStart warm;
+    next_step(c, e, next, warm);
     const Exact e_next = exact_solution(next);
     ASSERT_TRUE(e_next.solution.solved);
-    HorizonInputs shifted;
-    shifted.head(kN - 1) = e.solution.inputs.tail(kN - 1);
-    shifted(kN - 1) = e.solution.inputs(kN - 1);
     shifted_box_only += !e_next.row_active;
-    check_from(next, e_next, shifted, shifted_start, "shifted optimum");
+    check_from(next, e_next, warm, shifted_start, "shifted optimum");
   }
-  std::printf(
-      "%d cases (%d with no state row active, %d with a saturated input); accepted / offered: "
-      "exact face %d / %d, one short %d / %d, one too many %d / %d, shifted %d / %d (%d box-only); "
-      "worst rel "
-      "objective %.2e, worst |du0| %.2e rad/s^2\n",
-      kCases, box_only, saturated, exact_face.accepted, exact_face.offered, primal.accepted,
-      primal.offered, dual.accepted, dual.offered, shifted_start.accepted, shifted_start.offered,
-      shifted_box_only,
-      std::fmax(std::fmax(exact_face.worst_rel_objective, primal.worst_rel_objective),
-                std::fmax(dual.worst_rel_objective, shifted_start.worst_rel_objective)),
-      std::fmax(std::fmax(exact_face.worst_du0, primal.worst_du0),
-                std::fmax(dual.worst_du0, shifted_start.worst_du0)));
+  std::printf("%d cases (%d with no state row active, %d with a saturated input):\n", kCases,
+              box_only, saturated);
+  print_tally("exact face", exact_face);
+  print_tally("one bound short", primal);
+  print_tally("one bound too many", dual);
+  print_tally("shifted optimum", shifted_start);
   // The cases exercise both kinds (saturated inputs with and without an active row).
   EXPECT_GT(saturated, kCases / 2);
   EXPECT_GT(box_only, kCases / 4);
   EXPECT_GT(kCases - box_only, kCases / 10);
-  // Never accepted where the optimum needs a state row; from the optimum's own face every box-only
-  // problem is solved, and nearly all one change away or from the shifted optimum (the method
-  // gives up after kMaxBoxFaceChanges changes of the face, which a few of them need).
+  // Never accepted where the optimum holds a row other than a position prefix; from the optimum's
+  // own face every box-only problem is solved, and nearly all one change away or from the shifted
+  // optimum (the method gives up after kMaxFaceChanges changes of the face).
   for (const Tally* t : {&exact_face, &primal, &dual, &shifted_start})
-    EXPECT_EQ(t->accepted_with_active_row, 0);
-  EXPECT_EQ(exact_face.accepted, box_only);
-  EXPECT_GE(primal.accepted, 0.99 * box_only);
-  EXPECT_GE(dual.accepted, 0.99 * box_only);
-  EXPECT_GE(shifted_start.accepted, 0.95 * shifted_box_only);
+    EXPECT_EQ(t->accepted_other, 0);
+  EXPECT_EQ(exact_face.accepted_box_only, box_only);
+  EXPECT_GE(primal.accepted_box_only, 0.99 * box_only);
+  EXPECT_GE(dual.accepted_box_only, 0.99 * box_only);
+  EXPECT_GE(shifted_start.accepted_box_only, 0.95 * shifted_box_only);
+}
+
+// A joint at (or up to 0.1 mrad inside) a position limit, moving up to 0.02 rad/s, with a
+// reference 2-10 % beyond the limit: the optimum holds the first position rows on the limit.
+Case held_case(std::mt19937_64& rng, const OracleData& data) {
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  Case c;
+  c.joint = static_cast<int>(rng() % kJoints);
+  const double q_max = data.q_max(c.joint), side = unit(rng) > 0.0 ? 1.0 : -1.0;
+  c.q0 = side * (q_max - 1e-4 * std::fabs(unit(rng)));
+  c.qd0 = 0.02 * unit(rng);
+  c.q_ref.setConstant(side * q_max * (1.06 + 0.04 * unit(rng)));
+  c.qd_ref.setZero();
+  c.u_ref.setZero();
+  return c;
+}
+
+TEST(MpcBoxFaceSolve, JointHeldOnItsPositionLimitFromTheOptimumsFaceAndTheShiftedOptimum) {
+  const OracleData& data = oracle();
+  std::mt19937_64 rng(20261226);
+  Tally exact_face, shifted_start;
+  int prefix_optima = 0, shifted_prefix_optima = 0, other = 0;
+  constexpr int kHeldCases = 600;
+  for (int n = 0; n < kHeldCases && !::testing::Test::HasFailure(); ++n) {
+    const Case c = held_case(rng, data);
+    const JointProblem p = build_joint_problem(c.joint, c.q0, c.qd0, c.q_ref, c.qd_ref, c.u_ref);
+    if (p.softened) continue;  // moving out too fast to stop at the limit: not this case
+    const Exact e = exact_solution(c);
+    ASSERT_TRUE(e.solution.solved);
+    prefix_optima += e.prefix_only;
+    other += e.row_active && !e.prefix_only;
+    check_from(c, e, warm_from(e.solution.inputs, e.y), exact_face, "held: exact face");
+    Case next;
+    JointWarmStart warm;
+    next_step(c, e, next, warm);
+    const Exact e_next = exact_solution(next);
+    ASSERT_TRUE(e_next.solution.solved);
+    shifted_prefix_optima += e_next.prefix_only;
+    check_from(next, e_next, warm, shifted_start, "held: shifted optimum");
+  }
+  std::printf(
+      "%d held cases (%d optima hold a position prefix, %d other rows; one step later %d "
+      "prefixes):\n",
+      kHeldCases, prefix_optima, other, shifted_prefix_optima);
+  print_tally("held: exact face", exact_face);
+  print_tally("held: shifted optimum", shifted_start);
+  EXPECT_GT(prefix_optima, kHeldCases / 3);
+  EXPECT_EQ(exact_face.accepted_other, 0);
+  EXPECT_EQ(shifted_start.accepted_other, 0);
+  EXPECT_EQ(exact_face.accepted_prefix, prefix_optima);
+  // Refused are mostly those whose previous optimum held other rows (not a prefix).
+  EXPECT_GE(shifted_start.accepted_prefix, 0.85 * shifted_prefix_optima);
 }
 
 }  // namespace
