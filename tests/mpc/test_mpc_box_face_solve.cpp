@@ -57,6 +57,7 @@ struct Exact {
   HorizonRows y = HorizonRows::Zero();  // the state rows' multipliers, + on upper limits
   bool row_active = false;              // a state row of the optimum on its limit
   bool prefix_only = false;             // ... and those rows are q_1..q_K on one limit
+  bool run_only = false;                // ... or consecutive velocity rows on one limit
 };
 
 Exact exact_solution(const Case& c) {
@@ -73,17 +74,25 @@ Exact exact_solution(const Case& c) {
   }
   for (int b = 0; b < kBrakingRows; ++b)
     e.y(kStageRows + b) = m(6 * kN + 2 * b) - m(6 * kN + 2 * b + 1);
-  int prefix = 0;
+  // The active rows' pattern: a prefix q_1..q_K, a run qd_{s+1}..qd_{e+1}, or other.
+  int first = -1, last = -1, kind = -1;  // kind: 0 position, 1 velocity
   bool other = false;
   for (int i = 0; i < kStateRows; ++i) {
     if (e.y(i) == 0.0) continue;
     e.row_active = true;
-    if (i == 2 * prefix && (prefix == 0 || e.y(i) * e.y(0) > 0.0))
-      ++prefix;
-    else
+    const int stage = i / 2, row_kind = i >= kStageRows ? 2 : i % 2;
+    if (first < 0) {
+      first = last = stage;
+      kind = row_kind;
+      other = kind == 2 || (kind == 0 && stage != 0);
+    } else if (row_kind == kind && stage == last + 1 && e.y(i) * e.y(2 * first + kind) > 0.0) {
+      last = stage;
+    } else {
       other = true;
+    }
   }
-  e.prefix_only = e.row_active && !other;
+  e.prefix_only = e.row_active && !other && kind == 0;
+  e.run_only = e.row_active && !other && kind == 1;
   return e;
 }
 
@@ -107,7 +116,8 @@ double stationarity_tolerance(const JointProblem& p) {
 }
 
 struct Tally {
-  int offered = 0, accepted = 0, accepted_box_only = 0, accepted_prefix = 0, accepted_other = 0;
+  int offered = 0, accepted = 0, accepted_box_only = 0, accepted_prefix = 0, accepted_run = 0,
+      accepted_other = 0;
   double worst_rel_objective = 0.0, worst_du0 = 0.0, worst_multiplier = 0.0;
 };
 
@@ -122,7 +132,8 @@ void check_from(const Case& c, const Exact& e, const JointWarmStart& warm, Tally
   ++t.accepted;
   t.accepted_box_only += !e.row_active;
   t.accepted_prefix += e.prefix_only;
-  t.accepted_other += e.row_active && !e.prefix_only;
+  t.accepted_run += e.run_only;
+  t.accepted_other += e.row_active && !e.prefix_only && !e.run_only;
   EXPECT_EQ(out.status, SolveStatus::kConverged) << what;
   // The multipliers are unique here (the held rows fix their inputs one by one).
   const double y_scale = std::fmax(1.0, e.y.cwiseAbs().maxCoeff());
@@ -183,17 +194,17 @@ void next_step(const Case& c, const Exact& e, Case& next, JointWarmStart& warm) 
 
 void print_tally(const char* what, const Tally& t) {
   std::printf(
-      "  %-22s accepted %4d / %4d (box-only %d, held prefix %d); worst rel objective %.2e, "
-      "|du0| %.2e rad/s^2, multipliers %.2e relative\n",
-      what, t.accepted, t.offered, t.accepted_box_only, t.accepted_prefix, t.worst_rel_objective,
-      t.worst_du0, t.worst_multiplier);
+      "  %-22s accepted %4d / %4d (box-only %d, held prefix %d, velocity run %d); worst rel "
+      "objective %.2e, |du0| %.2e rad/s^2, multipliers %.2e relative\n",
+      what, t.accepted, t.offered, t.accepted_box_only, t.accepted_prefix, t.accepted_run,
+      t.worst_rel_objective, t.worst_du0, t.worst_multiplier);
 }
 
 TEST(MpcBoxFaceSolve, SaturatedInputsFromTheOptimumsFaceOneChangeAwayAndTheShiftedOptimum) {
   const OracleData& data = oracle();
   std::mt19937_64 rng(20261225);
   Tally exact_face, primal, dual, shifted_start;
-  int box_only = 0, saturated = 0, shifted_box_only = 0;
+  int box_only = 0, saturated = 0, shifted_box_only = 0, shifted_runs = 0;
   for (int n = 0; n < kCases && !::testing::Test::HasFailure(); ++n) {
     const Case c = random_case(rng, data);
     const Exact e = exact_solution(c);
@@ -213,10 +224,13 @@ TEST(MpcBoxFaceSolve, SaturatedInputsFromTheOptimumsFaceOneChangeAwayAndTheShift
     const Exact e_next = exact_solution(next);
     ASSERT_TRUE(e_next.solution.solved);
     shifted_box_only += !e_next.row_active;
+    shifted_runs += e_next.run_only;
     check_from(next, e_next, warm, shifted_start, "shifted optimum");
   }
-  std::printf("%d cases (%d with no state row active, %d with a saturated input):\n", kCases,
-              box_only, saturated);
+  std::printf(
+      "%d cases (%d with no state row active, %d with a saturated input; one step later %d "
+      "velocity runs):\n",
+      kCases, box_only, saturated, shifted_runs);
   print_tally("exact face", exact_face);
   print_tally("one bound short", primal);
   print_tally("one bound too many", dual);
@@ -225,15 +239,18 @@ TEST(MpcBoxFaceSolve, SaturatedInputsFromTheOptimumsFaceOneChangeAwayAndTheShift
   EXPECT_GT(saturated, kCases / 2);
   EXPECT_GT(box_only, kCases / 4);
   EXPECT_GT(kCases - box_only, kCases / 10);
-  // Never accepted where the optimum holds a row other than a position prefix; from the optimum's
-  // own face every box-only problem is solved, and nearly all one change away or from the shifted
-  // optimum (the method gives up after kMaxFaceChanges changes of the face).
+  // Never accepted where the optimum holds rows other than a position prefix or a velocity run;
+  // from the optimum's own face every box-only problem is solved, and nearly all one change away
+  // or from the shifted optimum (the method gives up after kMaxFaceChanges changes of the face);
+  // one step later most runs are solved from the shifted optimum's multipliers.
   for (const Tally* t : {&exact_face, &primal, &dual, &shifted_start})
     EXPECT_EQ(t->accepted_other, 0);
   EXPECT_EQ(exact_face.accepted_box_only, box_only);
   EXPECT_GE(primal.accepted_box_only, 0.99 * box_only);
   EXPECT_GE(dual.accepted_box_only, 0.99 * box_only);
   EXPECT_GE(shifted_start.accepted_box_only, 0.95 * shifted_box_only);
+  EXPECT_GT(shifted_runs, kCases / 20);
+  EXPECT_GE(shifted_start.accepted_run, 0.8 * shifted_runs);
 }
 
 // A joint at (or up to 0.1 mrad inside) a position limit, moving up to 0.02 rad/s, with a
