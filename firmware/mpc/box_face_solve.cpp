@@ -107,8 +107,7 @@ bool face_step(const JointProblem& p, const HeldRows& held, const bool (&fixed)[
                double& lambda) {
   const RowPenalties no_penalties{};  // the rows are not in the objective of this method
   FaceFactor factor;
-  if (!factor_face(no_penalties, fixed, factor)) return false;
-  solve_face(factor, g, d);
+  if (!factor_and_solve_face(no_penalties, fixed, g, d, factor)) return false;
   lambda = 0.0;
   if (held.kind != Held::kVelocityRun || held.pinned) return true;
   const int i = held_row(held, held.first);

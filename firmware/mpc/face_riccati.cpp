@@ -9,9 +9,25 @@ namespace needle::mpc::detail {
 // cost-to-go 1/2 x'P x + p'x is carried backwards; a free stage minimises over d_k (pivot
 // h = 2 w_u + B'P B > 0), a fixed one has d_k = 0. The pivots are those of an LDL' factorisation
 // of the face Hessian, so all positive iff it is positive definite.
-// factor_face carries P backwards; solve_face carries p (it needs only the gains and pivots) and
-// then runs the closed loop forwards. Split, the arithmetic is the one of the single pass.
-bool factor_face(const RowPenalties& rho, const bool (&fixed)[kN], FaceFactor& factor) {
+// The backward pass carries P and p together; solve_face repeats the p part with the kept gains
+// and pivots. Both then run the closed loop forwards.
+namespace {
+void forward_pass(const FaceFactor& factor, const double (&feedforward)[kN],
+                  HorizonInputs& direction) {
+  constexpr double kB1 = 0.5 * kTs * kTs, kB2 = kTs;
+  double q = 0.0, qd = 0.0;
+  for (int k = 0; k < kN; ++k) {
+    const double d = factor.gain_q[k] * q + factor.gain_qd[k] * qd + feedforward[k];
+    direction(k) = d;
+    q += kTs * qd + kB1 * d;
+    qd += kB2 * d;
+  }
+}
+}  // namespace
+
+bool factor_and_solve_face(const RowPenalties& rho, const bool (&fixed)[kN],
+                           const HorizonInputs& gradient, HorizonInputs& direction,
+                           FaceFactor& factor) {
   constexpr double kB1 = 0.5 * kTs * kTs, kB2 = kTs;
   const double r = 2.0 * gen::kInputWeight;
   double p11 = 2.0 * gen::kWeightQ[kN - 1] + rho.q[kN - 1], p12 = 0.0;
@@ -22,32 +38,41 @@ bool factor_face(const RowPenalties& rho, const bool (&fixed)[kN], FaceFactor& f
     p12 += rho.braking[e] * c;
     p22 += rho.braking[e] * c * c;
   }
+  double s1 = 0.0, s2 = 0.0;  // p
+  double feedforward[kN];
   for (int k = kN - 1; k >= 0; --k) {
-    // A'P A of the stage after k.
+    // A'P A and A'p of the stage after k.
     const double a12 = p11 * kTs + p12;
     const double a22 = (p11 * kTs + 2.0 * p12) * kTs + p22;
+    const double t2 = s1 * kTs + s2;
     if (fixed[k]) {
-      factor.gain_q[k] = factor.gain_qd[k] = factor.inverse_pivot[k] = 0.0;
+      factor.gain_q[k] = factor.gain_qd[k] = factor.inverse_pivot[k] = feedforward[k] = 0.0;
       p12 = a12;
       p22 = a22;
+      s2 = t2;
     } else {
       const double beta1 = kB1 * p11 + kB2 * p12, beta2 = kB1 * p12 + kB2 * p22;  // B'P
       const double h = r + kB1 * beta1 + kB2 * beta2;
       if (!(h > 0.0)) return false;
       const double c1 = beta1, c2 = beta1 * kTs + beta2;  // B'P A
-      const double inverse_h = 1.0 / h;                   // one divide per stage, not three
+      const double l = gradient(k) + kB1 * s1 + kB2 * s2;
+      const double inverse_h = 1.0 / h;  // one divide per stage, not three
       factor.inverse_pivot[k] = inverse_h;
       factor.gain_q[k] = -c1 * inverse_h;
       factor.gain_qd[k] = -c2 * inverse_h;
+      feedforward[k] = -l * inverse_h;
       p11 += factor.gain_q[k] * c1;  // P - c'c / h
       p12 = a12 + factor.gain_q[k] * c2;
       p22 = a22 + factor.gain_qd[k] * c2;
+      s1 += factor.gain_q[k] * l;  // A'p - c' l / h
+      s2 = t2 + factor.gain_qd[k] * l;
     }
     if (k > 0) {  // the stage weights of x_k
       p11 += 2.0 * gen::kWeightQ[k - 1] + rho.q[k - 1];
       p22 += 2.0 * gen::kWeightQd[k - 1] + rho.qd[k - 1];
     }
   }
+  forward_pass(factor, feedforward, direction);
   return true;
 }
 
@@ -67,21 +92,13 @@ void solve_face(const FaceFactor& factor, const HorizonInputs& gradient, Horizon
       s2 = t2 + factor.gain_qd[k] * l;
     }
   }
-  double q = 0.0, qd = 0.0;
-  for (int k = 0; k < kN; ++k) {
-    const double d = factor.gain_q[k] * q + factor.gain_qd[k] * qd + feedforward[k];
-    direction(k) = d;
-    q += kTs * qd + kB1 * d;
-    qd += kB2 * d;
-  }
+  forward_pass(factor, feedforward, direction);
 }
 
 bool face_newton_direction(const RowPenalties& rho, const bool (&fixed)[kN],
                            const HorizonInputs& gradient, HorizonInputs& direction) {
   FaceFactor factor;
-  if (!factor_face(rho, fixed, factor)) return false;
-  solve_face(factor, gradient, direction);
-  return true;
+  return factor_and_solve_face(rho, fixed, gradient, direction, factor);
 }
 
 }  // namespace needle::mpc::detail

@@ -15,24 +15,26 @@ struct RowPenalties {
 };
 
 // The face Hessian (H + sum_i rho_i s_i s_i')_FF factored by the backward Riccati pass: per free
-// stage the feedback gains and 1 / pivot (all zero on a fixed stage). One factor serves several
-// right-hand sides (solve_face).
+// stage the feedback gains and 1 / pivot (all zero on a fixed stage), for further right-hand
+// sides (solve_face).
 struct FaceFactor {
   double gain_q[kN];
   double gain_qd[kN];
   double inverse_pivot[kN];
 };
 
-// False if a pivot is not positive (the face Hessian is not numerically positive definite).
-bool factor_face(const RowPenalties& rho, const bool (&fixed)[kN], FaceFactor& factor);
+// d minimises 1/2 d'(H + sum_i rho_i s_i s_i') d + g'd over d with d_k = 0 on the fixed inputs,
+// i.e. solves the face system (H + sum_i rho_i s_i s_i')_FF d_F = -g_F (H = kHessian), and keeps
+// the factor. False if a pivot is not positive (the face Hessian is not numerically positive
+// definite).
+bool factor_and_solve_face(const RowPenalties& rho, const bool (&fixed)[kN],
+                           const HorizonInputs& gradient, HorizonInputs& direction,
+                           FaceFactor& factor);
 
-// d_F = -(H + sum_i rho_i s_i s_i')_FF^-1 g_F, d = 0 on the fixed inputs: O(N).
+// The same system for another gradient with the kept factor: O(N).
 void solve_face(const FaceFactor& factor, const HorizonInputs& gradient, HorizonInputs& direction);
 
-// d minimises 1/2 d'(H + sum_i rho_i s_i s_i') d + g'd over d with d_k = 0 on the fixed inputs,
-// i.e. solves the face system (H + sum_i rho_i s_i s_i')_FF d_F = -g_F (H = kHessian): factor_face
-// and solve_face. False if a pivot is not positive (the face Hessian is not numerically positive
-// definite).
+// factor_and_solve_face without keeping the factor (the projected Newton step).
 bool face_newton_direction(const RowPenalties& rho, const bool (&fixed)[kN],
                            const HorizonInputs& gradient, HorizonInputs& direction);
 
