@@ -38,19 +38,19 @@ enum class Method { kMpc, kUnconstrained, kFgm };
 
 // Dated reference figures (same QPs, 7 joints x N = 30, other runs), us per 7-joint step, mean /
 // p99 / max: DAQP v0.9.1 (11e0fd8, hot-started workspace per joint, primal_tol 1e-9) measured
-// 2026-12-25 next to this project at e3b4702 in one process by a harness outside the project
+// 2026-12-25 next to this project at 78ba543 in one process by a harness outside the project
 // (firmware/mpc/README.md, Benchmark); qpOASES from the 2026-12-16 table (at d1a9663).
 const char* reference(const std::string& scenario) {
   if (scenario == "S1_step")
-    return "reference, not this run (firmware/mpc/README.md, Benchmark): 2026-12-25 DAQP 18.2 / "
-           "30.7 / 516 with the project at e3b4702 12.2 / 24.9 / 207 us; 2026-12-16 qpOASES 65.4 "
+    return "reference, not this run (firmware/mpc/README.md, Benchmark): 2026-12-25 DAQP 18.9 / "
+           "32.5 / 534 with the project at 78ba543 8.29 / 16.4 / 247 us; 2026-12-16 qpOASES 65.4 "
            "/ 107 / 2601 us";
   if (scenario == "S2_breathing")
-    return "reference, not this run (firmware/mpc/README.md, Benchmark): 2026-12-25 DAQP 9.97 / "
-           "10.0 / 10.0 with the project at e3b4702 3.82 / 3.87 / 3.90 us; 2026-12-16 qpOASES "
+    return "reference, not this run (firmware/mpc/README.md, Benchmark): 2026-12-25 DAQP 9.99 / "
+           "10.0 / 10.1 with the project at 78ba543 4.06 / 4.10 / 4.11 us; 2026-12-16 qpOASES "
            "31.7 / 32.7 / 33.3 us";
-  return "reference, not this run (firmware/mpc/README.md, Benchmark): 2026-12-25 DAQP 12.6 / "
-         "34.2 / 63.9 with the project at e3b4702 9.34 / 25.1 / 95.3 us; 2026-12-16 qpOASES "
+  return "reference, not this run (firmware/mpc/README.md, Benchmark): 2026-12-25 DAQP 12.9 / "
+         "36.6 / 66.8 with the project at 78ba543 6.24 / 26.1 / 87.8 us; 2026-12-16 qpOASES "
          "41.2 / 136 / 468 us";
 }
 
