@@ -1,15 +1,16 @@
-// The active-set method on the input box's faces with a held prefix of position rows
-// (firmware/mpc/box_face_solve.hpp) against the independent exact solver
+// The face method from the warm start (firmware/mpc/box_face_solve.hpp: inputs on bounds, a held
+// prefix of position rows or a run of velocity rows) against the independent exact solver
 // (tests/mpc/dense_qp_reference.hpp: the QP built from the state-space model, solved by a dual
 // active-set method; limits from the oracle file).
-// 1. Random joint states and references that drive the inputs onto their bounds, each started
-//    from the exact optimum's face, from a face one bound short or one too many (a primal and a
-//    dual step), and one control step later from the shifted optimum (the controller's warm start).
+// 1. Random joint states and references that drive the inputs onto their bounds (and for far
+//    targets into the velocity limits), each started from the exact optimum's face, from a face
+//    one bound short or one too many (a primal and a dual step), and one control step later from
+//    the shifted optimum (the controller's warm start, shift_into_warm_start's multipliers).
 // 2. Joints at or just inside a position limit, moving slowly, with a reference beyond it: the
 //    optimum holds q_1..q_K on the limit. Started from the optimum's face (its multipliers) and
-//    from the shifted optimum with shift_into_warm_start's multipliers.
+//    one step later from the shifted optimum.
 // A returned point must be the exact optimum with the reference's multipliers; an optimum holding
-// any other row must be refused.
+// any other rows must be refused.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -192,6 +193,17 @@ void next_step(const Case& c, const Exact& e, Case& next, JointWarmStart& warm) 
   next.qd0 = c.qd0 + ts * u0;
 }
 
+// The next step's problem solved from the controller's warm start; its exact solution returned.
+Exact check_one_step_later(const Case& c, const Exact& e, Tally& t, const char* what) {
+  Case next;
+  JointWarmStart warm;
+  next_step(c, e, next, warm);
+  const Exact e_next = exact_solution(next);
+  EXPECT_TRUE(e_next.solution.solved) << what;
+  if (e_next.solution.solved) check_from(next, e_next, warm, t, what);
+  return e_next;
+}
+
 void print_tally(const char* what, const Tally& t) {
   std::printf(
       "  %-22s accepted %4d / %4d (box-only %d, held prefix %d, velocity run %d); worst rel "
@@ -218,14 +230,9 @@ TEST(MpcBoxFaceSolve, SaturatedInputsFromTheOptimumsFaceOneChangeAwayAndTheShift
     check_from(c, e, warm_from(e.solution.inputs, none), exact_face, "exact face");
     check_from(c, e, warm_from(perturbed_face(e, a, 0, 1), none), primal, "one bound short");
     check_from(c, e, warm_from(perturbed_face(e, a, 1, 0), none), dual, "one bound too many");
-    Case next;
-    JointWarmStart warm;
-    next_step(c, e, next, warm);
-    const Exact e_next = exact_solution(next);
-    ASSERT_TRUE(e_next.solution.solved);
+    const Exact e_next = check_one_step_later(c, e, shifted_start, "shifted optimum");
     shifted_box_only += !e_next.row_active;
     shifted_runs += e_next.run_only;
-    check_from(next, e_next, warm, shifted_start, "shifted optimum");
   }
   std::printf(
       "%d cases (%d with no state row active, %d with a saturated input; one step later %d "
@@ -283,13 +290,8 @@ TEST(MpcBoxFaceSolve, JointHeldOnItsPositionLimitFromTheOptimumsFaceAndTheShifte
     prefix_optima += e.prefix_only;
     other += e.row_active && !e.prefix_only;
     check_from(c, e, warm_from(e.solution.inputs, e.y), exact_face, "held: exact face");
-    Case next;
-    JointWarmStart warm;
-    next_step(c, e, next, warm);
-    const Exact e_next = exact_solution(next);
-    ASSERT_TRUE(e_next.solution.solved);
+    const Exact e_next = check_one_step_later(c, e, shifted_start, "held: shifted optimum");
     shifted_prefix_optima += e_next.prefix_only;
-    check_from(next, e_next, warm, shifted_start, "held: shifted optimum");
   }
   std::printf(
       "%d held cases (%d optima hold a position prefix, %d other rows; one step later %d "
