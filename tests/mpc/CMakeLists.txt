@@ -68,3 +68,7 @@ needle_add_gtest(test_mpc_dense_factorisation SOURCES test_mpc_dense_factorisati
 # The active-set method on the input box's faces against the dense reference.
 needle_add_gtest(test_mpc_box_face_solve SOURCES test_mpc_box_face_solve.cpp
   LIBS needle_mpc_test_oracle needle_mpc_test_reference LABELS "unit;oracle")
+if(CMAKE_CROSSCOMPILING OR NEEDLE_SANITIZE)
+  # 1 500 + 600 cases took 352 s under qemu-aarch64 and 184 s with the sanitizers.
+  target_compile_definitions(test_mpc_box_face_solve PRIVATE NEEDLE_MPC_FACE_CASES=400)
+endif()
