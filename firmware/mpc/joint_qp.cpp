@@ -10,10 +10,11 @@
 #include "firmware/mpc/projected_newton.hpp"
 #include "firmware/mpc/qp_certificate.hpp"
 
-// The outer loop of the joint QP solver (joint_qp.hpp): the unconstrained optimum, the
-// augmented-Lagrangian multiplier updates around the projected Newton inner solver
-// (projected_newton.cpp) and the exact polish (active_set_polish.cpp), the softening of limits
-// x_0 cannot meet, and the certificate of every returned solution.
+// The outer loop of the joint QP solver (joint_qp.hpp): the unconstrained optimum, the face
+// method from the warm start (box_face_solve.cpp), the augmented-Lagrangian multiplier updates
+// around the projected Newton inner solver (projected_newton.cpp) and the exact polish
+// (active_set_polish.cpp), the softening of limits x_0 cannot meet, and the certificate of every
+// returned solution.
 namespace needle::mpc {
 namespace {
 
@@ -239,8 +240,8 @@ void solve_joint(const JointProblem& p, const JointWarmStart& warm, JointSolutio
   out.newton_iterations = 0;
   out.outer_iterations = 0;
   if (accept_unconstrained_optimum(p, unconstrained, tolerance, out)) return;
-  // 2. The shifted previous solution holds no state row, or only a prefix of position rows: the
-  // active-set method on the box's faces from its face (box_face_solve.hpp).
+  // 2. The shifted previous solution holds no state row, a prefix of position rows or a run of
+  // velocity rows: the active-set method on the faces from its face (box_face_solve.hpp).
   if (warm.valid && detail::solve_on_box_faces(p, warm, tolerance, out)) return;
 
   // 3. Augmented Lagrangian on the state rows, projected Newton on the input box.

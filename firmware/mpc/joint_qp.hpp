@@ -93,8 +93,9 @@ struct JointSolution {
   double stationarity_residual = 0.0;  // max |projected gradient of the Lagrangian|, relative
   double suboptimality_bound =
       0.0;                    // duality-gap certificate: V(U) - V* <= this (qp_certificate.hpp)
-  int newton_iterations = 0;  // total inner iterations (0: unconstrained optimum; the
-                              // fast-gradient solver: its gradient steps)
+  int newton_iterations = 0;  // total inner iterations (0: the unconstrained optimum or the
+                              // face method from the warm start; the fast-gradient solver: its
+                              // gradient steps)
   int outer_iterations = 0;   // multiplier updates
   SolveStatus status = SolveStatus::kIterationCap;
 };
