@@ -10,6 +10,7 @@ namespace needle::mpc::detail {
 namespace {
 
 constexpr double kHalfTs2 = 0.5 * kTs * kTs;
+constexpr RowPenalties kNoPenalties{};  // the rows are not in the objective of this method
 
 // The state rows the face holds on one limit (side +1: upper): none; a prefix, the position rows
 // q_1..q_{last+1}, which fix u_0..u_last; or a run, the velocity rows qd_{first+1}..qd_{last+1},
@@ -105,21 +106,17 @@ bool apply_held_rows(const JointProblem& p, const HeldRows& held, HorizonInputs&
 bool face_step(const JointProblem& p, const HeldRows& held, const bool (&fixed)[kN],
                const HorizonRows& rows_u, const HorizonInputs& g, HorizonInputs& d,
                double& lambda) {
-  const RowPenalties no_penalties{};  // the rows are not in the objective of this method
   FaceFactor factor;
-  if (!factor_and_solve_face(no_penalties, fixed, g, d, factor)) return false;
+  if (!factor_and_solve_face(kNoPenalties, fixed, g, d, factor)) return false;
   lambda = 0.0;
   if (held.kind != Held::kVelocityRun || held.pinned) return true;
   const int i = held_row(held, held.first);
   HorizonInputs a = HorizonInputs::Zero(), w;
   for (int k = 0; k <= held.first; ++k) a(k) = kTs;
   solve_face(factor, a, w);
-  HorizonRows rows_d, rows_w;
-  forced_rows(d, rows_d);
-  forced_rows(w, rows_w);
-  const double schur = -rows_w(i);  // a'H_FF^-1 a
+  const double schur = -a.dot(w);  // a'H_FF^-1 a
   if (!(schur > 0.0)) return false;
-  lambda = (rows_u(i) + rows_d(i) - held.side * p.row_limit(i)) / schur;
+  lambda = (rows_u(i) + a.dot(d) - held.side * p.row_limit(i)) / schur;
   d += lambda * w;
   return true;
 }
@@ -200,10 +197,9 @@ bool beyond(const JointProblem& p, const HorizonRows& rows, int i, double side) 
 // the first row beyond starts a prefix if it is q_1, a run if it is a velocity row). Rows after it
 // may be beyond theirs too: the joined row's input moves them. Any other row beyond: kLeft.
 RowCheck check_rows(const JointProblem& p, const HorizonRows& rows, HeldRows& held) {
-  int first_beyond = -1;
-  for (int i = kStateRows - 1; i >= 0; --i)
-    if (beyond(p, rows, i, 0.0)) first_beyond = i;
-  if (first_beyond < 0) return RowCheck::kHold;
+  int first_beyond = 0;
+  while (first_beyond < kStateRows && !beyond(p, rows, first_beyond, 0.0)) ++first_beyond;
+  if (first_beyond == kStateRows) return RowCheck::kHold;
   if (held.kind == Held::kNone) {
     const bool q1 = first_beyond == 0, velocity = first_beyond < kStageRows && first_beyond % 2;
     if (!q1 && !velocity) return RowCheck::kLeft;

@@ -7,7 +7,7 @@ if(NEEDLE_VALGRIND AND NOT CMAKE_CROSSCOMPILING AND CMAKE_BUILD_TYPE MATCHES "^(
   target_link_libraries(kernel_timing_driver PRIVATE needle_kernel_timing needle_warnings)
   target_include_directories(kernel_timing_driver PRIVATE ${PROJECT_SOURCE_DIR})
   # Budgets = measured worst region + 15 % (Release, GCC 12, x86-64), see firmware/target/timing.
-  # MPC: worst 898 786 instructions with the face method from the warm start (900 042 with the
+  # MPC: worst 894 613 instructions with the face method from the warm start (900 042 with the
   # solver's rules for a joint held on its limit alone)
   # (firmware/mpc/README.md, Solver), 921 118 with the Newton step's face system by a Riccati
   # recursion and the exact solve's QR kept inside the rows' supports (1 266 505 with the
